@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(teamgrasp VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Multi-robot grasp planning for sequential assembly operations")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(TEAMGRASP_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(TEAMGRASP_BUILD_BENCH "Build the benchmarks" ON)
+option(TEAMGRASP_USE_CCACHE "Use ccache when it is installed" ON)
+
+if(TEAMGRASP_USE_CCACHE)
+  find_program(TEAMGRASP_CCACHE ccache)
+  if(TEAMGRASP_CCACHE)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${TEAMGRASP_CCACHE})
+  endif()
+endif()
+
+# Every dependency comes from Debian's packages (scripts/install-deps.sh).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(octomap REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(assimp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(formats)
+add_subdirectory(precompute)
+add_subdirectory(planner)
+add_subdirectory(cli)
+
+# The planner must stay linkable alone on a robot's online computer: it may
+# depend on the cache reader only, never on the geometry stack.
+get_target_property(_planner_links teamgrasp_planner LINK_LIBRARIES)
+foreach(_lib IN LISTS _planner_links)
+  if(_lib MATCHES "embree|octomap|octomath|[Cc]eres|assimp|teamgrasp_precompute")
+    message(FATAL_ERROR "teamgrasp_planner must not link ${_lib}")
+  endif()
+endforeach()
+
+if(TEAMGRASP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TEAMGRASP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

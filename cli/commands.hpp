@@ -1,0 +1,20 @@
+#pragma once
+/// \file Internal: the subcommands of the teamgrasp executable. Each one
+/// registers its options on the CLI11 app and returns its exit code.
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace teamgrasp::cli {
+
+/// Exit codes of every subcommand (DESIGN.md).
+enum ExitCode : int { kOk = 0, kNoSolution = 1, kBadInput = 2, kInternal = 3 };
+
+/// Registers `check` on app; the returned callback runs it.
+std::function<int()> add_check(CLI::App& app);
+
+}  // namespace teamgrasp::cli

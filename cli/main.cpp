@@ -1,0 +1,30 @@
+// The teamgrasp command-line tool: one subcommand per stage of the pipeline.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "formats/error.hpp"
+
+int main(int argc, char** argv) {
+  using namespace teamgrasp::cli;
+  CLI::App app{"teamgrasp: multi-robot grasp planning for sequential assembly operations"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("teamgrasp 0.1.0"));
+  const auto run_check = add_check(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kBadInput;
+  }
+  try {
+    if (app.got_subcommand("check")) return run_check();
+  } catch (const teamgrasp::formats::InputError& e) {
+    std::cerr << "teamgrasp: error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "teamgrasp: internal error: " << e.what() << "\n";
+    return kInternal;
+  }
+  return kInternal;
+}

@@ -1,0 +1,352 @@
+#include "formats/problem.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "formats/detail/json_reader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace teamgrasp::formats {
+
+using detail::JsonReader;
+
+int Problem::find_part(const std::string& name) const {
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    if (parts[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+std::vector<PlacedPart> Problem::output_parts(int op) const {
+  std::vector<PlacedPart> out;
+  const Operation& o = operations.at(op);
+  for (std::size_t i = 0; i < o.inputs.size(); ++i) {
+    auto sub = input_parts(op, static_cast<int>(i));
+    out.insert(out.end(), sub.begin(), sub.end());
+  }
+  return out;
+}
+
+std::vector<PlacedPart> Problem::input_parts(int op, int input) const {
+  const Operation& o = operations.at(op);
+  const Pose& in_pose = o.input_poses.at(input);
+  if (o.input_part[input] >= 0) return {PlacedPart{o.input_part[input], in_pose}};
+  std::vector<PlacedPart> sub = output_parts(o.input_operation[input]);
+  for (auto& p : sub) p.pose = in_pose * p.pose;
+  return sub;
+}
+
+namespace {
+
+std::string resolve_path(const std::string& problem_dir, const std::string& rel) {
+  fs::path p(rel);
+  if (p.is_relative()) p = fs::path(problem_dir) / p;
+  return p.lexically_normal().string();
+}
+
+Pose read_pose(const JsonReader& r) { return pose_from_xyzrpy(r.as_numbers<6>()); }
+
+Shape read_box(const JsonReader& r) {
+  r.expect_object({"size", "pose"});
+  const auto size = r.at("size").as_numbers<3>();
+  for (int k = 0; k < 3; ++k)
+    if (!(size[k] > 0)) r.at("size").at(k).fail("box size must be > 0, got " + r.at("size").at(k).quoted());
+  Pose pose = Pose::Identity();
+  if (auto p = r.find("pose")) pose = read_pose(*p);
+  return Shape::box({size[0], size[1], size[2]}, pose);
+}
+
+Shape read_cylinder(const JsonReader& r) {
+  r.expect_object({"radius", "length", "pose"});
+  const double radius = r.at("radius").as_positive();
+  const double length = r.at("length").as_positive();
+  Pose pose = Pose::Identity();
+  if (auto p = r.find("pose")) pose = read_pose(*p);
+  return Shape::cylinder(radius, length, pose);
+}
+
+Shape read_sphere(const JsonReader& r) {
+  r.expect_object({"radius", "pose"});
+  const double radius = r.at("radius").as_positive();
+  Pose pose = Pose::Identity();
+  if (auto p = r.find("pose")) pose = read_pose(*p);
+  return Shape::sphere(radius, pose);
+}
+
+Shape read_mesh(const JsonReader& r, const std::string& dir) {
+  std::string file;
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  Pose pose = Pose::Identity();
+  JsonReader file_field = r;
+  if (r.raw().is_string()) {
+    file = r.as_string();
+  } else {
+    r.expect_object({"file", "scale", "pose"});
+    file_field = r.at("file");
+    file = file_field.as_string();
+    if (auto s = r.find("scale")) {
+      if (s->raw().is_number()) scale = Eigen::Vector3d::Constant(s->as_positive());
+      else {
+        const auto v = s->as_numbers<3>();
+        for (int k = 0; k < 3; ++k)
+          if (!(v[k] > 0)) s->at(k).fail("scale must be > 0, got " + s->at(k).quoted());
+        scale = {v[0], v[1], v[2]};
+      }
+    }
+    if (auto p = r.find("pose")) pose = read_pose(*p);
+  }
+  const std::string path = resolve_path(dir, file);
+  Shape s;
+  s.kind = Shape::Kind::Mesh;
+  s.pose = pose;
+  if (!fs::is_regular_file(path)) file_field.fail("mesh file \"" + file + "\" not found (looked for " + path + ")");
+  try {
+    s.mesh = load_mesh(path, scale);
+  } catch (const std::exception& e) {
+    file_field.fail("cannot load mesh \"" + file + "\": " + e.what());
+  }
+  return s;
+}
+
+template <class F>
+void read_list(const JsonReader& parent, const char* key, F&& each) {
+  if (auto list = parent.find(key)) {
+    const std::size_t n = list->array_size();
+    for (std::size_t i = 0; i < n; ++i) each(list->at(i));
+  }
+}
+
+std::vector<std::string> split_path_list(const char* s) {
+  std::vector<std::string> out;
+  if (!s) return out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ':'))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+Problem load_problem(const std::string& path, const LoadOptions& options) {
+  const nlohmann::json doc = detail::read_json_file(path);
+  const JsonReader root(doc, path, "");
+  root.expect_object({"units", "robots", "parts", "operations", "environment", "sampling", "name", "description"});
+  const std::string dir = fs::path(path).parent_path().string();
+
+  Problem pb;
+  pb.path = path;
+
+  if (auto u = root.find("units")) {
+    pb.units = u->as_string();
+    if (pb.units != "m") u->fail("unsupported units " + u->quoted() + " (only \"m\" is supported)");
+  }
+
+  // ---- robots -------------------------------------------------------------
+  const JsonReader robots = root.at("robots");
+  robots.expect_object({"model", "count", "base", "arm", "gripper", "package_path"});
+  RobotSpec spec;
+  spec.problem_file = path;
+  {
+    const JsonReader model = robots.at("model");
+    spec.urdf_path = resolve_path(dir, model.as_string());
+    if (!fs::is_regular_file(spec.urdf_path))
+      model.fail("robot model " + model.quoted() + " not found (looked for " + spec.urdf_path + ")");
+  }
+  {
+    const JsonReader count = robots.at("count");
+    const auto n = count.as_int();
+    if (n < 1 || n > 64) count.fail("robot count must be between 1 and 64, got " + count.quoted());
+    pb.robot_count = static_cast<int>(n);
+  }
+  {
+    const JsonReader base = robots.at("base");
+    base.expect_object({"type", "link"});
+    const JsonReader type = base.at("type");
+    if (type.as_string() != "planar")
+      type.fail("unsupported base type " + type.quoted() + " (only \"planar\": x, y, yaw)");
+    const JsonReader link = base.at("link");
+    spec.base_link = link.as_string();
+    spec.base_pointer = link.pointer();
+  }
+  {
+    const JsonReader arm = robots.at("arm");
+    arm.expect_object({"root", "tip"});
+    spec.arm_root = arm.at("root").as_string();
+    spec.root_pointer = arm.at("root").pointer();
+    spec.arm_tip = arm.at("tip").as_string();
+    spec.tip_pointer = arm.at("tip").pointer();
+  }
+  {
+    const JsonReader g = robots.at("gripper");
+    g.expect_object({"tool_frame", "opening", "finger_joints"});
+    spec.tool_frame = read_pose(g.at("tool_frame"));
+    const JsonReader op = g.at("opening");
+    const auto o = op.as_numbers<2>();
+    if (!(o[0] >= 0) || !(o[1] > o[0]))
+      op.fail("opening must be [min, max] with 0 <= min < max (m), got " + op.quoted());
+    spec.opening_min = o[0];
+    spec.opening_max = o[1];
+    spec.opening_pointer = op.pointer();
+    if (auto fj = g.find("finger_joints")) {
+      spec.fingers_pointer = fj->pointer();
+      const std::size_t n = fj->array_size();
+      for (std::size_t i = 0; i < n; ++i) spec.finger_joints.push_back(fj->at(i).as_string());
+    }
+  }
+  for (const auto& p : options.package_path) spec.package_path.push_back(p);
+  read_list(robots, "package_path", [&](const JsonReader& r) { spec.package_path.push_back(resolve_path(dir, r.as_string())); });
+  for (const auto& p : split_path_list(std::getenv("TEAMGRASP_PACKAGE_PATH"))) spec.package_path.push_back(p);
+  // The folder above the URDF's folder, so package://<folder>/... resolves
+  // for a URDF that lives inside its own package folder.
+  spec.package_path.push_back(fs::path(spec.urdf_path).parent_path().parent_path().string());
+  pb.robot = load_robot(spec);
+
+  // ---- parts --------------------------------------------------------------
+  std::map<std::string, std::string> names;  // name -> pointer of its definition
+  {
+    const JsonReader parts = root.at("parts");
+    const std::size_t n = parts.array_size();
+    if (n == 0) parts.fail("at least one part is required");
+    for (std::size_t i = 0; i < n; ++i) {
+      const JsonReader pr = parts.at(i);
+      pr.expect_object({"name", "mesh", "boxes", "cylinders", "spheres", "mass"});
+      Part part;
+      const JsonReader name = pr.at("name");
+      part.name = name.as_string();
+      if (part.name.empty()) name.fail("a part name must not be empty");
+      if (names.count(part.name)) name.fail("duplicate name \"" + part.name + "\" (first defined at " + names[part.name] + ")");
+      names[part.name] = name.pointer();
+      if (auto m = pr.find("mesh")) part.shapes.push_back(read_mesh(*m, dir));
+      read_list(pr, "boxes", [&](const JsonReader& r) { part.shapes.push_back(read_box(r)); });
+      read_list(pr, "cylinders", [&](const JsonReader& r) { part.shapes.push_back(read_cylinder(r)); });
+      read_list(pr, "spheres", [&](const JsonReader& r) { part.shapes.push_back(read_sphere(r)); });
+      if (part.shapes.empty()) pr.fail("part \"" + part.name + "\" has no geometry (give \"mesh\", \"boxes\", \"cylinders\" or \"spheres\")");
+      if (auto ms = pr.find("mass")) part.mass = ms->as_positive();
+      pb.parts.push_back(std::move(part));
+    }
+  }
+
+  // ---- operations ---------------------------------------------------------
+  {
+    const JsonReader ops = root.at("operations");
+    const std::size_t n = ops.array_size();
+    if (n == 0) ops.fail("at least one operation is required");
+    // Outputs of every operation, so that a forward reference can be named.
+    std::map<std::string, int> output_of;
+    for (std::size_t i = 0; i < n; ++i) {
+      const JsonReader o = ops.at(i);
+      if (auto out = o.find("output"); out && out->raw().is_string()) output_of.emplace(out->as_string(), static_cast<int>(i));
+    }
+    std::map<std::string, std::string> used;  // input name -> pointer where it is used
+    std::set<std::string> op_names;
+    for (std::size_t i = 0; i < n; ++i) {
+      const JsonReader o = ops.at(i);
+      o.expect_object({"name", "pose", "inputs", "output", "part_poses"});
+      Operation op;
+      const JsonReader name = o.at("name");
+      op.name = name.as_string();
+      if (op.name.empty()) name.fail("an operation name must not be empty");
+      if (!op_names.insert(op.name).second) name.fail("duplicate operation name \"" + op.name + "\"");
+      op.pose = read_pose(o.at("pose"));
+      const JsonReader output = o.at("output");
+      op.output = output.as_string();
+      if (op.output.empty()) output.fail("an output name must not be empty");
+      if (names.count(op.output))
+        output.fail("duplicate name \"" + op.output + "\" (already defined at " + names[op.output] + ")");
+      const JsonReader inputs = o.at("inputs");
+      const std::size_t ni = inputs.array_size();
+      if (ni == 0) inputs.fail("an operation needs at least one input");
+      if (static_cast<int>(ni) > pb.robot_count)
+        inputs.fail("operation \"" + op.name + "\" has " + std::to_string(ni) +
+                    " inputs and needs one robot per input, but the team has " +
+                    std::to_string(pb.robot_count) + " robots");
+      for (std::size_t k = 0; k < ni; ++k) {
+        const JsonReader in = inputs.at(k);
+        const std::string s = in.as_string();
+        const int part = pb.find_part(s);
+        int producer = -1;
+        if (part < 0) {
+          auto it = output_of.find(s);
+          if (it == output_of.end() || it->second >= static_cast<int>(i)) {
+            if (it != output_of.end() && it->second == static_cast<int>(i))
+              in.fail("\"" + s + "\" is the output of this operation itself");
+            if (it != output_of.end())
+              in.fail("\"" + s + "\" is the output of a later operation (/operations/" +
+                      std::to_string(it->second) + "); the file order is the execution order");
+            in.fail("\"" + s + "\" is neither a part nor the output of an earlier operation");
+          }
+          producer = it->second;
+        }
+        if (used.count(s))
+          in.fail("\"" + s + "\" is already used at " + used[s] + "; every part and every output is used exactly once");
+        used[s] = in.pointer();
+        op.inputs.push_back(s);
+        op.input_part.push_back(part);
+        op.input_operation.push_back(producer);
+      }
+      const JsonReader poses = o.at("part_poses");
+      for (const auto& key : poses.keys())
+        if (std::find(op.inputs.begin(), op.inputs.end(), key) == op.inputs.end())
+          throw InputError(path, poses.pointer() + "/" + detail::escape_pointer_token(key),
+                           "\"" + key + "\" is not an input of operation \"" + op.name + "\"");
+      for (const auto& in : op.inputs) {
+        if (!poses.has(in)) poses.fail("missing the pose of input \"" + in + "\"");
+        op.input_poses.push_back(read_pose(poses.at(in)));
+      }
+      names[op.output] = output.pointer();
+      pb.operations.push_back(std::move(op));
+    }
+    for (std::size_t i = 0; i < pb.parts.size(); ++i)
+      if (!used.count(pb.parts[i].name))
+        root.at("parts").at(i).at("name").fail("part \"" + pb.parts[i].name + "\" is used by no operation");
+    for (std::size_t i = 0; i + 1 < n; ++i)
+      if (!used.count(pb.operations[i].output))
+        ops.at(i).at("output").fail("output \"" + pb.operations[i].output +
+                                     "\" is consumed by no later operation; only the last operation's "
+                                     "output may be the finished assembly");
+  }
+
+  // ---- environment --------------------------------------------------------
+  if (auto env = root.find("environment")) {
+    env->expect_object({"floor", "boxes", "octomap"});
+    if (auto f = env->find("floor")) pb.environment.floor = f->as_bool();
+    read_list(*env, "boxes", [&](const JsonReader& r) { pb.environment.boxes.push_back(read_box(r)); });
+    if (auto om = env->find("octomap")) {
+      const std::string file = om->as_string();
+      const std::string p = resolve_path(dir, file);
+      const std::string ext = fs::path(p).extension().string();
+      if (ext != ".bt" && ext != ".ot") om->fail("octomap file " + om->quoted() + " must end in .bt or .ot");
+      if (!fs::is_regular_file(p)) om->fail("octomap file " + om->quoted() + " not found (looked for " + p + ")");
+      pb.environment.octomap_path = p;
+    }
+  }
+
+  // ---- sampling -----------------------------------------------------------
+  if (auto s = root.find("sampling")) {
+    s->expect_object({"grasp_spacing", "approach_step_deg", "base_spacing", "base_yaw_step_deg", "friction_coefficient"});
+    if (auto v = s->find("grasp_spacing")) pb.sampling.grasp_spacing = v->as_positive();
+    if (auto v = s->find("approach_step_deg")) pb.sampling.approach_step_deg = v->as_positive();
+    if (auto v = s->find("base_spacing")) pb.sampling.base_spacing = v->as_positive();
+    if (auto v = s->find("base_yaw_step_deg")) pb.sampling.base_yaw_step_deg = v->as_positive();
+    if (auto v = s->find("friction_coefficient")) pb.sampling.friction_coefficient = v->as_nonnegative();
+  }
+
+  // ---- derived: CSP variables and possible transfers ----------------------
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    const Operation& op = pb.operations[o];
+    for (std::size_t k = 0; k < op.inputs.size(); ++k) {
+      pb.variables.push_back({static_cast<int>(o), static_cast<int>(k), op.name + "/" + op.inputs[k]});
+      if (op.input_operation[k] >= 0) pb.transfers.push_back({op.input_operation[k], static_cast<int>(o), static_cast<int>(k)});
+    }
+  }
+  std::sort(pb.transfers.begin(), pb.transfers.end(),
+            [](const Transfer& a, const Transfer& b) { return a.producer < b.producer; });
+  return pb;
+}
+
+}  // namespace teamgrasp::formats

@@ -1,0 +1,101 @@
+#pragma once
+/// \file The problem: a team of identical mobile manipulators, the parts, the
+/// sequence of assembly operations and the environment, loaded from the JSON
+/// format documented in formats/README.md and fully validated.
+///
+/// A Problem is immutable after loading and safe to share between threads.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "formats/geometry.hpp"
+#include "formats/pose.hpp"
+#include "formats/robot_model.hpp"
+
+namespace teamgrasp::formats {
+
+/// A rigid part: one or more shapes in the part frame.
+struct Part {
+  std::string name;
+  std::vector<Shape> shapes;
+  std::optional<double> mass;  ///< kg, when given
+};
+
+/// One assembly operation o = (A_in, a_out, p).
+struct Operation {
+  std::string name;
+  Pose pose = Pose::Identity();     ///< world pose of the output assembly frame
+  std::vector<std::string> inputs;  ///< names: parts or outputs of earlier operations
+  std::string output;               ///< name of the produced assembly
+  std::vector<Pose> input_poses;    ///< per input: its frame in the output frame
+  std::vector<int> input_part;      ///< per input: part index, or -1
+  std::vector<int> input_operation; ///< per input: producing operation, or -1
+};
+
+/// The static environment.
+struct Environment {
+  bool floor = true;             ///< the plane z = 0, occupied below
+  std::vector<Shape> boxes;      ///< obstacles in the world frame
+  std::string octomap_path;      ///< resolved path of a .bt/.ot file, or ""
+};
+
+/// Discretisation parameters for the offline stage.
+struct Sampling {
+  double grasp_spacing = 0.01;       ///< m between surface samples
+  double approach_step_deg = 15;     ///< deg between approach directions about the jaw axis
+  double base_spacing = 0.05;        ///< m between candidate base positions
+  double base_yaw_step_deg = 10;     ///< deg between candidate base headings
+  double friction_coefficient = 0.5; ///< Coulomb friction at the finger pads
+};
+
+/// A CSP variable ^o x^a: the grasp of input `input` of operation `operation`.
+struct Variable {
+  int operation = -1;
+  int input = -1;
+  std::string name;  ///< "operation/input"
+};
+
+/// A possible transfer: the output of `producer` is input `consumer_input`
+/// of operation `consumer`, so a robot of the producer may keep its grasp.
+struct Transfer {
+  int producer = -1;
+  int consumer = -1;
+  int consumer_input = -1;
+};
+
+/// A part placed in an assembly frame.
+struct PlacedPart {
+  int part = -1;
+  Pose pose = Pose::Identity();
+};
+
+struct Problem {
+  std::string path;  ///< the problem file as given
+  std::string units = "m";
+  RobotModel robot;
+  int robot_count = 0;
+  std::vector<Part> parts;
+  std::vector<Operation> operations;
+  Environment environment;
+  Sampling sampling;
+  std::vector<Variable> variables;  ///< one per operation input, in file order
+  std::vector<Transfer> transfers;  ///< one per consumed output, in producer order
+
+  int find_part(const std::string& name) const;
+  /// The parts of input `input` of operation `op`, placed in op's output frame.
+  std::vector<PlacedPart> input_parts(int op, int input) const;
+  /// The parts of the output of `op`, placed in its output frame.
+  std::vector<PlacedPart> output_parts(int op) const;
+};
+
+struct LoadOptions {
+  /// Extra directories searched for package:// URIs (before TEAMGRASP_PACKAGE_PATH).
+  std::vector<std::string> package_path;
+};
+
+/// Loads and validates a problem file; relative paths inside it are relative
+/// to its folder. Throws InputError naming the file, the JSON pointer and the
+/// value for every error.
+Problem load_problem(const std::string& path, const LoadOptions& options = {});
+
+}  // namespace teamgrasp::formats

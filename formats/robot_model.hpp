@@ -1,0 +1,96 @@
+#pragma once
+/// \file The robot model: a URDF (through urdfdom) restricted to the subtree
+/// of a planar mobile base, with a named arm chain and a parallel-jaw gripper.
+///
+/// A RobotModel is immutable after loading and safe to share between threads.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "formats/geometry.hpp"
+#include "formats/pose.hpp"
+
+namespace teamgrasp::formats {
+
+enum class JointType { Fixed, Revolute, Continuous, Prismatic };
+const char* to_string(JointType t);
+
+/// A joint of the model. `origin` is the child link frame relative to the
+/// parent link frame at zero joint value, `axis` is a unit vector in the
+/// joint (child) frame, as in URDF.
+struct Joint {
+  std::string name;
+  JointType type = JointType::Fixed;
+  int parent_link = -1;
+  int child_link = -1;
+  Pose origin = Pose::Identity();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  double lower = 0, upper = 0;  ///< limits (rad or m); +-pi for continuous joints
+};
+
+/// A link with its collision shapes, each placed in the link frame.
+struct Link {
+  std::string name;
+  int parent_joint = -1;  ///< -1 for the base link
+  std::vector<Shape> collisions;
+};
+
+/// What the problem file says about the robot, with the JSON pointers of
+/// each field so that errors can name them.
+struct RobotSpec {
+  std::string problem_file;               ///< for error messages
+  std::string urdf_path;                  ///< resolved path of the URDF
+  std::string base_link, base_pointer;    ///< planar base link
+  std::string arm_root, root_pointer;     ///< first link of the arm chain
+  std::string arm_tip, tip_pointer;       ///< last link of the arm chain
+  Pose tool_frame = Pose::Identity();     ///< tool point in the tip frame
+  double opening_min = 0, opening_max = 0;
+  std::string opening_pointer;
+  std::vector<std::string> finger_joints;  ///< prismatic finger joints (may be empty)
+  std::string fingers_pointer;
+  std::vector<std::string> package_path;  ///< directories searched for package:// URIs
+};
+
+/// The loaded robot. Links and joints are restricted to the subtree of the
+/// base link and sorted so that a joint always comes after the joint of its
+/// parent link (links[0] is the base link).
+struct RobotModel {
+  std::string name;
+  std::string urdf_path;
+  std::vector<Link> links;
+  std::vector<Joint> joints;
+  int arm_root_link = -1;
+  int tip_link = -1;
+  /// Indices into `joints` of the movable joints from the arm root to the tip.
+  std::vector<int> arm_joints;
+  /// Indices into `joints` of every joint (fixed ones too) from the base link
+  /// to the tip, in order.
+  std::vector<int> chain_joints;
+  std::vector<int> finger_joints;
+  Pose tool_frame = Pose::Identity();
+  double opening_min = 0, opening_max = 0;
+
+  int dof() const { return static_cast<int>(arm_joints.size()); }
+  /// Index of the link or joint with that name, -1 when absent.
+  int find_link(const std::string& name) const;
+  int find_joint(const std::string& name) const;
+  /// Value of every joint for an arm configuration `q` (size dof()) and a
+  /// gripper opening: arm joints from q, finger joints from the opening,
+  /// every other joint at 0 clamped into its limits.
+  std::vector<double> joint_values(const double* q, double opening) const;
+  /// Whether every arm joint of q lies within its limits (+- tol).
+  bool within_limits(const double* q, double tol = 0) const;
+};
+
+/// Loads and checks a robot. Throws InputError naming the URDF for a file
+/// that cannot be read or parsed, or a mesh that cannot be resolved; naming
+/// the problem file and the field's pointer for a base link, root, tip,
+/// finger joint or opening that does not fit the URDF.
+RobotModel load_robot(const RobotSpec& spec);
+
+/// Resolves a URDF mesh URI (package://, file://, absolute or relative to
+/// `urdf_dir`) against the search path; returns "" when nothing exists.
+std::string resolve_mesh_uri(const std::string& uri, const std::string& urdf_dir,
+                             const std::vector<std::string>& package_path);
+
+}  // namespace teamgrasp::formats

@@ -1,0 +1,7 @@
+# The online planner. It links nothing of the geometry stack (checked in the
+# top-level CMakeLists.txt and by the planner_isolation test).
+add_library(teamgrasp_planner STATIC
+  bitset.cpp
+)
+add_library(teamgrasp::planner ALIAS teamgrasp_planner)
+target_include_directories(teamgrasp_planner PUBLIC ${PROJECT_SOURCE_DIR})

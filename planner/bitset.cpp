@@ -1,0 +1,70 @@
+#include "planner/bitset.hpp"
+
+namespace teamgrasp::planner {
+
+Bitset::Bitset(std::size_t n, bool value)
+    : words_((n + kWordBits - 1) / kWordBits, value ? ~Word{0} : Word{0}), size_(n) {
+  clear_padding();
+}
+
+void Bitset::clear_padding() {
+  const std::size_t tail = size_ % kWordBits;
+  if (tail && !words_.empty()) words_.back() &= (Word{1} << tail) - 1;
+}
+
+void Bitset::set_all() {
+  for (auto& w : words_) w = ~Word{0};
+  clear_padding();
+}
+
+void Bitset::reset_all() {
+  for (auto& w : words_) w = 0;
+}
+
+std::size_t Bitset::count() const {
+  std::size_t c = 0;
+  for (Word w : words_) c += static_cast<std::size_t>(std::popcount(w));
+  return c;
+}
+
+bool Bitset::any() const {
+  for (Word w : words_)
+    if (w) return true;
+  return false;
+}
+
+std::size_t Bitset::find_next(std::size_t from) const {
+  if (from >= size_) return size_;
+  std::size_t wi = from / kWordBits;
+  Word w = words_[wi] & (~Word{0} << (from % kWordBits));
+  while (true) {
+    if (w) {
+      const std::size_t i = wi * kWordBits + static_cast<std::size_t>(std::countr_zero(w));
+      return i < size_ ? i : size_;
+    }
+    if (++wi >= words_.size()) return size_;
+    w = words_[wi];
+  }
+}
+
+bool Bitset::and_with(const Word* other) {
+  Word acc = 0;
+  for (std::size_t i = 0; i < words_.size(); ++i) {
+    words_[i] &= other[i];
+    acc |= words_[i];
+  }
+  return acc != 0;
+}
+
+void Bitset::or_with(const Bitset& other) {
+  for (std::size_t i = 0; i < words_.size(); ++i) words_[i] |= other.words_[i];
+}
+
+std::string Bitset::to_string() const {
+  std::string s(size_, '0');
+  for (std::size_t i = 0; i < size_; ++i)
+    if (test(i)) s[i] = '1';
+  return s;
+}
+
+}  // namespace teamgrasp::planner

@@ -1,0 +1,41 @@
+find_package(GTest REQUIRED)
+find_package(orocos_kdl REQUIRED)   # independent oracle for kinematics
+find_package(fcl REQUIRED)          # independent oracle for geometry
+include(GoogleTest)
+
+add_library(teamgrasp_testutil STATIC testutil.cpp)
+target_include_directories(teamgrasp_testutil PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(teamgrasp_testutil PUBLIC
+  TEAMGRASP_BIN="$<TARGET_FILE:teamgrasp>"
+  TEAMGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(teamgrasp_testutil PUBLIC GTest::gtest nlohmann_json::nlohmann_json)
+
+function(teamgrasp_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE teamgrasp_testutil GTest::gtest_main)
+  add_dependencies(${name} teamgrasp)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endfunction()
+
+teamgrasp_test(test_problem formats/test_problem.cpp formats/test_bad_inputs.cpp)
+target_link_libraries(test_problem PRIVATE teamgrasp_formats)
+
+teamgrasp_test(test_robot_model formats/test_robot_model.cpp)
+target_link_libraries(test_robot_model PRIVATE teamgrasp_formats)
+
+teamgrasp_test(test_kinematics precompute/test_kinematics.cpp)
+target_link_libraries(test_kinematics PRIVATE teamgrasp_precompute ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
+target_include_directories(test_kinematics PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+
+teamgrasp_test(test_chair examples/test_chair.cpp)
+target_link_libraries(test_chair PRIVATE teamgrasp_formats fcl)
+
+teamgrasp_test(test_bitset planner/test_bitset.cpp)
+target_link_libraries(test_bitset PRIVATE teamgrasp_planner)
+
+# The planner links alone: a program that uses only teamgrasp_planner must not
+# pull in Embree, OctoMap, Ceres or assimp.
+add_executable(planner_isolation planner/planner_isolation.cpp)
+target_link_libraries(planner_isolation PRIVATE teamgrasp_planner)
+add_test(NAME planner_links_no_geometry_stack
+  COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:planner_isolation> -P ${CMAKE_CURRENT_SOURCE_DIR}/planner/check_isolation.cmake)

@@ -1,0 +1,110 @@
+// The chair makes physical sense, checked with FCL as an independent oracle:
+// no two parts interpenetrate, the inputs of every operation touch where they
+// are fastened, and every operation holds its assembly above the floor.
+#include <gtest/gtest.h>
+
+#include <fcl/narrowphase/collision.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+
+#include <memory>
+
+#include "formats/problem.hpp"
+#include "testutil.hpp"
+
+using namespace teamgrasp::formats;
+
+namespace {
+
+// FCL object of a part's shape, grown (delta > 0) or shrunk (delta < 0).
+std::unique_ptr<fcl::CollisionObjectd> make_object(const Shape& s, const Pose& world, double delta) {
+  std::shared_ptr<fcl::CollisionGeometryd> g;
+  if (s.kind == Shape::Kind::Box) {
+    const Eigen::Vector3d sz = s.size + Eigen::Vector3d::Constant(2 * delta);
+    g = std::make_shared<fcl::Boxd>(sz.x(), sz.y(), sz.z());
+  } else if (s.kind == Shape::Kind::Cylinder) {
+    g = std::make_shared<fcl::Cylinderd>(s.radius + delta, s.length + 2 * delta);
+  } else {
+    ADD_FAILURE() << "the chair uses boxes and cylinders only";
+    return nullptr;
+  }
+  const Pose p = world * s.pose;
+  return std::make_unique<fcl::CollisionObjectd>(g, fcl::Transform3d(p.matrix()));
+}
+
+bool collide(const Part& a, const Pose& pa, const Part& b, const Pose& pb, double delta) {
+  for (const auto& sa : a.shapes)
+    for (const auto& sb : b.shapes) {
+      auto oa = make_object(sa, pa, delta);
+      auto ob = make_object(sb, pb, delta);
+      fcl::CollisionRequestd req;
+      fcl::CollisionResultd res;
+      fcl::collide(oa.get(), ob.get(), req, res);
+      if (res.isCollision()) return true;
+    }
+  return false;
+}
+
+class Chair : public ::testing::Test {
+ protected:
+  Problem pb = load_problem(teamgrasp::test::source_path("examples/chair/problem.json"));
+};
+
+TEST_F(Chair, NoTwoPartsInterpenetrate) {
+  const auto parts = pb.output_parts(2);
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    for (std::size_t j = i + 1; j < parts.size(); ++j)
+      EXPECT_FALSE(collide(pb.parts[parts[i].part], parts[i].pose, pb.parts[parts[j].part], parts[j].pose, -1e-4))
+          << pb.parts[parts[i].part].name << " and " << pb.parts[parts[j].part].name << " interpenetrate";
+}
+
+TEST_F(Chair, InputsTouchWhereFastened) {
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    const auto& op = pb.operations[o];
+    // Every input touches (within 0.1 mm) some other input of its operation.
+    for (std::size_t a = 0; a < op.inputs.size(); ++a) {
+      bool touches = false;
+      for (std::size_t b = 0; b < op.inputs.size() && !touches; ++b) {
+        if (a == b) continue;
+        for (const auto& pa : pb.input_parts(o, a))
+          for (const auto& pbp : pb.input_parts(o, b))
+            touches = touches || collide(pb.parts[pa.part], pa.pose, pb.parts[pbp.part], pbp.pose, 1e-4);
+      }
+      EXPECT_TRUE(touches) << op.name << ": input " << op.inputs[a] << " touches no other input";
+    }
+  }
+  // Each screw sits against a side, where it is driven.
+  const int left = pb.find_part("left_side"), right = pb.find_part("right_side");
+  for (const auto& p : pb.output_parts(2)) {
+    if (pb.parts[p.part].name.rfind("screw", 0) != 0) continue;
+    bool on_side = false;
+    for (const auto& q : pb.output_parts(2))
+      if (q.part == left || q.part == right)
+        on_side = on_side || collide(pb.parts[p.part], p.pose, pb.parts[q.part], q.pose, 1e-4);
+    EXPECT_TRUE(on_side) << pb.parts[p.part].name;
+  }
+}
+
+TEST_F(Chair, EveryOperationAboveTheFloor) {
+  for (std::size_t o = 0; o < pb.operations.size(); ++o)
+    for (const auto& p : pb.output_parts(o))
+      for (const auto& s : pb.parts[p.part].shapes) {
+        Shape placed = s;
+        placed.pose = pb.operations[o].pose * p.pose * s.pose;
+        Eigen::Vector3d lo, hi;
+        shape_bounds(placed, lo, hi);
+        EXPECT_GT(lo.z(), 0.0) << pb.operations[o].name << ": " << pb.parts[p.part].name;
+      }
+}
+
+TEST_F(Chair, PartSizesAreTheSundvikFigures) {
+  const auto& back = pb.parts[pb.find_part("back")].shapes[0].size;
+  EXPECT_DOUBLE_EQ(back.x() * back.y() * back.z(), 0.200 * 0.175 * 0.020);
+  const auto& seat = pb.parts[pb.find_part("seat")].shapes[0].size;
+  EXPECT_DOUBLE_EQ(seat.x() * seat.y() * seat.z(), 0.290 * 0.280 * 0.060);
+  const auto& screw = pb.parts[pb.find_part("screw_1")].shapes[0];
+  EXPECT_DOUBLE_EQ(screw.radius, 0.005);
+  EXPECT_DOUBLE_EQ(screw.length, 0.050);
+}
+
+}  // namespace

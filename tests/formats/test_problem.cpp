@@ -1,0 +1,119 @@
+// Problem parsing: the chair, meshes through assimp, derived variables and transfers.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "formats/error.hpp"
+#include "formats/problem.hpp"
+#include "testutil.hpp"
+
+namespace fs = std::filesystem;
+using namespace teamgrasp::formats;
+using teamgrasp::test::source_path;
+
+namespace {
+
+TEST(Problem, LoadsTheChair) {
+  const Problem pb = load_problem(source_path("examples/chair/problem.json"));
+  EXPECT_EQ(pb.robot_count, 4);
+  EXPECT_EQ(pb.parts.size(), 8u);
+  EXPECT_EQ(pb.operations.size(), 3u);
+  EXPECT_EQ(pb.variables.size(), 10u);
+  ASSERT_EQ(pb.transfers.size(), 2u);
+  EXPECT_EQ(pb.transfers[0].producer, 0);
+  EXPECT_EQ(pb.transfers[0].consumer, 1);
+  EXPECT_EQ(pb.transfers[1].producer, 1);
+  EXPECT_EQ(pb.transfers[1].consumer, 2);
+  EXPECT_EQ(pb.variables[3].name, "seat_to_A1/A1");
+  EXPECT_EQ(pb.robot.dof(), 5);
+  EXPECT_EQ(pb.parts[0].shapes.size(), 4u);
+  EXPECT_EQ(pb.parts[4].shapes[0].kind, Shape::Kind::Cylinder);
+  EXPECT_TRUE(pb.environment.floor);
+  EXPECT_DOUBLE_EQ(pb.sampling.base_spacing, 0.05);
+}
+
+TEST(Problem, AssemblyPartsComposePoses) {
+  const Problem pb = load_problem(source_path("examples/chair/problem.json"));
+  // Operation 3's first input is A2: left side, back, screw 1, seat, screw 2.
+  const auto parts = pb.input_parts(2, 0);
+  ASSERT_EQ(parts.size(), 5u);
+  EXPECT_EQ(pb.parts[parts[0].part].name, "left_side");
+  EXPECT_EQ(pb.parts[parts[3].part].name, "seat");
+  EXPECT_NEAR(parts[0].pose.translation().y(), 0.1025, 1e-12);
+  EXPECT_NEAR(parts[3].pose.translation().z(), 0.305, 1e-12);
+  EXPECT_EQ(pb.output_parts(2).size(), 8u);
+}
+
+TEST(Problem, MeshPartsThroughAssimp) {
+  const std::string dir = teamgrasp::test::make_temp_dir("mesh");
+  fs::create_directories(dir + "/robots/youbot");
+  fs::copy_file(source_path("examples/robots/youbot/youbot.urdf"), dir + "/robots/youbot/youbot.urdf");
+  fs::create_directories(dir + "/chair");
+  fs::copy_file(source_path("tests/data/realstyle/youbot_description/meshes/arm_link_1.stl"), dir + "/chair/block.stl");
+  fs::copy_file(source_path("tests/data/realstyle/youbot_description/meshes/palm.obj"), dir + "/chair/palm.obj");
+  auto doc = teamgrasp::test::read_json(source_path("examples/chair/problem.json"));
+  doc["parts"][2] = {{"name", "back"}, {"mesh", "block.stl"}};
+  doc["parts"][3] = {{"name", "seat"}, {"mesh", {{"file", "palm.obj"}, {"scale", 2.0}, {"pose", {0, 0, 0.1, 0, 0, 0}}}}};
+  teamgrasp::test::write_text(dir + "/chair/problem.json", doc.dump());
+  const Problem pb = load_problem(dir + "/chair/problem.json");
+  ASSERT_EQ(pb.parts[2].shapes.size(), 1u);
+  EXPECT_EQ(pb.parts[2].shapes[0].kind, Shape::Kind::Mesh);
+  EXPECT_EQ(pb.parts[2].shapes[0].mesh->triangles.size(), 12u);
+  Eigen::Vector3d lo, hi;
+  shape_bounds(pb.parts[3].shapes[0], lo, hi);
+  EXPECT_NEAR(hi.x() - lo.x(), 2 * 0.04, 1e-6);  // assimp stores floats
+  EXPECT_NEAR(0.5 * (hi.z() + lo.z()), 0.1, 1e-6);
+  fs::remove_all(dir);
+}
+
+TEST(Problem, ErrorCarriesFileAndPointer) {
+  const std::string dir = teamgrasp::test::make_temp_dir("ptr");
+  fs::create_directories(dir + "/robots/youbot");
+  fs::copy_file(source_path("examples/robots/youbot/youbot.urdf"), dir + "/robots/youbot/youbot.urdf");
+  fs::create_directories(dir + "/chair");
+  auto doc = teamgrasp::test::read_json(source_path("examples/chair/problem.json"));
+  doc["operations"][2]["inputs"][1] = "A7";
+  teamgrasp::test::write_text(dir + "/chair/problem.json", doc.dump());
+  try {
+    load_problem(dir + "/chair/problem.json");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), dir + "/chair/problem.json");
+    EXPECT_EQ(e.pointer(), "/operations/2/inputs/1");
+    EXPECT_EQ(e.message(), "\"A7\" is neither a part nor the output of an earlier operation");
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Pose, RpyRoundTrip) {
+  const std::array<double, 6> v{0.1, -0.2, 0.3, 0.4, -0.5, 0.6};
+  const auto back = xyzrpy_from_pose(pose_from_xyzrpy(v));
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(back[k], v[k], 1e-12);
+  // URDF order: yaw applied last.
+  const Pose p = pose_from_xyzrpy({0, 0, 0, 0, 0, M_PI / 2});
+  EXPECT_NEAR((p.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 0, 1e-12);
+}
+
+TEST(CheckCommand, ChairSummaryJson) {
+  const auto r = teamgrasp::test::run_cli("check --json " + source_path("examples/chair/problem.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["variables"], 10);
+  EXPECT_EQ(j["transfers"], 2);
+  EXPECT_EQ(j["robots"]["count"], 4);
+  EXPECT_EQ(j["robots"]["dof"], 5);
+  EXPECT_EQ(j["operations"].size(), 3u);
+  EXPECT_EQ(j["parts"].size(), 8u);
+  EXPECT_EQ(j["operations"][2]["robots_needed"], 4);
+  EXPECT_EQ(j["robots"]["joints"][1]["name"], "arm_joint_2");
+}
+
+TEST(CheckCommand, ChairSummaryText) {
+  const auto r = teamgrasp::test::run_cli("check " + source_path("examples/chair/problem.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("variables   10"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("transfers   2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("arm_joint_5"), std::string::npos) << r.output;
+}
+
+}  // namespace
