@@ -1,6 +1,9 @@
 add_executable(teamgrasp
   main.cpp
+  common.cpp
   cmd_check.cpp
+  cmd_precompute.cpp
+  cmd_inspect.cpp
 )
 target_link_libraries(teamgrasp PRIVATE teamgrasp_formats teamgrasp_precompute teamgrasp_planner
   CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "formats/cache.hpp"
 #include "formats/error.hpp"
 
 int main(int argc, char** argv) {
@@ -11,6 +12,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("teamgrasp 0.1.0"));
   const auto run_check = add_check(app);
+  const auto run_precompute = add_precompute(app);
+  const auto run_inspect = add_inspect(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -19,7 +22,12 @@ int main(int argc, char** argv) {
   }
   try {
     if (app.got_subcommand("check")) return run_check();
+    if (app.got_subcommand("precompute")) return run_precompute();
+    if (app.got_subcommand("inspect")) return run_inspect();
   } catch (const teamgrasp::formats::InputError& e) {
+    std::cerr << "teamgrasp: error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const teamgrasp::formats::CacheError& e) {
     std::cerr << "teamgrasp: error: " << e.what() << "\n";
     return kBadInput;
   } catch (const std::exception& e) {

@@ -1,3 +1,10 @@
+# The cache reader/writer depends on the standard library only, so that the
+# online planner can link it alone (teamgrasp_cache); the rest of the file
+# formats (problem JSON, URDF, meshes) form teamgrasp_formats.
+add_library(teamgrasp_cache STATIC cache.cpp)
+add_library(teamgrasp::cache ALIAS teamgrasp_cache)
+target_include_directories(teamgrasp_cache PUBLIC ${PROJECT_SOURCE_DIR})
+
 add_library(teamgrasp_formats STATIC
   error.cpp
   pose.cpp
@@ -9,5 +16,5 @@ add_library(teamgrasp_formats STATIC
 add_library(teamgrasp::formats ALIAS teamgrasp_formats)
 target_include_directories(teamgrasp_formats PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teamgrasp_formats
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen teamgrasp_cache
   PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp)

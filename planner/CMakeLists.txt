@@ -5,3 +5,4 @@ add_library(teamgrasp_planner STATIC
 )
 add_library(teamgrasp::planner ALIAS teamgrasp_planner)
 target_include_directories(teamgrasp_planner PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(teamgrasp_planner PUBLIC teamgrasp_cache)

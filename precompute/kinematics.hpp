@@ -59,13 +59,19 @@ class ArmKinematics {
   /// Tip frames in the base link frame for every configuration (no tool, no base).
   void tip_in_base(const ConfigBatch& batch, PoseBatch& out) const;
 
- private:
+  /// One movable joint with the fixed transform that precedes it.
   struct Segment {
-    Eigen::Matrix3d R;       // fixed rotation before the joint
-    Eigen::Vector3d t;       // fixed translation before the joint
-    Eigen::Vector3d axis;    // joint axis in the joint frame
+    Eigen::Matrix3d R;       ///< fixed rotation before the joint
+    Eigen::Vector3d t;       ///< fixed translation before the joint
+    Eigen::Vector3d axis;    ///< joint axis in the joint frame (unit)
     bool prismatic = false;
   };
+  const std::vector<Segment>& segments() const { return segments_; }
+  /// Fixed transform after the last movable joint, up to the tip link.
+  const Pose& tail() const { return tail_; }
+  const Pose& tool() const { return tool_; }
+
+ private:
   void batch(const ConfigBatch& b, PoseBatch& out, bool world) const;
   std::vector<Segment> segments_;
   Pose tail_ = Pose::Identity();  // fixed joints after the last movable one

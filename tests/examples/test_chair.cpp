@@ -73,16 +73,25 @@ TEST_F(Chair, InputsTouchWhereFastened) {
       EXPECT_TRUE(touches) << op.name << ": input " << op.inputs[a] << " touches no other input";
     }
   }
-  // Each screw sits against a side, where it is driven.
-  const int left = pb.find_part("left_side"), right = pb.find_part("right_side");
-  for (const auto& p : pb.output_parts(2)) {
-    if (pb.parts[p.part].name.rfind("screw", 0) != 0) continue;
-    bool on_side = false;
-    for (const auto& q : pb.output_parts(2))
-      if (q.part == left || q.part == right)
-        on_side = on_side || collide(pb.parts[p.part], p.pose, pb.parts[q.part], q.pose, 1e-4);
-    EXPECT_TRUE(on_side) << pb.parts[p.part].name;
-  }
+  // Each screw sits where it is driven: screws 1 and 3 against a rear leg,
+  // screws 2 and 4 on the seat, above a seat rail of a side.
+  auto touching = [&](const char* a, const char* b) {
+    const auto parts = pb.output_parts(2);
+    for (const auto& p : parts)
+      for (const auto& q : parts)
+        if (pb.parts[p.part].name == a && pb.parts[q.part].name == b &&
+            collide(pb.parts[p.part], p.pose, pb.parts[q.part], q.pose, 1e-4))
+          return true;
+    return false;
+  };
+  EXPECT_TRUE(touching("screw_1", "left_side"));
+  EXPECT_TRUE(touching("screw_3", "right_side"));
+  EXPECT_TRUE(touching("screw_2", "seat"));
+  EXPECT_TRUE(touching("screw_4", "seat"));
+  EXPECT_TRUE(touching("seat", "left_side"));
+  EXPECT_TRUE(touching("seat", "right_side"));
+  EXPECT_TRUE(touching("back", "left_side"));
+  EXPECT_TRUE(touching("back", "right_side"));
 }
 
 TEST_F(Chair, EveryOperationAboveTheFloor) {

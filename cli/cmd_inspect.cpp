@@ -1,0 +1,134 @@
+// `teamgrasp inspect CACHE.tgc [--verify] [--json]`: what a cache file holds.
+#include <CLI/CLI.hpp>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "cli/common.hpp"
+#include "formats/cache.hpp"
+
+namespace teamgrasp::cli {
+
+namespace {
+struct InspectArgs {
+  std::string cache;
+  bool verify = false, json = false;
+};
+}  // namespace
+
+std::function<int()> add_inspect(CLI::App& app) {
+  auto a = std::make_shared<InspectArgs>();
+  auto* cmd = app.add_subcommand("inspect", "Print the header, sections and per-variable value counts of a cache file");
+  cmd->add_option("cache", a->cache, "cache file (.tgc)")->required();
+  cmd->add_flag("--verify", a->verify, "recompute every section checksum; fail naming each corrupt section");
+  cmd->add_flag("--json", a->json, "print one JSON object");
+  return [a]() -> int {
+    using namespace formats::cache;
+    formats::CacheReader r;
+    try {
+      r = formats::CacheReader::open(a->cache, false);
+    } catch (const formats::CacheError& e) {
+      std::cerr << "teamgrasp: error: " << e.what() << "\n";
+      return kBadInput;
+    }
+    std::vector<std::string> bad;
+    if (a->verify) bad = r.failed_checksums();
+    auto is_bad = [&](Section k) {
+      for (const auto& b : bad)
+        if (b == to_string(k)) return true;
+      return false;
+    };
+    const auto& h = r.header();
+    std::vector<VariableRecord> vars;
+    std::string var_error;
+    try {
+      const auto span = r.array<VariableRecord>(Section::Variables);
+      vars.assign(span.begin(), span.end());
+    } catch (const formats::CacheError& e) {
+      var_error = e.what();
+    }
+    std::size_t grasps = 0, values = 0;
+    if (r.has(Section::GraspPart)) grasps = r.section(Section::GraspPart).size / 4;
+    if (r.has(Section::ValuePart)) values = r.section(Section::ValuePart).size / 4;
+
+    if (a->json) {
+      nlohmann::json j;
+      j["file"] = r.path();
+      j["version"] = h.version;
+      j["input_hash"] = hex64(h.input_hash);
+      j["file_size"] = r.file_size();
+      j["sections"] = nlohmann::json::array();
+      for (const auto& s : r.sections()) {
+        nlohmann::json e{{"kind", to_string(s.kind)}, {"id", static_cast<std::uint32_t>(s.kind)}, {"offset", s.offset},
+                         {"size", s.size}, {"checksum", hex64(s.checksum)}};
+        if (a->verify) e["ok"] = !is_bad(s.kind);
+        j["sections"].push_back(e);
+      }
+      j["variables"] = nlohmann::json::array();
+      for (std::size_t v = 0; v < vars.size(); ++v) {
+        const std::string name = r.has(Section::Meta) ? r.meta("variable." + std::to_string(v)) : "";
+        const auto slash = name.find('/');
+        j["variables"].push_back({{"name", name},
+                                  {"operation", slash == std::string::npos ? std::to_string(vars[v].operation) : name.substr(0, slash)},
+                                  {"input", slash == std::string::npos ? std::to_string(vars[v].input) : name.substr(slash + 1)},
+                                  {"operation_index", vars[v].operation},
+                                  {"input_index", vars[v].input},
+                                  {"values", vars[v].value_count}});
+      }
+      j["grasps"] = grasps;
+      j["values"] = values;
+      if (a->verify) j["verified"] = bad.empty();
+      if (r.has(Section::Meta)) {
+        nlohmann::json m;
+        std::string_view t = r.text(Section::Meta);
+        std::size_t pos = 0;
+        while (pos < t.size()) {
+          std::size_t end = t.find('\n', pos);
+          if (end == std::string_view::npos) end = t.size();
+          const std::string line(t.substr(pos, end - pos));
+          const auto eq = line.find('=');
+          if (eq != std::string::npos && line.rfind("variable.", 0) != 0) m[line.substr(0, eq)] = line.substr(eq + 1);
+          pos = end + 1;
+        }
+        j["meta"] = m;
+      }
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << "cache       " << r.path() << "\n";
+      std::cout << "format      version " << h.version << ", " << r.file_size() << " bytes, input hash "
+                << hex64(h.input_hash) << "\n";
+      if (r.has(Section::Meta))
+        std::cout << "made from   " << r.meta("problem") << " (" << r.meta("resolution") << ", seed " << r.meta("seed")
+                  << ")\n";
+      std::cout << "sections    " << r.sections().size() << "\n";
+      for (const auto& s : r.sections()) {
+        std::cout << "            " << std::left << std::setw(15) << to_string(s.kind) << std::right << " @"
+                  << std::setw(10) << s.offset << std::setw(12) << s.size << " B  " << hex64(s.checksum);
+        if (a->verify) std::cout << (is_bad(s.kind) ? "  CORRUPT" : "  ok");
+        std::cout << "\n";
+      }
+      std::cout << "grasps      " << grasps << "\nvalues      " << values << "\n";
+      std::cout << "variables   " << vars.size() << "\n";
+      for (std::size_t v = 0; v < vars.size(); ++v)
+        std::cout << "            " << std::left << std::setw(32)
+                  << (r.has(Section::Meta) ? r.meta("variable." + std::to_string(v)) : std::to_string(v)) << std::right
+                  << std::setw(8) << vars[v].value_count << " values\n";
+    }
+    if (!bad.empty()) {
+      std::string list;
+      for (const auto& b : bad) list += (list.empty() ? "" : ", ") + b;
+      std::cerr << "teamgrasp: error: " << r.path() << ": checksum mismatch in section(s) " << list
+                << " (the file is corrupt)\n";
+      return kBadInput;
+    }
+    if (!var_error.empty()) {
+      std::cerr << "teamgrasp: error: " << var_error << "\n";
+      return kBadInput;
+    }
+    return kOk;
+  };
+}
+
+}  // namespace teamgrasp::cli

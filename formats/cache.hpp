@@ -1,0 +1,161 @@
+#pragma once
+/// \file The cache file ("robot-part database"): a versioned, checksummed,
+/// 64-byte-aligned little-endian container of typed sections, documented byte
+/// for byte in formats/README.md.
+///
+/// This header and cache.cpp depend on the standard library only, so that the
+/// online planner can link the reader alone. A CacheReader memory-maps the
+/// file; the views it hands out live as long as the reader. A reader is
+/// immutable after open() and safe to share between threads.
+#include <cstddef>
+#include <cstring>
+#include <stdexcept>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace teamgrasp::formats {
+
+namespace cache {
+
+inline constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
+inline constexpr std::uint32_t kVersion = 1;
+inline constexpr std::size_t kAlignment = 64;
+
+/// Section kinds. Numbers are part of the format; never reuse one.
+enum class Section : std::uint32_t {
+  Meta = 1,          ///< UTF-8 text, one "key=value" per line
+  Operations = 2,    ///< OperationRecord[operations]
+  Variables = 3,     ///< VariableRecord[variables]
+  GraspPart = 4,     ///< u32[grasps]: part index of each grasp
+  GraspPose = 5,     ///< f64[grasps][12]: tool frame in the part frame, R row-major then t
+  GraspWidth = 6,    ///< f64[grasps]: jaw width (m)
+  GraspQuality = 7,  ///< f64[grasps]
+  ValuePart = 8,     ///< u32[values]: part grasped
+  ValueGrasp = 9,    ///< u32[values]: global grasp id
+  ValueBase = 10,    ///< f64[3][values]: all x, then all y, then all yaw
+  ValueJoints = 11,  ///< f64[values][dof]: arm joints, value-major
+  ValueOpening = 12, ///< f64[values]: gripper opening (m)
+  ValueQuality = 13, ///< f64[values]
+  // 14 and above: pair tables, transfer keys, regrasp graph (next format revision).
+};
+const char* to_string(Section s);
+
+#pragma pack(push, 1)
+struct Header {
+  char magic[8];
+  std::uint32_t version;
+  std::uint32_t section_count;
+  std::uint64_t input_hash;      ///< hash of the canonical inputs
+  std::uint64_t file_size;
+  std::uint64_t table_checksum;  ///< checksum of the section table
+  std::uint8_t reserved[24];
+};
+struct SectionEntry {
+  std::uint32_t kind;
+  std::uint32_t flags;  ///< 0
+  std::uint64_t offset; ///< from the start of the file, multiple of 64
+  std::uint64_t size;   ///< bytes, without padding
+  std::uint64_t checksum;
+};
+struct OperationRecord {
+  std::uint32_t first_variable;
+  std::uint32_t variable_count;
+  std::int32_t consumer_operation;  ///< operation that consumes the output, -1 for the last
+  std::int32_t consumer_input;      ///< its input index, -1 for the last
+};
+struct VariableRecord {
+  std::uint32_t operation;
+  std::uint32_t input;
+  std::uint64_t first_value;         ///< index into the value arrays
+  std::uint64_t value_count;
+  std::int32_t producer_operation;   ///< operation whose output this input is, -1 for a part
+  std::uint32_t reserved;
+};
+#pragma pack(pop)
+static_assert(sizeof(Header) == 64);
+static_assert(sizeof(SectionEntry) == 32);
+static_assert(sizeof(OperationRecord) == 16);
+static_assert(sizeof(VariableRecord) == 32);
+
+/// The format's 64-bit checksum (documented in formats/README.md).
+std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed = 0);
+
+}  // namespace cache
+
+/// Bad or unreadable cache file: the message names the file and what is wrong.
+class CacheError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Collects sections and writes them atomically (temporary file + rename).
+class CacheWriter {
+ public:
+  void add(cache::Section kind, std::vector<std::uint8_t> bytes);
+  template <class T>
+  void add_array(cache::Section kind, const std::vector<T>& v) {
+    std::vector<std::uint8_t> b(v.size() * sizeof(T));
+    if (!b.empty()) std::memcpy(b.data(), v.data(), b.size());
+    add(kind, std::move(b));
+  }
+  void add_text(cache::Section kind, const std::string& text);
+  /// Writes `path` (via `path`.tmp.PID, then rename). Throws CacheError.
+  void write(const std::string& path, std::uint64_t input_hash) const;
+
+ private:
+  std::vector<std::pair<cache::Section, std::vector<std::uint8_t>>> sections_;
+};
+
+/// One section as the reader sees it.
+struct SectionView {
+  cache::Section kind;
+  std::uint64_t offset, size, checksum;
+  const std::uint8_t* data;
+};
+
+class CacheReader {
+ public:
+  CacheReader() = default;
+  ~CacheReader();
+  CacheReader(const CacheReader&) = delete;
+  CacheReader& operator=(const CacheReader&) = delete;
+  CacheReader(CacheReader&& o) noexcept;
+  CacheReader& operator=(CacheReader&& o) noexcept;
+
+  /// Maps and checks the file: magic, version, sizes, offsets, alignment, the
+  /// section table and (when verify_checksums) every section's checksum.
+  static CacheReader open(const std::string& path, bool verify_checksums = true);
+
+  const std::string& path() const { return path_; }
+  const cache::Header& header() const { return *reinterpret_cast<const cache::Header*>(base_); }
+  const std::vector<SectionView>& sections() const { return sections_; }
+  std::uint64_t file_size() const { return size_; }
+  /// Names of the sections whose stored checksum does not match their bytes.
+  std::vector<std::string> failed_checksums() const;
+
+  bool has(cache::Section kind) const;
+  const SectionView& section(cache::Section kind) const;  ///< throws CacheError when missing
+  /// The section as an array of T; throws CacheError when its size is not a multiple.
+  template <class T>
+  std::span<const T> array(cache::Section kind) const {
+    const SectionView& s = section(kind);
+    if (s.size % sizeof(T) != 0) fail_size(kind, sizeof(T));
+    return {reinterpret_cast<const T*>(s.data), static_cast<std::size_t>(s.size / sizeof(T))};
+  }
+  std::string_view text(cache::Section kind) const;
+  /// Value of "key=value" in the Meta section, or "" when absent.
+  std::string meta(const std::string& key) const;
+
+ private:
+  [[noreturn]] void fail_size(cache::Section kind, std::size_t elem) const;
+  std::string path_;
+  const std::uint8_t* base_ = nullptr;
+  std::size_t size_ = 0;
+  std::vector<SectionView> sections_;
+};
+
+}  // namespace teamgrasp::formats

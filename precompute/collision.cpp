@@ -1,0 +1,189 @@
+#include "precompute/collision.hpp"
+
+#include <octomap/OcTree.h>
+#include <octomap/AbstractOcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "formats/error.hpp"
+#include "precompute/kinematics.hpp"
+
+namespace teamgrasp::precompute {
+
+using Eigen::Vector3d;
+using formats::Pose;
+
+void RobotShapes::place(const std::vector<Pose>& link_poses, std::vector<Obb>& out) const {
+  out.resize(boxes.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i) out[i] = boxes[i].transformed(link_poses[link_of[i]]);
+}
+
+bool RobotShapes::self_collides(const std::vector<Obb>& placed) const {
+  for (const auto& [a, b] : self_pairs)
+    if (obb_overlap(placed[a], placed[b])) return true;
+  return false;
+}
+
+RobotShapes make_robot_shapes(const formats::RobotModel& robot) {
+  RobotShapes rs;
+  const std::size_t L = robot.links.size();
+  // Rigid body of each link: the last arm or finger joint on its path from the base.
+  std::vector<int> body(L, -1);
+  std::vector<char> finger(L, 0);
+  auto movable = [&](int ji) {
+    return std::find(robot.arm_joints.begin(), robot.arm_joints.end(), ji) != robot.arm_joints.end() ||
+           std::find(robot.finger_joints.begin(), robot.finger_joints.end(), ji) != robot.finger_joints.end();
+  };
+  for (std::size_t ji = 0; ji < robot.joints.size(); ++ji) {
+    const auto& j = robot.joints[ji];
+    body[j.child_link] = movable(static_cast<int>(ji)) ? static_cast<int>(ji) : body[j.parent_link];
+    const bool is_f = std::find(robot.finger_joints.begin(), robot.finger_joints.end(), static_cast<int>(ji)) !=
+                      robot.finger_joints.end();
+    finger[j.child_link] = is_f || finger[j.parent_link];
+  }
+  // The body a joint hangs from.
+  auto parent_body = [&](int b) { return b < 0 ? -2 : body[robot.joints[b].parent_link]; };
+  for (std::size_t l = 0; l < L; ++l)
+    for (const auto& s : robot.links[l].collisions) {
+      rs.boxes.push_back(obb_of_shape(s));
+      rs.link_of.push_back(static_cast<int>(l));
+      rs.is_finger.push_back(finger[l]);
+      rs.on_base.push_back(body[l] < 0);
+    }
+  // Zero configuration: arm joints at 0 clamped into limits, gripper at its minimum.
+  std::vector<double> q(robot.dof());
+  for (int k = 0; k < robot.dof(); ++k) {
+    const auto& j = robot.joints[robot.arm_joints[k]];
+    q[k] = std::clamp(0.0, j.lower, j.upper);
+  }
+  std::vector<Obb> placed;
+  rs.place(link_poses(robot, 0, 0, 0, q.data(), robot.opening_min), placed);
+  for (std::size_t a = 0; a < rs.boxes.size(); ++a)
+    for (std::size_t b = a + 1; b < rs.boxes.size(); ++b) {
+      const int ba = body[rs.link_of[a]], bb = body[rs.link_of[b]];
+      if (ba == bb) continue;                                      // one rigid body
+      if (parent_body(ba) == bb || parent_body(bb) == ba) continue;  // adjacent bodies
+      if (obb_overlap(placed[a], placed[b])) continue;             // touching by design
+      rs.self_pairs.emplace_back(static_cast<int>(a), static_cast<int>(b));
+    }
+  return rs;
+}
+
+PartsScene::PartsScene(const formats::Problem& problem, int operation) {
+  std::vector<formats::TriangleMesh> meshes;
+  std::vector<int> groups;
+  const Pose op = problem.operations.at(operation).pose;
+  for (const auto& placed : problem.output_parts(operation))
+    for (const auto& s : problem.parts[placed.part].shapes) {
+      formats::Shape w = s;
+      w.pose = op * placed.pose * s.pose;
+      meshes.push_back(tessellate(w));
+      groups.push_back(placed.part);
+    }
+  scene_ = std::make_unique<TriangleScene>(std::move(meshes), std::move(groups));
+}
+
+bool PartsScene::collides(const RobotShapes& robot, const std::vector<Obb>& placed, int grasped_part,
+                          double pad_tolerance) const {
+  for (std::size_t i = 0; i < placed.size(); ++i) {
+    if (robot.is_finger[i]) {
+      if (scene_->overlaps(placed[i], grasped_part)) return true;
+      if (scene_->overlaps(placed[i].inflated(-pad_tolerance), -1, grasped_part)) return true;
+    } else if (scene_->overlaps(placed[i])) {
+      return true;
+    }
+  }
+  return false;
+}
+
+namespace {
+
+void fill_aabb(octomap::OcTree& tree, const Vector3d& lo, const Vector3d& hi, double res,
+               const Obb* exact = nullptr) {
+  const Obb* box = exact;
+  for (double x = std::floor(lo.x() / res) * res + 0.5 * res; x < hi.x(); x += res)
+    for (double y = std::floor(lo.y() / res) * res + 0.5 * res; y < hi.y(); y += res)
+      for (double z = std::floor(lo.z() / res) * res + 0.5 * res; z < hi.z(); z += res) {
+        if (box) {
+          Obb voxel;
+          voxel.c = Vector3d(x, y, z);
+          voxel.h = Vector3d::Constant(0.5 * res);
+          if (!obb_overlap(*box, voxel, 1e-9)) continue;
+        }
+        tree.updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)), true,
+                        true);
+      }
+}
+
+}  // namespace
+
+EnvironmentMap::EnvironmentMap(const formats::Problem& pb, double resolution, const Eigen::Vector2d& lo,
+                               const Eigen::Vector2d& hi)
+    : tree_(std::make_unique<octomap::OcTree>(resolution)), resolution_(resolution) {
+  auto& tree = *tree_;
+  if (pb.environment.floor) fill_aabb(tree, {lo.x(), lo.y(), -resolution}, {hi.x(), hi.y(), 0.0}, resolution);
+  for (const auto& b : pb.environment.boxes) {
+    const Obb box = obb_of_shape(b);
+    Vector3d a, c;
+    box.aabb(a, c);
+    fill_aabb(tree, a, c, resolution, &box);
+  }
+  if (!pb.environment.octomap_path.empty()) {
+    const std::string& path = pb.environment.octomap_path;
+    std::unique_ptr<octomap::OcTree> loaded;
+    if (path.size() > 3 && path.substr(path.size() - 3) == ".bt") {
+      loaded = std::make_unique<octomap::OcTree>(0.1);
+      if (!loaded->readBinary(path)) throw formats::InputError(path, "", "cannot read OctoMap binary file");
+    } else {
+      std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(path));
+      auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
+      if (!ot) throw formats::InputError(path, "", "not an OcTree OctoMap file");
+      t.release();
+      loaded.reset(ot);
+    }
+    for (auto it = loaded->begin_leafs(); it != loaded->end_leafs(); ++it) {
+      if (!loaded->isNodeOccupied(*it)) continue;
+      const auto c = it.getCoordinate();
+      const double h = 0.5 * it.getSize();
+      const Vector3d ctr(c.x(), c.y(), c.z());
+      fill_aabb(tree, ctr - Vector3d::Constant(h - 1e-9), ctr + Vector3d::Constant(h - 1e-9), resolution);
+    }
+  }
+  tree.updateInnerOccupancy();
+}
+
+EnvironmentMap::~EnvironmentMap() = default;
+
+bool EnvironmentMap::collides(const Obb& box) const {
+  Vector3d lo, hi;
+  box.aabb(lo, hi);
+  const auto& tree = *tree_;
+  const octomap::point3d mn(static_cast<float>(lo.x()), static_cast<float>(lo.y()), static_cast<float>(lo.z()));
+  const octomap::point3d mx(static_cast<float>(hi.x()), static_cast<float>(hi.y()), static_cast<float>(hi.z()));
+  for (auto it = tree.begin_leafs_bbx(mn, mx), end = tree.end_leafs_bbx(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const auto c = it.getCoordinate();
+    Obb voxel;
+    voxel.c = Vector3d(c.x(), c.y(), c.z());
+    voxel.h = Vector3d::Constant(0.5 * it.getSize());
+    if (obb_overlap(box, voxel, 1e-6)) return true;
+  }
+  return false;
+}
+
+bool EnvironmentMap::collides(const std::vector<Obb>& boxes) const {
+  for (const auto& b : boxes)
+    if (collides(b)) return true;
+  return false;
+}
+
+std::size_t EnvironmentMap::occupied_voxels() const {
+  std::size_t n = 0;
+  for (auto it = tree_->begin_leafs(); it != tree_->end_leafs(); ++it)
+    if (tree_->isNodeOccupied(*it)) ++n;
+  return n;
+}
+
+}  // namespace teamgrasp::precompute

@@ -1,0 +1,75 @@
+#pragma once
+/// \file Unary collision filters for one robot configuration: self-collision,
+/// collision with the operation's parts (Embree) and with the environment
+/// (OctoMap occupancy tree). Every test is conservative (see obb.hpp).
+///
+/// RobotShapes, PartsScene and EnvironmentMap are immutable after
+/// construction and safe to query from several threads.
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "formats/problem.hpp"
+#include "precompute/obb.hpp"
+#include "precompute/raycast.hpp"
+
+namespace octomap {
+class OcTree;
+}
+
+namespace teamgrasp::precompute {
+
+/// The robot's collision boxes, one per collision shape, in link frames.
+struct RobotShapes {
+  std::vector<Obb> boxes;          ///< in the frame of link_of[i]
+  std::vector<int> link_of;
+  std::vector<char> is_finger;     ///< carried by a finger joint
+  std::vector<char> on_base;       ///< rigidly attached to the base (moves with no arm joint)
+  /// Box pairs checked for self-collision: links not adjacent, not on one
+  /// rigid body, and not already touching in the zero configuration.
+  std::vector<std::pair<int, int>> self_pairs;
+
+  /// World boxes for a configuration, from the link poses of link_poses().
+  void place(const std::vector<formats::Pose>& link_poses, std::vector<Obb>& out) const;
+  bool self_collides(const std::vector<Obb>& placed) const;
+};
+
+RobotShapes make_robot_shapes(const formats::RobotModel& robot);
+
+/// Every part of one operation in its final world pose, as an Embree scene.
+class PartsScene {
+ public:
+  PartsScene(const formats::Problem& problem, int operation);
+  /// Whether the robot, grasping `grasped_part` (problem part index), touches
+  /// any part beyond the finger pads: every box against every part, except
+  /// finger boxes against the grasped part, which are shrunk by pad_tolerance first.
+  bool collides(const RobotShapes& robot, const std::vector<Obb>& placed, int grasped_part,
+                double pad_tolerance) const;
+  const TriangleScene& scene() const { return *scene_; }
+
+ private:
+  std::unique_ptr<TriangleScene> scene_;
+};
+
+/// The environment as an OctoMap occupancy tree: the floor (a layer of voxels
+/// under z = 0 over the workspace), the problem's boxes and its OctoMap file.
+class EnvironmentMap {
+ public:
+  /// Workspace bounds in x and y (m) over which the floor is laid.
+  EnvironmentMap(const formats::Problem& problem, double resolution, const Eigen::Vector2d& lo,
+                 const Eigen::Vector2d& hi);
+  ~EnvironmentMap();
+  /// Whether a box overlaps an occupied voxel (touching faces do not count).
+  bool collides(const Obb& box) const;
+  bool collides(const std::vector<Obb>& boxes) const;
+  std::size_t occupied_voxels() const;
+  double resolution() const { return resolution_; }
+  const octomap::OcTree& tree() const { return *tree_; }
+
+ private:
+  std::unique_ptr<octomap::OcTree> tree_;
+  double resolution_;
+};
+
+}  // namespace teamgrasp::precompute

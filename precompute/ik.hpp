@@ -1,0 +1,89 @@
+#pragma once
+/// \file Whole-body inverse kinematics: planar base (x, y, yaw) plus the arm.
+///
+/// For arms of the youBot's class (a yaw joint about the base's vertical, then
+/// a planar chain of parallel pitch joints, then a roll about the approach
+/// axis) the arm is solved analytically and the 2-D family of whole-body
+/// solutions of a grasp pose is parametrised exactly; any other chain gets
+/// sampled seeds. Every solution is then refined with Ceres (joint limits as
+/// bounds) and accepted only within the position and rotation tolerances.
+///
+/// WholeBodyIk is immutable after construction; its methods are thread-safe.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "formats/robot_model.hpp"
+#include "precompute/kinematics.hpp"
+
+namespace teamgrasp::precompute {
+
+struct IkOptions {
+  double position_tolerance = 1e-4;  ///< m
+  double rotation_tolerance = 1e-3;  ///< rad
+  int max_iterations = 50;           ///< Ceres iterations per refinement
+  int sampled_seeds = 8;             ///< seeds per solve when no analytic solution exists
+};
+
+struct BasePose {
+  double x = 0, y = 0, yaw = 0;
+};
+
+/// Arm joint values (dof() entries used).
+using ArmConfig = std::array<double, 8>;
+
+class WholeBodyIk {
+ public:
+  WholeBodyIk(const formats::RobotModel& robot, const IkOptions& options = {});
+  ~WholeBodyIk();
+
+  int dof() const { return fk_.dof(); }
+  const ArmKinematics& fk() const { return fk_; }
+  const IkOptions& options() const { return opt_; }
+  /// Whether the arm is of the analytic class.
+  bool analytic() const { return analytic_; }
+  /// Horizontal reach of the arm from its yaw axis (m).
+  double reach() const { return reach_; }
+
+  /// Arm solutions (base fixed) for a tool pose in the base-link frame, within
+  /// joint limits and tolerances; appends to `out` and returns how many.
+  /// `seed` drives the sampled seeds of non-analytic chains. With `polish`
+  /// false, analytic solutions skip the Ceres refinement (the caller refines
+  /// the ones it keeps); sampled seeds are always refined.
+  int solve_arm(const Pose& tool_in_base, std::vector<ArmConfig>& out, std::uint64_t seed,
+                bool polish = true) const;
+
+  /// Candidate base poses for a tool pose in the world: the base grid of
+  /// `spacing` (m) and `yaw_step` (rad) restricted to where the arm can reach.
+  void base_candidates(const Pose& tool_in_world, double spacing, double yaw_step,
+                       std::vector<BasePose>& out) const;
+
+  /// Ceres refinement of the arm (and of the base when `move_base`) towards the
+  /// tool pose; joint limits are bounds. Returns whether the final error is
+  /// within tolerance; writes the final errors.
+  bool refine(const Pose& tool_in_world, BasePose& base, double* q, bool move_base, double* position_error,
+              double* rotation_error) const;
+
+  /// Position (m) and rotation (rad) error between two poses.
+  static void pose_error(const Pose& target, const Pose& actual, double& position, double& rotation);
+
+ private:
+  bool detect_analytic();
+  int solve_analytic(const Pose& tool_in_base, std::vector<ArmConfig>& out) const;
+
+  const formats::RobotModel& robot_;
+  ArmKinematics fk_;
+  IkOptions opt_;
+  bool analytic_ = false;
+  double reach_ = 1.0;
+  // Analytic-class geometry (base-link frame at q = 0).
+  Eigen::Vector3d p1_;            // a point of the yaw axis
+  double theta0_ = 0, s1_ = 1;    // plane heading at q1 = 0, yaw axis sign
+  double s_[3] = {1, 1, 1};       // pitch axis signs
+  double s5_ = 1;                 // roll axis sign along the approach
+  Eigen::Vector2d o2_, r23_, r34_, r4t_;  // in-plane (u, w) vectors
+  double alpha_t0_ = 0;           // approach angle at q = 0
+};
+
+}  // namespace teamgrasp::precompute

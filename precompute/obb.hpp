@@ -1,0 +1,46 @@
+#pragma once
+/// \file Oriented bounding boxes and exact overlap tests (separating axes).
+///
+/// Robot links, part primitives and environment voxels are tested as OBBs: a
+/// box is exact, a cylinder or sphere is replaced by its enclosing box and a
+/// mesh by the box of its vertices, so every test is conservative (it may
+/// report a contact that the true shapes do not have, never the reverse).
+#include <Eigen/Geometry>
+#include <array>
+
+#include "formats/geometry.hpp"
+
+namespace teamgrasp::precompute {
+
+struct Obb {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  ///< columns: box axes in the world
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();      ///< centre
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();      ///< half extents along the axes
+
+  /// This box placed by `pose` (pose * box).
+  Obb transformed(const formats::Pose& pose) const;
+  /// Grown (delta > 0) or shrunk (delta < 0) by delta on every side (clamped at 0).
+  Obb inflated(double delta) const;
+  /// Axis-aligned bounds.
+  void aabb(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const;
+  /// Radius of the enclosing sphere.
+  double radius() const { return h.norm(); }
+};
+
+/// The enclosing box of a shape in its owner's frame (exact for boxes).
+Obb obb_of_shape(const formats::Shape& s);
+
+/// Whether the two boxes overlap by more than `tol` (touching faces do not count
+/// when tol >= 0). 15-axis separating axis test.
+bool obb_overlap(const Obb& a, const Obb& b, double tol = 1e-9);
+
+/// Whether a triangle overlaps the box (13-axis separating axis test).
+bool obb_triangle_overlap(const Obb& box, const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
+                          const Eigen::Vector3d& v2, double tol = 1e-9);
+
+/// Triangles enclosing a shape (for ray casting and triangle tests): boxes are
+/// exact, cylinders and spheres are circumscribed polyhedra (they contain the
+/// true shape), meshes are taken as they are. Vertices in the owner's frame.
+formats::TriangleMesh tessellate(const formats::Shape& s, int segments = 24);
+
+}  // namespace teamgrasp::precompute

@@ -1,0 +1,85 @@
+#pragma once
+/// \file The offline stage, part 1: grasps per part, then for every CSP
+/// variable its values (whole-body configurations that grasp the input during
+/// the operation and pass every unary filter). Parallel on TBB, deterministic
+/// for a given seed at any thread count.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "formats/problem.hpp"
+#include "precompute/grasps.hpp"
+
+namespace teamgrasp::precompute {
+
+/// Resolution presets scale the problem's sampling (see formats/README.md).
+enum class Resolution { Coarse, Default, Fine };
+Resolution parse_resolution(const std::string& s);  ///< throws std::invalid_argument
+const char* to_string(Resolution r);
+
+struct PrecomputeOptions {
+  std::uint64_t seed = 1;
+  int threads = 0;                     ///< 0: all cores
+  Resolution resolution = Resolution::Default;
+  double position_tolerance = 1e-4;    ///< m, IK acceptance
+  double rotation_tolerance = 1e-3;    ///< rad, IK acceptance
+  double pad_tolerance = 1e-3;         ///< m, finger-pad contact allowance with the grasped part
+  int cap_per_variable = -1;           ///< -1: the preset's (coarse 120, default 2000, fine 6000)
+  double env_resolution = -1;          ///< m, OctoMap voxels; -1: the preset's
+  double workspace_margin = 1.0;       ///< m around the operations beyond the arm's reach
+  /// Called with a line of progress text (stage, counts); may be empty.
+  std::function<void(const std::string&)> progress;
+};
+
+/// The sampling actually used, after the preset is applied.
+struct EffectiveSampling {
+  double grasp_spacing, approach_step_deg, base_spacing, base_yaw_step_deg, friction;
+  int cap_per_variable;
+  double env_resolution;
+};
+EffectiveSampling effective_sampling(const formats::Problem& pb, const PrecomputeOptions& opt);
+
+/// Values of one variable, structure of arrays. joints is value-major
+/// (joints[v * dof + k]).
+struct VariableValues {
+  std::vector<std::uint32_t> part, grasp;  ///< problem part index, global grasp id
+  std::vector<double> x, y, yaw, joints, opening, quality;
+  std::size_t size() const { return part.size(); }
+};
+
+/// What each stage left of one variable.
+struct VariableStats {
+  std::size_t grasps = 0;           ///< grasps of the input's parts
+  std::size_t grasps_tried = 0;     ///< grasps processed before the cap was met
+  std::size_t gripper_blocked = 0;  ///< grasps whose gripper alone touches the operation's parts
+  std::size_t base_candidates = 0;  ///< base poses tried
+  std::size_t ik_solutions = 0;     ///< analytic/seeded arm solutions within limits
+  std::size_t after_workspace = 0, after_self = 0, after_parts = 0, after_environment = 0;
+  std::size_t refined = 0;          ///< within tolerance after the Ceres refinement
+  std::size_t kept = 0;             ///< after the stratified cap
+  double seconds = 0;
+};
+
+struct PrecomputeResult {
+  EffectiveSampling sampling;
+  std::vector<std::vector<Grasp>> grasps;  ///< per part, part frame
+  std::vector<GraspStats> grasp_stats;     ///< per part
+  std::vector<std::uint32_t> grasp_offset; ///< global id of part p's first grasp (size parts + 1)
+  std::vector<VariableValues> values;      ///< per problem variable
+  std::vector<VariableStats> stats;        ///< per problem variable
+  double grasp_seconds = 0, values_seconds = 0;
+  int dof = 0;
+};
+
+/// Thrown when a variable ends with no value; names the operation, the input
+/// and the stage that emptied it.
+class NoValuesError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs grasps and values for the whole problem.
+PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOptions& opt);
+
+}  // namespace teamgrasp::precompute
