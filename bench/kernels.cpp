@@ -5,6 +5,9 @@
 
 #include "formats/problem.hpp"
 #include "planner/bitset.hpp"
+#include "precompute/collision.hpp"
+#include "precompute/grasps.hpp"
+#include "precompute/ik.hpp"
 #include "precompute/kinematics.hpp"
 
 using namespace teamgrasp;
@@ -79,6 +82,105 @@ void BM_ForwardCheckStep(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(n / 8));
 }
 BENCHMARK(BM_ForwardCheckStep)->Arg(1024)->Arg(16384);
+
+// Reachable tool poses (in the base frame) from FK of random valid configurations.
+std::vector<precompute::Pose> reachable_poses(std::size_t n) {
+  const auto& robot = chair().robot;
+  const precompute::ArmKinematics fk(robot);
+  const auto batch = random_batch(robot, n);
+  std::vector<precompute::Pose> out;
+  double q[8];
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int j = 0; j < robot.dof(); ++j) q[j] = batch.joint(j, i);
+    out.push_back(fk.tool_in_base(q));
+  }
+  return out;
+}
+
+// Analytic arm IK plus the Ceres polish of every solution (the full solve).
+void BM_IkSolve(benchmark::State& state) {
+  const precompute::WholeBodyIk ik(chair().robot);
+  const auto poses = reachable_poses(1024);
+  std::vector<precompute::ArmConfig> sols;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    sols.clear();
+    ik.solve_arm(poses[i], sols, i, state.range(0) != 0);
+    benchmark::DoNotOptimize(sols.data());
+    i = (i + 1) % poses.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(state.range(0) ? "analytic + Ceres polish" : "analytic only");
+}
+BENCHMARK(BM_IkSolve)->Arg(0)->Arg(1);
+
+// Ceres refinement from a perturbed start (0.05 rad on every joint).
+void BM_IkCeresRefine(benchmark::State& state) {
+  const precompute::WholeBodyIk ik(chair().robot);
+  const auto& robot = chair().robot;
+  const auto batch = random_batch(robot, 256);
+  std::size_t i = 0;
+  std::size_t ok = 0;
+  for (auto _ : state) {
+    double q[8], q0[8];
+    for (int j = 0; j < robot.dof(); ++j) q0[j] = batch.joint(j, i);
+    const auto target = ik.fk().tool_in_base(q0);
+    for (int j = 0; j < robot.dof(); ++j) q[j] = q0[j] + 0.05;
+    precompute::BasePose b;
+    double pe, re;
+    ok += ik.refine(target, b, q, false, &pe, &re);
+    i = (i + 1) % 256;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["success"] = static_cast<double>(ok) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_IkCeresRefine);
+
+// Grasps per second on the chair's left side (Embree rays, default spacing).
+void BM_Grasps(benchmark::State& state) {
+  const auto& pb = chair();
+  const auto gripper = precompute::make_gripper_model(pb.robot, 1e-3);
+  precompute::GraspOptions opt;
+  opt.spacing = pb.sampling.grasp_spacing;
+  opt.approach_step_deg = pb.sampling.approach_step_deg;
+  opt.opening_min = pb.robot.opening_min;
+  opt.opening_max = pb.robot.opening_max;
+  const auto& part = pb.parts[pb.find_part("left_side")];
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const auto g = precompute::find_grasps(part, gripper, opt);
+    n += g.size();
+    benchmark::DoNotOptimize(g.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(n));
+}
+BENCHMARK(BM_Grasps)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The unary filters (self, parts with Embree, environment with OctoMap) on
+// random configurations around operation 1.
+void BM_UnaryFilters(benchmark::State& state) {
+  const auto& pb = chair();
+  const auto shapes = precompute::make_robot_shapes(pb.robot);
+  const precompute::PartsScene scene(pb, 0);
+  const precompute::EnvironmentMap env(pb, 0.02, {-3, -3}, {6, 3});
+  auto batch = random_batch(pb.robot, 1024);
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    batch.x[i] = 0.5 * batch.x[i] / 2;
+    batch.y[i] = 0.5 * batch.y[i] / 2 + 0.4;
+  }
+  std::vector<precompute::Obb> placed;
+  std::size_t i = 0, free = 0;
+  double q[8];
+  for (auto _ : state) {
+    for (int j = 0; j < pb.robot.dof(); ++j) q[j] = batch.joint(j, i);
+    shapes.place(precompute::link_poses(pb.robot, batch.x[i], batch.y[i], batch.yaw[i], q, 0.03), placed);
+    free += !shapes.self_collides(placed) && !scene.collides(shapes, placed, 0, 1e-3) && !env.collides(shapes, placed);
+    i = (i + 1) % batch.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["free"] = static_cast<double>(free) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_UnaryFilters);
 
 }  // namespace
 

@@ -110,7 +110,7 @@ void fill_aabb(octomap::OcTree& tree, const Vector3d& lo, const Vector3d& hi, do
           Obb voxel;
           voxel.c = Vector3d(x, y, z);
           voxel.h = Vector3d::Constant(0.5 * res);
-          if (!obb_overlap(*box, voxel, 1e-9)) continue;
+          if (!obb_overlap(*box, voxel, 0.0)) continue;
         }
         tree.updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)), true,
                         true);
@@ -156,7 +156,7 @@ EnvironmentMap::EnvironmentMap(const formats::Problem& pb, double resolution, co
 
 EnvironmentMap::~EnvironmentMap() = default;
 
-bool EnvironmentMap::collides(const Obb& box) const {
+bool EnvironmentMap::collides(const Obb& box, bool ignore_floor) const {
   Vector3d lo, hi;
   box.aabb(lo, hi);
   const auto& tree = *tree_;
@@ -165,17 +165,18 @@ bool EnvironmentMap::collides(const Obb& box) const {
   for (auto it = tree.begin_leafs_bbx(mn, mx), end = tree.end_leafs_bbx(); it != end; ++it) {
     if (!tree.isNodeOccupied(*it)) continue;
     const auto c = it.getCoordinate();
+    if (ignore_floor && c.z() < 0) continue;
     Obb voxel;
     voxel.c = Vector3d(c.x(), c.y(), c.z());
     voxel.h = Vector3d::Constant(0.5 * it.getSize());
-    if (obb_overlap(box, voxel, 1e-6)) return true;
+    if (obb_overlap(box, voxel)) return true;
   }
   return false;
 }
 
-bool EnvironmentMap::collides(const std::vector<Obb>& boxes) const {
-  for (const auto& b : boxes)
-    if (collides(b)) return true;
+bool EnvironmentMap::collides(const RobotShapes& robot, const std::vector<Obb>& placed) const {
+  for (std::size_t i = 0; i < placed.size(); ++i)
+    if (collides(placed[i], robot.on_base[i] != 0)) return true;
   return false;
 }
 

@@ -60,9 +60,12 @@ class EnvironmentMap {
   EnvironmentMap(const formats::Problem& problem, double resolution, const Eigen::Vector2d& lo,
                  const Eigen::Vector2d& hi);
   ~EnvironmentMap();
-  /// Whether a box overlaps an occupied voxel (touching faces do not count).
-  bool collides(const Obb& box) const;
-  bool collides(const std::vector<Obb>& boxes) const;
+  /// Whether a box overlaps or touches an occupied voxel. With `ignore_floor`
+  /// the floor layer (voxels below z = 0) is skipped: for the links rigidly
+  /// attached to the base, which stands on the floor by construction.
+  bool collides(const Obb& box, bool ignore_floor = false) const;
+  /// Every box of a placed robot; boxes on the base ignore the floor.
+  bool collides(const RobotShapes& robot, const std::vector<Obb>& placed) const;
   std::size_t occupied_voxels() const;
   double resolution() const { return resolution_; }
   const octomap::OcTree& tree() const { return *tree_; }

@@ -48,7 +48,8 @@ Obb obb_of_shape(const formats::Shape& s) {
   return o.transformed(s.pose);
 }
 
-bool obb_overlap(const Obb& a, const Obb& b, double tol) {
+bool obb_overlap(const Obb& a, const Obb& b, double margin) {
+  const double tol = -margin;
   // Gottschalk's separating axis test in a's frame.
   const Matrix3d Rm = a.R.transpose() * b.R;
   const Vector3d t = a.R.transpose() * (b.c - a.c);
@@ -75,7 +76,8 @@ bool obb_overlap(const Obb& a, const Obb& b, double tol) {
 }
 
 bool obb_triangle_overlap(const Obb& box, const Vector3d& w0, const Vector3d& w1, const Vector3d& w2,
-                          double tol) {
+                          double margin) {
+  const double tol = -margin;
   // Akenine-Möller's test in the box frame.
   const Vector3d v0 = box.R.transpose() * (w0 - box.c);
   const Vector3d v1 = box.R.transpose() * (w1 - box.c);

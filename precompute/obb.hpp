@@ -30,13 +30,17 @@ struct Obb {
 /// The enclosing box of a shape in its owner's frame (exact for boxes).
 Obb obb_of_shape(const formats::Shape& s);
 
-/// Whether the two boxes overlap by more than `tol` (touching faces do not count
-/// when tol >= 0). 15-axis separating axis test.
-bool obb_overlap(const Obb& a, const Obb& b, double tol = 1e-9);
+/// Shapes closer than this (m) count as touching, and touching counts as a
+/// collision, as in FCL: a configuration is free only with a positive gap.
+inline constexpr double kContactMargin = 1e-7;
 
-/// Whether a triangle overlaps the box (13-axis separating axis test).
+/// Whether the two boxes overlap or lie within `margin` of each other
+/// (15-axis separating axis test). A negative margin requires a penetration deeper than -margin.
+bool obb_overlap(const Obb& a, const Obb& b, double margin = kContactMargin);
+
+/// Whether a triangle overlaps the box or lies within `margin` of it (13-axis separating axis test).
 bool obb_triangle_overlap(const Obb& box, const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
-                          const Eigen::Vector3d& v2, double tol = 1e-9);
+                          const Eigen::Vector3d& v2, double margin = kContactMargin);
 
 /// Triangles enclosing a shape (for ray casting and triangle tests): boxes are
 /// exact, cylinders and spheres are circumscribed polyhedra (they contain the

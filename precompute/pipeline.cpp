@@ -227,7 +227,7 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
           ++g.counts.after_self;
           if (scene.collides(shapes, placed, ref.part, opt.pad_tolerance)) continue;
           ++g.counts.after_parts;
-          if (env.collides(placed)) continue;
+          if (env.collides(shapes, placed)) continue;
           ++g.counts.after_environment;
           BasePose rb = b;
           double pe, re;

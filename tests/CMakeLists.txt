@@ -27,6 +27,19 @@ teamgrasp_test(test_kinematics precompute/test_kinematics.cpp)
 target_link_libraries(test_kinematics PRIVATE teamgrasp_precompute ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
 target_include_directories(test_kinematics PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 
+teamgrasp_test(test_grasps precompute/test_grasps.cpp)
+target_link_libraries(test_grasps PRIVATE teamgrasp_precompute fcl)
+
+teamgrasp_test(test_ik precompute/test_ik.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_ik PRIVATE teamgrasp_precompute ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
+target_include_directories(test_ik PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+
+teamgrasp_test(test_collision precompute/test_collision.cpp)
+target_link_libraries(test_collision PRIVATE teamgrasp_precompute fcl)
+
+teamgrasp_test(test_cache formats/test_cache.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_cache PRIVATE teamgrasp_cache)
+
 teamgrasp_test(test_chair examples/test_chair.cpp)
 target_link_libraries(test_chair PRIVATE teamgrasp_formats fcl)
 

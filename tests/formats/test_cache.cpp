@@ -1,0 +1,168 @@
+// The cache file: round trip, corruption of every section, truncation, wrong
+// magic and version; determinism of precompute at 1 and 2 threads; a clear
+// failure for an input no robot can grasp.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "formats/cache.hpp"
+#include "precompute/chair_cache.hpp"
+#include "testutil.hpp"
+
+namespace fs = std::filesystem;
+using namespace teamgrasp::formats;
+using teamgrasp::test::run_cli;
+
+namespace {
+
+std::vector<char> slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+void spit(const std::string& p, const std::vector<char>& b) {
+  std::ofstream out(p, std::ios::binary);
+  out.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+TEST(Cache, WriteReadEqual) {
+  const std::string dir = teamgrasp::test::make_temp_dir("rt");
+  CacheWriter w;
+  std::vector<double> d = {1.5, -2.25, 3e-300, 42};
+  std::vector<std::uint32_t> u = {7, 8, 9};
+  w.add_text(cache::Section::Meta, "a=1\nb=two\n");
+  w.add_array(cache::Section::GraspWidth, d);
+  w.add_array(cache::Section::GraspPart, u);
+  w.add(cache::Section::ValueQuality, {});
+  w.write(dir + "/x.tgc", 0x1234);
+  const auto r = CacheReader::open(dir + "/x.tgc");
+  EXPECT_EQ(r.header().input_hash, 0x1234u);
+  EXPECT_EQ(r.meta("b"), "two");
+  EXPECT_EQ(r.meta("c"), "");
+  const auto dd = r.array<double>(cache::Section::GraspWidth);
+  EXPECT_EQ(std::vector<double>(dd.begin(), dd.end()), d);
+  const auto uu = r.array<std::uint32_t>(cache::Section::GraspPart);
+  EXPECT_EQ(std::vector<std::uint32_t>(uu.begin(), uu.end()), u);
+  EXPECT_EQ(r.array<double>(cache::Section::ValueQuality).size(), 0u);
+  for (const auto& s : r.sections()) EXPECT_EQ(s.offset % 64, 0u);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(dd.data()) % 64, 0u);
+  EXPECT_THROW(r.section(cache::Section::ValueJoints), CacheError);
+  EXPECT_THROW(r.array<double>(cache::Section::GraspPart), CacheError);  // 12 bytes, not a multiple of 8
+  // No temporary file is left behind.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+  fs::remove_all(dir);
+}
+
+TEST(Cache, CorruptionOfEverySectionIsNamed) {
+  const std::string& good = teamgrasp::test::coarse_chair_cache();
+  ASSERT_TRUE(fs::exists(good));
+  const auto ok = run_cli("inspect --verify " + good);
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const auto r = CacheReader::open(good);
+  ASSERT_GE(r.sections().size(), 13u);
+  const std::string dir = teamgrasp::test::make_temp_dir("corrupt");
+  const auto bytes = slurp(good);
+  for (const auto& s : r.sections()) {
+    if (s.size == 0) continue;
+    auto bad = bytes;
+    bad[s.offset + s.size / 2] ^= 0x5a;
+    const std::string p = dir + "/bad.tgc";
+    spit(p, bad);
+    const auto out = run_cli("inspect --verify " + p);
+    EXPECT_EQ(out.exit_code, 2) << cache::to_string(s.kind);
+    EXPECT_NE(out.output.find(std::string("checksum mismatch in section(s) ") + cache::to_string(s.kind)),
+              std::string::npos)
+        << out.output;
+    EXPECT_THROW(CacheReader::open(p), CacheError);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Cache, TruncatedWrongMagicWrongVersion) {
+  const std::string& good = teamgrasp::test::coarse_chair_cache();
+  const auto bytes = slurp(good);
+  const std::string dir = teamgrasp::test::make_temp_dir("refuse");
+  const std::string p = dir + "/c.tgc";
+  auto expect_refused = [&](const std::vector<char>& b, const std::string& why) {
+    spit(p, b);
+    try {
+      CacheReader::open(p);
+      ADD_FAILURE() << "accepted: " << why;
+    } catch (const CacheError& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+    const auto out = run_cli("inspect " + p);
+    EXPECT_EQ(out.exit_code, 2) << out.output;
+  };
+  expect_refused(std::vector<char>(bytes.begin(), bytes.end() - 100), "truncated");
+  expect_refused(std::vector<char>(bytes.begin(), bytes.begin() + 10), "shorter than the header");
+  auto magic = bytes;
+  magic[0] = 'X';
+  expect_refused(magic, "wrong magic");
+  auto version = bytes;
+  version[8] = 99;
+  expect_refused(version, "format version 99");
+  auto table = bytes;
+  table[64 + 8] ^= 1;  // first section's offset
+  expect_refused(table, "section table checksum mismatch");
+  fs::remove_all(dir);
+}
+
+TEST(Precompute, SameBytesAtOneAndTwoThreads) {
+  const std::string dir = teamgrasp::test::make_temp_dir("det");
+  const std::string problem = teamgrasp::test::source_path("examples/chair/problem.json");
+  const auto a = run_cli("precompute " + problem + " -o " + dir + "/one.tgc --resolution coarse --threads 1 --seed 7");
+  const auto b = run_cli("precompute " + problem + " -o " + dir + "/two.tgc --resolution coarse --threads 2 --seed 7");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_EQ(slurp(dir + "/one.tgc"), slurp(dir + "/two.tgc"));
+  // Another seed gives another cache.
+  EXPECT_NE(slurp(dir + "/one.tgc"), slurp(teamgrasp::test::coarse_chair_cache()));
+  fs::remove_all(dir);
+}
+
+TEST(Precompute, InspectJsonListsVariables) {
+  const auto out = run_cli("inspect --verify --json " + teamgrasp::test::coarse_chair_cache());
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  const auto j = nlohmann::json::parse(out.output);
+  ASSERT_EQ(j["variables"].size(), 10u);
+  EXPECT_EQ(j["variables"][3]["operation"], "seat_to_A1");
+  EXPECT_EQ(j["variables"][3]["input"], "A1");
+  for (const auto& v : j["variables"]) EXPECT_GT(v["values"].get<int>(), 0);
+  EXPECT_GE(j["sections"].size(), 13u);
+  EXPECT_EQ(j["verified"], true);
+  EXPECT_EQ(j["meta"]["resolution"], "coarse");
+}
+
+TEST(Precompute, UnreachableInputFailsNamingTheStage) {
+  const std::string dir = teamgrasp::test::make_temp_dir("unreach");
+  fs::create_directories(dir + "/robots/youbot");
+  fs::create_directories(dir + "/chair");
+  fs::copy_file(teamgrasp::test::source_path("examples/robots/youbot/youbot.urdf"), dir + "/robots/youbot/youbot.urdf");
+  auto doc = teamgrasp::test::read_json(teamgrasp::test::source_path("examples/chair/problem.json"));
+  doc["operations"][1]["pose"] = {1.6, 0, 3.0, 0, 0, 0};  // 3 m up: out of reach
+  teamgrasp::test::write_text(dir + "/chair/problem.json", doc.dump());
+  const auto out = run_cli("precompute " + dir + "/chair/problem.json -o " + dir + "/x.tgc --resolution coarse");
+  EXPECT_EQ(out.exit_code, 1) << out.output;
+  EXPECT_NE(out.output.find("operation \"seat_to_A1\", input \"A1\": no value: no reachable base pose"), std::string::npos)
+      << out.output;
+  EXPECT_FALSE(fs::exists(dir + "/x.tgc"));
+  fs::remove_all(dir);
+}
+
+TEST(Precompute, BadArguments) {
+  const auto r = run_cli("precompute " + teamgrasp::test::source_path("examples/chair/problem.json") +
+                         " -o /tmp/x.tgc --resolution medium");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  const auto h = run_cli("precompute --help");
+  EXPECT_EQ(h.exit_code, 0);
+  EXPECT_NE(h.output.find("--resolution"), std::string::npos);
+  const auto missing = run_cli("inspect /nonexistent.tgc");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("/nonexistent.tgc: cannot open cache file"), std::string::npos) << missing.output;
+}
+
+}  // namespace

@@ -1,0 +1,160 @@
+// The unary collision filters against FCL on the true geometry: on 10,000
+// random configurations near the chair's parts, no configuration that FCL
+// finds in collision (beyond the finger-pad allowance) passes our filters.
+#include <gtest/gtest.h>
+
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+
+#include <cstdio>
+#include <memory>
+#include <random>
+
+#include "formats/problem.hpp"
+#include "precompute/collision.hpp"
+#include "precompute/kinematics.hpp"
+#include "testutil.hpp"
+
+using namespace teamgrasp;
+using namespace teamgrasp::precompute;
+using formats::Pose;
+
+namespace {
+
+using Obj = std::unique_ptr<fcl::CollisionObjectd>;
+
+// FCL object of a shape placed at `world`, shrunk by `shrink` on every side.
+Obj make(const formats::Shape& s, const Pose& world, double shrink = 0) {
+  std::shared_ptr<fcl::CollisionGeometryd> g;
+  switch (s.kind) {
+    case formats::Shape::Kind::Box:
+      g = std::make_shared<fcl::Boxd>(s.size.x() - 2 * shrink, s.size.y() - 2 * shrink, s.size.z() - 2 * shrink);
+      break;
+    case formats::Shape::Kind::Cylinder:
+      g = std::make_shared<fcl::Cylinderd>(s.radius - shrink, s.length - 2 * shrink);
+      break;
+    case formats::Shape::Kind::Sphere: g = std::make_shared<fcl::Sphered>(s.radius - shrink); break;
+    case formats::Shape::Kind::Mesh: ADD_FAILURE() << "meshes are not used here"; return nullptr;
+  }
+  return std::make_unique<fcl::CollisionObjectd>(g, fcl::Transform3d((world * s.pose).matrix()));
+}
+
+bool collide(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b) {
+  fcl::CollisionRequestd req;
+  fcl::CollisionResultd res;
+  fcl::collide(a, b, req, res);
+  return res.isCollision();
+}
+
+TEST(Collision, FiltersAreConservativeAgainstFcl) {
+  const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/chair/problem.json"));
+  const auto& robot = pb.robot;
+  const RobotShapes shapes = make_robot_shapes(robot);
+  ASSERT_FALSE(shapes.self_pairs.empty());
+  std::vector<std::unique_ptr<PartsScene>> scenes;
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) scenes.push_back(std::make_unique<PartsScene>(pb, o));
+  const EnvironmentMap env(pb, 0.02, {-3, -3}, {6, 3});
+  // The floor for FCL: the slab below z = 0.
+  formats::Shape floor = formats::Shape::box({20, 20, 1}, formats::pose_from_xyzrpy({0, 0, -0.5, 0, 0, 0}));
+  Obj floor_obj = make(floor, Pose::Identity());
+
+  // Robot shapes in shape order, as RobotShapes numbers them.
+  std::vector<const formats::Shape*> rshape;
+  for (std::size_t l = 0; l < robot.links.size(); ++l)
+    for (const auto& s : robot.links[l].collisions) rshape.push_back(&s);
+  ASSERT_EQ(rshape.size(), shapes.boxes.size());
+
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<> U(0, 1);
+  const int N = 10000;
+  int ours_free = 0, fcl_free = 0, missed = 0, conservative = 0;
+  int fcl_self = 0, fcl_parts = 0, fcl_env = 0;
+  for (int i = 0; i < N; ++i) {
+    const int o = static_cast<int>(rng() % pb.operations.size());
+    const auto placed_parts = pb.output_parts(o);
+    const int grasped = placed_parts[rng() % placed_parts.size()].part;
+    const Eigen::Vector3d c = pb.operations[o].pose.translation();
+    const double r = 0.25 + 0.6 * U(rng), a = 2 * M_PI * U(rng);
+    const double x = c.x() + r * std::cos(a), y = c.y() + r * std::sin(a), yaw = 2 * M_PI * U(rng) - M_PI;
+    std::vector<double> q(robot.dof());
+    for (int k = 0; k < robot.dof(); ++k) {
+      const auto& j = robot.joints[robot.arm_joints[k]];
+      q[k] = j.lower + (j.upper - j.lower) * U(rng);
+    }
+    const double opening = robot.opening_min + (robot.opening_max - robot.opening_min) * U(rng);
+    const auto T = link_poses(robot, x, y, yaw, q.data(), opening);
+    std::vector<Obb> placed;
+    shapes.place(T, placed);
+    const bool ours_collide = shapes.self_collides(placed) ||
+                              scenes[o]->collides(shapes, placed, grasped, 1e-3) || env.collides(shapes, placed);
+    // FCL on the true shapes.
+    std::vector<Obj> robj;
+    for (std::size_t k = 0; k < rshape.size(); ++k) robj.push_back(make(*rshape[k], T[shapes.link_of[k]]));
+    bool self = false, parts = false, envc = false;
+    for (const auto& [p, s] : shapes.self_pairs) self = self || collide(robj[p].get(), robj[s].get());
+    for (const auto& pp : placed_parts) {
+      const Pose pw = pb.operations[o].pose * pp.pose;
+      for (const auto& s : pb.parts[pp.part].shapes) {
+        Obj po = make(s, pw);
+        for (std::size_t k = 0; k < rshape.size() && !parts; ++k) {
+          if (shapes.is_finger[k] && pp.part == grasped) {
+            Obj shrunk = make(*rshape[k], T[shapes.link_of[k]], 1e-3);
+            parts = collide(shrunk.get(), po.get());
+          } else {
+            parts = collide(robj[k].get(), po.get());
+          }
+        }
+      }
+    }
+    for (std::size_t k = 0; k < rshape.size(); ++k)
+      if (!shapes.on_base[k]) envc = envc || collide(robj[k].get(), floor_obj.get());
+    const bool fcl_collide = self || parts || envc;
+    fcl_self += self;
+    fcl_parts += parts;
+    fcl_env += envc;
+    ours_free += !ours_collide;
+    fcl_free += !fcl_collide;
+    if (!ours_collide && fcl_collide) {
+      ++missed;
+      if (missed < 5)
+        ADD_FAILURE() << "FCL finds a collision our filters missed: operation " << o << ", base " << x << " " << y
+                      << " " << yaw << ", q " << q[0] << " " << q[1] << " " << q[2] << " " << q[3] << " " << q[4]
+                      << ", self " << self << " parts " << parts << " floor " << envc;
+    }
+    if (ours_collide && !fcl_collide) ++conservative;
+  }
+  std::printf("collision oracle on %d configurations: FCL free %d (self %d, parts %d, floor %d in collision), ours free %d, "
+              "missed %d, rejected though free %d (%.2f %% of FCL-free)\n",
+              N, fcl_free, fcl_self, fcl_parts, fcl_env, ours_free, missed, conservative,
+              fcl_free ? 100.0 * conservative / fcl_free : 0.0);
+  EXPECT_EQ(missed, 0);
+  // The test must exercise both outcomes.
+  EXPECT_GT(fcl_free, N / 20);
+  EXPECT_GT(fcl_parts, N / 20);
+  EXPECT_GT(fcl_self, 0);
+  EXPECT_GT(fcl_env, 0);
+}
+
+TEST(Collision, ObbTestsAgainstFcl) {
+  // Random box pairs and box-triangle pairs: our separating-axis tests agree with FCL.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<> U(-1, 1);
+  int disagree = 0, hits = 0;
+  for (int i = 0; i < 20000; ++i) {
+    formats::Shape a = formats::Shape::box({0.1 + 0.2 * (U(rng) + 1), 0.1 + 0.2 * (U(rng) + 1), 0.05 + 0.1 * (U(rng) + 1)},
+                                           formats::pose_from_xyzrpy({0, 0, 0, 3 * U(rng), 3 * U(rng), 3 * U(rng)}));
+    formats::Shape b = formats::Shape::box({0.1 + 0.1 * (U(rng) + 1), 0.05 + 0.1 * (U(rng) + 1), 0.1},
+                                           formats::pose_from_xyzrpy({0.4 * U(rng), 0.4 * U(rng), 0.4 * U(rng), 3 * U(rng), 3 * U(rng), 3 * U(rng)}));
+    const bool ours = obb_overlap(obb_of_shape(a), obb_of_shape(b), 0.0);
+    Obj fa = make(a, Pose::Identity()), fb = make(b, Pose::Identity());
+    const bool theirs = collide(fa.get(), fb.get());
+    hits += theirs;
+    disagree += ours != theirs;
+  }
+  EXPECT_GT(hits, 1000);
+  EXPECT_LE(disagree, 5);  // grazing contacts only
+}
+
+}  // namespace
