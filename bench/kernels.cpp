@@ -5,7 +5,16 @@
 
 #include "formats/problem.hpp"
 #include "planner/bitset.hpp"
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <tbb/global_control.h>
+
 #include "precompute/collision.hpp"
+#include "precompute/pairs.hpp"
+#include "precompute/pipeline.hpp"
 #include "precompute/grasps.hpp"
 #include "precompute/ik.hpp"
 #include "precompute/kinematics.hpp"
@@ -181,6 +190,115 @@ void BM_UnaryFilters(benchmark::State& state) {
   state.counters["free"] = static_cast<double>(free) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_UnaryFilters);
+
+// The chair's values at the default resolution, made once (a few seconds).
+const precompute::PrecomputeResult& chair_values() {
+  static const precompute::PrecomputeResult res = [] {
+    precompute::PrecomputeOptions opt;
+    return precompute::run_precompute(chair(), opt);
+  }();
+  return res;
+}
+
+// The value pairs of operation 3's (A2, right_side) table, in a fixed shuffled order.
+struct PairData {
+  precompute::ValueGeometry a, b;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  struct FclRobot {
+    std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
+    std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
+  };
+  std::vector<FclRobot> fa, fb;
+};
+
+PairData::FclRobot fcl_robot(const formats::RobotModel& robot, const precompute::VariableValues& v, std::size_t i) {
+  PairData::FclRobot r;
+  const auto T = precompute::link_poses(robot, v.x[i], v.y[i], v.yaw[i], &v.joints[i * robot.dof()], v.opening[i]);
+  r.manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
+  for (std::size_t l = 0; l < robot.links.size(); ++l)
+    for (const auto& s : robot.links[l].collisions) {
+      std::shared_ptr<fcl::CollisionGeometryd> g;
+      if (s.kind == formats::Shape::Kind::Box) g = std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
+      else if (s.kind == formats::Shape::Kind::Cylinder) g = std::make_shared<fcl::Cylinderd>(s.radius, s.length);
+      else g = std::make_shared<fcl::Sphered>(s.radius);
+      r.objects.push_back(std::make_unique<fcl::CollisionObjectd>(g, fcl::Transform3d((T[l] * s.pose).matrix())));
+      r.manager->registerObject(r.objects.back().get());
+    }
+  r.manager->setup();
+  return r;
+}
+
+const PairData& pair_data() {
+  static const PairData d = [] {
+    const auto& pb = chair();
+    const auto& res = chair_values();
+    const auto shapes = precompute::make_robot_shapes(pb.robot);
+    PairData p;
+    const int va = 6, vb = 7;  // right_side_to_A2/A2 and /right_side
+    p.a = precompute::make_value_geometry(pb.robot, shapes, res.values[va], 0);
+    p.b = precompute::make_value_geometry(pb.robot, shapes, res.values[vb], 0);
+    std::mt19937_64 rng(11);
+    for (int k = 0; k < 100000; ++k)
+      p.pairs.emplace_back(static_cast<std::uint32_t>(rng() % p.a.values), static_cast<std::uint32_t>(rng() % p.b.values));
+    for (std::size_t i = 0; i < p.a.values; ++i) p.fa.push_back(fcl_robot(pb.robot, res.values[va], i));
+    for (std::size_t i = 0; i < p.b.values; ++i) p.fb.push_back(fcl_robot(pb.robot, res.values[vb], i));
+    return p;
+  }();
+  return d;
+}
+
+void BM_PairTestOurs(benchmark::State& state) {
+  const auto& d = pair_data();
+  std::size_t k = 0, collide = 0;
+  for (auto _ : state) {
+    const auto [a, b] = d.pairs[k];
+    collide += precompute::values_collide(d.a, a, d.b, b);
+    k = (k + 1) % d.pairs.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["colliding"] = static_cast<double>(collide) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_PairTestOurs);
+
+bool fcl_any(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
+  auto* found = static_cast<bool*>(data);
+  fcl::CollisionRequestd req;
+  fcl::CollisionResultd res;
+  fcl::collide(a, b, req, res);
+  if (res.isCollision()) *found = true;
+  return *found;
+}
+
+// FCL on the same pairs: its dynamic AABB tree per robot (built once, as ours
+// are), then its narrow phase on the true shapes.
+void BM_PairTestFcl(benchmark::State& state) {
+  const auto& d = pair_data();
+  std::size_t k = 0, collide = 0;
+  for (auto _ : state) {
+    const auto [a, b] = d.pairs[k];
+    bool found = false;
+    d.fa[a].manager->collide(d.fb[b].manager.get(), &found, fcl_any);
+    collide += found;
+    k = (k + 1) % d.pairs.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["colliding"] = static_cast<double>(collide) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_PairTestFcl);
+
+// One 2000 x 2000 table (A2 x right_side), at 1 and 2 threads.
+void BM_PairTableBuild(benchmark::State& state) {
+  const auto& d = pair_data();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(0)));
+  std::uint64_t pairs = 0;
+  for (auto _ : state) {
+    const auto t = precompute::build_pair_table(d.a, d.b, 2, 6, 7);
+    pairs += t.counters.pairs;
+    benchmark::DoNotOptimize(t.ab.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(pairs));
+}
+BENCHMARK(BM_PairTableBuild)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

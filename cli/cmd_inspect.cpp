@@ -53,6 +53,32 @@ std::function<int()> add_inspect(CLI::App& app) {
     if (r.has(Section::GraspPart)) grasps = r.section(Section::GraspPart).size / 4;
     if (r.has(Section::ValuePart)) values = r.section(Section::ValuePart).size / 4;
 
+    // Pair tables and regrasp graphs (when present and readable).
+    std::vector<PairTableRecord> tables;
+    std::vector<RegraspGraphRecord> graphs;
+    try {
+      if (r.has(Section::PairTables) && !is_bad(Section::PairTables)) {
+        const auto h = r.at<PairTablesHeader>(Section::PairTables, 0, 1)[0];
+        const auto recs = r.at<PairTableRecord>(Section::PairTables, sizeof(PairTablesHeader), h.table_count);
+        tables.assign(recs.begin(), recs.end());
+      }
+      if (r.has(Section::RegraspGraphs) && !is_bad(Section::RegraspGraphs)) {
+        const auto h = r.at<RegraspHeader>(Section::RegraspGraphs, 0, 1)[0];
+        const auto recs = r.at<RegraspGraphRecord>(Section::RegraspGraphs, sizeof(RegraspHeader), h.graph_count);
+        graphs.assign(recs.begin(), recs.end());
+      }
+    } catch (const formats::CacheError& e) {
+      var_error = e.what();
+    }
+    auto var_name = [&](std::uint32_t v) {
+      return r.has(Section::Meta) ? r.meta("variable." + std::to_string(v)) : std::to_string(v);
+    };
+    auto op_output = [&](std::uint32_t o) {
+      const std::string names = r.has(Section::Meta) ? r.meta("output_names") : "";
+      std::size_t pos = 0;
+      for (std::uint32_t k = 0; k < o && pos != std::string::npos; ++k) pos = names.find(',', pos) + 1;
+      return names.substr(pos, names.find(',', pos) - pos);
+    };
     if (a->json) {
       nlohmann::json j;
       j["file"] = r.path();
@@ -79,6 +105,23 @@ std::function<int()> add_inspect(CLI::App& app) {
       }
       j["grasps"] = grasps;
       j["values"] = values;
+      j["pair_tables"] = nlohmann::json::array();
+      for (const auto& t : tables)
+        j["pair_tables"].push_back({{"operation", t.operation},
+                                    {"variable_a", var_name(t.var_a)},
+                                    {"variable_b", var_name(t.var_b)},
+                                    {"rows", t.rows},
+                                    {"columns", t.cols},
+                                    {"compatible", t.compatible}});
+      j["regrasp_graphs"] = nlohmann::json::array();
+      for (const auto& g : graphs)
+        j["regrasp_graphs"].push_back({{"assembly", op_output(g.producer_operation)},
+                                       {"producer_operation", g.producer_operation},
+                                       {"nodes", g.nodes},
+                                       {"edges", g.edges},
+                                       {"components", g.components},
+                                       {"placements", g.placements},
+                                       {"unreachable_grasps", g.unreachable}});
       if (a->verify) j["verified"] = bad.empty();
       if (r.has(Section::Meta)) {
         nlohmann::json m;
@@ -110,6 +153,17 @@ std::function<int()> add_inspect(CLI::App& app) {
         std::cout << "\n";
       }
       std::cout << "grasps      " << grasps << "\nvalues      " << values << "\n";
+      std::cout << "pair tables " << tables.size() << "\n";
+      for (const auto& t : tables)
+        std::cout << "            " << std::left << std::setw(30) << var_name(t.var_a) << " x " << std::setw(30)
+                  << var_name(t.var_b) << std::right << std::setw(6) << t.rows << " x " << std::setw(6) << t.cols
+                  << std::setw(10) << t.compatible << " compatible\n";
+      std::cout << "regrasp     " << graphs.size() << " graphs\n";
+      for (const auto& g : graphs)
+        std::cout << "            " << std::left << std::setw(20) << op_output(g.producer_operation)
+                  << std::right << std::setw(3) << g.placements << " placements " << std::setw(6) << g.nodes
+                  << " grasps " << std::setw(10) << g.edges << " edges " << std::setw(4) << g.components
+                  << " components " << std::setw(6) << g.unreachable << " grasps no placement reaches\n";
       std::cout << "variables   " << vars.size() << "\n";
       for (std::size_t v = 0; v < vars.size(); ++v)
         std::cout << "            " << std::left << std::setw(32)

@@ -11,7 +11,9 @@
 #include "cli/common.hpp"
 #include "formats/cache.hpp"
 #include "formats/problem.hpp"
+#include "precompute/pairs.hpp"
 #include "precompute/pipeline.hpp"
+#include "precompute/regrasp.hpp"
 
 namespace teamgrasp::cli {
 
@@ -22,6 +24,7 @@ struct PrecomputeArgs {
   int threads = 0;
   std::uint64_t seed = 1;
   int cap = -1;
+  double pair_margin = 0;
   std::vector<std::string> package_path;
 };
 
@@ -42,7 +45,9 @@ std::string fmt(double v, int prec = 6) {
 
 /// Builds the cache sections for a problem and its precompute result.
 void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult& res,
-                 const precompute::PrecomputeOptions& opt, const std::string& path, std::uint64_t hash) {
+                 const std::vector<precompute::PairTable>& tables, const std::vector<precompute::RegraspGraph>& graphs,
+                 const precompute::PrecomputeOptions& opt, double pair_margin, const std::string& path,
+                 std::uint64_t hash) {
   using namespace formats::cache;
   formats::CacheWriter w;
   const auto& es = res.sampling;
@@ -56,6 +61,8 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
   for (std::size_t p = 0; p < pb.parts.size(); ++p) meta << (p ? "," : "") << pb.parts[p].name;
   meta << "\noperation_names=";
   for (std::size_t o = 0; o < pb.operations.size(); ++o) meta << (o ? "," : "") << pb.operations[o].name;
+  meta << "\noutput_names=";
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) meta << (o ? "," : "") << pb.operations[o].output;
   meta << "\n";
   for (std::size_t v = 0; v < pb.variables.size(); ++v) meta << "variable." << v << "=" << pb.variables[v].name << "\n";
   meta << "seed=" << opt.seed << "\nresolution=" << precompute::to_string(opt.resolution)
@@ -64,7 +71,7 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
        << "\nfriction_coefficient=" << fmt(es.friction, 17) << "\ncap_per_variable=" << es.cap_per_variable
        << "\nenv_resolution=" << fmt(es.env_resolution, 17) << "\nposition_tolerance=" << fmt(opt.position_tolerance, 17)
        << "\nrotation_tolerance=" << fmt(opt.rotation_tolerance, 17) << "\npad_tolerance=" << fmt(opt.pad_tolerance, 17)
-       << "\ninput_hash=" << hex64(hash) << "\n";
+       << "\npair_margin=" << fmt(pair_margin, 17) << "\ninput_hash=" << hex64(hash) << "\n";
   w.add_text(Section::Meta, meta.str());
 
   std::vector<OperationRecord> ops(pb.operations.size());
@@ -124,6 +131,108 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
   w.add(Section::ValueJoints, bytes_of(vjoints));
   w.add(Section::ValueOpening, bytes_of(vopen));
   w.add(Section::ValueQuality, bytes_of(vqual));
+
+  // Pair tables.
+  {
+    formats::SectionBuilder sb;
+    PairTablesHeader h{};
+    h.table_count = static_cast<std::uint32_t>(tables.size());
+    sb.append(&h, sizeof h);
+    std::vector<PairTableRecord> recs(tables.size());
+    const auto rec_at = sb.append(recs);
+    for (std::size_t i = 0; i < tables.size(); ++i) {
+      const auto& t = tables[i];
+      recs[i] = PairTableRecord{static_cast<std::uint32_t>(t.operation), static_cast<std::uint32_t>(t.var_a),
+                                static_cast<std::uint32_t>(t.var_b), t.rows, t.cols, t.row_words, t.col_words, 0,
+                                sb.append(t.ab), sb.append(t.ba), t.compatible, 0};
+    }
+    sb.patch(rec_at, recs.data(), recs.size() * sizeof(PairTableRecord));
+    w.add(Section::PairTables, sb.take());
+  }
+  // Transfer keys: per variable, its distinct grasp ids and their value
+  // ranges; per transfer and producer variable, each value's matching range
+  // in the consumer variable.
+  {
+    formats::SectionBuilder sb;
+    std::vector<TransferLinkRecord> links;
+    for (const auto& t : pb.transfers) {
+      std::uint32_t consumer = 0;
+      for (std::size_t v = 0; v < pb.variables.size(); ++v)
+        if (pb.variables[v].operation == t.consumer && pb.variables[v].input == t.consumer_input)
+          consumer = static_cast<std::uint32_t>(v);
+      for (std::size_t v = 0; v < pb.variables.size(); ++v)
+        if (pb.variables[v].operation == t.producer) links.push_back({static_cast<std::uint32_t>(v), consumer, 0, 0, 0});
+    }
+    TransferKeysHeader h{};
+    h.variable_count = static_cast<std::uint32_t>(pb.variables.size());
+    h.link_count = static_cast<std::uint32_t>(links.size());
+    sb.append(&h, sizeof h);
+    std::vector<KeyIndexRecord> idx(pb.variables.size());
+    const auto idx_at = sb.append(idx);
+    const auto links_at = sb.append(links);
+    for (std::size_t v = 0; v < pb.variables.size(); ++v) {
+      const auto& g = res.values[v].grasp;  // sorted by grasp id
+      std::vector<std::uint32_t> keys, ranges;
+      for (std::size_t i = 0; i < g.size(); ++i)
+        if (i == 0 || g[i] != g[i - 1]) {
+          keys.push_back(g[i]);
+          ranges.push_back(static_cast<std::uint32_t>(i));
+        }
+      ranges.push_back(static_cast<std::uint32_t>(g.size()));
+      idx[v] = {sb.append(keys), sb.append(ranges), static_cast<std::uint32_t>(keys.size()), 0, 0};
+    }
+    for (auto& l : links) {
+      const auto& pg = res.values[l.producer_variable].grasp;
+      const auto& cg = res.values[l.consumer_variable].grasp;
+      std::vector<std::uint32_t> first(pg.size()), count(pg.size());
+      for (std::size_t i = 0; i < pg.size(); ++i) {
+        const auto range = std::equal_range(cg.begin(), cg.end(), pg[i]);
+        first[i] = static_cast<std::uint32_t>(range.first - cg.begin());
+        count[i] = static_cast<std::uint32_t>(range.second - range.first);
+      }
+      l.first_offset = sb.append(first);
+      l.count_offset = sb.append(count);
+    }
+    sb.patch(idx_at, idx.data(), idx.size() * sizeof(KeyIndexRecord));
+    sb.patch(links_at, links.data(), links.size() * sizeof(TransferLinkRecord));
+    w.add(Section::TransferKeys, sb.take());
+  }
+  // Regrasp graphs.
+  {
+    formats::SectionBuilder sb;
+    RegraspHeader h{};
+    h.graph_count = static_cast<std::uint32_t>(graphs.size());
+    h.dof = static_cast<std::uint32_t>(pb.robot.dof());
+    sb.append(&h, sizeof h);
+    std::vector<RegraspGraphRecord> recs(graphs.size());
+    const auto rec_at = sb.append(recs);
+    for (std::size_t i = 0; i < graphs.size(); ++i) {
+      const auto& g = graphs[i];
+      std::vector<double> pl;
+      for (const auto& P : g.placements) {
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) pl.push_back(P.pose.linear()(r, c));
+        for (int k = 0; k < 3; ++k) pl.push_back(P.pose.translation()[k]);
+        pl.push_back(P.stability);
+      }
+      RegraspGraphRecord& r = recs[i];
+      r.producer_operation = static_cast<std::uint32_t>(g.producer);
+      r.nodes = static_cast<std::uint32_t>(g.node_grasp.size());
+      r.placements = static_cast<std::uint32_t>(g.placements.size());
+      r.components = g.components;
+      r.unreachable = g.unreachable;
+      r.incidences = static_cast<std::uint32_t>(g.inc_placement.size());
+      r.edges = g.edges;
+      r.placements_offset = sb.append(pl);
+      r.node_grasp_offset = sb.append(g.node_grasp);
+      r.node_first_offset = sb.append(g.node_first);
+      r.inc_placement_offset = sb.append(g.inc_placement);
+      r.inc_witness_offset = sb.append(g.inc_witness);
+      r.component_offset = sb.append(g.component);
+    }
+    sb.patch(rec_at, recs.data(), recs.size() * sizeof(RegraspGraphRecord));
+    w.add(Section::RegraspGraphs, sb.take());
+  }
   w.write(path, hash);
 }
 
@@ -136,6 +245,8 @@ std::function<int()> add_precompute(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "random seed (same seed, same cache bytes at any thread count)");
   cmd->add_option("--resolution", a->resolution, "sampling preset")->check(CLI::IsMember({"coarse", "default", "fine"}));
   cmd->add_option("--cap", a->cap, "values kept per variable (default: the preset's)")->check(CLI::PositiveNumber);
+  cmd->add_option("--pair-margin", a->pair_margin, "safety margin (m) between robots in the pair tables")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--package-path", a->package_path, "directory searched for package:// URIs (repeatable)");
   return [a]() -> int {
     formats::LoadOptions lo;
@@ -157,13 +268,21 @@ std::function<int()> add_precompute(CLI::App& app) {
       std::cerr << "teamgrasp: no solution: " << pb.path << ": " << e.what() << "\n";
       return kNoSolution;
     }
+    const auto tp = std::chrono::steady_clock::now();
+    const auto tables = precompute::build_pair_tables(pb, res, a->pair_margin, opt.progress);
+    const double pair_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    const auto tr = std::chrono::steady_clock::now();
+    if (opt.progress) opt.progress("regrasp graphs");
+    const auto graphs = precompute::build_regrasp_graphs(pb, res, opt);
+    const double regrasp_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
     if (tty) std::cerr << "\r\033[K";
     const auto& es = res.sampling;
     std::ostringstream params;
     params << "resolution=" << a->resolution << ";seed=" << opt.seed << ";cap=" << es.cap_per_variable
-           << ";tol=" << opt.position_tolerance << "," << opt.rotation_tolerance << ";pad=" << opt.pad_tolerance;
+           << ";tol=" << opt.position_tolerance << "," << opt.rotation_tolerance << ";pad=" << opt.pad_tolerance
+           << ";pair_margin=" << a->pair_margin;
     const std::uint64_t hash = input_hash(pb, params.str());
-    write_cache(pb, res, opt, a->output, hash);
+    write_cache(pb, res, tables, graphs, opt, a->pair_margin, a->output, hash);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::cout << "precompute " << pb.path << " (" << a->resolution << ", seed " << opt.seed << ")\n";
@@ -190,6 +309,34 @@ std::function<int()> add_precompute(CLI::App& app) {
                 << s.after_parts << std::setw(7) << s.after_environment << std::setw(9) << s.refined << std::setw(7)
                 << s.kept << "\n";
     }
+    {
+      std::uint64_t pairs = 0, culled = 0, compatible = 0, narrow = 0;
+      for (const auto& t : tables) {
+        pairs += t.counters.pairs;
+        culled += t.counters.culled_robot;
+        compatible += t.compatible;
+        narrow += t.counters.narrow_tests;
+      }
+      std::cout << "pairs      " << tables.size() << " tables, " << pairs << " pairs tested, "
+                << std::fixed << std::setprecision(1) << (pairs ? 100.0 * culled / pairs : 0.0)
+                << " % culled by the broad phase, " << narrow << " box tests, "
+                << (pairs ? 100.0 * compatible / pairs : 0.0) << " % compatible, " << std::setprecision(2)
+                << pair_seconds << " s (" << std::setprecision(1) << pairs / std::max(pair_seconds, 1e-9) / 1e6
+                << " M pairs/s)\n";
+      std::cout.unsetf(std::ios::fixed);
+      for (const auto& t : tables)
+        std::cout << "           " << std::left << std::setw(28) << pb.variables[t.var_a].name << " x " << std::setw(28)
+                  << pb.variables[t.var_b].name << std::right << std::setw(5) << t.rows << " x " << std::setw(5)
+                  << t.cols << std::setw(10) << t.compatible << " compatible\n";
+    }
+    std::cout << "regrasp    " << graphs.size() << " graphs, " << std::fixed << std::setprecision(2) << regrasp_seconds
+              << " s\n";
+    std::cout.unsetf(std::ios::fixed);
+    for (const auto& g : graphs)
+      std::cout << "           " << std::left << std::setw(12) << pb.operations[g.producer].output << std::right
+                << std::setw(3) << g.placements.size() << " placements " << std::setw(6) << g.node_grasp.size()
+                << " grasps " << std::setw(10) << g.edges << " edges " << std::setw(4) << g.components
+                << " components " << std::setw(6) << g.unreachable << " unreachable\n";
     std::cout << "cache      " << a->output << ", input hash " << hex64(hash) << "\n";
     std::cout << "total      " << std::fixed << std::setprecision(2) << total << " s\n";
     return kOk;

@@ -29,6 +29,9 @@ const char* to_string(Section s) {
     case Section::ValueJoints: return "value_joints";
     case Section::ValueOpening: return "value_opening";
     case Section::ValueQuality: return "value_quality";
+    case Section::PairTables: return "pair_tables";
+    case Section::TransferKeys: return "transfer_keys";
+    case Section::RegraspGraphs: return "regrasp_graphs";
   }
   return "unknown";
 }
@@ -64,6 +67,18 @@ using namespace cache;
 namespace {
 std::size_t align_up(std::size_t n) { return (n + kAlignment - 1) / kAlignment * kAlignment; }
 }  // namespace
+
+std::uint64_t SectionBuilder::append(const void* data, std::size_t size) {
+  const std::size_t at = align_up(bytes_.size());
+  bytes_.resize(at + size, 0);
+  if (size) std::memcpy(bytes_.data() + at, data, size);
+  return at;
+}
+
+void SectionBuilder::patch(std::uint64_t offset, const void* data, std::size_t size) {
+  if (offset + size > bytes_.size()) throw std::out_of_range("SectionBuilder::patch beyond the section");
+  std::memcpy(bytes_.data() + offset, data, size);
+}
 
 void CacheWriter::add(Section kind, std::vector<std::uint8_t> bytes) { sections_.emplace_back(kind, std::move(bytes)); }
 
@@ -220,6 +235,11 @@ const SectionView& CacheReader::section(Section kind) const {
 void CacheReader::fail_size(Section kind, std::size_t elem) const {
   throw CacheError(path_ + ": section " + std::string(to_string(kind)) + " has " + std::to_string(section(kind).size) +
                    " bytes, not a multiple of " + std::to_string(elem));
+}
+
+void CacheReader::fail_range(Section kind, std::uint64_t offset) const {
+  throw CacheError(path_ + ": section " + std::string(to_string(kind)) + ": an array at offset " + std::to_string(offset) +
+                   " runs past the end of the section or is misaligned");
 }
 
 std::string_view CacheReader::text(Section kind) const {

@@ -40,7 +40,9 @@ enum class Section : std::uint32_t {
   ValueJoints = 11,  ///< f64[values][dof]: arm joints, value-major
   ValueOpening = 12, ///< f64[values]: gripper opening (m)
   ValueQuality = 13, ///< f64[values]
-  // 14 and above: pair tables, transfer keys, regrasp graph (next format revision).
+  PairTables = 14,   ///< PairTablesHeader, PairTableRecord[], then the bit matrices
+  TransferKeys = 15, ///< TransferKeysHeader, KeyIndexRecord[V], TransferLinkRecord[], then arrays
+  RegraspGraphs = 16,///< RegraspHeader, RegraspGraphRecord[], then arrays
 };
 const char* to_string(Section s);
 
@@ -75,7 +77,63 @@ struct VariableRecord {
   std::int32_t producer_operation;   ///< operation whose output this input is, -1 for a part
   std::uint32_t reserved;
 };
+/// Offsets in the records below are in bytes from the start of their section
+/// and multiples of 64.
+struct PairTablesHeader {
+  std::uint32_t table_count;
+  std::uint32_t reserved[15];
+};
+struct PairTableRecord {
+  std::uint32_t operation, var_a, var_b;  ///< variable indices (problem order)
+  std::uint32_t rows, cols;               ///< values of var_a, of var_b
+  std::uint32_t row_words, col_words;     ///< u64 words per row of ab, of ba (multiples of 8)
+  std::uint32_t reserved;
+  std::uint64_t ab_offset;                ///< rows x row_words u64: bit j of row i = (i, j) compatible
+  std::uint64_t ba_offset;                ///< cols x col_words u64: the transpose
+  std::uint64_t compatible;               ///< number of compatible pairs
+  std::uint64_t reserved2;
+};
+struct TransferKeysHeader {
+  std::uint32_t variable_count, link_count;
+  std::uint32_t reserved[14];
+};
+struct KeyIndexRecord {
+  std::uint64_t keys_offset;    ///< u32[key_count]: distinct grasp ids of the variable's values, ascending
+  std::uint64_t ranges_offset;  ///< u32[key_count + 1]: values with keys[k] are [ranges[k], ranges[k+1]) (variable-relative)
+  std::uint32_t key_count, reserved;
+  std::uint64_t reserved2;
+};
+struct TransferLinkRecord {
+  std::uint32_t producer_variable;  ///< a variable of the producing operation
+  std::uint32_t consumer_variable;  ///< the consumer's input that is the producer's output
+  std::uint64_t first_offset;       ///< u32[producer values]: first matching consumer value (variable-relative)
+  std::uint64_t count_offset;       ///< u32[producer values]: number of matching consumer values (0: none)
+  std::uint64_t reserved;
+};
+struct RegraspHeader {
+  std::uint32_t graph_count, dof;
+  std::uint32_t reserved[14];
+};
+struct RegraspGraphRecord {
+  std::uint32_t producer_operation;
+  std::uint32_t nodes, placements, components, unreachable, incidences;
+  std::uint64_t edges;                 ///< grasp pairs that share a placement
+  std::uint64_t placements_offset;     ///< f64[placements][13]: assembly pose in the world (R row-major, t), stability (m)
+  std::uint64_t node_grasp_offset;     ///< u32[nodes]: global grasp id, ascending
+  std::uint64_t node_first_offset;     ///< u32[nodes + 1]: CSR into the incidences
+  std::uint64_t inc_placement_offset;  ///< u32[incidences]: placement index
+  std::uint64_t inc_witness_offset;    ///< f64[incidences][3 + dof]: base x, y, yaw and joints that hold the grasp there
+  std::uint64_t component_offset;      ///< u32[nodes]: component id, 0xFFFFFFFF when no placement reaches the node
+  std::uint64_t reserved[2];
+};
 #pragma pack(pop)
+static_assert(sizeof(PairTablesHeader) == 64);
+static_assert(sizeof(PairTableRecord) == 64);
+static_assert(sizeof(TransferKeysHeader) == 64);
+static_assert(sizeof(KeyIndexRecord) == 32);
+static_assert(sizeof(TransferLinkRecord) == 32);
+static_assert(sizeof(RegraspHeader) == 64);
+static_assert(sizeof(RegraspGraphRecord) == 96);
 static_assert(sizeof(Header) == 64);
 static_assert(sizeof(SectionEntry) == 32);
 static_assert(sizeof(OperationRecord) == 16);
@@ -90,6 +148,23 @@ std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed = 
 class CacheError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// Builds one section out of 64-byte-aligned blobs.
+class SectionBuilder {
+ public:
+  /// Appends bytes at the next 64-byte boundary and returns their offset.
+  std::uint64_t append(const void* data, std::size_t size);
+  template <class T>
+  std::uint64_t append(const std::vector<T>& v) {
+    return append(v.data(), v.size() * sizeof(T));
+  }
+  /// Overwrites bytes at an offset already appended (for headers written first).
+  void patch(std::uint64_t offset, const void* data, std::size_t size);
+  std::vector<std::uint8_t> take() { return std::move(bytes_); }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
 };
 
 /// Collects sections and writes them atomically (temporary file + rename).
@@ -147,11 +222,19 @@ class CacheReader {
     return {reinterpret_cast<const T*>(s.data), static_cast<std::size_t>(s.size / sizeof(T))};
   }
   std::string_view text(cache::Section kind) const;
+  /// `count` elements of T at `offset` bytes into a section, bounds-checked.
+  template <class T>
+  std::span<const T> at(cache::Section kind, std::uint64_t offset, std::uint64_t count) const {
+    const SectionView& s = section(kind);
+    if (offset > s.size || count > (s.size - offset) / sizeof(T) || offset % alignof(T) != 0) fail_range(kind, offset);
+    return {reinterpret_cast<const T*>(s.data + offset), static_cast<std::size_t>(count)};
+  }
   /// Value of "key=value" in the Meta section, or "" when absent.
   std::string meta(const std::string& key) const;
 
  private:
   [[noreturn]] void fail_size(cache::Section kind, std::size_t elem) const;
+  [[noreturn]] void fail_range(cache::Section kind, std::uint64_t offset) const;
   std::string path_;
   const std::uint8_t* base_ = nullptr;
   std::size_t size_ = 0;

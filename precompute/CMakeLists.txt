@@ -6,6 +6,9 @@ add_library(teamgrasp_precompute STATIC
   ik.cpp
   collision.cpp
   pipeline.cpp
+  reach.cpp
+  pairs.cpp
+  regrasp.cpp
 )
 add_library(teamgrasp::precompute ALIAS teamgrasp_precompute)
 target_include_directories(teamgrasp_precompute PUBLIC ${PROJECT_SOURCE_DIR} ${OCTOMAP_INCLUDE_DIRS})

@@ -71,11 +71,14 @@ RobotShapes make_robot_shapes(const formats::RobotModel& robot) {
   return rs;
 }
 
-PartsScene::PartsScene(const formats::Problem& problem, int operation) {
+PartsScene::PartsScene(const formats::Problem& problem, int operation)
+    : PartsScene(problem, problem.output_parts(operation), problem.operations.at(operation).pose) {}
+
+PartsScene::PartsScene(const formats::Problem& problem, const std::vector<formats::PlacedPart>& parts,
+                       const formats::Pose& op) {
   std::vector<formats::TriangleMesh> meshes;
   std::vector<int> groups;
-  const Pose op = problem.operations.at(operation).pose;
-  for (const auto& placed : problem.output_parts(operation))
+  for (const auto& placed : parts)
     for (const auto& s : problem.parts[placed.part].shapes) {
       formats::Shape w = s;
       w.pose = op * placed.pose * s.pose;

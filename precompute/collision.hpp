@@ -41,6 +41,8 @@ RobotShapes make_robot_shapes(const formats::RobotModel& robot);
 class PartsScene {
  public:
   PartsScene(const formats::Problem& problem, int operation);
+  /// Any placed parts (in an assembly frame), the assembly frame at `world`.
+  PartsScene(const formats::Problem& problem, const std::vector<formats::PlacedPart>& parts, const formats::Pose& world);
   /// Whether the robot, grasping `grasped_part` (problem part index), touches
   /// any part beyond the finger pads: every box against every part, except
   /// finger boxes against the grasped part, which are shrunk by pad_tolerance first.

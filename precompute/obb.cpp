@@ -49,27 +49,34 @@ Obb obb_of_shape(const formats::Shape& s) {
 }
 
 bool obb_overlap(const Obb& a, const Obb& b, double margin) {
+  // Gottschalk's separating axis test in a's frame; the rows of R = a^T b are
+  // made one at a time so that a separation along one of a's axes exits early.
   const double tol = -margin;
-  // Gottschalk's separating axis test in a's frame.
-  const Matrix3d Rm = a.R.transpose() * b.R;
-  const Vector3d t = a.R.transpose() * (b.c - a.c);
-  Matrix3d AbsR = Rm.cwiseAbs().array() + 1e-12;
+  const Vector3d d = b.c - a.c;
+  double Rm[3][3], AbsR[3][3], t[3];
   for (int i = 0; i < 3; ++i) {
-    const double ra = a.h[i], rb = b.h.dot(AbsR.row(i));
-    if (std::abs(t[i]) > ra + rb - tol) return false;
+    const Vector3d ai = a.R.col(i);
+    t[i] = ai.dot(d);
+    for (int j = 0; j < 3; ++j) {
+      Rm[i][j] = ai.dot(b.R.col(j));
+      AbsR[i][j] = std::abs(Rm[i][j]) + 1e-12;
+    }
+    const double rb = b.h[0] * AbsR[i][0] + b.h[1] * AbsR[i][1] + b.h[2] * AbsR[i][2];
+    if (std::abs(t[i]) > a.h[i] + rb - tol) return false;
   }
   for (int j = 0; j < 3; ++j) {
-    const double ra = a.h.dot(AbsR.col(j)), rb = b.h[j];
-    if (std::abs(t.dot(Rm.col(j))) > ra + rb - tol) return false;
+    const double ra = a.h[0] * AbsR[0][j] + a.h[1] * AbsR[1][j] + a.h[2] * AbsR[2][j];
+    const double tj = t[0] * Rm[0][j] + t[1] * Rm[1][j] + t[2] * Rm[2][j];
+    if (std::abs(tj) > ra + b.h[j] - tol) return false;
   }
   for (int i = 0; i < 3; ++i) {
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
     for (int j = 0; j < 3; ++j) {
       const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-      const double ra = a.h[i1] * AbsR(i2, j) + a.h[i2] * AbsR(i1, j);
-      const double rb = b.h[j1] * AbsR(i, j2) + b.h[j2] * AbsR(i, j1);
-      const double d = std::abs(t[i2] * Rm(i1, j) - t[i1] * Rm(i2, j));
-      if (d > ra + rb - tol) return false;
+      const double ra = a.h[i1] * AbsR[i2][j] + a.h[i2] * AbsR[i1][j];
+      const double rb = b.h[j1] * AbsR[i][j2] + b.h[j2] * AbsR[i][j1];
+      const double dd = std::abs(t[i2] * Rm[i1][j] - t[i1] * Rm[i2][j]);
+      if (dd > ra + rb - tol) return false;
     }
   }
   return true;

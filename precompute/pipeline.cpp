@@ -15,6 +15,7 @@
 #include "precompute/collision.hpp"
 #include "precompute/ik.hpp"
 #include "precompute/kinematics.hpp"
+#include "precompute/reach.hpp"
 
 namespace teamgrasp::precompute {
 
@@ -85,17 +86,25 @@ struct GraspRef {
   Pose part_world;   // world pose of the part during the operation
 };
 
-struct FoundValue {
-  BasePose base;
-  ArmConfig q;
-};
-
 struct GraspOutcome {
   std::vector<FoundValue> values;
   VariableStats counts;  // only the per-stage counters
 };
 
 }  // namespace
+
+void workspace_bounds(const formats::Problem& pb, double reach, double margin, Eigen::Vector2d& lo,
+                      Eigen::Vector2d& hi) {
+  lo = Eigen::Vector2d(1e300, 1e300);
+  hi = Eigen::Vector2d(-1e300, -1e300);
+  for (const auto& op : pb.operations) {
+    lo = lo.cwiseMin(op.pose.translation().head<2>());
+    hi = hi.cwiseMax(op.pose.translation().head<2>());
+  }
+  const double m = reach + 0.5 + margin;
+  lo -= Eigen::Vector2d::Constant(m);
+  hi += Eigen::Vector2d::Constant(m);
+}
 
 PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOptions& opt) {
   std::unique_ptr<tbb::global_control> limit;
@@ -137,14 +146,8 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
   t0 = Clock::now();
   const WholeBodyIk ik(robot, IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8});
   const RobotShapes shapes = make_robot_shapes(robot);
-  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-  for (const auto& op : pb.operations) {
-    lo = lo.cwiseMin(op.pose.translation().head<2>());
-    hi = hi.cwiseMax(op.pose.translation().head<2>());
-  }
-  const double margin = ik.reach() + 0.5 + opt.workspace_margin;
-  lo -= Eigen::Vector2d::Constant(margin);
-  hi += Eigen::Vector2d::Constant(margin);
+  Eigen::Vector2d lo, hi;
+  workspace_bounds(pb, ik.reach(), opt.workspace_margin, lo, hi);
   const EnvironmentMap env(pb, es.env_resolution, lo, hi);
   std::vector<std::unique_ptr<PartsScene>> scenes;
   for (std::size_t o = 0; o < pb.operations.size(); ++o)
@@ -161,6 +164,7 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
   }
 
   const double yaw_step = es.base_yaw_step_deg * M_PI / 180.0;
+  const ReachContext ctx{robot, ik, shapes, gripper, env, lo, hi, es.base_spacing, yaw_step, opt.pad_tolerance};
   const int dof = robot.dof();
   for (std::size_t vi = 0; vi < pb.variables.size(); ++vi) {
     const auto tv = Clock::now();
@@ -185,9 +189,6 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
 
     // One grasp: try its base poses in a seeded order until `quota` values.
     auto process = [&](std::size_t gi, int quota, std::size_t max_attempts, GraspOutcome& g) {
-      thread_local std::vector<BasePose> bases;
-      thread_local std::vector<ArmConfig> sols;
-      thread_local std::vector<Obb> placed;
       g = GraspOutcome{};
       const GraspRef& ref = refs[gi];
       const Grasp& grasp = res.grasps[ref.part][ref.local];
@@ -195,47 +196,13 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
       const std::uint32_t gid = res.grasp_offset[ref.part] + static_cast<std::uint32_t>(ref.local);
       const PartsScene& scene = *scenes[var.operation];
       // The gripper alone must be free of the operation's parts (a cheap
-      // subset of the full check below): otherwise no configuration is.
-      bool blocked = false;
-      for (const auto& b : gripper.palm) blocked = blocked || scene.scene().overlaps(b.transformed(tool_world));
-      for (const auto& b : gripper.fingers_at(grasp.width)) {
-        const Obb w = b.transformed(tool_world);
-        blocked = blocked || scene.scene().overlaps(w, ref.part) ||
-                  scene.scene().overlaps(w.inflated(-opt.pad_tolerance), -1, ref.part);
-      }
-      if (blocked) {
+      // subset of the full check): otherwise no configuration is.
+      if (gripper_blocked(ctx, scene, ref.part, grasp.width, tool_world)) {
         g.counts.gripper_blocked = 1;
         return;
       }
-      ik.base_candidates(tool_world, es.base_spacing, yaw_step, bases);
-      std::mt19937_64 rng(seed_of(opt.seed, vi + 1, gid));
-      std::shuffle(bases.begin(), bases.end(), rng);
-      const std::size_t attempts = std::min(bases.size(), max_attempts);
-      for (std::size_t bi = 0; bi < attempts && static_cast<int>(g.values.size()) < quota; ++bi) {
-        const BasePose& b = bases[bi];
-        ++g.counts.base_candidates;
-        const Pose in_base = formats::planar_pose(b.x, b.y, b.yaw).inverse() * tool_world;
-        sols.clear();
-        ik.solve_arm(in_base, sols, seed_of(opt.seed, gid, bi), false);
-        for (auto& q : sols) {
-          if (static_cast<int>(g.values.size()) >= quota) break;
-          ++g.counts.ik_solutions;
-          if (b.x < lo.x() || b.x > hi.x() || b.y < lo.y() || b.y > hi.y()) continue;
-          ++g.counts.after_workspace;
-          shapes.place(link_poses(robot, b.x, b.y, b.yaw, q.data(), grasp.width), placed);
-          if (shapes.self_collides(placed)) continue;
-          ++g.counts.after_self;
-          if (scene.collides(shapes, placed, ref.part, opt.pad_tolerance)) continue;
-          ++g.counts.after_parts;
-          if (env.collides(shapes, placed)) continue;
-          ++g.counts.after_environment;
-          BasePose rb = b;
-          double pe, re;
-          if (!ik.refine(tool_world, rb, q.data(), false, &pe, &re)) continue;
-          ++g.counts.refined;
-          g.values.push_back({rb, q});
-        }
-      }
+      reach_grasp(ctx, scene, ref.part, grasp.width, tool_world, quota, max_attempts, seed_of(opt.seed, vi + 1, gid),
+                  g.counts, g.values);
     };
 
     // Pass 1: blocks of grasps in priority order until `cap` grasps are usable.

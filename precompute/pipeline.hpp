@@ -79,6 +79,10 @@ class NoValuesError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The workspace in x and y: the operations' bounding box grown by the arm's
+/// reach, 0.5 m for the base and `margin`.
+void workspace_bounds(const formats::Problem& pb, double reach, double margin, Eigen::Vector2d& lo, Eigen::Vector2d& hi);
+
 /// Runs grasps and values for the whole problem.
 PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOptions& opt);
 

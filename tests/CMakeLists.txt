@@ -40,6 +40,12 @@ target_link_libraries(test_collision PRIVATE teamgrasp_precompute fcl)
 teamgrasp_test(test_cache formats/test_cache.cpp precompute/chair_cache.cpp)
 target_link_libraries(test_cache PRIVATE teamgrasp_cache)
 
+teamgrasp_test(test_pairs precompute/test_pairs.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_pairs PRIVATE teamgrasp_precompute fcl)
+
+teamgrasp_test(test_regrasp precompute/test_regrasp.cpp)
+target_link_libraries(test_regrasp PRIVATE teamgrasp_precompute fcl)
+
 teamgrasp_test(test_chair examples/test_chair.cpp)
 target_link_libraries(test_chair PRIVATE teamgrasp_formats fcl)
 

@@ -1,0 +1,183 @@
+#include "precompute/pairs.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <bit>
+#include <cmath>
+#include <stdexcept>
+#include <stdexcept>
+
+#include "precompute/kinematics.hpp"
+
+namespace teamgrasp::precompute {
+
+namespace {
+// Rounds outward so that the float boxes contain the double ones.
+float down(double v) { return std::nextafter(static_cast<float>(v), -INFINITY); }
+float up(double v) { return std::nextafter(static_cast<float>(v), INFINITY); }
+
+inline bool aabb_overlap(const float* alo, const float* ahi, const float* blo, const float* bhi) {
+  return alo[0] <= bhi[0] && blo[0] <= ahi[0] && alo[1] <= bhi[1] && blo[1] <= ahi[1] && alo[2] <= bhi[2] &&
+         blo[2] <= ahi[2];
+}
+}  // namespace
+
+ValueGeometry make_value_geometry(const formats::RobotModel& robot, const RobotShapes& shapes,
+                                  const VariableValues& values, double margin) {
+  ValueGeometry g;
+  g.values = values.size();
+  g.boxes = shapes.boxes.size();
+  g.stride = 6 * (g.boxes + 3);
+  g.aabb.assign(g.stride * g.values, 0.0f);
+  g.obb.resize(g.values * g.boxes);
+  // Box order: the base group, then the arm group.
+  std::vector<std::size_t> order;
+  for (std::size_t b = 0; b < g.boxes; ++b)
+    if (shapes.on_base[b]) order.push_back(b);
+  g.base_boxes = order.size();
+  for (std::size_t b = 0; b < g.boxes; ++b)
+    if (!shapes.on_base[b]) order.push_back(b);
+  const int dof = robot.dof();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.values, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<Obb> placed;
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      shapes.place(link_poses(robot, values.x[v], values.y[v], values.yaw[v], &values.joints[v * dof], values.opening[v]),
+                   placed);
+      float* out = &g.aabb[g.stride * v];
+      Eigen::Vector3d glo[3], ghi[3];
+      for (int k = 0; k < 3; ++k) {
+        glo[k] = Eigen::Vector3d::Constant(1e300);
+        ghi[k] = Eigen::Vector3d::Constant(-1e300);
+      }
+      for (std::size_t b = 0; b < g.boxes; ++b) {
+        const Obb box = margin > 0 ? placed[order[b]].inflated(0.5 * margin) : placed[order[b]];
+        g.obb[v * g.boxes + b] = box;
+        Eigen::Vector3d lo, hi;
+        box.aabb(lo, hi);
+        for (int k = 0; k < 3; ++k) {
+          out[6 * (b + 3) + k] = down(lo[k] - kContactMargin);
+          out[6 * (b + 3) + 3 + k] = up(hi[k] + kContactMargin);
+        }
+        const int grp = b < g.base_boxes ? 1 : 2;
+        for (int k : {0, grp}) {
+          glo[k] = glo[k].cwiseMin(lo);
+          ghi[k] = ghi[k].cwiseMax(hi);
+        }
+      }
+      for (int grp = 0; grp < 3; ++grp)
+        for (int k = 0; k < 3; ++k) {
+          // An empty group gets an empty box, which overlaps nothing.
+          out[6 * grp + k] = glo[grp][k] > 1e299 ? INFINITY : down(glo[grp][k] - kContactMargin);
+          out[6 * grp + 3 + k] = ghi[grp][k] < -1e299 ? -INFINITY : up(ghi[grp][k] + kContactMargin);
+        }
+    }
+  });
+  return g;
+}
+
+bool values_collide(const ValueGeometry& A, std::size_t a, const ValueGeometry& B, std::size_t b,
+                    PairCounters* counters) {
+  const float* ra = &A.aabb[A.stride * a];
+  const float* rb = &B.aabb[B.stride * b];
+  if (!aabb_overlap(ra, ra + 3, rb, rb + 3)) {
+    if (counters) ++counters->culled_robot;
+    return false;
+  }
+  // Group pairs (base/arm of A against base/arm of B), then their boxes.
+  for (int ga = 0; ga < 2; ++ga) {
+    const float* gA = ra + 6 * (1 + ga);
+    const std::size_t ia0 = ga ? A.base_boxes : 0, ia1 = ga ? A.boxes : A.base_boxes;
+    for (int gb = 0; gb < 2; ++gb) {
+      const float* gB = rb + 6 * (1 + gb);
+      if (!aabb_overlap(gA, gA + 3, gB, gB + 3)) continue;
+      const std::size_t jb0 = gb ? B.base_boxes : 0, jb1 = gb ? B.boxes : B.base_boxes;
+      for (std::size_t i = ia0; i < ia1; ++i) {
+        const float* bi = ra + 6 * (i + 3);
+        if (!aabb_overlap(bi, bi + 3, gB, gB + 3)) continue;
+        for (std::size_t j = jb0; j < jb1; ++j) {
+          const float* bj = rb + 6 * (j + 3);
+          if (!aabb_overlap(bi, bi + 3, bj, bj + 3)) continue;
+          if (counters) ++counters->narrow_tests;
+          if (obb_overlap(A.obb[a * A.boxes + i], B.obb[b * B.boxes + j])) return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+std::uint32_t padded_words(std::uint32_t n) { return (n + 511) / 512 * 8; }
+
+PairTable build_pair_table(const ValueGeometry& A, const ValueGeometry& B, int operation, int var_a, int var_b) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PairTable t;
+  t.operation = operation;
+  t.var_a = var_a;
+  t.var_b = var_b;
+  t.rows = static_cast<std::uint32_t>(A.values);
+  t.cols = static_cast<std::uint32_t>(B.values);
+  t.row_words = padded_words(t.cols);
+  t.col_words = padded_words(t.rows);
+  t.ab.assign(static_cast<std::size_t>(t.rows) * t.row_words, 0);
+  t.ba.assign(static_cast<std::size_t>(t.cols) * t.col_words, 0);
+  const std::size_t block = 32;
+  const std::size_t nblocks = (t.rows + block - 1) / block;
+  std::vector<PairCounters> per_block(nblocks);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nblocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t blk = r.begin(); blk != r.end(); ++blk) {
+      PairCounters& c = per_block[blk];
+      const std::size_t end = std::min<std::size_t>(t.rows, (blk + 1) * block);
+      for (std::size_t i = blk * block; i < end; ++i) {
+        std::uint64_t* row = &t.ab[i * t.row_words];
+        for (std::uint32_t j = 0; j < t.cols; ++j) {
+          ++c.pairs;
+          if (!values_collide(A, i, B, j, &c)) {
+            row[j / 64] |= std::uint64_t{1} << (j % 64);
+            ++c.compatible;
+          }
+        }
+      }
+    }
+  });
+  // The transpose, by column blocks (each task owns whole rows of ba).
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, t.cols, 64), [&](const tbb::blocked_range<std::uint32_t>& r) {
+    for (std::uint32_t j = r.begin(); j != r.end(); ++j) {
+      std::uint64_t* row = &t.ba[static_cast<std::size_t>(j) * t.col_words];
+      for (std::uint32_t i = 0; i < t.rows; ++i)
+        if (t.bit(i, j)) row[i / 64] |= std::uint64_t{1} << (i % 64);
+    }
+  });
+  for (const auto& c : per_block) {
+    t.counters.pairs += c.pairs;
+    t.counters.culled_robot += c.culled_robot;
+    t.counters.narrow_tests += c.narrow_tests;
+    t.counters.compatible += c.compatible;
+  }
+  t.compatible = t.counters.compatible;
+  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return t;
+}
+
+std::vector<PairTable> build_pair_tables(const formats::Problem& pb, const PrecomputeResult& res, double margin,
+                                         const std::function<void(const std::string&)>& progress) {
+  const RobotShapes shapes = make_robot_shapes(pb.robot);
+  std::vector<ValueGeometry> geo;
+  for (const auto& v : res.values) geo.push_back(make_value_geometry(pb.robot, shapes, v, margin));
+  std::vector<PairTable> tables;
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    std::vector<int> vars;
+    for (std::size_t v = 0; v < pb.variables.size(); ++v)
+      if (pb.variables[v].operation == static_cast<int>(o)) vars.push_back(static_cast<int>(v));
+    for (std::size_t a = 0; a < vars.size(); ++a)
+      for (std::size_t b = a + 1; b < vars.size(); ++b) {
+        tables.push_back(build_pair_table(geo[vars[a]], geo[vars[b]], static_cast<int>(o), vars[a], vars[b]));
+        if (progress)
+          progress("pairs   " + pb.variables[vars[a]].name + " x " + pb.variables[vars[b]].name + ": " +
+                   std::to_string(tables.back().counters.pairs) + " pairs");
+      }
+  }
+  return tables;
+}
+
+}  // namespace teamgrasp::precompute

@@ -1,0 +1,277 @@
+#include "precompute/regrasp.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <set>
+
+#include "precompute/collision.hpp"
+#include "precompute/ik.hpp"
+#include "precompute/obb.hpp"
+#include "precompute/reach.hpp"
+
+namespace teamgrasp::precompute {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using formats::Pose;
+
+namespace {
+
+double shape_volume(const formats::Shape& s) {
+  switch (s.kind) {
+    case formats::Shape::Kind::Box: return s.size.prod();
+    case formats::Shape::Kind::Cylinder: return M_PI * s.radius * s.radius * s.length;
+    case formats::Shape::Kind::Sphere: return 4.0 / 3.0 * M_PI * std::pow(s.radius, 3);
+    case formats::Shape::Kind::Mesh: {
+      Vector3d lo, hi;
+      formats::shape_bounds(s, lo, hi);
+      return (hi - lo).prod();
+    }
+  }
+  return 0;
+}
+
+Vector3d shape_centre(const formats::Shape& s) {
+  if (s.kind != formats::Shape::Kind::Mesh) return s.pose.translation();
+  Vector3d lo, hi;
+  formats::shape_bounds(s, lo, hi);
+  return 0.5 * (lo + hi);
+}
+
+double cross2(const Vector2d& o, const Vector2d& a, const Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+// Counter-clockwise convex hull (Andrew's monotone chain).
+std::vector<Vector2d> hull2(std::vector<Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Vector2d& a, const Vector2d& b) {
+    return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
+  });
+  if (p.size() < 3) return p;
+  std::vector<Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross2(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+}  // namespace
+
+Vector3d centre_of_mass(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts) {
+  Vector3d sum = Vector3d::Zero();
+  double total = 0;
+  for (const auto& pp : parts) {
+    const auto& part = pb.parts[pp.part];
+    double vol = 0;
+    Vector3d c = Vector3d::Zero();
+    for (const auto& s : part.shapes) {
+      const double v = shape_volume(s);
+      vol += v;
+      c += v * shape_centre(s);
+    }
+    if (vol <= 0) continue;
+    c /= vol;
+    const double m = part.mass ? *part.mass : vol;
+    sum += m * (pp.pose * c);
+    total += m;
+  }
+  return total > 0 ? Vector3d(sum / total) : Vector3d::Zero();
+}
+
+std::vector<Placement> stable_placements(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts,
+                                         const Vector2d& station, double margin) {
+  // Every vertex of the (circumscribing) tessellations, deduplicated.
+  std::vector<Vector3d> pts;
+  {
+    std::set<std::array<long long, 3>> seen;
+    for (const auto& pp : parts)
+      for (const auto& s : pb.parts[pp.part].shapes) {
+        formats::Shape w = s;
+        w.pose = pp.pose * s.pose;
+        for (const auto& v : tessellate(w, 24).vertices) {
+          const std::array<long long, 3> key{std::llround(v.x() * 1e8), std::llround(v.y() * 1e8),
+                                             std::llround(v.z() * 1e8)};
+          if (seen.insert(key).second) pts.push_back(v);
+        }
+      }
+  }
+  const Vector3d com = centre_of_mass(pb, parts);
+  const double eps = 1e-7;
+  struct Plane {
+    Vector3d n;
+    double d;
+  };
+  std::vector<Plane> planes;
+  const std::size_t n = pts.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      for (std::size_t k = j + 1; k < n; ++k) {
+        Vector3d nn = (pts[j] - pts[i]).cross(pts[k] - pts[i]);
+        const double len = nn.norm();
+        if (len < 1e-10) continue;
+        nn /= len;
+        const double d = nn.dot(pts[i]);
+        double mx = -1e300, mn = 1e300;
+        for (const auto& p : pts) {
+          const double s = nn.dot(p) - d;
+          mx = std::max(mx, s);
+          mn = std::min(mn, s);
+          if (mx > eps && mn < -eps) break;
+        }
+        Plane pl;
+        if (mx <= eps) pl = {nn, d};
+        else if (mn >= -eps) pl = {-nn, -d};
+        else continue;
+        bool dup = false;
+        for (const auto& q : planes) dup = dup || ((q.n - pl.n).norm() < 1e-6 && std::abs(q.d - pl.d) < 1e-6);
+        if (!dup) planes.push_back(pl);
+      }
+  std::vector<Placement> out;
+  for (const auto& pl : planes) {
+    // The face: hull points on the plane, in a 2-D basis of the plane.
+    const Vector3d u = pl.n.unitOrthogonal(), v = pl.n.cross(u);
+    std::vector<Vector2d> face;
+    for (const auto& p : pts)
+      if (std::abs(pl.n.dot(p) - pl.d) < 1e-6) face.emplace_back(u.dot(p), v.dot(p));
+    const auto poly = hull2(face);
+    if (poly.size() < 3) continue;
+    const Vector2d c(u.dot(com), v.dot(com));
+    double inside = 1e300;
+    for (std::size_t e = 0; e < poly.size(); ++e) {
+      const Vector2d a = poly[e], b = poly[(e + 1) % poly.size()];
+      inside = std::min(inside, cross2(a, b, c) / (b - a).norm());
+    }
+    if (inside < margin) continue;
+    Placement P;
+    P.normal = pl.n;
+    P.stability = inside;
+    // Rotation taking the face normal to -z, then the face onto z = 0 and the
+    // centre of mass above the station.
+    const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(pl.n, -Vector3d::UnitZ()).toRotationMatrix();
+    P.pose.linear() = R;
+    const Vector3d rc = R * com;
+    P.pose.translation() = Vector3d(station.x() - rc.x(), station.y() - rc.y(), pl.d);
+    out.push_back(P);
+  }
+  // A deterministic order: most stable first.
+  std::stable_sort(out.begin(), out.end(), [](const Placement& a, const Placement& b) { return a.stability > b.stability; });
+  return out;
+}
+
+std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const PrecomputeResult& res,
+                                               const PrecomputeOptions& opt, const RegraspOptions& ropt) {
+  const auto& robot = pb.robot;
+  const auto& es = res.sampling;
+  const WholeBodyIk ik(robot, IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8});
+  const RobotShapes shapes = make_robot_shapes(robot);
+  const GripperModel gripper = make_gripper_model(robot, opt.pad_tolerance);
+  Vector2d lo, hi;
+  workspace_bounds(pb, ik.reach(), opt.workspace_margin, lo, hi);
+  const EnvironmentMap env(pb, es.env_resolution, lo, hi);
+  const ReachContext ctx{robot, ik, shapes, gripper, env, lo, hi, es.base_spacing, es.base_yaw_step_deg * M_PI / 180,
+                         opt.pad_tolerance};
+  std::vector<RegraspGraph> graphs;
+  for (const auto& t : pb.transfers) {
+    const auto t0 = std::chrono::steady_clock::now();
+    RegraspGraph g;
+    g.producer = t.producer;
+    const auto parts = pb.output_parts(t.producer);
+    const Vector2d station = pb.operations[t.producer].pose.translation().head<2>();
+    g.placements = stable_placements(pb, parts, station, ropt.com_margin);
+    // Nodes: grasps used by the values of the producer's variables and of the consumer's input.
+    std::set<std::uint32_t> used;
+    for (std::size_t v = 0; v < pb.variables.size(); ++v) {
+      const auto& var = pb.variables[v];
+      if (var.operation == t.producer || (var.operation == t.consumer && var.input == t.consumer_input))
+        used.insert(res.values[v].grasp.begin(), res.values[v].grasp.end());
+    }
+    g.node_grasp.assign(used.begin(), used.end());
+    // Part index and local grasp of each global grasp id.
+    auto locate = [&](std::uint32_t gid, int& part, int& local) {
+      part = static_cast<int>(std::upper_bound(res.grasp_offset.begin(), res.grasp_offset.end(), gid) -
+                              res.grasp_offset.begin()) - 1;
+      local = static_cast<int>(gid - res.grasp_offset[part]);
+    };
+    std::vector<std::unique_ptr<PartsScene>> scenes;
+    for (const auto& P : g.placements) scenes.push_back(std::make_unique<PartsScene>(pb, parts, P.pose));
+    const std::size_t N = g.node_grasp.size(), NP = g.placements.size();
+    // Per (node, placement): a witness configuration, if any.
+    std::vector<std::vector<FoundValue>> witness(N * NP);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, N * NP, 8), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t k = r.begin(); k != r.end(); ++k) {
+        const std::size_t node = k / NP, pl = k % NP;
+        int part, local;
+        locate(g.node_grasp[node], part, local);
+        Pose part_in_asm = Pose::Identity();
+        for (const auto& pp : parts)
+          if (pp.part == part) part_in_asm = pp.pose;
+        const Grasp& grasp = res.grasps[part][local];
+        const Pose tool_world = g.placements[pl].pose * part_in_asm * grasp.pose;
+        if (tool_world.translation().z() < 0) continue;
+        if (gripper_blocked(ctx, *scenes[pl], part, grasp.width, tool_world)) continue;
+        VariableStats counts;
+        reach_grasp(ctx, *scenes[pl], part, grasp.width, tool_world, 1, ropt.max_attempts,
+                    opt.seed ^ (0x5e9a55ULL * (g.node_grasp[node] + 1)) ^ (pl << 40), counts, witness[k]);
+      }
+    });
+    const int dof = robot.dof();
+    g.node_first.push_back(0);
+    for (std::size_t node = 0; node < N; ++node) {
+      for (std::size_t pl = 0; pl < NP; ++pl) {
+        const auto& w = witness[node * NP + pl];
+        if (w.empty()) continue;
+        g.inc_placement.push_back(static_cast<std::uint32_t>(pl));
+        g.inc_witness.push_back(w[0].base.x);
+        g.inc_witness.push_back(w[0].base.y);
+        g.inc_witness.push_back(w[0].base.yaw);
+        for (int j = 0; j < dof; ++j) g.inc_witness.push_back(w[0].q[j]);
+      }
+      g.node_first.push_back(static_cast<std::uint32_t>(g.inc_placement.size()));
+    }
+    // Components: union-find over nodes sharing a placement.
+    std::vector<std::uint32_t> parent(N);
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](std::uint32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    std::vector<std::int64_t> first_of(NP, -1);
+    std::vector<std::uint64_t> per_placement(NP, 0);
+    for (std::size_t node = 0; node < N; ++node)
+      for (std::uint32_t i = g.node_first[node]; i < g.node_first[node + 1]; ++i) {
+        const auto pl = g.inc_placement[i];
+        ++per_placement[pl];
+        if (first_of[pl] < 0) first_of[pl] = static_cast<std::int64_t>(node);
+        else parent[find(static_cast<std::uint32_t>(node))] = find(static_cast<std::uint32_t>(first_of[pl]));
+      }
+    for (auto c : per_placement)
+      if (c > 1) g.edges += c * (c - 1) / 2;
+    g.component.assign(N, UINT32_MAX);
+    std::vector<std::uint32_t> label(N, UINT32_MAX);
+    for (std::size_t node = 0; node < N; ++node) {
+      if (g.node_first[node] == g.node_first[node + 1]) {
+        ++g.unreachable;
+        continue;
+      }
+      const auto root = find(static_cast<std::uint32_t>(node));
+      if (label[root] == UINT32_MAX) label[root] = g.components++;
+      g.component[node] = label[root];
+    }
+    g.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    graphs.push_back(std::move(g));
+  }
+  return graphs;
+}
+
+}  // namespace teamgrasp::precompute
