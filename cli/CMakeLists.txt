@@ -4,6 +4,7 @@ add_executable(teamgrasp
   cmd_check.cpp
   cmd_precompute.cpp
   cmd_inspect.cpp
+  cmd_plan.cpp
 )
 target_link_libraries(teamgrasp PRIVATE teamgrasp_formats teamgrasp_precompute teamgrasp_planner
   CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -47,7 +47,7 @@ std::string fmt(double v, int prec = 6) {
 void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult& res,
                  const std::vector<precompute::PairTable>& tables, const std::vector<precompute::RegraspGraph>& graphs,
                  const precompute::PrecomputeOptions& opt, double pair_margin, const std::string& path,
-                 std::uint64_t hash) {
+                 std::uint64_t hash, const std::string& hash_parameters) {
   using namespace formats::cache;
   formats::CacheWriter w;
   const auto& es = res.sampling;
@@ -71,7 +71,8 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
        << "\nfriction_coefficient=" << fmt(es.friction, 17) << "\ncap_per_variable=" << es.cap_per_variable
        << "\nenv_resolution=" << fmt(es.env_resolution, 17) << "\nposition_tolerance=" << fmt(opt.position_tolerance, 17)
        << "\nrotation_tolerance=" << fmt(opt.rotation_tolerance, 17) << "\npad_tolerance=" << fmt(opt.pad_tolerance, 17)
-       << "\npair_margin=" << fmt(pair_margin, 17) << "\ninput_hash=" << hex64(hash) << "\n";
+       << "\npair_margin=" << fmt(pair_margin, 17) << "\ninput_hash=" << hex64(hash)
+       << "\nhash_parameters=" << hash_parameters << "\n";
   w.add_text(Section::Meta, meta.str());
 
   std::vector<OperationRecord> ops(pb.operations.size());
@@ -282,7 +283,7 @@ std::function<int()> add_precompute(CLI::App& app) {
            << ";tol=" << opt.position_tolerance << "," << opt.rotation_tolerance << ";pad=" << opt.pad_tolerance
            << ";pair_margin=" << a->pair_margin;
     const std::uint64_t hash = input_hash(pb, params.str());
-    write_cache(pb, res, tables, graphs, opt, a->pair_margin, a->output, hash);
+    write_cache(pb, res, tables, graphs, opt, a->pair_margin, a->output, hash, params.str());
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::cout << "precompute " << pb.path << " (" << a->resolution << ", seed " << opt.seed << ")\n";

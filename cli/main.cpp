@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   const auto run_check = add_check(app);
   const auto run_precompute = add_precompute(app);
   const auto run_inspect = add_inspect(app);
+  const auto run_plan = add_plan(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("check")) return run_check();
     if (app.got_subcommand("precompute")) return run_precompute();
     if (app.got_subcommand("inspect")) return run_inspect();
+    if (app.got_subcommand("plan")) return run_plan();
   } catch (const teamgrasp::formats::InputError& e) {
     std::cerr << "teamgrasp: error: " << e.what() << "\n";
     return kBadInput;

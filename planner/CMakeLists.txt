@@ -2,7 +2,11 @@
 # top-level CMakeLists.txt and by the planner_isolation test).
 add_library(teamgrasp_planner STATIC
   bitset.cpp
+  csp.cpp
+  solver.cpp
+  regrasp_path.cpp
 )
 add_library(teamgrasp::planner ALIAS teamgrasp_planner)
 target_include_directories(teamgrasp_planner PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(teamgrasp_planner PUBLIC teamgrasp_cache)
+find_package(Threads REQUIRED)
+target_link_libraries(teamgrasp_planner PUBLIC teamgrasp_cache Threads::Threads)

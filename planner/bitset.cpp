@@ -1,5 +1,7 @@
 #include "planner/bitset.hpp"
 
+#include <algorithm>
+
 namespace teamgrasp::planner {
 
 Bitset::Bitset(std::size_t n, bool value)
@@ -58,6 +60,41 @@ bool Bitset::and_with(const Word* other) {
 
 void Bitset::or_with(const Bitset& other) {
   for (std::size_t i = 0; i < words_.size(); ++i) words_[i] |= other.words_[i];
+}
+
+bool Bitset::keep_range(std::size_t first, std::size_t last) {
+  last = std::min(last, size_);
+  if (first >= last) {
+    reset_all();
+    return false;
+  }
+  const std::size_t fw = first / kWordBits, lw = (last - 1) / kWordBits;
+  Word acc = 0;
+  for (std::size_t w = 0; w < words_.size(); ++w) {
+    if (w < fw || w > lw) {
+      words_[w] = 0;
+      continue;
+    }
+    Word m = ~Word{0};
+    if (w == fw) m &= ~Word{0} << (first % kWordBits);
+    if (w == lw && last % kWordBits) m &= (Word{1} << (last % kWordBits)) - 1;
+    words_[w] &= m;
+    acc |= words_[w];
+  }
+  return acc != 0;
+}
+
+std::size_t Bitset::nth_set(std::size_t k) const {
+  for (std::size_t w = 0; w < words_.size(); ++w) {
+    const auto c = static_cast<std::size_t>(std::popcount(words_[w]));
+    if (k < c) {
+      Word x = words_[w];
+      for (std::size_t i = 0; i < k; ++i) x &= x - 1;
+      return w * kWordBits + static_cast<std::size_t>(std::countr_zero(x));
+    }
+    k -= c;
+  }
+  return size_;
 }
 
 std::string Bitset::to_string() const {

@@ -43,6 +43,10 @@ class Bitset {
   bool and_with(const Bitset& other) { return and_with(other.words()); }
   /// this |= other (same size).
   void or_with(const Bitset& other);
+  /// Clears every bit outside [first, last). Returns whether any bit remains set.
+  bool keep_range(std::size_t first, std::size_t last);
+  /// Index of the k-th set bit (k from 0), or size() when there are fewer.
+  std::size_t nth_set(std::size_t k) const;
 
   bool operator==(const Bitset& o) const { return size_ == o.size_ && words_ == o.words_; }
   /// "0110..." with bit 0 first, for tests and messages.

@@ -1,0 +1,109 @@
+#pragma once
+/// \file The CSP of a problem, as a read-only view over a cache file's tables
+/// (or over tables a test or benchmark made): variables, value grasp keys,
+/// packed collision rows and the possible transfers.
+///
+/// A Csp is immutable and safe to share between threads; solvers keep their
+/// mutable state in their own workspaces (STYLE.md item 1).
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "formats/cache.hpp"
+
+namespace teamgrasp::planner {
+
+/// Words per domain or row for n values: ceil(n / 512) * 8 (64-byte rows).
+std::uint32_t padded_words(std::uint32_t n);
+
+struct CspVariable {
+  int operation = -1;
+  int input = -1;
+  std::uint32_t size = 0;              ///< number of values
+  const std::uint32_t* grasp = nullptr; ///< grasp key of each value, ascending
+  int producer = -1;                   ///< operation whose output this input is, -1 for a part
+  std::string name;
+};
+
+struct CspOperation {
+  int first_variable = 0, variable_count = 0;
+  int consumer = -1;           ///< operation that consumes the output, -1 for the last
+  int consumer_variable = -1;  ///< the consumer's variable for this output
+  std::string name;
+};
+
+/// A transfer constraint t(source, consumer): the consumer variable's value
+/// holds the same part with the same grasp as the source variable's value.
+struct TransferConstraint {
+  int source = -1;    ///< a variable of the producing operation
+  int consumer = -1;  ///< the consumer operation's variable for that output
+  bool operator==(const TransferConstraint&) const = default;
+};
+
+class Csp {
+ public:
+  int variable_count() const { return static_cast<int>(vars_.size()); }
+  int operation_count() const { return static_cast<int>(ops_.size()); }
+  const CspVariable& variable(int v) const { return vars_[v]; }
+  const CspOperation& operation(int o) const { return ops_[o]; }
+  std::uint32_t words(int v) const { return padded_words(vars_[v].size); }
+
+  /// Whether a and b share a collision constraint (same operation, a != b).
+  bool linked(int a, int b) const { return a != b && vars_[a].operation == vars_[b].operation; }
+  /// Row i of the table of (a, b): bit j set when a = i and b = j are compatible.
+  /// \pre linked(a, b); the row has words(b) words.
+  const std::uint64_t* row(int a, int b, std::uint32_t i) const {
+    const Table& t = tables_[a * vars_.size() + b];
+    return t.base + static_cast<std::size_t>(i) * t.stride;
+  }
+  bool compatible(int a, std::uint32_t i, int b, std::uint32_t j) const {
+    return (row(a, b, i)[j / 64] >> (j % 64)) & 1u;
+  }
+  /// Values of v whose grasp key is g: [first, last).
+  std::pair<std::uint32_t, std::uint32_t> grasp_range(int v, std::uint32_t g) const;
+
+  /// The consumer variables (one per consumed output) in operation order.
+  const std::vector<int>& transfer_targets() const { return targets_; }
+  /// Every possible transfer constraint into a consumer variable: one per
+  /// variable of the producing operation.
+  std::vector<TransferConstraint> transfer_options(int consumer_variable) const;
+  /// Whether the assignment satisfies a transfer constraint.
+  bool transfer_holds(const TransferConstraint& t, std::uint32_t source_value, std::uint32_t consumer_value) const {
+    return vars_[t.source].grasp[source_value] == vars_[t.consumer].grasp[consumer_value];
+  }
+
+  /// Builds the CSP view over a cache; the reader must outlive the Csp.
+  /// Throws formats::CacheError when a section is missing or inconsistent.
+  static Csp from_cache(const formats::CacheReader& reader);
+
+  /// Builder for CSPs made in memory (tests, benchmarks). Tables and keys are
+  /// owned by the Csp.
+  struct Spec {
+    struct Op {
+      std::vector<std::vector<std::uint32_t>> grasps;  ///< per input: grasp key per value (ascending)
+      std::vector<int> producer;                       ///< per input: producing operation or -1
+    };
+    std::vector<Op> ops;
+    /// compatible(op, input_a, i, input_b, j), queried for input_a < input_b.
+    std::function<bool(int, int, std::uint32_t, int, std::uint32_t)> compatible;
+  };
+  static Csp from_spec(const Spec& spec);
+
+ private:
+  struct Table {
+    const std::uint64_t* base = nullptr;
+    std::uint32_t stride = 0;
+  };
+  void finish();
+  std::vector<CspVariable> vars_;
+  std::vector<CspOperation> ops_;
+  std::vector<Table> tables_;  // V x V
+  std::vector<int> targets_;
+  std::shared_ptr<std::vector<std::vector<std::uint64_t>>> owned_tables_;
+  std::shared_ptr<std::vector<std::vector<std::uint32_t>>> owned_keys_;
+};
+
+}  // namespace teamgrasp::planner
