@@ -1,3 +1,4 @@
+find_package(fcl REQUIRED)  # validate re-checks plans with FCL
 add_executable(teamgrasp
   main.cpp
   common.cpp
@@ -5,6 +6,7 @@ add_executable(teamgrasp
   cmd_precompute.cpp
   cmd_inspect.cpp
   cmd_plan.cpp
+  cmd_validate.cpp
 )
 target_link_libraries(teamgrasp PRIVATE teamgrasp_formats teamgrasp_precompute teamgrasp_planner
-  CLI11::CLI11 nlohmann_json::nlohmann_json)
+  CLI11::CLI11 nlohmann_json::nlohmann_json fcl)

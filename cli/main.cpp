@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   const auto run_precompute = add_precompute(app);
   const auto run_inspect = add_inspect(app);
   const auto run_plan = add_plan(app);
+  const auto run_validate = add_validate(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("precompute")) return run_precompute();
     if (app.got_subcommand("inspect")) return run_inspect();
     if (app.got_subcommand("plan")) return run_plan();
+    if (app.got_subcommand("validate")) return run_validate();
   } catch (const teamgrasp::formats::InputError& e) {
     std::cerr << "teamgrasp: error: " << e.what() << "\n";
     return kBadInput;

@@ -46,8 +46,13 @@ target_link_libraries(test_pairs PRIVATE teamgrasp_precompute fcl)
 teamgrasp_test(test_regrasp precompute/test_regrasp.cpp)
 target_link_libraries(test_regrasp PRIVATE teamgrasp_precompute fcl)
 
+teamgrasp_test(test_end_to_end examples/test_end_to_end.cpp precompute/chair_cache.cpp)
+
 teamgrasp_test(test_chair examples/test_chair.cpp)
 target_link_libraries(test_chair PRIVATE teamgrasp_formats fcl)
+
+teamgrasp_test(test_solvers planner/test_solvers.cpp)
+target_link_libraries(test_solvers PRIVATE teamgrasp_planner)
 
 teamgrasp_test(test_bitset planner/test_bitset.cpp)
 target_link_libraries(test_bitset PRIVATE teamgrasp_planner)

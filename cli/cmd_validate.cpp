@@ -1,0 +1,278 @@
+// `teamgrasp validate PROBLEM.json PLAN.json`: an independent geometric
+// re-check of a plan. Every constraint is derived again from the problem's
+// geometry with FCL on the true shapes (boxes, cylinders, spheres, meshes);
+// neither the cache's tables nor the offline collision engine is consulted.
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "cli/common.hpp"
+#include "formats/error.hpp"
+#include "formats/problem.hpp"
+#include "precompute/collision.hpp"
+#include "precompute/kinematics.hpp"
+
+namespace teamgrasp::cli {
+
+namespace {
+
+using formats::Pose;
+using Obj = std::unique_ptr<fcl::CollisionObjectd>;
+
+struct ValidateArgs {
+  std::string problem, plan;
+  bool json = false;
+  double position_tolerance = 1e-4, rotation_tolerance = 1e-3, pad_tolerance = 1e-3;
+};
+
+std::shared_ptr<fcl::CollisionGeometryd> geometry(const formats::Shape& s, double shrink) {
+  switch (s.kind) {
+    case formats::Shape::Kind::Box:
+      return std::make_shared<fcl::Boxd>(std::max(1e-6, s.size.x() - 2 * shrink), std::max(1e-6, s.size.y() - 2 * shrink),
+                                         std::max(1e-6, s.size.z() - 2 * shrink));
+    case formats::Shape::Kind::Cylinder:
+      return std::make_shared<fcl::Cylinderd>(std::max(1e-6, s.radius - shrink), std::max(1e-6, s.length - 2 * shrink));
+    case formats::Shape::Kind::Sphere: return std::make_shared<fcl::Sphered>(std::max(1e-6, s.radius - shrink));
+    case formats::Shape::Kind::Mesh: {
+      auto m = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      m->beginModel();
+      for (const auto& t : s.mesh->triangles)
+        m->addTriangle(s.mesh->vertices[t[0]], s.mesh->vertices[t[1]], s.mesh->vertices[t[2]]);
+      m->endModel();
+      return m;
+    }
+  }
+  return nullptr;
+}
+
+Obj object(const formats::Shape& s, const Pose& world, double shrink = 0) {
+  return std::make_unique<fcl::CollisionObjectd>(geometry(s, shrink), fcl::Transform3d((world * s.pose).matrix()));
+}
+
+bool collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  fcl::CollisionRequestd req;
+  fcl::CollisionResultd res;
+  fcl::collide(&a, &b, req, res);
+  return res.isCollision();
+}
+
+std::string fmt_pose(const Pose& p) {
+  const auto v = formats::xyzrpy_from_pose(p);
+  std::ostringstream os;
+  os.precision(17);
+  os << "[" << v[0] << ", " << v[1] << ", " << v[2] << ", " << v[3] << ", " << v[4] << ", " << v[5] << "]";
+  return os.str();
+}
+
+}  // namespace
+
+std::function<int()> add_validate(CLI::App& app) {
+  auto a = std::make_shared<ValidateArgs>();
+  auto* cmd = app.add_subcommand("validate", "Re-check a plan against the problem's geometry (FCL), independently of the cache");
+  cmd->add_option("problem", a->problem, "problem file (JSON)")->required();
+  cmd->add_option("plan", a->plan, "plan file (JSON) from teamgrasp plan")->required();
+  cmd->add_flag("--json", a->json, "print the verdict as one JSON object");
+  cmd->add_option("--position-tolerance", a->position_tolerance, "m");
+  cmd->add_option("--rotation-tolerance", a->rotation_tolerance, "rad");
+  cmd->add_option("--pad-tolerance", a->pad_tolerance, "m the fingers may sink into the grasped part");
+  return [a]() -> int {
+    const formats::Problem pb = formats::load_problem(a->problem);
+    nlohmann::json plan;
+    {
+      std::ifstream in(a->plan);
+      if (!in) throw formats::InputError(a->plan, "", "cannot open file");
+      try {
+        plan = nlohmann::json::parse(in);
+      } catch (const nlohmann::json::exception& e) {
+        throw formats::InputError(a->plan, "", std::string("invalid JSON: ") + e.what());
+      }
+    }
+    auto need = [&](const nlohmann::json& j, const char* key, const std::string& ptr) -> const nlohmann::json& {
+      if (!j.is_object() || !j.contains(key)) throw formats::InputError(a->plan, ptr, std::string("missing field \"") + key + "\"");
+      return j.at(key);
+    };
+    std::vector<std::string> violations;
+    std::size_t checks = 0;
+    auto violate = [&](const std::string& s) { violations.push_back(s); };
+
+    // The plan must come from this problem.
+    if (plan.value("status", "") == "infeasible" || !plan.contains("operations")) {
+      violate("the plan holds no assignment (status " + plan.value("status", std::string("?")) + ")");
+    } else {
+      const std::string hash = hex64(input_hash(pb, need(plan, "hash_parameters", "").get<std::string>()));
+      ++checks;
+      if (hash != need(plan, "input_hash", "").get<std::string>())
+        violate("input hash " + plan["input_hash"].get<std::string>() + " of the plan does not match the problem's " + hash +
+                " (the problem, robot or meshes changed since the cache was made)");
+      const auto& robot = pb.robot;
+      const precompute::ArmKinematics fk(robot);
+      const auto shapes = precompute::make_robot_shapes(robot);  // for the self-collision pair policy only
+      const auto& ops = need(plan, "operations", "");
+      if (ops.size() != pb.operations.size()) violate("the plan has " + std::to_string(ops.size()) + " operations, the problem " + std::to_string(pb.operations.size()));
+      // Robot shapes in RobotShapes order.
+      std::vector<std::pair<int, const formats::Shape*>> rshape;
+      for (std::size_t l = 0; l < robot.links.size(); ++l)
+        for (const auto& s : robot.links[l].collisions) rshape.emplace_back(static_cast<int>(l), &s);
+      const formats::Shape floor = formats::Shape::box({1e3, 1e3, 1}, formats::pose_from_xyzrpy({0, 0, -0.5, 0, 0, 0}));
+      const Obj floor_obj = object(floor, Pose::Identity());
+      std::vector<Obj> env_objs;
+      for (const auto& b : pb.environment.boxes) env_objs.push_back(object(b, Pose::Identity()));
+      if (!pb.environment.octomap_path.empty()) violate("note: OctoMap obstacles are not re-checked by validate");
+      // (robot, grasp) per variable, for the transfer checks.
+      std::map<std::string, std::tuple<int, std::string, long long>> held;  // variable -> robot, part, grasp id
+      for (std::size_t o = 0; o < pb.operations.size() && o < ops.size(); ++o) {
+        const auto& op = pb.operations[o];
+        const std::string optr = "/operations/" + std::to_string(o);
+        const auto& inputs = need(ops[o], "inputs", optr);
+        if (inputs.size() != op.inputs.size()) {
+          violate(op.name + ": the plan has " + std::to_string(inputs.size()) + " inputs, the problem " + std::to_string(op.inputs.size()));
+          continue;
+        }
+        std::vector<std::vector<Obj>> robot_objs(inputs.size());
+        std::map<int, int> robot_used;
+        for (std::size_t k = 0; k < inputs.size(); ++k) {
+          const auto& in = inputs[k];
+          const std::string iptr = optr + "/inputs/" + std::to_string(k);
+          const std::string where = op.name + "/" + op.inputs[k];
+          const int r = need(in, "robot", iptr).get<int>();
+          ++checks;
+          if (r < 0 || r >= pb.robot_count) violate(where + ": robot index " + std::to_string(r) + " outside the team");
+          if (robot_used.count(r)) violate(op.name + ": robot " + std::to_string(r) + " holds two inputs");
+          robot_used[r] = 1;
+          const std::string part_name = need(in, "part", iptr).get<std::string>();
+          const int part = pb.find_part(part_name);
+          Pose part_world = Pose::Identity();
+          bool in_input = false;
+          for (const auto& pp : pb.input_parts(static_cast<int>(o), static_cast<int>(k)))
+            if (pp.part == part) {
+              part_world = op.pose * pp.pose;
+              in_input = true;
+            }
+          ++checks;
+          if (!in_input) {
+            violate(where + ": grasps part \"" + part_name + "\", which is not part of this input");
+            continue;
+          }
+          held[in.at("variable").get<std::string>()] = {r, part_name, need(in, "grasp", iptr).get<long long>()};
+          Pose grasp = Pose::Identity();
+          const auto& gp = need(in, "grasp_pose", iptr);
+          for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j < 3; ++j) grasp.linear()(i, j) = gp.at("rotation").at(3 * i + j).get<double>();
+            grasp.translation()[i] = gp.at("translation").at(i).get<double>();
+          }
+          const auto& b = need(in, "base", iptr);
+          const double x = b.at(0), y = b.at(1), yaw = b.at(2);
+          std::vector<double> q(robot.dof());
+          const auto& jj = need(in, "joints", iptr);
+          for (int d = 0; d < robot.dof(); ++d) {
+            const auto& name = robot.joints[robot.arm_joints[d]].name;
+            if (!jj.contains(name)) throw formats::InputError(a->plan, iptr + "/joints", "missing joint \"" + name + "\"");
+            q[d] = jj.at(name).get<double>();
+          }
+          const double opening = need(in, "opening", iptr).get<double>();
+          // Reaches the grasp.
+          const Pose target = part_world * grasp, got = fk.tool_in_world(x, y, yaw, q.data());
+          const double pe = (target.translation() - got.translation()).norm();
+          const double re = Eigen::AngleAxisd(target.linear().transpose() * got.linear()).angle();
+          ++checks;
+          if (pe > a->position_tolerance || re > a->rotation_tolerance)
+            violate(where + ": the tool is " + std::to_string(pe) + " m / " + std::to_string(re) + " rad from its grasp; target " +
+                    fmt_pose(target) + ", reached " + fmt_pose(got));
+          ++checks;
+          if (!robot.within_limits(q.data(), 1e-9)) violate(where + ": joints outside their limits");
+          ++checks;
+          if (opening < robot.opening_min - 1e-9 || opening > robot.opening_max + 1e-9)
+            violate(where + ": gripper opening " + std::to_string(opening) + " outside the gripper's range");
+          // Geometry of this robot.
+          const auto T = precompute::link_poses(robot, x, y, yaw, q.data(), opening);
+          for (const auto& [l, s] : rshape) robot_objs[k].push_back(object(*s, T[l]));
+          // Self-collision (the pairs the robot model checks).
+          for (const auto& [i, j] : shapes.self_pairs) {
+            ++checks;
+            if (collide(*robot_objs[k][i], *robot_objs[k][j]))
+              violate(where + ": self-collision between " + robot.links[rshape[i].first].name + " and " +
+                      robot.links[rshape[j].first].name);
+          }
+          // Parts of the operation; the fingers may touch the grasped part within the pad tolerance.
+          for (const auto& pp : pb.output_parts(static_cast<int>(o)))
+            for (const auto& s : pb.parts[pp.part].shapes) {
+              const Obj po = object(s, op.pose * pp.pose);
+              for (std::size_t i = 0; i < rshape.size(); ++i) {
+                ++checks;
+                const bool finger = shapes.is_finger[i] && pp.part == part;
+                const bool hit = finger ? collide(*object(*rshape[i].second, T[rshape[i].first], a->pad_tolerance), *po)
+                                        : collide(*robot_objs[k][i], *po);
+                if (hit)
+                  violate(where + ": " + robot.links[rshape[i].first].name + " collides with part \"" +
+                          pb.parts[pp.part].name + "\"" + (finger ? " beyond the finger pads" : ""));
+              }
+            }
+          // Environment: the floor (links not rigid with the base) and boxes.
+          for (std::size_t i = 0; i < rshape.size(); ++i) {
+            ++checks;
+            if (pb.environment.floor && !shapes.on_base[i] && collide(*robot_objs[k][i], *floor_obj))
+              violate(where + ": " + robot.links[rshape[i].first].name + " touches the floor");
+            for (const auto& e : env_objs)
+              if (collide(*robot_objs[k][i], *e)) violate(where + ": " + robot.links[rshape[i].first].name + " hits an obstacle");
+          }
+        }
+        // Robot against robot.
+        for (std::size_t k1 = 0; k1 < inputs.size(); ++k1)
+          for (std::size_t k2 = k1 + 1; k2 < inputs.size(); ++k2) {
+            bool hit = false;
+            for (std::size_t i = 0; i < robot_objs[k1].size() && !hit; ++i)
+              for (std::size_t j = 0; j < robot_objs[k2].size() && !hit; ++j) {
+                ++checks;
+                hit = collide(*robot_objs[k1][i], *robot_objs[k2][j]);
+                if (hit)
+                  violate(op.name + ": the robots of " + op.inputs[k1] + " and " + op.inputs[k2] + " collide (" +
+                          robot.links[rshape[i].first].name + " / " + robot.links[rshape[j].first].name + ")");
+              }
+          }
+      }
+      // Transfers keep robot, part and grasp; regrasps are counted right.
+      const auto& transfers = need(plan, "transfers", "");
+      for (std::size_t t = 0; t < transfers.size(); ++t) {
+        const std::string src = transfers[t].at("source"), dst = transfers[t].at("consumer");
+        ++checks;
+        if (!held.count(src) || !held.count(dst)) {
+          violate("transfer " + src + " -> " + dst + ": unknown variable");
+          continue;
+        }
+        const auto& [r1, p1, g1] = held[src];
+        const auto& [r2, p2, g2] = held[dst];
+        if (p1 != p2 || g1 != g2) violate("transfer " + src + " -> " + dst + ": the grasp changes (" + p1 + "#" + std::to_string(g1) + " vs " + p2 + "#" + std::to_string(g2) + ")");
+        if (r1 != r2) violate("transfer " + src + " -> " + dst + ": the robot changes (" + std::to_string(r1) + " vs " + std::to_string(r2) + ")");
+      }
+      ++checks;
+      if (need(plan, "regrasps", "").get<int>() != static_cast<int>(pb.transfers.size() - transfers.size()))
+        violate("the plan counts " + std::to_string(plan["regrasps"].get<int>()) + " regrasps, its transfers leave " +
+                std::to_string(pb.transfers.size() - transfers.size()));
+    }
+    // A note is not a violation.
+    std::size_t real = 0;
+    for (const auto& v : violations) real += v.rfind("note:", 0) != 0;
+    if (a->json) {
+      std::cout << nlohmann::json{{"valid", real == 0}, {"checks", checks}, {"violations", violations}}.dump(2) << "\n";
+    } else {
+      std::cout << "validate   " << a->plan << " against " << a->problem << "\n";
+      std::cout << "checks     " << checks << " (FCL on the problem's geometry)\n";
+      for (const auto& v : violations) std::cout << "  " << v << "\n";
+      std::cout << (real == 0 ? "valid" : "INVALID: " + std::to_string(real) + " violation(s)") << "\n";
+    }
+    return real == 0 ? kOk : kNoSolution;
+  };
+}
+
+}  // namespace teamgrasp::cli

@@ -1,0 +1,108 @@
+// The chair from a coarse cache: every algorithm's plan passes the
+// independent geometric validation; a tampered plan does not.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "precompute/chair_cache.hpp"
+#include "testutil.hpp"
+
+namespace fs = std::filesystem;
+using teamgrasp::test::run_cli;
+
+namespace {
+
+const std::string& problem() {
+  static const std::string p = teamgrasp::test::source_path("examples/chair/problem.json");
+  return p;
+}
+
+class EndToEnd : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EndToEnd, PlanValidates) {
+  const std::string dir = teamgrasp::test::make_temp_dir("e2e");
+  const std::string plan = dir + "/plan.json", trace = dir + "/trace.jsonl";
+  const auto r = run_cli(std::string("plan ") + teamgrasp::test::coarse_chair_cache() + " -o " + plan +
+                         " --algorithm " + GetParam() + " --seed 3 --time-limit 60 --trace " + trace);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = teamgrasp::test::read_json(plan);
+  EXPECT_TRUE(j["status"] == "optimal" || j["status"] == "best_found") << j["status"];
+  ASSERT_EQ(j["operations"].size(), 3u);
+  EXPECT_EQ(j["operations"][2]["inputs"].size(), 4u);
+  EXPECT_EQ(j["regrasps"].get<int>() + j["transfers"].size(), 2u);
+  EXPECT_EQ(j["regrasp_steps"].size(), static_cast<std::size_t>(j["regrasps"].get<int>()));
+  EXPECT_GE(j["stats"]["total_s"].get<double>(), j["stats"]["time_to_best_s"].get<double>());
+  EXPECT_TRUE(j["operations"][0]["inputs"][0]["joints"].contains("arm_joint_3"));
+  // The trace has one line per improvement.
+  std::ifstream in(trace);
+  std::size_t lines = 0;
+  for (std::string l; std::getline(in, l);) lines += !l.empty();
+  EXPECT_EQ(lines, j["stats"]["improvements"].size());
+  const auto v = run_cli("validate " + problem() + " " + plan);
+  EXPECT_EQ(v.exit_code, 0) << v.output;
+  EXPECT_NE(v.output.find("valid"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Chair, EndToEnd, ::testing::Values("anytime", "exact", "naive", "portfolio", "all-regrasps"));
+
+TEST(EndToEnd, TamperedPlansFailValidation) {
+  const std::string dir = teamgrasp::test::make_temp_dir("tamper");
+  const std::string plan = dir + "/plan.json";
+  ASSERT_EQ(run_cli("plan " + teamgrasp::test::coarse_chair_cache() + " -o " + plan + " --algorithm exact").exit_code, 0);
+  const auto good = teamgrasp::test::read_json(plan);
+  auto check = [&](nlohmann::json j, const std::string& expect) {
+    const std::string p = dir + "/bad.json";
+    teamgrasp::test::write_text(p, j.dump());
+    const auto v = run_cli("validate " + problem() + " " + p);
+    EXPECT_EQ(v.exit_code, 1) << v.output;
+    EXPECT_NE(v.output.find(expect), std::string::npos) << v.output;
+  };
+  {
+    auto j = good;
+    j["operations"][1]["inputs"][1]["joints"]["arm_joint_2"] = j["operations"][1]["inputs"][1]["joints"]["arm_joint_2"].get<double>() + 0.2;
+    check(j, "from its grasp");
+  }
+  {
+    auto j = good;
+    j["input_hash"] = "0x0000000000000001";
+    check(j, "does not match the problem");
+  }
+  {
+    auto j = good;
+    j["operations"][0]["inputs"][1]["robot"] = j["operations"][0]["inputs"][0]["robot"];
+    check(j, "holds two inputs");
+  }
+  {
+    // Move one robot onto another.
+    auto j = good;
+    j["operations"][2]["inputs"][1]["base"] = j["operations"][2]["inputs"][0]["base"];
+    j["operations"][2]["inputs"][1]["joints"] = j["operations"][2]["inputs"][0]["joints"];
+    check(j, "collide");
+  }
+  {
+    auto j = good;
+    if (!j["transfers"].empty()) {
+      const std::string consumer = j["transfers"][0]["consumer"];
+      for (auto& op : j["operations"])
+        for (auto& in : op["inputs"])
+          if (in["variable"] == consumer) in["grasp"] = in["grasp"].get<long long>() + 1;
+      check(j, "the grasp changes");
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(EndToEnd, PlanErrors) {
+  const auto r = run_cli("plan /nonexistent.tgc -o /tmp/x.json");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  const auto b = run_cli("plan " + teamgrasp::test::coarse_chair_cache() + " -o /tmp/x.json --algorithm greedy");
+  EXPECT_EQ(b.exit_code, 2) << b.output;
+  const auto h = run_cli("validate --help");
+  EXPECT_EQ(h.exit_code, 0);
+  const auto m = run_cli("validate " + problem() + " /nonexistent.json");
+  EXPECT_EQ(m.exit_code, 2) << m.output;
+}
+
+}  // namespace
