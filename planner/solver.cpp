@@ -381,8 +381,10 @@ struct Recorder {
   const PlanOptions* opt;
   std::mutex mu;
   PlanResult* result;
+  std::atomic<bool>* stop_at_zero = nullptr;  // a plan without regrasps is optimal: stop everyone
   bool record(const Plan& p, const std::string& algorithm) {
     std::lock_guard<std::mutex> lock(mu);
+    if (p.regrasps == 0 && stop_at_zero) stop_at_zero->store(true);
     if (result->time_to_first >= 0 && p.regrasps >= result->plan.regrasps) return false;
     result->plan = p;
     const double t = since(t0);
@@ -702,13 +704,13 @@ PlanResult plan_exact(const Csp& csp, const PlanOptions& opt) {
 PlanResult plan_portfolio(const Csp& csp, const PlanOptions& opt) {
   const auto t0 = Clock::now();
   PlanResult res;
-  Recorder rec{t0, &opt, {}, &res};
   std::atomic<bool> stop{false};
+  Recorder rec{t0, &opt, {}, &res, &stop};
   const Budget budget = budget_for(opt, t0, &stop);
   PlanResult any_res, exact_res;
   if (opt.threads >= 2) {
     std::thread anytime([&] { anytime_into(csp, opt, budget, rec, any_res); });
-    exact_into(csp, opt, budget_for(opt, t0, nullptr), rec, exact_res);
+    exact_into(csp, opt, budget, rec, exact_res);
     if (exact_res.status == PlanStatus::Optimal || exact_res.status == PlanStatus::Infeasible) stop = true;
     anytime.join();
   } else {
@@ -727,7 +729,7 @@ PlanResult plan_portfolio(const Csp& csp, const PlanOptions& opt) {
     res.status = PlanStatus::Optimal;
   } else if (res.time_to_first >= 0) {
     res.status = res.plan.regrasps == 0 ? PlanStatus::Optimal : PlanStatus::BestFound;
-    res.reason = exact_res.reason;
+    if (res.status == PlanStatus::BestFound) res.reason = exact_res.reason;
   } else {
     res.status = PlanStatus::NoPlan;
     res.reason = any_res.reason.empty() ? exact_res.reason : any_res.reason;
