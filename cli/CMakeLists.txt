@@ -7,6 +7,7 @@ add_executable(teamgrasp
   cmd_inspect.cpp
   cmd_plan.cpp
   cmd_validate.cpp
+  cmd_export.cpp
 )
 target_link_libraries(teamgrasp PRIVATE teamgrasp_formats teamgrasp_precompute teamgrasp_planner
   CLI11::CLI11 nlohmann_json::nlohmann_json fcl)

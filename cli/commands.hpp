@@ -20,5 +20,6 @@ std::function<int()> add_precompute(CLI::App& app);
 std::function<int()> add_inspect(CLI::App& app);
 std::function<int()> add_plan(CLI::App& app);
 std::function<int()> add_validate(CLI::App& app);
+std::function<int()> add_export(CLI::App& app);
 
 }  // namespace teamgrasp::cli

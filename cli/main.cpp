@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   const auto run_inspect = add_inspect(app);
   const auto run_plan = add_plan(app);
   const auto run_validate = add_validate(app);
+  const auto run_export = add_export(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -28,6 +29,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("inspect")) return run_inspect();
     if (app.got_subcommand("plan")) return run_plan();
     if (app.got_subcommand("validate")) return run_validate();
+    if (app.got_subcommand("export")) return run_export();
   } catch (const teamgrasp::formats::InputError& e) {
     std::cerr << "teamgrasp: error: " << e.what() << "\n";
     return kBadInput;

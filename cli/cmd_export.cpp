@@ -1,0 +1,101 @@
+// `teamgrasp export --minizinc CACHE.tgc DIR`: the cache's CSP for a general
+// solver. Writes DIR/teamgrasp.mzn (the model, specific to the cache's
+// variables and tables) and DIR/teamgrasp.dzn (the data: allowed value pairs
+// per collision table and grasp keys per variable); the objective is the
+// number of regrasps.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "formats/cache.hpp"
+#include "formats/error.hpp"
+#include "planner/csp.hpp"
+
+namespace teamgrasp::cli {
+
+namespace {
+struct ExportArgs {
+  std::string cache, dir;
+  bool minizinc = false;
+};
+}  // namespace
+
+/// Writes the MiniZinc model and data of a CSP; returns the number of allowed tuples.
+std::uint64_t export_minizinc(const planner::Csp& csp, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  std::ofstream mzn(dir + "/teamgrasp.mzn"), dzn(dir + "/teamgrasp.dzn");
+  if (!mzn || !dzn) throw formats::InputError(dir, "", "cannot write the MiniZinc files");
+  const int V = csp.variable_count();
+  mzn << "% teamgrasp CSP exported from a cache: one variable per operation input,\n"
+         "% values 1..n (cache value index + 1); collision constraints as tables of\n"
+         "% allowed pairs; transfer choices t[c] (0 = regrasp, i = the i-th variable\n"
+         "% of the producing operation keeps its grasp); minimise the regrasps.\n"
+         "include \"table.mzn\";\n";
+  mzn << "int: V = " << V << ";\narray[1..V] of int: n;\narray[1..V] of var 1..max(n): x;\n";
+  mzn << "constraint forall(v in 1..V)(x[v] <= n[v]);\n";
+  dzn << "n = [";
+  for (int v = 0; v < V; ++v) dzn << (v ? ", " : "") << csp.variable(v).size;
+  dzn << "];\n";
+  std::uint64_t tuples = 0;
+  int table = 0;
+  for (int a = 0; a < V; ++a)
+    for (int b = a + 1; b < V; ++b) {
+      if (!csp.linked(a, b)) continue;
+      ++table;
+      mzn << "array[int, 1..2] of int: T" << table << ";\nconstraint table([x[" << a + 1 << "], x[" << b + 1 << "]], T"
+          << table << ");  % " << csp.variable(a).name << " x " << csp.variable(b).name << "\n";
+      dzn << "T" << table << " = [|";
+      bool first = true;
+      for (std::uint32_t i = 0; i < csp.variable(a).size; ++i)
+        for (std::uint32_t j = 0; j < csp.variable(b).size; ++j)
+          if (csp.compatible(a, i, b, j)) {
+            dzn << (first ? " " : " | ") << i + 1 << ", " << j + 1;
+            first = false;
+            ++tuples;
+          }
+      dzn << " |];\n";
+    }
+  for (int v = 0; v < V; ++v) {
+    mzn << "array[int] of int: G" << v + 1 << ";  % grasp keys of " << csp.variable(v).name << "\n";
+    dzn << "G" << v + 1 << " = [";
+    for (std::uint32_t i = 0; i < csp.variable(v).size; ++i) dzn << (i ? "," : "") << csp.variable(v).grasp[i];
+    dzn << "];\n";
+  }
+  const auto& targets = csp.transfer_targets();
+  mzn << "array[1.." << targets.size() << "] of var int: t;\n";
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    const int c = targets[k];
+    const auto opts = csp.transfer_options(c);
+    mzn << "constraint t[" << k + 1 << "] in 0.." << opts.size() << ";  % into " << csp.variable(c).name << "\n";
+    for (std::size_t i = 0; i < opts.size(); ++i)
+      mzn << "constraint t[" << k + 1 << "] = " << i + 1 << " -> G" << opts[i].source + 1 << "[x[" << opts[i].source + 1
+          << "]] = G" << c + 1 << "[x[" << c + 1 << "]];\n";
+  }
+  mzn << "var int: regrasps = sum(k in index_set(t))(bool2int(t[k] = 0));\n";
+  mzn << "solve minimize regrasps;\n";
+  mzn << "output [\"regrasps=\\(regrasps)\\n\", \"x=\\(x)\\n\", \"t=\\(t)\\n\"];\n";
+  if (!mzn || !dzn) throw formats::InputError(dir, "", "write failed");
+  return tuples;
+}
+
+std::function<int()> add_export(CLI::App& app) {
+  auto a = std::make_shared<ExportArgs>();
+  auto* cmd = app.add_subcommand("export", "Export a cache's CSP for a general solver");
+  cmd->add_flag("--minizinc", a->minizinc, "MiniZinc model and data (teamgrasp.mzn, teamgrasp.dzn)")->required();
+  cmd->add_option("cache", a->cache, "cache file (.tgc)")->required();
+  cmd->add_option("dir", a->dir, "output folder")->required();
+  return [a]() -> int {
+    const auto reader = formats::CacheReader::open(a->cache);
+    const auto csp = planner::Csp::from_cache(reader);
+    const auto tuples = export_minizinc(csp, a->dir);
+    std::cout << "wrote " << a->dir << "/teamgrasp.mzn and teamgrasp.dzn (" << csp.variable_count() << " variables, "
+              << tuples << " allowed pairs)\n"
+              << "solve with: minizinc --solver gecode " << a->dir << "/teamgrasp.mzn " << a->dir << "/teamgrasp.dzn\n";
+    return kOk;
+  };
+}
+
+}  // namespace teamgrasp::cli
