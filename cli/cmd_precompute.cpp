@@ -25,6 +25,7 @@ struct PrecomputeArgs {
   std::uint64_t seed = 1;
   int cap = -1;
   double pair_margin = 0;
+  bool skip_regrasp = false;
   std::vector<std::string> package_path;
 };
 
@@ -248,6 +249,7 @@ std::function<int()> add_precompute(CLI::App& app) {
   cmd->add_option("--cap", a->cap, "values kept per variable (default: the preset's)")->check(CLI::PositiveNumber);
   cmd->add_option("--pair-margin", a->pair_margin, "safety margin (m) between robots in the pair tables")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--skip-regrasp", a->skip_regrasp, "do not build the regrasp graphs (planning does not need them)");
   cmd->add_option("--package-path", a->package_path, "directory searched for package:// URIs (repeatable)");
   return [a]() -> int {
     formats::LoadOptions lo;
@@ -274,7 +276,8 @@ std::function<int()> add_precompute(CLI::App& app) {
     const double pair_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
     const auto tr = std::chrono::steady_clock::now();
     if (opt.progress) opt.progress("regrasp graphs");
-    const auto graphs = precompute::build_regrasp_graphs(pb, res, opt);
+    const auto graphs = a->skip_regrasp ? std::vector<precompute::RegraspGraph>{}
+                                        : precompute::build_regrasp_graphs(pb, res, opt);
     const double regrasp_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
     if (tty) std::cerr << "\r\033[K";
     const auto& es = res.sampling;

@@ -332,24 +332,26 @@ bool check_plan(const Csp& csp, const Plan& plan, std::string* why) {
   return true;
 }
 
-std::vector<std::vector<TransferConstraint>> transfer_combinations(const Csp& csp, int n) {
-  std::vector<std::vector<TransferConstraint>> out;
+bool for_each_transfer_combination(const Csp& csp, int n,
+                                   const std::function<bool(const std::vector<TransferConstraint>&)>& each) {
   const auto& targets = csp.transfer_targets();
   const int K = static_cast<int>(targets.size());
-  if (n < 0 || n > K) return out;
+  if (n < 0 || n > K) return true;
   std::vector<int> pick(n);
   std::iota(pick.begin(), pick.end(), 0);
+  std::vector<TransferConstraint> T(n);
   while (true) {
     // Every choice of source for the chosen targets.
     std::vector<std::vector<TransferConstraint>> opts;
-    for (int i : pick) opts.push_back(csp.transfer_options(targets[i]));
-    std::vector<std::size_t> idx(n, 0);
     bool empty = false;
-    for (const auto& o : opts) empty = empty || o.empty();
+    for (int i : pick) {
+      opts.push_back(csp.transfer_options(targets[i]));
+      empty = empty || opts.back().empty();
+    }
+    std::vector<std::size_t> idx(n, 0);
     while (!empty) {
-      std::vector<TransferConstraint> T;
-      for (int k = 0; k < n; ++k) T.push_back(opts[k][idx[k]]);
-      out.push_back(std::move(T));
+      for (int k = 0; k < n; ++k) T[k] = opts[k][idx[k]];
+      if (!each(T)) return false;
       int k = n - 1;
       while (k >= 0 && ++idx[k] == opts[k].size()) idx[k--] = 0;
       if (k < 0) break;
@@ -360,6 +362,15 @@ std::vector<std::vector<TransferConstraint>> transfer_combinations(const Csp& cs
     ++pick[i];
     for (int j = i + 1; j < n; ++j) pick[j] = pick[j - 1] + 1;
   }
+  return true;
+}
+
+std::vector<std::vector<TransferConstraint>> transfer_combinations(const Csp& csp, int n) {
+  std::vector<std::vector<TransferConstraint>> out;
+  for_each_transfer_combination(csp, n, [&](const std::vector<TransferConstraint>& T) {
+    out.push_back(T);
+    return true;
+  });
   return out;
 }
 
@@ -435,16 +446,21 @@ void anytime_into(const Csp& csp, const PlanOptions& opt, const Budget& budget, 
   const int K = static_cast<int>(csp.transfer_targets().size());
   std::uint64_t round = 0;
   for (int n = 1; n <= K; ++n) {
-    for (const auto& T : transfer_combinations(csp, n)) {
-      if (budget.out(0) || (budget.stop && budget.stop->load())) return;
-      if (Clock::now() >= budget.deadline) return;
+    bool stopped = false;
+    for_each_transfer_combination(csp, n, [&](const std::vector<TransferConstraint>& T) {
+      if ((budget.stop && budget.stop->load()) || Clock::now() >= budget.deadline) {
+        stopped = true;
+        return false;
+      }
       Assignment a = best.values;
       if (min_conflicts(csp, T, a, mix(opt.seed * 7919 + ++round), opt.local, budget, &res.stats)) {
         best = Plan{a, T, K - n};
         rec.record(best, "anytime");
-        break;
+        return false;  // line 11: on to n + 1
       }
-    }
+      return true;
+    });
+    if (stopped) return;
   }
 }
 
@@ -667,20 +683,22 @@ PlanResult plan_naive(const Csp& csp, const PlanOptions& opt) {
   const auto vars = all_variables(csp);
   std::uint64_t round = 0;
   for (int n = K; n >= 0; --n) {
-    for (const auto& T : transfer_combinations(csp, n)) {
+    bool done = false;
+    for_each_transfer_combination(csp, n, [&](const std::vector<TransferConstraint>& T) {
       Assignment a;
       const auto s = solve_complete(csp, vars, T, nullptr, a, mix(opt.seed * 104729 + ++round), budget, &res.stats);
       if (s == SearchStatus::BudgetOut) {
         res.status = PlanStatus::NoPlan;
         res.reason = "time limit before the naive search found a plan";
-        return finish(std::move(res), t0);
-      }
-      if (s == SearchStatus::Solved) {
+        done = true;
+      } else if (s == SearchStatus::Solved) {
         rec.record(Plan{a, T, K - n}, "naive");
         res.status = PlanStatus::Optimal;
-        return finish(std::move(res), t0);
+        done = true;
       }
-    }
+      return !done;
+    });
+    if (done) return finish(std::move(res), t0);
   }
   // No plan even without transfers: some operation is infeasible; name it.
   Plan p;

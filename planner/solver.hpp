@@ -80,6 +80,11 @@ bool check_plan(const Csp& csp, const Plan& plan, std::string* why = nullptr);
 /// All valid n-combinations of transfer constraints (at most one per consumer
 /// variable, any variable of the producer as its source), in a fixed order.
 std::vector<std::vector<TransferConstraint>> transfer_combinations(const Csp& csp, int n);
+/// The same combinations, one at a time (their number grows exponentially
+/// with the number of transfers); `each` returns false to stop. Returns false
+/// when stopped.
+bool for_each_transfer_combination(const Csp& csp, int n,
+                                   const std::function<bool(const std::vector<TransferConstraint>&)>& each);
 
 enum class PlanStatus { Optimal, BestFound, Infeasible, NoPlan };
 const char* to_string(PlanStatus s);

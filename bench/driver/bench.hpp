@@ -1,0 +1,39 @@
+#pragma once
+// Internal to teamgrasp-bench: the subcommands.
+#include <cstdint>
+#include <map>
+#include <vector>
+#include <string>
+
+#include "report.hpp"
+
+namespace teamgrasp::bench {
+
+struct PaperArgs {
+  std::string out, cache;
+  int runs = 10;
+  double time_limit = 300;
+};
+struct BlockArgs {
+  std::string out;
+  int repetitions = 5;
+  std::uint64_t seed = 1;
+};
+struct ScalingArgs {
+  std::string out;
+  std::vector<int> sizes{3, 5, 10, 20, 50, 100};
+  double cap = 60;
+  bool trees = true;
+};
+
+int run_paper(const PaperArgs& a);
+int run_ik(const BlockArgs& a);
+int run_collision(const BlockArgs& a);
+int run_csp(const BlockArgs& a);
+int run_precompute(const BlockArgs& a);
+int run_scaling(const ScalingArgs& a);
+
+/// The chair's cache at `resolution`, made in `out` unless `cache` is given.
+std::string ensure_chair_cache(const std::string& out, const std::string& cache, const std::string& resolution);
+
+}  // namespace teamgrasp::bench

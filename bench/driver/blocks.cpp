@@ -1,0 +1,398 @@
+// teamgrasp-bench ik | collision | csp | precompute: each building block
+// against the library a user would otherwise pick, same inputs, one process.
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <tbb/global_control.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <kdl/chain.hpp>
+#include <kdl/chainiksolverpos_lma.hpp>
+#include <random>
+#include <regex>
+
+#include "bench.hpp"
+#include "formats/cache.hpp"
+#include "formats/problem.hpp"
+#include "planner/csp.hpp"
+#include "planner/solver.hpp"
+#include "precompute/collision.hpp"
+#include "precompute/ik.hpp"
+#include "precompute/kinematics.hpp"
+#include "precompute/pairs.hpp"
+#include "precompute/pipeline.hpp"
+#include "precompute/regrasp.hpp"
+
+namespace teamgrasp::bench {
+
+using Clock = std::chrono::steady_clock;
+using formats::Pose;
+
+namespace {
+
+double secs(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+const formats::Problem& chair() {
+  static const formats::Problem pb = formats::load_problem(TEAMGRASP_SOURCE_DIR "/examples/chair/problem.json");
+  return pb;
+}
+
+KDL::Chain kdl_chain(const formats::RobotModel& robot) {
+  auto model = urdf::parseURDFFile(robot.urdf_path);
+  std::vector<urdf::JointConstSharedPtr> up;
+  for (auto link = model->getLink(robot.links[robot.tip_link].name); link && link->name != robot.links[0].name;
+       link = link->getParent())
+    up.push_back(link->parent_joint);
+  std::reverse(up.begin(), up.end());
+  KDL::Chain chain;
+  for (const auto& j : up) {
+    const auto& o = j->parent_to_joint_origin_transform;
+    const KDL::Frame F(KDL::Rotation::Quaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w),
+                       KDL::Vector(o.position.x, o.position.y, o.position.z));
+    KDL::Joint kj(j->name, KDL::Joint::None);
+    if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS)
+      kj = KDL::Joint(j->name, F.p, F.M * KDL::Vector(j->axis.x, j->axis.y, j->axis.z), KDL::Joint::RotAxis);
+    chain.addSegment(KDL::Segment(j->child_link_name, kj, F));
+  }
+  const Pose& t = robot.tool_frame;
+  KDL::Rotation R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = t.linear()(r, c);
+  chain.addSegment(KDL::Segment("tool", KDL::Joint(KDL::Joint::None),
+                                KDL::Frame(R, KDL::Vector(t.translation().x(), t.translation().y(), t.translation().z()))));
+  return chain;
+}
+
+}  // namespace
+
+int run_ik(const BlockArgs& a) {
+  const auto& pb = chair();
+  const precompute::WholeBodyIk ik(pb.robot);
+  const KDL::Chain chain = kdl_chain(pb.robot);
+  Eigen::Matrix<double, 6, 1> L;
+  L << 1, 1, 1, 0.1, 0.1, 0.1;
+  KDL::ChainIkSolverPos_LMA lma(chain, L, 1e-5, 500, 1e-15);
+  const int N = 10000;
+  std::mt19937_64 rng(a.seed);
+  std::vector<Pose> poses;
+  for (int i = 0; i < N; ++i) {
+    precompute::ArmConfig q{};
+    for (int k = 0; k < pb.robot.dof(); ++k) {
+      const auto& j = pb.robot.joints[pb.robot.arm_joints[k]];
+      q[k] = std::uniform_real_distribution<>(j.lower, j.upper)(rng);
+    }
+    poses.push_back(ik.fk().tool_in_base(q.data()));
+  }
+  auto ok = [&](const Pose& t, const double* q) {
+    double pe, re;
+    precompute::WholeBodyIk::pose_error(t, ik.fk().tool_in_base(q), pe, re);
+    return pe <= 1e-4 && re <= 1e-3 && pb.robot.within_limits(q, 1e-12);
+  };
+  std::vector<double> ours_us, kdl_us;
+  int ours_ok = 0, kdl_ok = 0;
+  for (int rep = 0; rep < a.repetitions; ++rep) {
+    ours_ok = kdl_ok = 0;
+    auto t0 = Clock::now();
+    std::vector<precompute::ArmConfig> sols;
+    for (int i = 0; i < N; ++i) {
+      sols.clear();
+      ik.solve_arm(poses[i], sols, i);
+      bool good = false;
+      for (const auto& s : sols) good = good || ok(poses[i], s.data());
+      ours_ok += good;
+    }
+    ours_us.push_back(1e6 * secs(t0) / N);
+    t0 = Clock::now();
+    for (int i = 0; i < N; ++i) {
+      KDL::JntArray q0(5), qk(5);
+      KDL::Frame F;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) F.M(r, c) = poses[i].linear()(r, c);
+      F.p = KDL::Vector(poses[i].translation().x(), poses[i].translation().y(), poses[i].translation().z());
+      if (lma.CartToJnt(q0, F, qk) >= 0) {
+        double q[5];
+        for (int k = 0; k < 5; ++k) q[k] = qk(k);
+        kdl_ok += ok(poses[i], q);
+      }
+    }
+    kdl_us.push_back(1e6 * secs(t0) / N);
+  }
+  const Summary so = summarize(ours_us), sk = summarize(kdl_us);
+  std::printf("IK on %d reachable poses (FK of random valid configurations), %d repetitions\n", N, a.repetitions);
+  std::printf("  ours (analytic + Ceres): %.2f %% success, %s per solve\n", 100.0 * ours_ok / N, show(so, "us").c_str());
+  std::printf("  KDL LMA from zero:       %.2f %% success, %s per solve\n", 100.0 * kdl_ok / N, show(sk, "us").c_str());
+  std::printf("  ratio KDL / ours time per solve (medians): %.2f\n", sk.median / so.median);
+  write_json(a.out + "/ik.json", {{"bench", "ik"}, {"context", context()}, {"seed", a.seed}, {"poses", N},
+                                  {"ours", {{"success_rate", 1.0 * ours_ok / N}, {"us_per_solve", to_json(so)}}},
+                                  {"kdl_lma", {{"success_rate", 1.0 * kdl_ok / N}, {"us_per_solve", to_json(sk)}}},
+                                  {"ratio_time_kdl_over_ours", sk.median / so.median}});
+  return 0;
+}
+
+namespace {
+
+struct FclRobot {
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
+  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
+};
+
+std::shared_ptr<fcl::CollisionGeometryd> fcl_geometry(const formats::Shape& s, double shrink = 0) {
+  if (s.kind == formats::Shape::Kind::Box)
+    return std::make_shared<fcl::Boxd>(s.size.x() - 2 * shrink, s.size.y() - 2 * shrink, s.size.z() - 2 * shrink);
+  if (s.kind == formats::Shape::Kind::Cylinder) return std::make_shared<fcl::Cylinderd>(s.radius - shrink, s.length - 2 * shrink);
+  return std::make_shared<fcl::Sphered>(s.radius - shrink);
+}
+
+FclRobot fcl_robot(const formats::RobotModel& robot, const std::vector<Pose>& T) {
+  FclRobot r;
+  r.manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
+  for (std::size_t l = 0; l < robot.links.size(); ++l)
+    for (const auto& s : robot.links[l].collisions) {
+      r.objects.push_back(std::make_unique<fcl::CollisionObjectd>(fcl_geometry(s), fcl::Transform3d((T[l] * s.pose).matrix())));
+      r.manager->registerObject(r.objects.back().get());
+    }
+  r.manager->setup();
+  return r;
+}
+
+bool fcl_any(fcl::CollisionObjectd* x, fcl::CollisionObjectd* y, void* data) {
+  auto* found = static_cast<bool*>(data);
+  fcl::CollisionRequestd req;
+  fcl::CollisionResultd res;
+  fcl::collide(x, y, req, res);
+  if (res.isCollision()) *found = true;
+  return *found;
+}
+
+}  // namespace
+
+int run_collision(const BlockArgs& a) {
+  const auto& pb = chair();
+  const std::string cache = ensure_chair_cache(a.out, "", "default");
+  const auto r = formats::CacheReader::open(cache);
+  using S = formats::cache::Section;
+  const auto vars = r.array<formats::cache::VariableRecord>(S::Variables);
+  const auto base = r.array<double>(S::ValueBase);
+  const auto joints = r.array<double>(S::ValueJoints);
+  const auto opening = r.array<double>(S::ValueOpening);
+  const std::size_t N = opening.size();
+  const int va = 6, vb = 7;  // right_side_to_A2: A2 and right_side
+  auto values_of = [&](int v) {
+    precompute::VariableValues out;
+    for (std::uint64_t i = vars[v].first_value; i < vars[v].first_value + vars[v].value_count; ++i) {
+      out.part.push_back(0);
+      out.grasp.push_back(0);
+      out.x.push_back(base[i]);
+      out.y.push_back(base[N + i]);
+      out.yaw.push_back(base[2 * N + i]);
+      for (int k = 0; k < 5; ++k) out.joints.push_back(joints[5 * i + k]);
+      out.opening.push_back(opening[i]);
+      out.quality.push_back(0);
+    }
+    return out;
+  };
+  const auto A = values_of(va), B = values_of(vb);
+  const auto shapes = precompute::make_robot_shapes(pb.robot);
+  const auto ga = precompute::make_value_geometry(pb.robot, shapes, A, 0), gb = precompute::make_value_geometry(pb.robot, shapes, B, 0);
+  std::vector<FclRobot> fa, fb;
+  for (std::size_t i = 0; i < A.size(); ++i)
+    fa.push_back(fcl_robot(pb.robot, precompute::link_poses(pb.robot, A.x[i], A.y[i], A.yaw[i], &A.joints[5 * i], A.opening[i])));
+  for (std::size_t i = 0; i < B.size(); ++i)
+    fb.push_back(fcl_robot(pb.robot, precompute::link_poses(pb.robot, B.x[i], B.y[i], B.yaw[i], &B.joints[5 * i], B.opening[i])));
+  std::mt19937_64 rng(a.seed);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  for (int k = 0; k < 100000; ++k) pairs.emplace_back(rng() % A.size(), rng() % B.size());
+  std::vector<double> ours_rate, fcl_rate;
+  std::size_t ours_hits = 0, fcl_hits = 0, disagree = 0;
+  for (int rep = 0; rep < a.repetitions; ++rep) {
+    ours_hits = fcl_hits = 0;
+    auto t0 = Clock::now();
+    std::vector<char> mine(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) ours_hits += mine[k] = precompute::values_collide(ga, pairs[k].first, gb, pairs[k].second);
+    ours_rate.push_back(pairs.size() / secs(t0));
+    t0 = Clock::now();
+    std::vector<char> theirs(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      bool found = false;
+      fa[pairs[k].first].manager->collide(fb[pairs[k].second].manager.get(), &found, fcl_any);
+      fcl_hits += theirs[k] = found;
+    }
+    fcl_rate.push_back(pairs.size() / secs(t0));
+    disagree = 0;
+    for (std::size_t k = 0; k < pairs.size(); ++k) disagree += mine[k] != theirs[k];
+  }
+  // Unary filters on random configurations around the operations.
+  std::vector<std::unique_ptr<precompute::PartsScene>> scenes;
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) scenes.push_back(std::make_unique<precompute::PartsScene>(pb, o));
+  const precompute::EnvironmentMap env(pb, 0.02, {-3, -3}, {6, 3});
+  struct Config {
+    int op, grasped;
+    double x, y, yaw, q[5], opening;
+  };
+  std::vector<Config> cfgs;
+  std::uniform_real_distribution<> U(0, 1);
+  for (int i = 0; i < 5000; ++i) {
+    Config c;
+    c.op = static_cast<int>(rng() % pb.operations.size());
+    const auto parts = pb.output_parts(c.op);
+    c.grasped = parts[rng() % parts.size()].part;
+    const auto ctr = pb.operations[c.op].pose.translation();
+    const double rr = 0.25 + 0.6 * U(rng), aa = 2 * M_PI * U(rng);
+    c.x = ctr.x() + rr * std::cos(aa);
+    c.y = ctr.y() + rr * std::sin(aa);
+    c.yaw = 2 * M_PI * U(rng);
+    for (int k = 0; k < 5; ++k) {
+      const auto& j = pb.robot.joints[pb.robot.arm_joints[k]];
+      c.q[k] = j.lower + (j.upper - j.lower) * U(rng);
+    }
+    c.opening = pb.robot.opening_min + (pb.robot.opening_max - pb.robot.opening_min) * U(rng);
+    cfgs.push_back(c);
+  }
+  const formats::Shape floor = formats::Shape::box({20, 20, 1}, formats::pose_from_xyzrpy({0, 0, -0.5, 0, 0, 0}));
+  fcl::CollisionObjectd floor_obj(fcl_geometry(floor), fcl::Transform3d(floor.pose.matrix()));
+  std::vector<double> ours_unary, fcl_unary;
+  for (int rep = 0; rep < a.repetitions; ++rep) {
+    auto t0 = Clock::now();
+    std::size_t free = 0;
+    std::vector<precompute::Obb> placed;
+    for (const auto& c : cfgs) {
+      shapes.place(precompute::link_poses(pb.robot, c.x, c.y, c.yaw, c.q, c.opening), placed);
+      free += !shapes.self_collides(placed) && !scenes[c.op]->collides(shapes, placed, c.grasped, 1e-3) &&
+              !env.collides(shapes, placed);
+    }
+    ours_unary.push_back(cfgs.size() / secs(t0));
+    t0 = Clock::now();
+    std::size_t free2 = 0;
+    for (const auto& c : cfgs) {
+      const auto T = precompute::link_poses(pb.robot, c.x, c.y, c.yaw, c.q, c.opening);
+      std::vector<std::unique_ptr<fcl::CollisionObjectd>> objs;
+      std::vector<const formats::Shape*> sh;
+      for (std::size_t l = 0; l < pb.robot.links.size(); ++l)
+        for (const auto& s : pb.robot.links[l].collisions) {
+          objs.push_back(std::make_unique<fcl::CollisionObjectd>(fcl_geometry(s), fcl::Transform3d((T[l] * s.pose).matrix())));
+          sh.push_back(&s);
+        }
+      auto hit = [](const fcl::CollisionObjectd& x, const fcl::CollisionObjectd& y) {
+        fcl::CollisionRequestd req;
+        fcl::CollisionResultd res;
+        fcl::collide(&x, &y, req, res);
+        return res.isCollision();
+      };
+      bool col = false;
+      for (const auto& [p, q] : shapes.self_pairs) col = col || hit(*objs[p], *objs[q]);
+      for (const auto& pp : pb.output_parts(c.op))
+        for (const auto& s : pb.parts[pp.part].shapes) {
+          if (col) break;
+          fcl::CollisionObjectd po(fcl_geometry(s), fcl::Transform3d((pb.operations[c.op].pose * pp.pose * s.pose).matrix()));
+          for (std::size_t k = 0; k < objs.size() && !col; ++k) col = hit(*objs[k], po);
+        }
+      for (std::size_t k = 0; k < objs.size() && !col; ++k) col = !shapes.on_base[k] && hit(*objs[k], floor_obj);
+      free2 += !col;
+    }
+    fcl_unary.push_back(cfgs.size() / secs(t0));
+  }
+  const Summary so = summarize(ours_rate), sf = summarize(fcl_rate), uo = summarize(ours_unary), uf = summarize(fcl_unary);
+  std::printf("robot-robot pair tests, 100000 random pairs of the chair's A2 x right_side values, %d repetitions\n", a.repetitions);
+  std::printf("  ours: %s, FCL (dynamic AABB tree + narrow phase): %s; ratio %.1f; colliding: ours %zu, FCL %zu, differ %zu\n",
+              show(so, "pairs/s").c_str(), show(sf, "pairs/s").c_str(), so.median / sf.median, ours_hits, fcl_hits, disagree);
+  std::printf("unary filters (self, parts, floor), 5000 random configurations\n");
+  std::printf("  ours: %s, FCL: %s; ratio %.1f\n", show(uo, "configs/s").c_str(), show(uf, "configs/s").c_str(),
+              uo.median / uf.median);
+  write_json(a.out + "/collision.json",
+             {{"bench", "collision"}, {"context", context()}, {"seed", a.seed}, {"cache", cache},
+              {"pairs", {{"ours_per_s", to_json(so)}, {"fcl_per_s", to_json(sf)}, {"ratio", so.median / sf.median},
+                         {"ours_colliding", ours_hits}, {"fcl_colliding", fcl_hits}, {"disagreements", disagree}}},
+              {"unary", {{"ours_per_s", to_json(uo)}, {"fcl_per_s", to_json(uf)}, {"ratio", uo.median / uf.median}}}});
+  return 0;
+}
+
+int run_csp(const BlockArgs& a) {
+  if (run_command("command -v minizinc > /dev/null") != 0) {
+    std::fprintf(stderr, "teamgrasp-bench csp: minizinc is not installed (bash scripts/install-deps.sh --bench)\n");
+    return 2;
+  }
+  const std::string cache = ensure_chair_cache(a.out, "", "coarse");
+  const std::string dir = a.out + "/minizinc";
+  std::string log;
+  if (run_command(teamgrasp_exe() + " export --minizinc '" + cache + "' '" + dir + "'", &log) != 0)
+    throw std::runtime_error("export failed:\n" + log);
+  const auto reader = formats::CacheReader::open(cache);
+  const auto csp = planner::Csp::from_cache(reader);
+  std::vector<double> ours, gecode;
+  int ours_opt = -1, gecode_opt = -1;
+  for (int rep = 0; rep < a.repetitions; ++rep) {
+    planner::PlanOptions opt;
+    opt.seed = a.seed + rep;
+    auto t0 = Clock::now();
+    const auto r = planner::plan_exact(csp, opt);
+    ours.push_back(secs(t0));
+    ours_opt = r.plan.regrasps;
+    t0 = Clock::now();
+    std::string out;
+    run_command("minizinc --solver gecode '" + dir + "/teamgrasp.mzn' '" + dir + "/teamgrasp.dzn'", &out);
+    gecode.push_back(secs(t0));
+    std::smatch m;
+    if (std::regex_search(out, m, std::regex("regrasps=(\\d+)")) && out.find("==========") != std::string::npos)
+      gecode_opt = std::stoi(m[1]);
+  }
+  const Summary so = summarize(ours), sg = summarize(gecode);
+  std::printf("exact optimum on the chair's coarse CSP (%d variables), %d repetitions\n", csp.variable_count(), a.repetitions);
+  std::printf("  ours (tree DP): %s, optimum %d regrasps\n", show(so).c_str(), ours_opt);
+  std::printf("  MiniZinc + Gecode (flattening included): %s, optimum %d regrasps\n", show(sg).c_str(), gecode_opt);
+  std::printf("  ratio Gecode / ours: %.1f; optima %s\n", sg.median / so.median, ours_opt == gecode_opt ? "agree" : "DIFFER");
+  write_json(a.out + "/csp.json", {{"bench", "csp"}, {"context", context()}, {"cache", cache},
+                                   {"ours_s", to_json(so)}, {"gecode_s", to_json(sg)}, {"ours_optimum", ours_opt},
+                                   {"gecode_optimum", gecode_opt}, {"agree", ours_opt == gecode_opt},
+                                   {"ratio_gecode_over_ours", sg.median / so.median}});
+  return ours_opt == gecode_opt ? 0 : 1;
+}
+
+int run_precompute(const BlockArgs& a) {
+  const auto& pb = chair();
+  nlohmann::json j{{"bench", "precompute"}, {"context", context()}, {"seed", a.seed}};
+  std::map<int, Summary> totals;
+  for (int threads : {1, 2}) {
+    std::vector<double> total, grasps_s, ik_s, pairs_s;
+    for (int rep = 0; rep < a.repetitions; ++rep) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+      precompute::PrecomputeOptions opt;
+      opt.seed = a.seed;
+      opt.threads = threads;
+      const auto t0 = Clock::now();
+      const auto res = precompute::run_precompute(pb, opt);
+      const auto t1 = Clock::now();
+      const auto tables = precompute::build_pair_tables(pb, res, 0);
+      const double tp = secs(t1);
+      precompute::build_regrasp_graphs(pb, res, opt);
+      total.push_back(secs(t0));
+      std::size_t grasps = 0, bases = 0;
+      for (const auto& g : res.grasps) grasps += g.size();
+      for (const auto& s : res.stats) bases += s.base_candidates;
+      std::uint64_t pairs = 0;
+      for (const auto& t : tables) pairs += t.counters.pairs;
+      grasps_s.push_back(grasps / res.grasp_seconds);
+      ik_s.push_back(bases / res.values_seconds);
+      pairs_s.push_back(pairs / tp);
+    }
+    totals[threads] = summarize(total);
+    j["threads"][std::to_string(threads)] = {{"total_s", to_json(totals[threads])},
+                                             {"grasps_per_s", to_json(summarize(grasps_s))},
+                                             {"ik_attempts_per_s", to_json(summarize(ik_s))},
+                                             {"pair_tests_per_s", to_json(summarize(pairs_s))}};
+    std::printf("precompute, chair at the default resolution, %d thread(s), %d repetitions\n", threads, a.repetitions);
+    std::printf("  total %s; grasps %s; IK attempts (base poses) %s; pair tests %s\n", show(totals[threads]).c_str(),
+                show(summarize(grasps_s), "/s").c_str(), show(summarize(ik_s), "/s").c_str(),
+                show(summarize(pairs_s), "/s").c_str());
+  }
+  j["speedup_2_over_1"] = totals[1].median / totals[2].median;
+  std::printf("  speed-up 2 threads / 1 thread (median totals): %.2f\n", totals[1].median / totals[2].median);
+  write_json(a.out + "/precompute.json", j);
+  return 0;
+}
+
+}  // namespace teamgrasp::bench

@@ -1,0 +1,49 @@
+// teamgrasp-bench: throughput benchmarks and the seed paper's experiment.
+// Every subcommand prints a table and writes JSON (with the machine, build
+// type, program version and seeds) under --out.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+
+#include "bench.hpp"
+
+int main(int argc, char** argv) {
+  using namespace teamgrasp::bench;
+  CLI::App app{"teamgrasp-bench: benchmarks of teamgrasp against the seed paper and reference libraries"};
+  app.require_subcommand(1);
+  std::string out = "bench-out";
+  app.add_option("--out", out, "folder for the JSON, SVG and PNG results")->capture_default_str();
+  PaperArgs paper;
+  auto* p = app.add_subcommand("paper", "The seed's chair experiment: 10 seeds of Alg. 1, naive, exact, portfolio");
+  p->add_option("--cache", paper.cache, "chair cache to use (default: made at the default resolution)");
+  p->add_option("--runs", paper.runs, "runs (seeds 1..runs)")->capture_default_str();
+  p->add_option("--time-limit", paper.time_limit, "seconds per run")->capture_default_str();
+  BlockArgs blocks;
+  auto* ik = app.add_subcommand("ik", "Our whole-body IK against KDL's LMA on 10,000 reachable poses");
+  auto* col = app.add_subcommand("collision", "Our pair test and unary filters against FCL on the chair's configurations");
+  auto* csp = app.add_subcommand("csp", "Our exact optimum against Gecode through MiniZinc on the chair's coarse CSP");
+  auto* pre = app.add_subcommand("precompute", "Grasps/s, IK/s, pair tests/s and totals at 1 and 2 threads");
+  for (auto* c : {ik, col, csp, pre}) c->add_option("--repetitions", blocks.repetitions)->capture_default_str();
+  ScalingArgs scaling;
+  auto* sc = app.add_subcommand("scaling", "Generated sequences and trees of N operations, every algorithm");
+  sc->add_option("--sizes", scaling.sizes, "numbers of operations")->capture_default_str();
+  sc->add_option("--cap", scaling.cap, "seconds per planning run")->capture_default_str();
+  bool chains_only = false;
+  sc->add_flag("--chains-only", chains_only, "skip the trees");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    std::filesystem::create_directories(out);
+    paper.out = blocks.out = scaling.out = out;
+    scaling.trees = !chains_only;
+    if (app.got_subcommand("paper")) return run_paper(paper);
+    if (app.got_subcommand("ik")) return run_ik(blocks);
+    if (app.got_subcommand("collision")) return run_collision(blocks);
+    if (app.got_subcommand("csp")) return run_csp(blocks);
+    if (app.got_subcommand("precompute")) return run_precompute(blocks);
+    if (app.got_subcommand("scaling")) return run_scaling(scaling);
+  } catch (const std::exception& e) {
+    std::cerr << "teamgrasp-bench: error: " << e.what() << "\n";
+    return 3;
+  }
+  return 3;
+}
