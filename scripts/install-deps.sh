@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian packages teamgrasp builds against. Idempotent: when every
 # package is already present it changes nothing and makes no network request.
-# Run as root (or with sudo available). Usage: scripts/install-deps.sh
+# Run as root (or with sudo available).
+# Usage: scripts/install-deps.sh [--bench]   (--bench adds minizinc and rsvg-convert
+# for teamgrasp-bench's csp comparison and PNG charts)
 set -euo pipefail
 
 packages=(
@@ -12,6 +14,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   liborocos-kdl-dev libfcl-dev
 )
+if [ "${1:-}" = "--bench" ]; then
+  packages+=(minizinc librsvg2-bin)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -141,8 +141,11 @@ std::string svg_chart(const std::string& title, const std::string& xlabel, const
     o << "<text x=\"" << px << "\" y=\"" << H - B + 20 << "\" text-anchor=\"middle\">" << std::setprecision(3) << label
       << "</text>\n";
   }
-  for (int k = 0; k <= 5; ++k) {
-    const double v = y0 + (y1 - y0) * k / 5, py = H - B - (H - T - B) * k / 5;
+  // Integer data on a short linear axis gets integer ticks.
+  const bool integer_y = !logy && y1 - y0 <= 12;
+  for (int k = 0; k <= (integer_y ? static_cast<int>(std::floor(y1) - std::ceil(y0)) : 5); ++k) {
+    const double v = integer_y ? std::ceil(y0) + k : y0 + (y1 - y0) * k / 5;
+    const double py = H - B - (v - y0) / (y1 - y0) * (H - T - B);
     const double label = logy ? std::pow(10.0, v) : v;
     o << "<line x1=\"" << L - 5 << "\" y1=\"" << py << "\" x2=\"" << L << "\" y2=\"" << py << "\" stroke=\"#444\"/>\n";
     o << "<text x=\"" << L - 8 << "\" y=\"" << py + 4 << "\" text-anchor=\"end\">" << std::setprecision(3) << label
