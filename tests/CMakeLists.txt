@@ -47,6 +47,9 @@ teamgrasp_test(test_regrasp precompute/test_regrasp.cpp)
 target_link_libraries(test_regrasp PRIVATE teamgrasp_precompute fcl)
 
 teamgrasp_test(test_end_to_end examples/test_end_to_end.cpp precompute/chair_cache.cpp)
+if(TEAMGRASP_BUILD_BENCH)
+  add_dependencies(test_end_to_end teamgrasp-bench)
+endif()
 
 teamgrasp_test(test_chair examples/test_chair.cpp)
 target_link_libraries(test_chair PRIVATE teamgrasp_formats fcl)

@@ -106,3 +106,57 @@ TEST(EndToEnd, PlanErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Export, MiniZincModelAndData) {
+  const std::string dir = teamgrasp::test::make_temp_dir("mzn");
+  const auto r = run_cli("export --minizinc " + teamgrasp::test::coarse_chair_cache() + " " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream mzn(dir + "/teamgrasp.mzn"), dzn(dir + "/teamgrasp.dzn");
+  const std::string model((std::istreambuf_iterator<char>(mzn)), {}), data((std::istreambuf_iterator<char>(dzn)), {});
+  std::size_t tables = 0;
+  for (std::size_t p = model.find("constraint table("); p != std::string::npos; p = model.find("constraint table(", p + 1)) ++tables;
+  EXPECT_EQ(tables, 12u);
+  EXPECT_NE(model.find("solve minimize regrasps;"), std::string::npos);
+  EXPECT_NE(data.find("T12 = [|"), std::string::npos);
+  EXPECT_NE(data.find("G10 = ["), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(BenchDriver, PaperAndScalingSmoke) {
+  const std::string dir = teamgrasp::test::make_temp_dir("bench");
+  const std::string bench = std::string(TEAMGRASP_BIN).substr(0, std::string(TEAMGRASP_BIN).rfind('/')) + "/teamgrasp-bench";
+  if (!fs::exists(bench)) GTEST_SKIP() << "teamgrasp-bench is not built (TEAMGRASP_BUILD_BENCH=OFF)";
+  std::string out;
+  {
+    const std::string cmd = bench + " --out " + dir + " paper --runs 2 --time-limit 20 --cache " +
+                            teamgrasp::test::coarse_chair_cache() + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[4096];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    ASSERT_EQ(pclose(p), 0) << out;
+  }
+  const auto j = teamgrasp::test::read_json(dir + "/paper.json");
+  EXPECT_EQ(j["algorithms"]["anytime"]["runs"].size(), 2u);
+  EXPECT_TRUE(j["algorithms"].contains("naive"));
+  EXPECT_TRUE(fs::exists(dir + "/paper.svg"));
+  EXPECT_NE(out.find("seed paper: Alg. 1"), std::string::npos) << out;
+  {
+    const std::string cmd = bench + " --out " + dir + " scaling --sizes 3 --cap 5 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[4096];
+    out.clear();
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    ASSERT_EQ(pclose(p), 0) << out;
+  }
+  const auto s = teamgrasp::test::read_json(dir + "/scaling.json");
+  ASSERT_EQ(s["runs"].size(), 2u);  // a chain and a tree of 3 operations
+  for (const auto& run : s["runs"]) {
+    EXPECT_EQ(run["exact"]["status"], "optimal") << run.dump();
+    EXPECT_EQ(run["exact"]["regrasps"], run["portfolio"]["regrasps"]);
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
