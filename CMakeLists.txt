@@ -49,6 +49,9 @@ foreach(_lib IN LISTS _planner_links)
   endif()
 endforeach()
 
+if(TEAMGRASP_BUILD_TESTS OR TEAMGRASP_BUILD_BENCH)
+  add_subdirectory(tests/oracles)  # KDL and FCL references for the tests and benchmarks
+endif()
 if(TEAMGRASP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,15 +1,13 @@
 find_package(benchmark REQUIRED)
 find_package(fcl REQUIRED)
 add_executable(bench_kernels kernels.cpp)
-target_link_libraries(bench_kernels PRIVATE teamgrasp_precompute teamgrasp_planner benchmark::benchmark fcl TBB::tbb)
+target_link_libraries(bench_kernels PRIVATE teamgrasp_precompute teamgrasp_planner teamgrasp_oracles benchmark::benchmark TBB::tbb)
 target_compile_definitions(bench_kernels PRIVATE TEAMGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The benchmark driver (teamgrasp-bench): links everything, like the CLI.
-find_package(orocos_kdl REQUIRED)
 add_executable(teamgrasp-bench driver/main.cpp driver/report.cpp driver/paper.cpp driver/blocks.cpp driver/scaling.cpp)
 target_link_libraries(teamgrasp-bench PRIVATE teamgrasp_precompute teamgrasp_planner teamgrasp_formats
-  CLI11::CLI11 nlohmann_json::nlohmann_json fcl TBB::tbb ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
-target_include_directories(teamgrasp-bench PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  teamgrasp_oracles CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb urdfdom::urdfdom_model)
 target_compile_definitions(teamgrasp-bench PRIVATE
   TEAMGRASP_BIN="$<TARGET_FILE:teamgrasp>" TEAMGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(teamgrasp-bench teamgrasp)

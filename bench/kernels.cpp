@@ -4,12 +4,8 @@
 #include <random>
 
 #include "formats/problem.hpp"
+#include "oracles.hpp"
 #include "planner/bitset.hpp"
-#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/cylinder.h>
-#include <fcl/geometry/shape/sphere.h>
-#include <fcl/narrowphase/collision.h>
 #include <tbb/global_control.h>
 
 #include "precompute/collision.hpp"
@@ -204,28 +200,11 @@ const precompute::PrecomputeResult& chair_values() {
 struct PairData {
   precompute::ValueGeometry a, b;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-  struct FclRobot {
-    std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
-    std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
-  };
-  std::vector<FclRobot> fa, fb;
+  std::vector<oracles::FclRobot> fa, fb;
 };
 
-PairData::FclRobot fcl_robot(const formats::RobotModel& robot, const precompute::VariableValues& v, std::size_t i) {
-  PairData::FclRobot r;
-  const auto T = precompute::link_poses(robot, v.x[i], v.y[i], v.yaw[i], &v.joints[i * robot.dof()], v.opening[i]);
-  r.manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
-  for (std::size_t l = 0; l < robot.links.size(); ++l)
-    for (const auto& s : robot.links[l].collisions) {
-      std::shared_ptr<fcl::CollisionGeometryd> g;
-      if (s.kind == formats::Shape::Kind::Box) g = std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
-      else if (s.kind == formats::Shape::Kind::Cylinder) g = std::make_shared<fcl::Cylinderd>(s.radius, s.length);
-      else g = std::make_shared<fcl::Sphered>(s.radius);
-      r.objects.push_back(std::make_unique<fcl::CollisionObjectd>(g, fcl::Transform3d((T[l] * s.pose).matrix())));
-      r.manager->registerObject(r.objects.back().get());
-    }
-  r.manager->setup();
-  return r;
+oracles::FclRobot fcl_robot(const formats::RobotModel& robot, const precompute::VariableValues& v, std::size_t i) {
+  return oracles::fcl_robot(robot, precompute::link_poses(robot, v.x[i], v.y[i], v.yaw[i], &v.joints[i * robot.dof()], v.opening[i]));
 }
 
 const PairData& pair_data() {
@@ -260,15 +239,6 @@ void BM_PairTestOurs(benchmark::State& state) {
 }
 BENCHMARK(BM_PairTestOurs);
 
-bool fcl_any(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
-  auto* found = static_cast<bool*>(data);
-  fcl::CollisionRequestd req;
-  fcl::CollisionResultd res;
-  fcl::collide(a, b, req, res);
-  if (res.isCollision()) *found = true;
-  return *found;
-}
-
 // FCL on the same pairs: its dynamic AABB tree per robot (built once, as ours
 // are), then its narrow phase on the true shapes.
 void BM_PairTestFcl(benchmark::State& state) {
@@ -276,9 +246,7 @@ void BM_PairTestFcl(benchmark::State& state) {
   std::size_t k = 0, collide = 0;
   for (auto _ : state) {
     const auto [a, b] = d.pairs[k];
-    bool found = false;
-    d.fa[a].manager->collide(d.fb[b].manager.get(), &found, fcl_any);
-    collide += found;
+    collide += d.fa[a].collides(d.fb[b]);
     k = (k + 1) % d.pairs.size();
   }
   state.SetItemsProcessed(state.iterations());

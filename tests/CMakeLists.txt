@@ -24,27 +24,25 @@ teamgrasp_test(test_robot_model formats/test_robot_model.cpp)
 target_link_libraries(test_robot_model PRIVATE teamgrasp_formats)
 
 teamgrasp_test(test_kinematics precompute/test_kinematics.cpp)
-target_link_libraries(test_kinematics PRIVATE teamgrasp_precompute ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
-target_include_directories(test_kinematics PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_kinematics PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
 teamgrasp_test(test_grasps precompute/test_grasps.cpp)
 target_link_libraries(test_grasps PRIVATE teamgrasp_precompute fcl)
 
 teamgrasp_test(test_ik precompute/test_ik.cpp precompute/chair_cache.cpp)
-target_link_libraries(test_ik PRIVATE teamgrasp_precompute ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
-target_include_directories(test_ik PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_ik PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
 teamgrasp_test(test_collision precompute/test_collision.cpp)
-target_link_libraries(test_collision PRIVATE teamgrasp_precompute fcl)
+target_link_libraries(test_collision PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
 teamgrasp_test(test_cache formats/test_cache.cpp precompute/chair_cache.cpp)
 target_link_libraries(test_cache PRIVATE teamgrasp_cache)
 
 teamgrasp_test(test_pairs precompute/test_pairs.cpp precompute/chair_cache.cpp)
-target_link_libraries(test_pairs PRIVATE teamgrasp_precompute fcl)
+target_link_libraries(test_pairs PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
 teamgrasp_test(test_regrasp precompute/test_regrasp.cpp)
-target_link_libraries(test_regrasp PRIVATE teamgrasp_precompute fcl)
+target_link_libraries(test_regrasp PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
 teamgrasp_test(test_end_to_end examples/test_end_to_end.cpp precompute/chair_cache.cpp)
 if(TEAMGRASP_BUILD_BENCH)
@@ -52,7 +50,7 @@ if(TEAMGRASP_BUILD_BENCH)
 endif()
 
 teamgrasp_test(test_chair examples/test_chair.cpp)
-target_link_libraries(test_chair PRIVATE teamgrasp_formats fcl)
+target_link_libraries(test_chair PRIVATE teamgrasp_formats teamgrasp_oracles)
 
 teamgrasp_test(test_solvers planner/test_solvers.cpp)
 target_link_libraries(test_solvers PRIVATE teamgrasp_planner)

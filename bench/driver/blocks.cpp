@@ -1,17 +1,10 @@
 // teamgrasp-bench ik | collision | csp | precompute: each building block
 // against the library a user would otherwise pick, same inputs, one process.
-#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/cylinder.h>
-#include <fcl/geometry/shape/sphere.h>
-#include <fcl/narrowphase/collision.h>
 #include <tbb/global_control.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <kdl/chain.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
 #include <random>
 #include <regex>
@@ -19,6 +12,7 @@
 #include "bench.hpp"
 #include "formats/cache.hpp"
 #include "formats/problem.hpp"
+#include "oracles.hpp"
 #include "planner/csp.hpp"
 #include "planner/solver.hpp"
 #include "precompute/collision.hpp"
@@ -42,38 +36,12 @@ const formats::Problem& chair() {
   return pb;
 }
 
-KDL::Chain kdl_chain(const formats::RobotModel& robot) {
-  auto model = urdf::parseURDFFile(robot.urdf_path);
-  std::vector<urdf::JointConstSharedPtr> up;
-  for (auto link = model->getLink(robot.links[robot.tip_link].name); link && link->name != robot.links[0].name;
-       link = link->getParent())
-    up.push_back(link->parent_joint);
-  std::reverse(up.begin(), up.end());
-  KDL::Chain chain;
-  for (const auto& j : up) {
-    const auto& o = j->parent_to_joint_origin_transform;
-    const KDL::Frame F(KDL::Rotation::Quaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w),
-                       KDL::Vector(o.position.x, o.position.y, o.position.z));
-    KDL::Joint kj(j->name, KDL::Joint::None);
-    if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS)
-      kj = KDL::Joint(j->name, F.p, F.M * KDL::Vector(j->axis.x, j->axis.y, j->axis.z), KDL::Joint::RotAxis);
-    chain.addSegment(KDL::Segment(j->child_link_name, kj, F));
-  }
-  const Pose& t = robot.tool_frame;
-  KDL::Rotation R;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) R(r, c) = t.linear()(r, c);
-  chain.addSegment(KDL::Segment("tool", KDL::Joint(KDL::Joint::None),
-                                KDL::Frame(R, KDL::Vector(t.translation().x(), t.translation().y(), t.translation().z()))));
-  return chain;
-}
-
 }  // namespace
 
 int run_ik(const BlockArgs& a) {
   const auto& pb = chair();
   const precompute::WholeBodyIk ik(pb.robot);
-  const KDL::Chain chain = kdl_chain(pb.robot);
+  const KDL::Chain chain = oracles::kdl_chain_with_tool(pb.robot);
   Eigen::Matrix<double, 6, 1> L;
   L << 1, 1, 1, 0.1, 0.1, 0.1;
   KDL::ChainIkSolverPos_LMA lma(chain, L, 1e-5, 500, 1e-15);
@@ -94,9 +62,9 @@ int run_ik(const BlockArgs& a) {
     return pe <= 1e-4 && re <= 1e-3 && pb.robot.within_limits(q, 1e-12);
   };
   std::vector<double> ours_us, kdl_us;
-  int ours_ok = 0, kdl_ok = 0;
+  int ours_ok = 0, kdl_ok = 0, kdl_reach = 0;
   for (int rep = 0; rep < a.repetitions; ++rep) {
-    ours_ok = kdl_ok = 0;
+    ours_ok = kdl_ok = kdl_reach = 0;
     auto t0 = Clock::now();
     std::vector<precompute::ArmConfig> sols;
     for (int i = 0; i < N; ++i) {
@@ -118,6 +86,9 @@ int run_ik(const BlockArgs& a) {
         double q[5];
         for (int k = 0; k < 5; ++k) q[k] = qk(k);
         kdl_ok += ok(poses[i], q);
+        double pe, re;
+        precompute::WholeBodyIk::pose_error(poses[i], ik.fk().tool_in_base(q), pe, re);
+        kdl_reach += pe <= 1e-4 && re <= 1e-3;
       }
     }
     kdl_us.push_back(1e6 * secs(t0) / N);
@@ -125,49 +96,18 @@ int run_ik(const BlockArgs& a) {
   const Summary so = summarize(ours_us), sk = summarize(kdl_us);
   std::printf("IK on %d reachable poses (FK of random valid configurations), %d repetitions\n", N, a.repetitions);
   std::printf("  ours (analytic + Ceres): %.2f %% success, %s per solve\n", 100.0 * ours_ok / N, show(so, "us").c_str());
-  std::printf("  KDL LMA from zero:       %.2f %% success, %s per solve\n", 100.0 * kdl_ok / N, show(sk, "us").c_str());
+  std::printf("  KDL LMA from zero:       %.2f %% success within the joint limits (%.2f %% reach the pose ignoring them), %s per solve\n",
+              100.0 * kdl_ok / N, 100.0 * kdl_reach / N, show(sk, "us").c_str());
   std::printf("  ratio KDL / ours time per solve (medians): %.2f\n", sk.median / so.median);
   write_json(a.out + "/ik.json", {{"bench", "ik"}, {"context", context()}, {"seed", a.seed}, {"poses", N},
                                   {"ours", {{"success_rate", 1.0 * ours_ok / N}, {"us_per_solve", to_json(so)}}},
-                                  {"kdl_lma", {{"success_rate", 1.0 * kdl_ok / N}, {"us_per_solve", to_json(sk)}}},
+                                  {"kdl_lma", {{"success_rate", 1.0 * kdl_ok / N}, {"reach_rate_ignoring_limits", 1.0 * kdl_reach / N},
+                                               {"us_per_solve", to_json(sk)}}},
                                   {"ratio_time_kdl_over_ours", sk.median / so.median}});
   return 0;
 }
 
 namespace {
-
-struct FclRobot {
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
-  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
-};
-
-std::shared_ptr<fcl::CollisionGeometryd> fcl_geometry(const formats::Shape& s, double shrink = 0) {
-  if (s.kind == formats::Shape::Kind::Box)
-    return std::make_shared<fcl::Boxd>(s.size.x() - 2 * shrink, s.size.y() - 2 * shrink, s.size.z() - 2 * shrink);
-  if (s.kind == formats::Shape::Kind::Cylinder) return std::make_shared<fcl::Cylinderd>(s.radius - shrink, s.length - 2 * shrink);
-  return std::make_shared<fcl::Sphered>(s.radius - shrink);
-}
-
-FclRobot fcl_robot(const formats::RobotModel& robot, const std::vector<Pose>& T) {
-  FclRobot r;
-  r.manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
-  for (std::size_t l = 0; l < robot.links.size(); ++l)
-    for (const auto& s : robot.links[l].collisions) {
-      r.objects.push_back(std::make_unique<fcl::CollisionObjectd>(fcl_geometry(s), fcl::Transform3d((T[l] * s.pose).matrix())));
-      r.manager->registerObject(r.objects.back().get());
-    }
-  r.manager->setup();
-  return r;
-}
-
-bool fcl_any(fcl::CollisionObjectd* x, fcl::CollisionObjectd* y, void* data) {
-  auto* found = static_cast<bool*>(data);
-  fcl::CollisionRequestd req;
-  fcl::CollisionResultd res;
-  fcl::collide(x, y, req, res);
-  if (res.isCollision()) *found = true;
-  return *found;
-}
 
 }  // namespace
 
@@ -199,11 +139,11 @@ int run_collision(const BlockArgs& a) {
   const auto A = values_of(va), B = values_of(vb);
   const auto shapes = precompute::make_robot_shapes(pb.robot);
   const auto ga = precompute::make_value_geometry(pb.robot, shapes, A, 0), gb = precompute::make_value_geometry(pb.robot, shapes, B, 0);
-  std::vector<FclRobot> fa, fb;
+  std::vector<oracles::FclRobot> fa, fb;
   for (std::size_t i = 0; i < A.size(); ++i)
-    fa.push_back(fcl_robot(pb.robot, precompute::link_poses(pb.robot, A.x[i], A.y[i], A.yaw[i], &A.joints[5 * i], A.opening[i])));
+    fa.push_back(oracles::fcl_robot(pb.robot, precompute::link_poses(pb.robot, A.x[i], A.y[i], A.yaw[i], &A.joints[5 * i], A.opening[i])));
   for (std::size_t i = 0; i < B.size(); ++i)
-    fb.push_back(fcl_robot(pb.robot, precompute::link_poses(pb.robot, B.x[i], B.y[i], B.yaw[i], &B.joints[5 * i], B.opening[i])));
+    fb.push_back(oracles::fcl_robot(pb.robot, precompute::link_poses(pb.robot, B.x[i], B.y[i], B.yaw[i], &B.joints[5 * i], B.opening[i])));
   std::mt19937_64 rng(a.seed);
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   for (int k = 0; k < 100000; ++k) pairs.emplace_back(rng() % A.size(), rng() % B.size());
@@ -218,9 +158,7 @@ int run_collision(const BlockArgs& a) {
     t0 = Clock::now();
     std::vector<char> theirs(pairs.size());
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-      bool found = false;
-      fa[pairs[k].first].manager->collide(fb[pairs[k].second].manager.get(), &found, fcl_any);
-      fcl_hits += theirs[k] = found;
+      fcl_hits += theirs[k] = fa[pairs[k].first].collides(fb[pairs[k].second]);
     }
     fcl_rate.push_back(pairs.size() / secs(t0));
     disagree = 0;
@@ -254,7 +192,7 @@ int run_collision(const BlockArgs& a) {
     cfgs.push_back(c);
   }
   const formats::Shape floor = formats::Shape::box({20, 20, 1}, formats::pose_from_xyzrpy({0, 0, -0.5, 0, 0, 0}));
-  fcl::CollisionObjectd floor_obj(fcl_geometry(floor), fcl::Transform3d(floor.pose.matrix()));
+  const auto floor_obj = oracles::fcl_object(floor, Pose::Identity());
   std::vector<double> ours_unary, fcl_unary;
   for (int rep = 0; rep < a.repetitions; ++rep) {
     auto t0 = Clock::now();
@@ -274,24 +212,19 @@ int run_collision(const BlockArgs& a) {
       std::vector<const formats::Shape*> sh;
       for (std::size_t l = 0; l < pb.robot.links.size(); ++l)
         for (const auto& s : pb.robot.links[l].collisions) {
-          objs.push_back(std::make_unique<fcl::CollisionObjectd>(fcl_geometry(s), fcl::Transform3d((T[l] * s.pose).matrix())));
+          objs.push_back(oracles::fcl_object(s, T[l]));
           sh.push_back(&s);
         }
-      auto hit = [](const fcl::CollisionObjectd& x, const fcl::CollisionObjectd& y) {
-        fcl::CollisionRequestd req;
-        fcl::CollisionResultd res;
-        fcl::collide(&x, &y, req, res);
-        return res.isCollision();
-      };
+      auto hit = [](const fcl::CollisionObjectd& x, const fcl::CollisionObjectd& y) { return oracles::fcl_collide(x, y); };
       bool col = false;
       for (const auto& [p, q] : shapes.self_pairs) col = col || hit(*objs[p], *objs[q]);
       for (const auto& pp : pb.output_parts(c.op))
         for (const auto& s : pb.parts[pp.part].shapes) {
           if (col) break;
-          fcl::CollisionObjectd po(fcl_geometry(s), fcl::Transform3d((pb.operations[c.op].pose * pp.pose * s.pose).matrix()));
-          for (std::size_t k = 0; k < objs.size() && !col; ++k) col = hit(*objs[k], po);
+          const auto po = oracles::fcl_object(s, pb.operations[c.op].pose * pp.pose);
+          for (std::size_t k = 0; k < objs.size() && !col; ++k) col = hit(*objs[k], *po);
         }
-      for (std::size_t k = 0; k < objs.size() && !col; ++k) col = !shapes.on_base[k] && hit(*objs[k], floor_obj);
+      for (std::size_t k = 0; k < objs.size() && !col; ++k) col = !shapes.on_base[k] && hit(*objs[k], *floor_obj);
       free2 += !col;
     }
     fcl_unary.push_back(cfgs.size() / secs(t0));

@@ -23,7 +23,10 @@ int main(int argc, char** argv) {
   auto* col = app.add_subcommand("collision", "Our pair test and unary filters against FCL on the chair's configurations");
   auto* csp = app.add_subcommand("csp", "Our exact optimum against Gecode through MiniZinc on the chair's coarse CSP");
   auto* pre = app.add_subcommand("precompute", "Grasps/s, IK/s, pair tests/s and totals at 1 and 2 threads");
-  for (auto* c : {ik, col, csp, pre}) c->add_option("--repetitions", blocks.repetitions)->capture_default_str();
+  for (auto* c : {ik, col, csp, pre}) {
+    c->add_option("--repetitions", blocks.repetitions)->capture_default_str();
+    c->add_option("--seed", blocks.seed, "random seed of the poses, pairs and configurations")->capture_default_str();
+  }
   ScalingArgs scaling;
   auto* sc = app.add_subcommand("scaling", "Generated sequences and trees of N operations, every algorithm");
   sc->add_option("--sizes", scaling.sizes, "numbers of operations")->capture_default_str();

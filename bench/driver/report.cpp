@@ -104,7 +104,7 @@ std::string esc(const std::string& s) {
 
 std::string svg_chart(const std::string& title, const std::string& xlabel, const std::string& ylabel,
                       const std::vector<Series>& series, bool logx, bool logy) {
-  const double W = 720, H = 460, L = 80, R = 180, T = 50, B = 60;
+  const double W = 820, H = 460, L = 80, R = 270, T = 50, B = 60;
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   auto fx = [&](double v) { return logx ? std::log10(std::max(v, 1e-9)) : v; };
   auto fy = [&](double v) { return logy ? std::log10(std::max(v, 1e-9)) : v; };
@@ -123,6 +123,7 @@ std::string svg_chart(const std::string& title, const std::string& xlabel, const
   const double padx = 0.05 * (x1 - x0), pady = 0.08 * (y1 - y0);
   x0 -= padx, x1 += padx, y0 -= pady, y1 += pady;
   if (logx) x0 = std::floor(x0), x1 = std::ceil(x1);
+  if (logy) y0 = std::floor(y0), y1 = std::ceil(y1);
   auto X = [&](double v) { return L + (fx(v) - x0) / (x1 - x0) * (W - L - R); };
   auto Y = [&](double v) { return H - B - (fy(v) - y0) / (y1 - y0) * (H - T - B); };
   std::ostringstream o;
@@ -133,23 +134,36 @@ std::string svg_chart(const std::string& title, const std::string& xlabel, const
   o << "<text x=\"" << W / 2 << "\" y=\"28\" text-anchor=\"middle\" font-size=\"16\">" << esc(title) << "</text>\n";
   o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\"" << H - T - B
     << "\" fill=\"none\" stroke=\"#444\"/>\n";
-  // Ticks.
-  for (int k = 0; k <= 5; ++k) {
-    const double v = x0 + (x1 - x0) * k / 5, px = L + (W - L - R) * k / 5;
-    const double label = logx ? std::pow(10.0, v) : v;
+  // Ticks: decades on log axes, integers on short integer axes, else 5 steps.
+  auto ticks = [](double lo, double hi, bool log, bool integer) {
+    std::vector<double> t;
+    if (log || integer)
+      for (double v = std::ceil(lo); v <= hi + 1e-9; v += 1) t.push_back(v);
+    else
+      for (int k = 0; k <= 5; ++k) t.push_back(lo + (hi - lo) * k / 5);
+    return t;
+  };
+  auto label = [](double v, bool log) {
+    std::ostringstream l;
+    if (log) {
+      const int e = static_cast<int>(std::lround(v));
+      if (e >= -2 && e <= 3) l << std::pow(10.0, e);
+      else l << "1e" << e;
+    } else {
+      l << std::setprecision(3) << v;
+    }
+    return l.str();
+  };
+  for (double v : ticks(x0, x1, logx, false)) {
+    const double px = L + (v - x0) / (x1 - x0) * (W - L - R);
     o << "<line x1=\"" << px << "\" y1=\"" << H - B << "\" x2=\"" << px << "\" y2=\"" << H - B + 5 << "\" stroke=\"#444\"/>\n";
-    o << "<text x=\"" << px << "\" y=\"" << H - B + 20 << "\" text-anchor=\"middle\">" << std::setprecision(3) << label
-      << "</text>\n";
+    o << "<text x=\"" << px << "\" y=\"" << H - B + 20 << "\" text-anchor=\"middle\">" << label(v, logx) << "</text>\n";
   }
-  // Integer data on a short linear axis gets integer ticks.
   const bool integer_y = !logy && y1 - y0 <= 12;
-  for (int k = 0; k <= (integer_y ? static_cast<int>(std::floor(y1) - std::ceil(y0)) : 5); ++k) {
-    const double v = integer_y ? std::ceil(y0) + k : y0 + (y1 - y0) * k / 5;
+  for (double v : ticks(y0, y1, logy, integer_y)) {
     const double py = H - B - (v - y0) / (y1 - y0) * (H - T - B);
-    const double label = logy ? std::pow(10.0, v) : v;
     o << "<line x1=\"" << L - 5 << "\" y1=\"" << py << "\" x2=\"" << L << "\" y2=\"" << py << "\" stroke=\"#444\"/>\n";
-    o << "<text x=\"" << L - 8 << "\" y=\"" << py + 4 << "\" text-anchor=\"end\">" << std::setprecision(3) << label
-      << "</text>\n";
+    o << "<text x=\"" << L - 8 << "\" y=\"" << py + 4 << "\" text-anchor=\"end\">" << label(v, logy) << "</text>\n";
   }
   o << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 15 << "\" text-anchor=\"middle\">" << esc(xlabel) << "</text>\n";
   o << "<text x=\"20\" y=\"" << (T + H - B) / 2 << "\" text-anchor=\"middle\" transform=\"rotate(-90 20 "

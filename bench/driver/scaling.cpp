@@ -17,8 +17,8 @@ using Clock = std::chrono::steady_clock;
 
 // A problem of n operations joining bars (0.30 x 0.04 x 0.04 m) end to end,
 // each joint held by a screw on top. "chain": operation i adds one bar to
-// the growing bar; "tree": leaves join two new bars, and every other
-// operation joins the last two assemblies. Every operation happens at the
+// the growing bar; "tree": leaves (two new bars) alternate with operations
+// that join the two assemblies made last (a caterpillar tree). Every operation happens at the
 // same station (the joint at the world origin, 0.35 m up); three robots per
 // operation, four in the team.
 nlohmann::json generate(int n, bool tree) {
@@ -47,16 +47,16 @@ nlohmann::json generate(int n, bool tree) {
       left = pool.empty() ? Asm{new_bar(), 0.30} : pool.back();
       if (!pool.empty()) pool.pop_back();
       right = {new_bar(), 0.30};
-    } else if (pool.size() >= 2 && (k % 2 == 1 || last)) {
+    } else if (pool.size() >= 2) {  // join the two assemblies made last
       right = pool.back();
       pool.pop_back();
       left = pool.back();
       pool.pop_back();
-    } else if (!pool.empty() && last) {
+    } else if (!pool.empty() && last) {  // the last operation adds a bar
       left = pool.back();
       pool.pop_back();
       right = {new_bar(), 0.30};
-    } else {
+    } else {  // a leaf: two new bars
       left = {new_bar(), 0.30};
       right = {new_bar(), 0.30};
     }

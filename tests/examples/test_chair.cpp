@@ -3,45 +3,24 @@
 // are fastened, and every operation holds its assembly above the floor.
 #include <gtest/gtest.h>
 
-#include <fcl/narrowphase/collision.h>
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/cylinder.h>
 
 #include <memory>
 
 #include "formats/problem.hpp"
+#include "oracles.hpp"
 #include "testutil.hpp"
 
 using namespace teamgrasp::formats;
 
 namespace {
 
-// FCL object of a part's shape, grown (delta > 0) or shrunk (delta < 0).
-std::unique_ptr<fcl::CollisionObjectd> make_object(const Shape& s, const Pose& world, double delta) {
-  std::shared_ptr<fcl::CollisionGeometryd> g;
-  if (s.kind == Shape::Kind::Box) {
-    const Eigen::Vector3d sz = s.size + Eigen::Vector3d::Constant(2 * delta);
-    g = std::make_shared<fcl::Boxd>(sz.x(), sz.y(), sz.z());
-  } else if (s.kind == Shape::Kind::Cylinder) {
-    g = std::make_shared<fcl::Cylinderd>(s.radius + delta, s.length + 2 * delta);
-  } else {
-    ADD_FAILURE() << "the chair uses boxes and cylinders only";
-    return nullptr;
-  }
-  const Pose p = world * s.pose;
-  return std::make_unique<fcl::CollisionObjectd>(g, fcl::Transform3d(p.matrix()));
-}
-
 bool collide(const Part& a, const Pose& pa, const Part& b, const Pose& pb, double delta) {
+  // Shapes grown (delta > 0) or shrunk (delta < 0) on every side.
   for (const auto& sa : a.shapes)
-    for (const auto& sb : b.shapes) {
-      auto oa = make_object(sa, pa, delta);
-      auto ob = make_object(sb, pb, delta);
-      fcl::CollisionRequestd req;
-      fcl::CollisionResultd res;
-      fcl::collide(oa.get(), ob.get(), req, res);
-      if (res.isCollision()) return true;
-    }
+    for (const auto& sb : b.shapes)
+      if (teamgrasp::oracles::fcl_collide(*teamgrasp::oracles::fcl_object(sa, pa, -delta),
+                                          *teamgrasp::oracles::fcl_object(sb, pb, -delta)))
+        return true;
   return false;
 }
 

@@ -3,16 +3,13 @@
 // finds in collision (beyond the finger-pad allowance) passes our filters.
 #include <gtest/gtest.h>
 
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/cylinder.h>
-#include <fcl/geometry/shape/sphere.h>
-#include <fcl/narrowphase/collision.h>
 
 #include <cstdio>
 #include <memory>
 #include <random>
 
 #include "formats/problem.hpp"
+#include "oracles.hpp"
 #include "precompute/collision.hpp"
 #include "precompute/kinematics.hpp"
 #include "testutil.hpp"
@@ -25,28 +22,8 @@ namespace {
 
 using Obj = std::unique_ptr<fcl::CollisionObjectd>;
 
-// FCL object of a shape placed at `world`, shrunk by `shrink` on every side.
-Obj make(const formats::Shape& s, const Pose& world, double shrink = 0) {
-  std::shared_ptr<fcl::CollisionGeometryd> g;
-  switch (s.kind) {
-    case formats::Shape::Kind::Box:
-      g = std::make_shared<fcl::Boxd>(s.size.x() - 2 * shrink, s.size.y() - 2 * shrink, s.size.z() - 2 * shrink);
-      break;
-    case formats::Shape::Kind::Cylinder:
-      g = std::make_shared<fcl::Cylinderd>(s.radius - shrink, s.length - 2 * shrink);
-      break;
-    case formats::Shape::Kind::Sphere: g = std::make_shared<fcl::Sphered>(s.radius - shrink); break;
-    case formats::Shape::Kind::Mesh: ADD_FAILURE() << "meshes are not used here"; return nullptr;
-  }
-  return std::make_unique<fcl::CollisionObjectd>(g, fcl::Transform3d((world * s.pose).matrix()));
-}
-
-bool collide(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b) {
-  fcl::CollisionRequestd req;
-  fcl::CollisionResultd res;
-  fcl::collide(a, b, req, res);
-  return res.isCollision();
-}
+Obj make(const formats::Shape& s, const Pose& world, double shrink = 0) { return oracles::fcl_object(s, world, shrink); }
+bool collide(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b) { return oracles::fcl_collide(*a, *b); }
 
 TEST(Collision, FiltersAreConservativeAgainstFcl) {
   const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/chair/problem.json"));

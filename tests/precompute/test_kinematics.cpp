@@ -1,6 +1,5 @@
 // Forward kinematics against KDL built independently from the same URDF.
 #include <gtest/gtest.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -8,6 +7,7 @@
 #include <random>
 
 #include "formats/robot_model.hpp"
+#include "oracles.hpp"
 #include "precompute/kinematics.hpp"
 #include "testutil.hpp"
 
@@ -16,30 +16,6 @@ using formats::Pose;
 using teamgrasp::test::source_path;
 
 namespace {
-
-// Like kdl_parser: one KDL segment per URDF joint from `base` to `tip`.
-KDL::Chain kdl_chain(const std::string& urdf_file, const std::string& base, const std::string& tip) {
-  auto model = urdf::parseURDFFile(urdf_file);
-  EXPECT_TRUE(model);
-  std::vector<urdf::JointConstSharedPtr> up;
-  for (auto link = model->getLink(tip); link && link->name != base; link = link->getParent())
-    up.push_back(link->parent_joint);
-  std::reverse(up.begin(), up.end());
-  KDL::Chain chain;
-  for (const auto& j : up) {
-    const auto& o = j->parent_to_joint_origin_transform;
-    const KDL::Frame F(KDL::Rotation::Quaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w),
-                       KDL::Vector(o.position.x, o.position.y, o.position.z));
-    const KDL::Vector axis = F.M * KDL::Vector(j->axis.x, j->axis.y, j->axis.z);
-    KDL::Joint kj(j->name, KDL::Joint::None);
-    if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS)
-      kj = KDL::Joint(j->name, F.p, axis, KDL::Joint::RotAxis);
-    else if (j->type == urdf::Joint::PRISMATIC)
-      kj = KDL::Joint(j->name, F.p, axis, KDL::Joint::TransAxis);
-    chain.addSegment(KDL::Segment(j->child_link_name, kj, F));
-  }
-  return chain;
-}
 
 formats::RobotModel load(const std::string& urdf) {
   formats::RobotSpec s;
@@ -71,7 +47,7 @@ TEST_P(FkAgainstKdl, ThousandRandomConfigurations) {
   const std::string urdf = source_path(GetParam());
   const formats::RobotModel robot = load(urdf);
   const precompute::ArmKinematics fk(robot);
-  const KDL::Chain chain = kdl_chain(urdf, "base_footprint", "gripper_palm_link");
+  const KDL::Chain chain = oracles::kdl_chain(urdf, "base_footprint", "gripper_palm_link");
   ASSERT_EQ(static_cast<int>(chain.getNrOfJoints()), fk.dof());
   KDL::ChainFkSolverPos_recursive solver(chain);
 

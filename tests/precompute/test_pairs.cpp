@@ -3,16 +3,12 @@
 // share marked incompatible that FCL finds free stays under 1 %.
 #include <gtest/gtest.h>
 
-#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/cylinder.h>
-#include <fcl/geometry/shape/sphere.h>
-#include <fcl/narrowphase/collision.h>
 
 #include <cstdio>
 
 #include "formats/cache.hpp"
 #include "formats/problem.hpp"
+#include "oracles.hpp"
 #include "precompute/chair_cache.hpp"
 #include "precompute/kinematics.hpp"
 #include "testutil.hpp"
@@ -23,37 +19,6 @@ using S = formats::cache::Section;
 
 namespace {
 
-struct Robot {
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
-  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
-};
-
-Robot make_robot(const formats::RobotModel& robot, double x, double y, double yaw, const double* q, double opening) {
-  Robot r;
-  const auto T = precompute::link_poses(robot, x, y, yaw, q, opening);
-  r.manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
-  for (std::size_t l = 0; l < robot.links.size(); ++l)
-    for (const auto& s : robot.links[l].collisions) {
-      std::shared_ptr<fcl::CollisionGeometryd> g;
-      if (s.kind == formats::Shape::Kind::Box) g = std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
-      else if (s.kind == formats::Shape::Kind::Cylinder) g = std::make_shared<fcl::Cylinderd>(s.radius, s.length);
-      else g = std::make_shared<fcl::Sphered>(s.radius);
-      r.objects.push_back(std::make_unique<fcl::CollisionObjectd>(g, fcl::Transform3d((T[l] * s.pose).matrix())));
-      r.manager->registerObject(r.objects.back().get());
-    }
-  r.manager->setup();
-  return r;
-}
-
-bool any_collision(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
-  auto* found = static_cast<bool*>(data);
-  fcl::CollisionRequestd req;
-  fcl::CollisionResultd res;
-  fcl::collide(a, b, req, res);
-  if (res.isCollision()) *found = true;
-  return *found;  // true stops the traversal
-}
-
 TEST(PairTables, AgainstFclOnEveryValuePair) {
   const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/chair/problem.json"));
   const auto r = formats::CacheReader::open(teamgrasp::test::coarse_chair_cache());
@@ -62,9 +27,10 @@ TEST(PairTables, AgainstFclOnEveryValuePair) {
   const auto joints = r.array<double>(S::ValueJoints);
   const auto opening = r.array<double>(S::ValueOpening);
   const std::size_t N = opening.size();
-  std::vector<Robot> robots;
+  std::vector<oracles::FclRobot> robots;
   for (std::size_t i = 0; i < N; ++i)
-    robots.push_back(make_robot(pb.robot, base[i], base[N + i], base[2 * N + i], &joints[5 * i], opening[i]));
+    robots.push_back(oracles::fcl_robot(
+        pb.robot, precompute::link_poses(pb.robot, base[i], base[N + i], base[2 * N + i], &joints[5 * i], opening[i])));
   const auto h = r.at<formats::cache::PairTablesHeader>(S::PairTables, 0, 1)[0];
   ASSERT_EQ(h.table_count, 12u);
   const auto recs = r.at<formats::cache::PairTableRecord>(S::PairTables, 64, h.table_count);
@@ -82,8 +48,7 @@ TEST(PairTables, AgainstFclOnEveryValuePair) {
         const bool bit_t = (ba[j * t.col_words + i / 64] >> (i % 64)) & 1u;
         ASSERT_EQ(bit, bit_t) << "transpose differs at " << i << ", " << j;
         compatible += bit;
-        bool collide = false;
-        robots[fa + i].manager->collide(robots[fb + j].manager.get(), &collide, any_collision);
+        const bool collide = robots[fa + i].collides(robots[fb + j]);
         ++pairs;
         if (bit && collide) {
           ++wrong;

@@ -4,14 +4,13 @@
 // the assembly by FCL.
 #include <gtest/gtest.h>
 
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/cylinder.h>
 #include <fcl/narrowphase/collision.h>
 
 #include <set>
 
 #include "formats/cache.hpp"
 #include "formats/problem.hpp"
+#include "oracles.hpp"
 #include "precompute/ik.hpp"
 #include "precompute/kinematics.hpp"
 #include "precompute/regrasp.hpp"
@@ -101,12 +100,7 @@ TEST(Regrasp, CentreOfMassRulesOutOverhangingFaces) {
 }
 
 std::unique_ptr<fcl::CollisionObjectd> make(const formats::Shape& s, const Pose& world, double shrink = 0) {
-  std::shared_ptr<fcl::CollisionGeometryd> g;
-  if (s.kind == formats::Shape::Kind::Box)
-    g = std::make_shared<fcl::Boxd>(s.size.x() - 2 * shrink, s.size.y() - 2 * shrink, s.size.z() - 2 * shrink);
-  else
-    g = std::make_shared<fcl::Cylinderd>(s.radius - shrink, s.length - 2 * shrink);
-  return std::make_unique<fcl::CollisionObjectd>(g, fcl::Transform3d((world * s.pose).matrix()));
+  return oracles::fcl_object(s, world, shrink);
 }
 
 TEST(Regrasp, WitnessesHoldTheirGraspFreeOfFloorAndAssembly) {
