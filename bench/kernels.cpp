@@ -6,6 +6,8 @@
 #include "formats/problem.hpp"
 #include "oracles.hpp"
 #include "planner/bitset.hpp"
+#include "planner/csp.hpp"
+#include "planner/solver.hpp"
 #include <tbb/global_control.h>
 
 #include "precompute/collision.hpp"
@@ -87,6 +89,40 @@ void BM_ForwardCheckStep(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(n / 8));
 }
 BENCHMARK(BM_ForwardCheckStep)->Arg(1024)->Arg(16384);
+
+// Min-conflicts moves (the word-parallel conflict count over a variable's
+// values is most of a move) on a 4-operation CSP with 2000 values per
+// variable and sparse tables, so that no move ends the search.
+void BM_MinConflictsStep(benchmark::State& state) {
+  static const planner::Csp csp = [] {
+    planner::Csp::Spec spec;
+    spec.ops.resize(4);
+    for (int o = 0; o < 4; ++o) {
+      for (int k = 0; k < 3; ++k) {
+        std::vector<std::uint32_t> g(2000);
+        for (std::uint32_t i = 0; i < 2000; ++i) g[i] = i / 4;
+        spec.ops[o].grasps.push_back(g);
+        spec.ops[o].producer.push_back(k == 0 && o > 0 ? o - 1 : -1);
+      }
+    }
+    spec.compatible = [](int o, int a, std::uint32_t i, int b, std::uint32_t j) {
+      return ((i * 2654435761u) ^ (j * 40503u) ^ static_cast<std::uint32_t>(o * 7 + a * 3 + b)) % 1000 < 2;
+    };
+    return planner::Csp::from_spec(spec);
+  }();
+  const auto T = planner::transfer_combinations(csp, 3).front();
+  planner::Assignment a(csp.variable_count(), 0);
+  std::uint64_t steps = 0;
+  for (auto _ : state) {
+    planner::SearchStats st;
+    planner::Assignment b = a;
+    planner::min_conflicts(csp, T, b, 7, planner::MinConflictsOptions{1000, 0}, planner::Budget{}, &st);
+    steps += st.steps;
+    benchmark::DoNotOptimize(b.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(steps));
+}
+BENCHMARK(BM_MinConflictsStep)->Unit(benchmark::kMillisecond);
 
 // Reachable tool poses (in the base frame) from FK of random valid configurations.
 std::vector<precompute::Pose> reachable_poses(std::size_t n) {

@@ -33,7 +33,8 @@ teamgrasp_test(test_ik precompute/test_ik.cpp precompute/chair_cache.cpp)
 target_link_libraries(test_ik PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
 teamgrasp_test(test_collision precompute/test_collision.cpp)
-target_link_libraries(test_collision PRIVATE teamgrasp_precompute teamgrasp_oracles)
+target_link_libraries(test_collision PRIVATE teamgrasp_precompute teamgrasp_oracles ${OCTOMAP_LIBRARIES})
+target_include_directories(test_collision PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 
 teamgrasp_test(test_cache formats/test_cache.cpp precompute/chair_cache.cpp)
 target_link_libraries(test_cache PRIVATE teamgrasp_cache)

@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 
+#include <octomap/OcTree.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <random>
 
@@ -132,6 +135,44 @@ TEST(Collision, ObbTestsAgainstFcl) {
   }
   EXPECT_GT(hits, 1000);
   EXPECT_LE(disagree, 5);  // grazing contacts only
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Collision, OctoMapFileObstaclesAreFiltered) {
+  // An OctoMap file with a small occupied block 1 m in front of the origin.
+  const std::string dir = teamgrasp::test::make_temp_dir("octo");
+  {
+    octomap::OcTree tree(0.05);
+    for (double x = 0.95; x <= 1.05; x += 0.05)
+      for (double y = -0.05; y <= 0.05; y += 0.05)
+        for (double z = 0.05; z <= 0.4; z += 0.05) tree.updateNode(octomap::point3d(x, y, z), true);
+    tree.updateInnerOccupancy();
+    ASSERT_TRUE(tree.writeBinary(dir + "/cell.bt"));
+  }
+  std::filesystem::create_directories(dir + "/robots/youbot");
+  std::filesystem::create_directories(dir + "/chair");
+  std::filesystem::copy_file(teamgrasp::test::source_path("examples/robots/youbot/youbot.urdf"), dir + "/robots/youbot/youbot.urdf");
+  auto doc = teamgrasp::test::read_json(teamgrasp::test::source_path("examples/chair/problem.json"));
+  doc["environment"]["octomap"] = "../cell.bt";
+  teamgrasp::test::write_text(dir + "/chair/problem.json", doc.dump());
+  const auto pb = formats::load_problem(dir + "/chair/problem.json");
+  ASSERT_FALSE(pb.environment.octomap_path.empty());
+  const EnvironmentMap env(pb, 0.02, {-3, -3}, {6, 3});
+  Obb inside;
+  inside.c = Eigen::Vector3d(1.0, 0.0, 0.2);
+  inside.h = Eigen::Vector3d(0.01, 0.01, 0.01);
+  Obb beside = inside;
+  beside.c.y() = 0.5;
+  Obb floor_box = inside;
+  floor_box.c = Eigen::Vector3d(0.5, 0.5, 0.005);
+  EXPECT_TRUE(env.collides(inside));
+  EXPECT_FALSE(env.collides(beside));
+  EXPECT_TRUE(env.collides(floor_box));             // the floor layer
+  EXPECT_FALSE(env.collides(floor_box, true));      // ignored for links on the base
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
