@@ -16,11 +16,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // A problem of n operations joining bars (0.30 x 0.04 x 0.04 m) end to end,
-// each joint held by a screw on top. "chain": operation i adds one bar to
+// operation k's joint held by k % 3 screws (so 2 to 4 inputs per operation). "chain": operation i adds one bar to
 // the growing bar; "tree": leaves (two new bars) alternate with operations
 // that join the two assemblies made last (a caterpillar tree). Every operation happens at the
-// same station (the joint at the world origin, 0.35 m up); three robots per
-// operation, four in the team.
+// same station (the joint at the world origin, 0.35 m up); one robot per
+// input, four in the team.
 nlohmann::json generate(int n, bool tree) {
   using nlohmann::json;
   json parts = json::array(), ops = json::array();
@@ -60,13 +60,19 @@ nlohmann::json generate(int n, bool tree) {
       left = {new_bar(), 0.30};
       right = {new_bar(), 0.30};
     }
-    const std::string screw = new_screw();
+    // 2, 3 or 4 inputs: the two pieces and 0, 1 or 2 screws (on top of the
+    // joint, then under it).
     const std::string out = "A" + std::to_string(k + 1);
-    json poses = {{left.name, {0, 0, 0, 0, 0, 0}}, {right.name, {left.length, 0, 0, 0, 0, 0}},
-                  {screw, {left.length, 0, 0.045, 0, 0, 0}}};
+    json inputs = {left.name, right.name};
+    json poses = {{left.name, {0, 0, 0, 0, 0, 0}}, {right.name, {left.length, 0, 0, 0, 0, 0}}};
+    for (int sc = 0; sc < k % 3; ++sc) {
+      const std::string screw = new_screw();
+      inputs.push_back(screw);
+      poses[screw] = {left.length, 0, sc == 0 ? 0.045 : -0.045, 0, 0, 0};
+    }
     ops.push_back({{"name", "op" + std::to_string(k + 1)},
                    {"pose", {-left.length, 0, 0.35, 0, 0, 0}},
-                   {"inputs", {left.name, right.name, screw}},
+                   {"inputs", inputs},
                    {"output", out},
                    {"part_poses", poses}});
     pool.push_back({out, left.length + right.length});
