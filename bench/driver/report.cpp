@@ -144,6 +144,7 @@ std::string svg_chart(const std::string& title, const std::string& xlabel, const
     return t;
   };
   auto label = [](double v, bool log) {
+    if (std::abs(v) < 1e-12) v = 0;  // no "-0"
     std::ostringstream l;
     if (log) {
       const int e = static_cast<int>(std::lround(v));
