@@ -36,7 +36,9 @@ ValueGeometry make_value_geometry(const formats::RobotModel& robot, const RobotS
   for (std::size_t b = 0; b < g.boxes; ++b)
     if (shapes.on_base[b]) order.push_back(b);
   g.base_boxes = order.size();
-  for (std::size_t b = 0; b < g.boxes; ++b)
+  // The arm group from the gripper back: distal boxes reach into other
+  // robots most often, so colliding pairs exit early.
+  for (std::size_t b = g.boxes; b-- > 0;)
     if (!shapes.on_base[b]) order.push_back(b);
   const int dof = robot.dof();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.values, 64), [&](const tbb::blocked_range<std::size_t>& r) {
