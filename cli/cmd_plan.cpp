@@ -13,6 +13,7 @@
 #include "cli/common.hpp"
 #include "formats/cache.hpp"
 #include "formats/error.hpp"
+#include "formats/plan.hpp"
 #include "planner/csp.hpp"
 #include "planner/regrasp_path.hpp"
 #include "planner/solver.hpp"
@@ -56,11 +57,10 @@ void write_atomically(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-/// The plan as JSON (formats/README.md, "Plan file").
-nlohmann::json plan_json(const formats::CacheReader& r, const planner::Csp& csp, const planner::PlanResult& res,
-                         const std::string& algorithm, std::uint64_t seed, std::string& error) {
+/// The plan file of a planner result (formats/README.md, "Plan file").
+formats::PlanFile make_plan_file(const formats::CacheReader& r, const planner::Csp& csp, const planner::PlanResult& res,
+                                 const std::string& algorithm, std::uint64_t seed, std::string& error) {
   using namespace formats::cache;
-  using nlohmann::json;
   const auto parts = split(r.meta("part_names"));
   const auto joints = split(r.meta("joint_names"));
   const auto outputs = split(r.meta("output_names"));
@@ -75,32 +75,37 @@ nlohmann::json plan_json(const formats::CacheReader& r, const planner::Csp& csp,
   const auto gwidth = r.array<double>(Section::GraspWidth);
   const std::size_t N = vpart.size();
   const int robots = std::stoi(r.meta("robot_count").empty() ? "0" : r.meta("robot_count"));
+  auto pose12 = [](const double* P) {
+    formats::Pose p = formats::Pose::Identity();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) p.linear()(i, j) = P[3 * i + j];
+    p.translation() = Eigen::Vector3d(P[9], P[10], P[11]);
+    return p;
+  };
 
-  json j;
-  j["format"] = "teamgrasp-plan";
-  j["version"] = 1;
-  j["cache"] = r.path();
-  j["problem"] = r.meta("problem");
-  j["input_hash"] = hex64(r.header().input_hash);
-  j["hash_parameters"] = r.meta("hash_parameters");
-  j["algorithm"] = algorithm;
-  j["seed"] = seed;
-  j["status"] = planner::to_string(res.status);
-  if (!res.reason.empty()) j["reason"] = res.reason;
-  j["stats"] = {{"time_to_first_s", res.time_to_first}, {"time_to_best_s", res.time_to_best}, {"total_s", res.total},
-                {"nodes", res.stats.nodes}, {"steps", res.stats.steps}};
-  j["stats"]["improvements"] = json::array();
-  for (const auto& imp : res.trace)
-    j["stats"]["improvements"].push_back(
-        {{"t", imp.seconds}, {"regrasps", imp.regrasps}, {"transfers", imp.transfers}, {"algorithm", imp.algorithm}});
-  if (res.time_to_first < 0) return j;
-
+  formats::PlanFile f;
+  f.cache = r.path();
+  f.problem = r.meta("problem");
+  f.input_hash = hex64(r.header().input_hash);
+  f.hash_parameters = r.meta("hash_parameters");
+  f.algorithm = algorithm;
+  f.seed = seed;
+  f.status = planner::to_string(res.status);
+  f.reason = res.reason;
+  f.time_to_first_s = res.time_to_first;
+  f.time_to_best_s = res.time_to_best;
+  f.total_s = res.total;
+  f.nodes = res.stats.nodes;
+  f.steps = res.stats.steps;
+  for (const auto& imp : res.trace) f.improvements.push_back({imp.seconds, imp.regrasps, imp.transfers, imp.algorithm});
+  if (res.time_to_first < 0) return f;
+  f.has_plan = true;
   const auto& plan = res.plan;
-  j["regrasps"] = plan.regrasps;
+  f.regrasps = plan.regrasps;
   // Robot indices: a transfer keeps its robot; a robot carrying an assembly to
   // a later operation is busy until then; the rest take the lowest free index.
   std::vector<int> robot_of(csp.variable_count(), -1);
-  std::vector<int> busy_until(robots, -1);  // operation index up to which a robot carries an assembly
+  std::vector<int> busy_until(robots, -1);
   for (int o = 0; o < csp.operation_count(); ++o) {
     std::vector<char> used(robots, 0);
     for (int r2 = 0; r2 < robots; ++r2)
@@ -123,7 +128,7 @@ nlohmann::json plan_json(const formats::CacheReader& r, const planner::Csp& csp,
         if (!used[r2]) free = r2;
       if (free < 0) {
         error = "operation \"" + op.name + "\": no free robot (the team is too small for these transfers)";
-        return j;
+        return f;
       }
       robot_of[v] = free;
       used[free] = 1;
@@ -131,59 +136,50 @@ nlohmann::json plan_json(const formats::CacheReader& r, const planner::Csp& csp,
     for (const auto& t : plan.transfers)
       if (csp.variable(t.source).operation == o) busy_until[robot_of[t.source]] = csp.variable(t.consumer).operation;
   }
-  j["operations"] = json::array();
   for (int o = 0; o < csp.operation_count(); ++o) {
     const auto& op = csp.operation(o);
-    json jo{{"name", op.name}, {"output", o < static_cast<int>(outputs.size()) ? outputs[o] : ""}, {"inputs", json::array()}};
+    formats::PlanOperation po{op.name, o < static_cast<int>(outputs.size()) ? outputs[o] : "", {}};
     for (int k = 0; k < op.variable_count; ++k) {
       const int v = op.first_variable + k;
       const std::size_t g = vars[v].first_value + static_cast<std::uint64_t>(plan.values[v]);
       const std::string name = csp.variable(v).name;
-      json jj;
-      for (int d = 0; d < dof; ++d) jj[joints[d]] = vjoints[g * dof + d];
-      const double* P = &gpose[12 * vgrasp[g]];
-      jo["inputs"].push_back({{"input", name.substr(name.find('/') + 1)},
-                              {"variable", name},
-                              {"robot", robot_of[v]},
-                              {"value", plan.values[v]},
-                              {"part", parts.at(vpart[g])},
-                              {"grasp", vgrasp[g]},
-                              {"grasp_pose", {{"rotation", std::vector<double>(P, P + 9)},
-                                              {"translation", std::vector<double>(P + 9, P + 12)}}},
-                              {"width", gwidth[vgrasp[g]]},
-                              {"base", {base[g], base[N + g], base[2 * N + g]}},
-                              {"joints", jj},
-                              {"opening", vopen[g]}});
+      formats::PlanInput in;
+      in.input = name.substr(name.find('/') + 1);
+      in.variable = name;
+      in.robot = robot_of[v];
+      in.value = plan.values[v];
+      in.part = parts.at(vpart[g]);
+      in.grasp = vgrasp[g];
+      in.grasp_pose = pose12(&gpose[12 * vgrasp[g]]);
+      in.width = gwidth[vgrasp[g]];
+      in.base[0] = base[g];
+      in.base[1] = base[N + g];
+      in.base[2] = base[2 * N + g];
+      for (int d = 0; d < dof; ++d) in.joints.emplace_back(joints[d], vjoints[g * dof + d]);
+      in.opening = vopen[g];
+      po.inputs.push_back(std::move(in));
     }
-    j["operations"].push_back(jo);
+    f.operations.push_back(std::move(po));
   }
-  j["transfers"] = json::array();
   for (const auto& t : plan.transfers) {
     const int p = csp.variable(t.source).operation, c = csp.variable(t.consumer).operation;
     const std::size_t g = vars[t.source].first_value + static_cast<std::uint64_t>(plan.values[t.source]);
-    j["transfers"].push_back({{"assembly", outputs.at(p)},
-                              {"from_operation", csp.operation(p).name},
-                              {"to_operation", csp.operation(c).name},
-                              {"robot", robot_of[t.source]},
-                              {"source", csp.variable(t.source).name},
-                              {"consumer", csp.variable(t.consumer).name},
-                              {"part", parts.at(vpart[g])},
-                              {"grasp", vgrasp[g]}});
+    f.transfers.push_back({outputs.at(p), csp.operation(p).name, csp.operation(c).name, csp.variable(t.source).name,
+                           csp.variable(t.consumer).name, parts.at(vpart[g]), robot_of[t.source], vgrasp[g]});
   }
   // Regrasps: the shortest sequence of set-downs in the regrasp graph from a
   // grasp of the producer's robots to the consumer's grasp.
-  j["regrasp_steps"] = json::array();
   for (int c : csp.transfer_targets()) {
     bool transferred = false;
     for (const auto& t : plan.transfers) transferred = transferred || t.consumer == c;
     if (transferred) continue;
     const int p = csp.variable(c).producer;
-    const std::uint32_t to = vgrasp[vars[c].first_value + static_cast<std::uint64_t>(plan.values[c])];
-    json jr{{"assembly", outputs.at(p)},
-            {"from_operation", csp.operation(p).name},
-            {"to_operation", csp.operation(csp.variable(c).operation).name},
-            {"to_grasp", to},
-            {"robot_after", robot_of[c]}};
+    formats::PlanRegrasp rg;
+    rg.assembly = outputs.at(p);
+    rg.from_operation = csp.operation(p).name;
+    rg.to_operation = csp.operation(csp.variable(c).operation).name;
+    rg.to_grasp = vgrasp[vars[c].first_value + static_cast<std::uint64_t>(plan.values[c])];
+    rg.robot_after = robot_of[c];
     const auto graph = planner::RegraspGraphView::find(r, static_cast<std::uint32_t>(p));
     std::optional<std::vector<planner::RegraspStep>> best;
     int best_src = -1;
@@ -191,33 +187,25 @@ nlohmann::json plan_json(const formats::CacheReader& r, const planner::Csp& csp,
       for (int k = 0; k < csp.operation(p).variable_count; ++k) {
         const int s = csp.operation(p).first_variable + k;
         const std::uint32_t from = vgrasp[vars[s].first_value + static_cast<std::uint64_t>(plan.values[s])];
-        auto path = graph->path(from, to);
+        auto path = graph->path(from, static_cast<std::uint32_t>(rg.to_grasp));
         if (path && (!best || path->size() < best->size())) {
           best = std::move(path);
           best_src = s;
         }
       }
     if (best) {
-      jr["feasible"] = true;
-      jr["robot_before"] = robot_of[best_src];
-      jr["from_grasp"] = vgrasp[vars[best_src].first_value + static_cast<std::uint64_t>(plan.values[best_src])];
-      jr["steps"] = json::array();
-      for (const auto& st : *best) {
-        const double* P = graph->placement_pose(st.placement);
-        jr["steps"].push_back({{"placement", st.placement},
-                               {"placement_pose", {{"rotation", std::vector<double>(P, P + 9)},
-                                                   {"translation", std::vector<double>(P + 9, P + 12)}}},
-                               {"release_grasp", st.release_grasp},
-                               {"pick_grasp", st.pick_grasp}});
-      }
+      rg.feasible = true;
+      rg.robot_before = robot_of[best_src];
+      rg.from_grasp = vgrasp[vars[best_src].first_value + static_cast<std::uint64_t>(plan.values[best_src])];
+      for (const auto& st : *best)
+        rg.steps.push_back({st.placement, pose12(graph->placement_pose(st.placement)), st.release_grasp, st.pick_grasp});
     } else {
-      jr["feasible"] = false;
-      jr["reason"] = graph ? "the regrasp graph joins none of the producer's grasps to the consumer's grasp"
-                           : "the cache holds no regrasp graph for this assembly";
+      rg.reason = graph ? "the regrasp graph joins none of the producer's grasps to the consumer's grasp"
+                        : "the cache holds no regrasp graph for this assembly";
     }
-    j["regrasp_steps"].push_back(jr);
+    f.regrasp_steps.push_back(std::move(rg));
   }
-  return j;
+  return f;
 }
 
 std::function<int()> add_plan(CLI::App& app) {
@@ -245,12 +233,12 @@ std::function<int()> add_plan(CLI::App& app) {
       };
     const auto res = planner::plan(csp, a->algorithm, opt);
     std::string error;
-    const auto j = plan_json(reader, csp, res, a->algorithm, a->seed, error);
+    const auto file = make_plan_file(reader, csp, res, a->algorithm, a->seed, error);
     if (!error.empty()) {
       std::cerr << "teamgrasp: internal error: " << error << "\n";
       return kInternal;
     }
-    write_atomically(a->output, j.dump(2) + "\n");
+    formats::write_plan(a->output, file);
     if (!a->trace.empty()) {
       std::string lines;
       for (const auto& imp : res.trace)

@@ -19,6 +19,7 @@
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
 #include "formats/error.hpp"
+#include "formats/plan.hpp"
 #include "formats/problem.hpp"
 #include "precompute/collision.hpp"
 #include "precompute/kinematics.hpp"
@@ -88,38 +89,26 @@ std::function<int()> add_validate(CLI::App& app) {
   cmd->add_option("--pad-tolerance", a->pad_tolerance, "m the fingers may sink into the grasped part");
   return [a]() -> int {
     const formats::Problem pb = formats::load_problem(a->problem);
-    nlohmann::json plan;
-    {
-      std::ifstream in(a->plan);
-      if (!in) throw formats::InputError(a->plan, "", "cannot open file");
-      try {
-        plan = nlohmann::json::parse(in);
-      } catch (const nlohmann::json::exception& e) {
-        throw formats::InputError(a->plan, "", std::string("invalid JSON: ") + e.what());
-      }
-    }
-    auto need = [&](const nlohmann::json& j, const char* key, const std::string& ptr) -> const nlohmann::json& {
-      if (!j.is_object() || !j.contains(key)) throw formats::InputError(a->plan, ptr, std::string("missing field \"") + key + "\"");
-      return j.at(key);
-    };
+    const formats::PlanFile plan = formats::read_plan(a->plan);
     std::vector<std::string> violations;
     std::size_t checks = 0;
     auto violate = [&](const std::string& s) { violations.push_back(s); };
 
-    // The plan must come from this problem.
-    if (plan.value("status", "") == "infeasible" || !plan.contains("operations")) {
-      violate("the plan holds no assignment (status " + plan.value("status", std::string("?")) + ")");
+    if (!plan.has_plan) {
+      violate("the plan holds no assignment (status " + plan.status + ")");
     } else {
-      const std::string hash = hex64(input_hash(pb, need(plan, "hash_parameters", "").get<std::string>()));
+      // The plan must come from this problem.
+      const std::string hash = hex64(input_hash(pb, plan.hash_parameters));
       ++checks;
-      if (hash != need(plan, "input_hash", "").get<std::string>())
-        violate("input hash " + plan["input_hash"].get<std::string>() + " of the plan does not match the problem's " + hash +
+      if (hash != plan.input_hash)
+        violate("input hash " + plan.input_hash + " of the plan does not match the problem's " + hash +
                 " (the problem, robot or meshes changed since the cache was made)");
       const auto& robot = pb.robot;
       const precompute::ArmKinematics fk(robot);
       const auto shapes = precompute::make_robot_shapes(robot);  // for the self-collision pair policy only
-      const auto& ops = need(plan, "operations", "");
-      if (ops.size() != pb.operations.size()) violate("the plan has " + std::to_string(ops.size()) + " operations, the problem " + std::to_string(pb.operations.size()));
+      if (plan.operations.size() != pb.operations.size())
+        violate("the plan has " + std::to_string(plan.operations.size()) + " operations, the problem " +
+                std::to_string(pb.operations.size()));
       // Robot shapes in RobotShapes order.
       std::vector<std::pair<int, const formats::Shape*>> rshape;
       for (std::size_t l = 0; l < robot.links.size(); ++l)
@@ -129,29 +118,26 @@ std::function<int()> add_validate(CLI::App& app) {
       std::vector<Obj> env_objs;
       for (const auto& b : pb.environment.boxes) env_objs.push_back(object(b, Pose::Identity()));
       if (!pb.environment.octomap_path.empty()) violate("note: OctoMap obstacles are not re-checked by validate");
-      // (robot, grasp) per variable, for the transfer checks.
-      std::map<std::string, std::tuple<int, std::string, long long>> held;  // variable -> robot, part, grasp id
-      for (std::size_t o = 0; o < pb.operations.size() && o < ops.size(); ++o) {
+      // (robot, part, grasp) per variable, for the transfer checks.
+      std::map<std::string, std::tuple<int, std::string, long long>> held;
+      for (std::size_t o = 0; o < pb.operations.size() && o < plan.operations.size(); ++o) {
         const auto& op = pb.operations[o];
-        const std::string optr = "/operations/" + std::to_string(o);
-        const auto& inputs = need(ops[o], "inputs", optr);
+        const auto& inputs = plan.operations[o].inputs;
         if (inputs.size() != op.inputs.size()) {
-          violate(op.name + ": the plan has " + std::to_string(inputs.size()) + " inputs, the problem " + std::to_string(op.inputs.size()));
+          violate(op.name + ": the plan has " + std::to_string(inputs.size()) + " inputs, the problem " +
+                  std::to_string(op.inputs.size()));
           continue;
         }
         std::vector<std::vector<Obj>> robot_objs(inputs.size());
         std::map<int, int> robot_used;
         for (std::size_t k = 0; k < inputs.size(); ++k) {
           const auto& in = inputs[k];
-          const std::string iptr = optr + "/inputs/" + std::to_string(k);
           const std::string where = op.name + "/" + op.inputs[k];
-          const int r = need(in, "robot", iptr).get<int>();
           ++checks;
-          if (r < 0 || r >= pb.robot_count) violate(where + ": robot index " + std::to_string(r) + " outside the team");
-          if (robot_used.count(r)) violate(op.name + ": robot " + std::to_string(r) + " holds two inputs");
-          robot_used[r] = 1;
-          const std::string part_name = need(in, "part", iptr).get<std::string>();
-          const int part = pb.find_part(part_name);
+          if (in.robot < 0 || in.robot >= pb.robot_count) violate(where + ": robot index " + std::to_string(in.robot) + " outside the team");
+          if (robot_used.count(in.robot)) violate(op.name + ": robot " + std::to_string(in.robot) + " holds two inputs");
+          robot_used[in.robot] = 1;
+          const int part = pb.find_part(in.part);
           Pose part_world = Pose::Identity();
           bool in_input = false;
           for (const auto& pp : pb.input_parts(static_cast<int>(o), static_cast<int>(k)))
@@ -161,28 +147,26 @@ std::function<int()> add_validate(CLI::App& app) {
             }
           ++checks;
           if (!in_input) {
-            violate(where + ": grasps part \"" + part_name + "\", which is not part of this input");
+            violate(where + ": grasps part \"" + in.part + "\", which is not part of this input");
             continue;
           }
-          held[in.at("variable").get<std::string>()] = {r, part_name, need(in, "grasp", iptr).get<long long>()};
-          Pose grasp = Pose::Identity();
-          const auto& gp = need(in, "grasp_pose", iptr);
-          for (int i = 0; i < 3; ++i) {
-            for (int j = 0; j < 3; ++j) grasp.linear()(i, j) = gp.at("rotation").at(3 * i + j).get<double>();
-            grasp.translation()[i] = gp.at("translation").at(i).get<double>();
-          }
-          const auto& b = need(in, "base", iptr);
-          const double x = b.at(0), y = b.at(1), yaw = b.at(2);
+          held[in.variable] = {in.robot, in.part, in.grasp};
           std::vector<double> q(robot.dof());
-          const auto& jj = need(in, "joints", iptr);
+          bool joints_ok = true;
           for (int d = 0; d < robot.dof(); ++d) {
             const auto& name = robot.joints[robot.arm_joints[d]].name;
-            if (!jj.contains(name)) throw formats::InputError(a->plan, iptr + "/joints", "missing joint \"" + name + "\"");
-            q[d] = jj.at(name).get<double>();
+            auto it = std::find_if(in.joints.begin(), in.joints.end(), [&](const auto& j) { return j.first == name; });
+            if (it == in.joints.end()) {
+              violate(where + ": no value for joint \"" + name + "\"");
+              joints_ok = false;
+            } else {
+              q[d] = it->second;
+            }
           }
-          const double opening = need(in, "opening", iptr).get<double>();
+          if (!joints_ok) continue;
+          const double x = in.base[0], y = in.base[1], yaw = in.base[2];
           // Reaches the grasp.
-          const Pose target = part_world * grasp, got = fk.tool_in_world(x, y, yaw, q.data());
+          const Pose target = part_world * in.grasp_pose, got = fk.tool_in_world(x, y, yaw, q.data());
           const double pe = (target.translation() - got.translation()).norm();
           const double re = Eigen::AngleAxisd(target.linear().transpose() * got.linear()).angle();
           ++checks;
@@ -192,10 +176,10 @@ std::function<int()> add_validate(CLI::App& app) {
           ++checks;
           if (!robot.within_limits(q.data(), 1e-9)) violate(where + ": joints outside their limits");
           ++checks;
-          if (opening < robot.opening_min - 1e-9 || opening > robot.opening_max + 1e-9)
-            violate(where + ": gripper opening " + std::to_string(opening) + " outside the gripper's range");
+          if (in.opening < robot.opening_min - 1e-9 || in.opening > robot.opening_max + 1e-9)
+            violate(where + ": gripper opening " + std::to_string(in.opening) + " outside the gripper's range");
           // Geometry of this robot.
-          const auto T = precompute::link_poses(robot, x, y, yaw, q.data(), opening);
+          const auto T = precompute::link_poses(robot, x, y, yaw, q.data(), in.opening);
           for (const auto& [l, s] : rshape) robot_objs[k].push_back(object(*s, T[l]));
           // Self-collision (the pairs the robot model checks).
           for (const auto& [i, j] : shapes.self_pairs) {
@@ -242,23 +226,25 @@ std::function<int()> add_validate(CLI::App& app) {
           }
       }
       // Transfers keep robot, part and grasp; regrasps are counted right.
-      const auto& transfers = need(plan, "transfers", "");
-      for (std::size_t t = 0; t < transfers.size(); ++t) {
-        const std::string src = transfers[t].at("source"), dst = transfers[t].at("consumer");
+      for (const auto& t : plan.transfers) {
         ++checks;
-        if (!held.count(src) || !held.count(dst)) {
-          violate("transfer " + src + " -> " + dst + ": unknown variable");
+        if (!held.count(t.source) || !held.count(t.consumer)) {
+          violate("transfer " + t.source + " -> " + t.consumer + ": unknown variable");
           continue;
         }
-        const auto& [r1, p1, g1] = held[src];
-        const auto& [r2, p2, g2] = held[dst];
-        if (p1 != p2 || g1 != g2) violate("transfer " + src + " -> " + dst + ": the grasp changes (" + p1 + "#" + std::to_string(g1) + " vs " + p2 + "#" + std::to_string(g2) + ")");
-        if (r1 != r2) violate("transfer " + src + " -> " + dst + ": the robot changes (" + std::to_string(r1) + " vs " + std::to_string(r2) + ")");
+        const auto& [r1, p1, g1] = held[t.source];
+        const auto& [r2, p2, g2] = held[t.consumer];
+        if (p1 != p2 || g1 != g2)
+          violate("transfer " + t.source + " -> " + t.consumer + ": the grasp changes (" + p1 + "#" + std::to_string(g1) +
+                  " vs " + p2 + "#" + std::to_string(g2) + ")");
+        if (r1 != r2)
+          violate("transfer " + t.source + " -> " + t.consumer + ": the robot changes (" + std::to_string(r1) + " vs " +
+                  std::to_string(r2) + ")");
       }
       ++checks;
-      if (need(plan, "regrasps", "").get<int>() != static_cast<int>(pb.transfers.size() - transfers.size()))
-        violate("the plan counts " + std::to_string(plan["regrasps"].get<int>()) + " regrasps, its transfers leave " +
-                std::to_string(pb.transfers.size() - transfers.size()));
+      if (plan.regrasps != static_cast<int>(pb.transfers.size() - plan.transfers.size()))
+        violate("the plan counts " + std::to_string(plan.regrasps) + " regrasps, its transfers leave " +
+                std::to_string(pb.transfers.size() - plan.transfers.size()));
     }
     // A note is not a violation.
     std::size_t real = 0;

@@ -12,6 +12,7 @@ add_library(teamgrasp_formats STATIC
   mesh.cpp
   robot_model.cpp
   problem.cpp
+  plan.cpp
 )
 add_library(teamgrasp::formats ALIAS teamgrasp_formats)
 target_include_directories(teamgrasp_formats PUBLIC ${PROJECT_SOURCE_DIR})

@@ -70,6 +70,16 @@ TEST(EndToEnd, TamperedPlansFailValidation) {
     check(j, "does not match the problem");
   }
   {
+    // A malformed plan is bad input: exit 2, naming the field.
+    auto j = good;
+    j["operations"][0]["inputs"][0]["base"] = "x";
+    const std::string p = dir + "/malformed.json";
+    teamgrasp::test::write_text(p, j.dump());
+    const auto v = run_cli("validate " + problem() + " " + p);
+    EXPECT_EQ(v.exit_code, 2) << v.output;
+    EXPECT_NE(v.output.find("/operations/0/inputs/0/base: expected an array"), std::string::npos) << v.output;
+  }
+  {
     auto j = good;
     j["operations"][0]["inputs"][1]["robot"] = j["operations"][0]["inputs"][0]["robot"];
     check(j, "holds two inputs");

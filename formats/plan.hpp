@@ -1,0 +1,77 @@
+#pragma once
+/// \file The plan file (JSON, formats/README.md "Plan file"): what the online
+/// planner writes and `validate` reads. Plain data; no planner types.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "formats/pose.hpp"
+
+namespace teamgrasp::formats {
+
+struct PlanInput {
+  std::string input, variable;  ///< input name, "operation/input"
+  int robot = -1;
+  std::int64_t value = -1;      ///< variable-relative value index in the cache
+  std::string part;
+  std::int64_t grasp = -1;      ///< global grasp id
+  Pose grasp_pose = Pose::Identity();  ///< tool frame in the part frame
+  double width = 0;
+  double base[3] = {0, 0, 0};   ///< x, y, yaw
+  std::vector<std::pair<std::string, double>> joints;  ///< by URDF joint name, in chain order
+  double opening = 0;
+};
+
+struct PlanOperation {
+  std::string name, output;
+  std::vector<PlanInput> inputs;
+};
+
+struct PlanTransfer {
+  std::string assembly, from_operation, to_operation, source, consumer, part;
+  int robot = -1;
+  std::int64_t grasp = -1;
+};
+
+struct PlanRegraspStep {
+  std::uint32_t placement = 0;
+  Pose placement_pose = Pose::Identity();
+  std::int64_t release_grasp = -1, pick_grasp = -1;
+};
+
+struct PlanRegrasp {
+  std::string assembly, from_operation, to_operation, reason;
+  bool feasible = false;
+  int robot_before = -1, robot_after = -1;
+  std::int64_t from_grasp = -1, to_grasp = -1;
+  std::vector<PlanRegraspStep> steps;
+};
+
+struct PlanImprovement {
+  double t = 0;
+  int regrasps = 0, transfers = 0;
+  std::string algorithm;
+};
+
+struct PlanFile {
+  std::string cache, problem, input_hash, hash_parameters, algorithm, status, reason;
+  std::uint64_t seed = 0;
+  bool has_plan = false;  ///< false for infeasible / no_plan: no operations below
+  int regrasps = 0;
+  std::vector<PlanOperation> operations;
+  std::vector<PlanTransfer> transfers;
+  std::vector<PlanRegrasp> regrasp_steps;
+  double time_to_first_s = -1, time_to_best_s = -1, total_s = 0;
+  std::uint64_t nodes = 0, steps = 0;
+  std::vector<PlanImprovement> improvements;
+};
+
+/// Writes the plan (temporary file, then rename). Throws InputError.
+void write_plan(const std::string& path, const PlanFile& plan);
+/// The plan as JSON text.
+std::string plan_to_json(const PlanFile& plan);
+/// Reads and checks a plan file; every error names the file and the JSON pointer (InputError).
+PlanFile read_plan(const std::string& path);
+
+}  // namespace teamgrasp::formats
