@@ -634,13 +634,9 @@ void exact_into(const Csp& csp, const PlanOptions& opt, const Budget& budget, Re
   if (res.status == PlanStatus::Infeasible) return;
   Plan plan;
   plan.values.assign(csp.variable_count(), -1);
-  int root = -1;
+  // The roots of the assembly tree (the last operation) and, below them, everything.
   for (int o = csp.operation_count() - 1; o >= 0; --o)
-    if (csp.operation(o).consumer < 0) {
-      exact_reconstruct(csp, tab, o, -1, plan);
-      root = o;
-    }
-  (void)root;
+    if (csp.operation(o).consumer < 0) exact_reconstruct(csp, tab, o, -1, plan);
   std::sort(plan.transfers.begin(), plan.transfers.end(),
             [](const TransferConstraint& a, const TransferConstraint& b) { return a.consumer < b.consumer; });
   plan.regrasps = static_cast<int>(csp.transfer_targets().size() - plan.transfers.size());

@@ -159,7 +159,7 @@ void sample_surface(const formats::Part& part, double spacing, std::vector<Vecto
       }
     }
     for (std::size_t i = 0; i < p.size(); ++i) {
-      points.push_back(s.kind == formats::Shape::Kind::Mesh ? s.pose * p[i] : s.pose * p[i]);
+      points.push_back(s.pose * p[i]);
       normals.push_back(s.pose.linear() * n[i]);
     }
   }

@@ -38,7 +38,6 @@ struct GraspOptions {
   double approach_step_deg = 15;   ///< deg between approach directions about the jaw axis
   double friction = 0.5;           ///< friction coefficient (cone half-angle atan(mu))
   double opening_min = 0, opening_max = 0.1;
-  double min_depth = 0.0;          ///< reserved: minimal finger insertion
 };
 
 struct GraspStats {
