@@ -641,6 +641,7 @@ void exact_into(const Csp& csp, const PlanOptions& opt, const Budget& budget, Re
             [](const TransferConstraint& a, const TransferConstraint& b) { return a.consumer < b.consumer; });
   plan.regrasps = static_cast<int>(csp.transfer_targets().size() - plan.transfers.size());
   rec.record(plan, "exact");
+  res.plan = plan;
   res.status = PlanStatus::Optimal;
 }
 
@@ -719,12 +720,14 @@ PlanResult plan_portfolio(const Csp& csp, const PlanOptions& opt) {
   const auto t0 = Clock::now();
   PlanResult res;
   std::atomic<bool> stop{false};
-  Recorder rec{t0, &opt, {}, &res, &stop};
+  Recorder rec{t0, &opt, {}, &res};
   const Budget budget = budget_for(opt, t0, &stop);
   PlanResult any_res, exact_res;
   if (opt.threads >= 2) {
+    // The exact search is not stopped by the anytime one, so that the plan
+    // returned (the exact search's) is the same at any thread count.
     std::thread anytime([&] { anytime_into(csp, opt, budget, rec, any_res); });
-    exact_into(csp, opt, budget, rec, exact_res);
+    exact_into(csp, opt, budget_for(opt, t0, nullptr), rec, exact_res);
     if (exact_res.status == PlanStatus::Optimal || exact_res.status == PlanStatus::Infeasible) stop = true;
     anytime.join();
   } else {
@@ -741,6 +744,7 @@ PlanResult plan_portfolio(const Csp& csp, const PlanOptions& opt) {
     res.reason = inf.reason;
   } else if (exact_res.status == PlanStatus::Optimal) {
     res.status = PlanStatus::Optimal;
+    res.plan = exact_res.plan;  // the same plan at any thread count
   } else if (res.time_to_first >= 0) {
     res.status = res.plan.regrasps == 0 ? PlanStatus::Optimal : PlanStatus::BestFound;
     if (res.status == PlanStatus::BestFound) res.reason = exact_res.reason;

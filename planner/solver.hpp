@@ -123,7 +123,9 @@ PlanResult plan_anytime(const Csp& csp, const PlanOptions& opt);
 PlanResult plan_naive(const Csp& csp, const PlanOptions& opt);
 /// The exact optimum by dynamic programming over the assembly tree.
 PlanResult plan_exact(const Csp& csp, const PlanOptions& opt);
-/// Anytime and exact side by side (two threads when opt.threads >= 2).
+/// Anytime and exact side by side (two threads when opt.threads >= 2); the
+/// anytime search supplies early incumbents, and the plan returned is the
+/// exact search's whenever it finishes, so it is the same at any thread count.
 PlanResult plan_portfolio(const Csp& csp, const PlanOptions& opt);
 /// By name: "anytime", "exact", "naive", "portfolio", "all-regrasps".
 PlanResult plan(const Csp& csp, const std::string& algorithm, const PlanOptions& opt);

@@ -104,6 +104,21 @@ TEST(EndToEnd, TamperedPlansFailValidation) {
   fs::remove_all(dir);
 }
 
+TEST(EndToEnd, SamePlanAtOneAndTwoThreads) {
+  const std::string dir = teamgrasp::test::make_temp_dir("threads");
+  for (const char* alg : {"portfolio", "anytime", "exact", "naive"}) {
+    for (int t : {1, 2})
+      ASSERT_EQ(run_cli(std::string("plan ") + teamgrasp::test::coarse_chair_cache() + " -o " + dir + "/p" +
+                        std::to_string(t) + ".json --algorithm " + alg + " --seed 5 --threads " + std::to_string(t))
+                    .exit_code,
+                0);
+    const auto a = teamgrasp::test::read_json(dir + "/p1.json"), b = teamgrasp::test::read_json(dir + "/p2.json");
+    EXPECT_EQ(a["operations"], b["operations"]) << alg;
+    EXPECT_EQ(a["transfers"], b["transfers"]) << alg;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(EndToEnd, PlanErrors) {
   const auto r = run_cli("plan /nonexistent.tgc -o /tmp/x.json");
   EXPECT_EQ(r.exit_code, 2) << r.output;
