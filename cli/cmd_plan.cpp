@@ -12,6 +12,7 @@
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
 #include "formats/cache.hpp"
+#include "formats/atomic_write.hpp"
 #include "formats/error.hpp"
 #include "formats/plan.hpp"
 #include "planner/csp.hpp"
@@ -35,24 +36,6 @@ std::vector<std::string> split(const std::string& s) {
   std::string item;
   while (std::getline(ss, item, ',')) out.push_back(item);
   return out;
-}
-
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw formats::InputError(path, "", "cannot create file");
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw formats::InputError(path, "", "write failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw formats::InputError(path, "", "cannot rename the temporary file into place");
-  }
 }
 
 }  // namespace
@@ -246,7 +229,7 @@ std::function<int()> add_plan(CLI::App& app) {
                                 {"algorithm", imp.algorithm}}
                      .dump() +
                  "\n";
-      write_atomically(a->trace, lines);
+      formats::write_file_atomically(a->trace, lines);
     }
     std::cout << "plan       " << a->cache << " (" << a->algorithm << ", seed " << a->seed << ")\n";
     std::cout << "status     " << planner::to_string(res.status) << (res.reason.empty() ? "" : ": " + res.reason) << "\n";

@@ -7,6 +7,7 @@ target_include_directories(teamgrasp_cache PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_library(teamgrasp_formats STATIC
   error.cpp
+  atomic_write.cpp
   pose.cpp
   json_reader.cpp
   mesh.cpp

@@ -1,10 +1,6 @@
 #include "formats/plan.hpp"
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <fstream>
-
+#include "formats/atomic_write.hpp"
 #include "formats/detail/json_reader.hpp"
 
 namespace teamgrasp::formats {
@@ -94,24 +90,7 @@ std::string plan_to_json(const PlanFile& p) {
   return j.dump(2) + "\n";
 }
 
-void write_plan(const std::string& path, const PlanFile& plan) {
-  const std::string text = plan_to_json(plan);
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "", "cannot create file");
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw InputError(path, "", "write failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path, "", "cannot rename the temporary file into place");
-  }
-}
+void write_plan(const std::string& path, const PlanFile& plan) { write_file_atomically(path, plan_to_json(plan)); }
 
 PlanFile read_plan(const std::string& path) {
   const json doc = detail::read_json_file(path);

@@ -1,5 +1,7 @@
 #include "report.hpp"
 
+#include "formats/atomic_write.hpp"
+
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -68,15 +70,7 @@ nlohmann::json context() {
   return c;
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp);
-}
+void write_text(const std::string& path, const std::string& text) { formats::write_file_atomically(path, text); }
 
 void write_json(const std::string& path, const nlohmann::json& j) { write_text(path, j.dump(2) + "\n"); }
 

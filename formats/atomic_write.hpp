@@ -1,0 +1,11 @@
+#pragma once
+/// \file Writing a file so that a crash never leaves it half-written: the text
+/// goes to PATH.tmp.PID in the same folder, which is then renamed over PATH.
+#include <string>
+
+namespace teamgrasp::formats {
+
+/// Throws InputError naming `path` when the file cannot be written or renamed.
+void write_file_atomically(const std::string& path, const std::string& text);
+
+}  // namespace teamgrasp::formats
