@@ -10,4 +10,5 @@ add_executable(teamgrasp
   cmd_export.cpp
 )
 target_link_libraries(teamgrasp PRIVATE teamgrasp_formats teamgrasp_precompute teamgrasp_planner
-  CLI11::CLI11 nlohmann_json::nlohmann_json fcl)
+  CLI11::CLI11 nlohmann_json::nlohmann_json fcl ${OCTOMAP_LIBRARIES})
+target_include_directories(teamgrasp PRIVATE ${OCTOMAP_INCLUDE_DIRS})

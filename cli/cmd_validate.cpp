@@ -8,6 +8,9 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 
+#include <octomap/AbstractOcTree.h>
+#include <octomap/OcTree.h>
+
 #include <CLI/CLI.hpp>
 #include <fstream>
 #include <iostream>
@@ -117,7 +120,36 @@ std::function<int()> add_validate(CLI::App& app) {
       const Obj floor_obj = object(floor, Pose::Identity());
       std::vector<Obj> env_objs;
       for (const auto& b : pb.environment.boxes) env_objs.push_back(object(b, Pose::Identity()));
-      if (!pb.environment.octomap_path.empty()) violate("note: OctoMap obstacles are not re-checked by validate");
+      // The OctoMap file, read again here: its occupied voxels become FCL boxes.
+      std::unique_ptr<octomap::OcTree> octree;
+      if (!pb.environment.octomap_path.empty()) {
+        const std::string& path = pb.environment.octomap_path;
+        if (path.size() > 3 && path.substr(path.size() - 3) == ".bt") {
+          octree = std::make_unique<octomap::OcTree>(0.1);
+          if (!octree->readBinary(path)) throw formats::InputError(path, "", "cannot read OctoMap binary file");
+        } else {
+          std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(path));
+          auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
+          if (!ot) throw formats::InputError(path, "", "not an OcTree OctoMap file");
+          t.release();
+          octree.reset(ot);
+        }
+      }
+      auto hits_octree = [&](fcl::CollisionObjectd& obj) {
+        if (!octree) return false;
+        obj.computeAABB();
+        const auto& box = obj.getAABB();
+        const octomap::point3d lo(box.min_.x(), box.min_.y(), box.min_.z()), hi(box.max_.x(), box.max_.y(), box.max_.z());
+        for (auto it = octree->begin_leafs_bbx(lo, hi), end = octree->end_leafs_bbx(); it != end; ++it) {
+          if (!octree->isNodeOccupied(*it)) continue;
+          const double s = it.getSize();
+          const auto c = it.getCoordinate();
+          const Obj voxel = object(formats::Shape::box({s, s, s}, formats::pose_from_xyzrpy({c.x(), c.y(), c.z(), 0, 0, 0})),
+                                   Pose::Identity());
+          if (collide(obj, *voxel)) return true;
+        }
+        return false;
+      };
       // (robot, part, grasp) per variable, for the transfer checks.
       std::map<std::string, std::tuple<int, std::string, long long>> held;
       for (std::size_t o = 0; o < pb.operations.size() && o < plan.operations.size(); ++o) {
@@ -209,6 +241,8 @@ std::function<int()> add_validate(CLI::App& app) {
               violate(where + ": " + robot.links[rshape[i].first].name + " touches the floor");
             for (const auto& e : env_objs)
               if (collide(*robot_objs[k][i], *e)) violate(where + ": " + robot.links[rshape[i].first].name + " hits an obstacle");
+            if (hits_octree(*robot_objs[k][i]))
+              violate(where + ": " + robot.links[rshape[i].first].name + " hits an obstacle of the OctoMap");
           }
         }
         // Robot against robot.

@@ -46,6 +46,8 @@ teamgrasp_test(test_regrasp precompute/test_regrasp.cpp)
 target_link_libraries(test_regrasp PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
 teamgrasp_test(test_end_to_end examples/test_end_to_end.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_end_to_end PRIVATE ${OCTOMAP_LIBRARIES})
+target_include_directories(test_end_to_end PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 if(TEAMGRASP_BUILD_BENCH)
   add_dependencies(test_end_to_end teamgrasp-bench)
 endif()

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <octomap/OcTree.h>
+
 #include "precompute/chair_cache.hpp"
 #include "testutil.hpp"
 
@@ -116,6 +118,31 @@ TEST(EndToEnd, SamePlanAtOneAndTwoThreads) {
     EXPECT_EQ(a["operations"], b["operations"]) << alg;
     EXPECT_EQ(a["transfers"], b["transfers"]) << alg;
   }
+  fs::remove_all(dir);
+}
+
+TEST(EndToEnd, ValidateChecksOctoMapObstacles) {
+  const std::string dir = teamgrasp::test::make_temp_dir("octo-validate");
+  const std::string plan = dir + "/plan.json";
+  ASSERT_EQ(run_cli("plan " + teamgrasp::test::coarse_chair_cache() + " -o " + plan + " --algorithm exact").exit_code, 0);
+  const auto j = teamgrasp::test::read_json(plan);
+  // Occupied voxels around the base of the first robot of the first operation.
+  const double bx = j["operations"][0]["inputs"][0]["base"][0], by = j["operations"][0]["inputs"][0]["base"][1];
+  {
+    octomap::OcTree tree(0.05);
+    for (double z = 0.025; z < 0.2; z += 0.05) tree.updateNode(octomap::point3d(bx, by, z), true);
+    tree.updateInnerOccupancy();
+    ASSERT_TRUE(tree.writeBinary(dir + "/cell.bt"));
+  }
+  fs::create_directories(dir + "/robots/youbot");
+  fs::create_directories(dir + "/chair");
+  fs::copy_file(teamgrasp::test::source_path("examples/robots/youbot/youbot.urdf"), dir + "/robots/youbot/youbot.urdf");
+  auto doc = teamgrasp::test::read_json(problem());
+  doc["environment"]["octomap"] = "../cell.bt";
+  teamgrasp::test::write_text(dir + "/chair/problem.json", doc.dump());
+  const auto v = run_cli("validate " + dir + "/chair/problem.json " + plan);
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_NE(v.output.find("hits an obstacle of the OctoMap"), std::string::npos) << v.output;
   fs::remove_all(dir);
 }
 
