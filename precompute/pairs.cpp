@@ -28,18 +28,23 @@ ValueGeometry make_value_geometry(const formats::RobotModel& robot, const RobotS
   ValueGeometry g;
   g.values = values.size();
   g.boxes = shapes.boxes.size();
-  g.stride = 6 * (g.boxes + 3);
+  constexpr int G = ValueGeometry::kGroups;
+  g.stride = 6 * (1 + G + g.boxes);
   g.aabb.assign(g.stride * g.values, 0.0f);
   g.obb.resize(g.values * g.boxes);
   // Box order: the base group, then the arm group.
   std::vector<std::size_t> order;
   for (std::size_t b = 0; b < g.boxes; ++b)
     if (shapes.on_base[b]) order.push_back(b);
-  g.base_boxes = order.size();
-  // The arm group from the gripper back: distal boxes reach into other
-  // robots most often, so colliding pairs exit early.
+  // The arm from the gripper back: distal boxes reach into other robots most
+  // often, so colliding pairs exit early; its first half is the distal group.
+  const std::size_t base_boxes = order.size();
   for (std::size_t b = g.boxes; b-- > 0;)
     if (!shapes.on_base[b]) order.push_back(b);
+  g.group_first[0] = 0;
+  g.group_first[1] = base_boxes;
+  g.group_first[2] = base_boxes + (g.boxes - base_boxes + 1) / 2;
+  g.group_first[3] = g.boxes;
   const int dof = robot.dof();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.values, 64), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<Obb> placed;
@@ -47,8 +52,8 @@ ValueGeometry make_value_geometry(const formats::RobotModel& robot, const RobotS
       shapes.place(link_poses(robot, values.x[v], values.y[v], values.yaw[v], &values.joints[v * dof], values.opening[v]),
                    placed);
       float* out = &g.aabb[g.stride * v];
-      Eigen::Vector3d glo[3], ghi[3];
-      for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d glo[1 + G], ghi[1 + G];
+      for (int k = 0; k <= G; ++k) {
         glo[k] = Eigen::Vector3d::Constant(1e300);
         ghi[k] = Eigen::Vector3d::Constant(-1e300);
       }
@@ -58,16 +63,17 @@ ValueGeometry make_value_geometry(const formats::RobotModel& robot, const RobotS
         Eigen::Vector3d lo, hi;
         box.aabb(lo, hi);
         for (int k = 0; k < 3; ++k) {
-          out[6 * (b + 3) + k] = down(lo[k] - kContactMargin);
-          out[6 * (b + 3) + 3 + k] = up(hi[k] + kContactMargin);
+          out[6 * (1 + G + b) + k] = down(lo[k] - kContactMargin);
+          out[6 * (1 + G + b) + 3 + k] = up(hi[k] + kContactMargin);
         }
-        const int grp = b < g.base_boxes ? 1 : 2;
+        int grp = 1;
+        while (b >= g.group_first[grp]) ++grp;
         for (int k : {0, grp}) {
           glo[k] = glo[k].cwiseMin(lo);
           ghi[k] = ghi[k].cwiseMax(hi);
         }
       }
-      for (int grp = 0; grp < 3; ++grp)
+      for (int grp = 0; grp <= G; ++grp)
         for (int k = 0; k < 3; ++k) {
           // An empty group gets an empty box, which overlaps nothing.
           out[6 * grp + k] = glo[grp][k] > 1e299 ? INFINITY : down(glo[grp][k] - kContactMargin);
@@ -86,19 +92,19 @@ bool values_collide(const ValueGeometry& A, std::size_t a, const ValueGeometry& 
     if (counters) ++counters->culled_robot;
     return false;
   }
-  // Group pairs (base/arm of A against base/arm of B), then their boxes.
-  for (int ga = 0; ga < 2; ++ga) {
+  // Group pairs, then the boxes of overlapping groups.
+  constexpr int G = ValueGeometry::kGroups;
+  for (int ga = 0; ga < G; ++ga) {
     const float* gA = ra + 6 * (1 + ga);
-    const std::size_t ia0 = ga ? A.base_boxes : 0, ia1 = ga ? A.boxes : A.base_boxes;
-    for (int gb = 0; gb < 2; ++gb) {
+    if (!aabb_overlap(gA, gA + 3, rb, rb + 3)) continue;
+    for (int gb = 0; gb < G; ++gb) {
       const float* gB = rb + 6 * (1 + gb);
       if (!aabb_overlap(gA, gA + 3, gB, gB + 3)) continue;
-      const std::size_t jb0 = gb ? B.base_boxes : 0, jb1 = gb ? B.boxes : B.base_boxes;
-      for (std::size_t i = ia0; i < ia1; ++i) {
-        const float* bi = ra + 6 * (i + 3);
+      for (std::size_t i = A.group_first[ga]; i < A.group_first[ga + 1]; ++i) {
+        const float* bi = ra + 6 * (1 + G + i);
         if (!aabb_overlap(bi, bi + 3, gB, gB + 3)) continue;
-        for (std::size_t j = jb0; j < jb1; ++j) {
-          const float* bj = rb + 6 * (j + 3);
+        for (std::size_t j = B.group_first[gb]; j < B.group_first[gb + 1]; ++j) {
+          const float* bj = rb + 6 * (1 + G + j);
           if (!aabb_overlap(bi, bi + 3, bj, bj + 3)) continue;
           if (counters) ++counters->narrow_tests;
           if (obb_overlap(A.obb[a * A.boxes + i], B.obb[b * B.boxes + j])) return true;

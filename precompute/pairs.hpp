@@ -21,10 +21,12 @@ namespace teamgrasp::precompute {
 /// arrays, made once per variable.
 struct ValueGeometry {
   std::size_t values = 0, boxes = 0;  ///< boxes per value
-  std::size_t base_boxes = 0;         ///< boxes rigid with the base come first
-  std::size_t stride = 0;             ///< floats per value in `aabb`: 6 * (boxes + 3)
-  /// [value]: AABBs (lo x, y, z, hi x, y, z) of the whole robot, of its base
-  /// group, of its arm group, then of each box (base group first),
+  static constexpr int kGroups = 3;   ///< base, distal arm, proximal arm
+  std::size_t group_first[kGroups + 1] = {0, 0, 0, 0};  ///< box ranges of the groups
+  std::size_t stride = 0;             ///< floats per value in `aabb`: 6 * (1 + kGroups + boxes)
+  /// [value]: AABBs (lo x, y, z, hi x, y, z) of the whole robot, of each group
+  /// (the boxes rigid with the base; the distal and the proximal half of the
+  /// arm), then of each box in group order,
   /// contiguous so that one pair test touches few cache lines.
   std::vector<float> aabb;
   std::vector<Obb> obb;                   ///< [value][box], in the same box order
