@@ -8,7 +8,6 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 
-#include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 
 #include <CLI/CLI.hpp>
@@ -120,21 +119,10 @@ std::function<int()> add_validate(CLI::App& app) {
       const Obj floor_obj = object(floor, Pose::Identity());
       std::vector<Obj> env_objs;
       for (const auto& b : pb.environment.boxes) env_objs.push_back(object(b, Pose::Identity()));
-      // The OctoMap file, read again here: its occupied voxels become FCL boxes.
+      // The OctoMap file's occupied voxels, tested as FCL boxes (the file is
+      // read again; the precompute's occupancy tree is not used).
       std::unique_ptr<octomap::OcTree> octree;
-      if (!pb.environment.octomap_path.empty()) {
-        const std::string& path = pb.environment.octomap_path;
-        if (path.size() > 3 && path.substr(path.size() - 3) == ".bt") {
-          octree = std::make_unique<octomap::OcTree>(0.1);
-          if (!octree->readBinary(path)) throw formats::InputError(path, "", "cannot read OctoMap binary file");
-        } else {
-          std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(path));
-          auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
-          if (!ot) throw formats::InputError(path, "", "not an OcTree OctoMap file");
-          t.release();
-          octree.reset(ot);
-        }
-      }
+      if (!pb.environment.octomap_path.empty()) octree = precompute::read_octomap(pb.environment.octomap_path);
       auto hits_octree = [&](fcl::CollisionObjectd& obj) {
         if (!octree) return false;
         obj.computeAABB();

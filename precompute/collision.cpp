@@ -122,6 +122,19 @@ void fill_aabb(octomap::OcTree& tree, const Vector3d& lo, const Vector3d& hi, do
 
 }  // namespace
 
+std::unique_ptr<octomap::OcTree> read_octomap(const std::string& path) {
+  if (path.size() > 3 && path.substr(path.size() - 3) == ".bt") {
+    auto tree = std::make_unique<octomap::OcTree>(0.1);  // the file sets the resolution
+    if (!tree->readBinary(path)) throw formats::InputError(path, "", "cannot read OctoMap binary file");
+    return tree;
+  }
+  std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(path));
+  auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
+  if (!ot) throw formats::InputError(path, "", "not an OcTree OctoMap file");
+  t.release();
+  return std::unique_ptr<octomap::OcTree>(ot);
+}
+
 EnvironmentMap::EnvironmentMap(const formats::Problem& pb, double resolution, const Eigen::Vector2d& lo,
                                const Eigen::Vector2d& hi)
     : tree_(std::make_unique<octomap::OcTree>(resolution)), resolution_(resolution) {
@@ -134,18 +147,7 @@ EnvironmentMap::EnvironmentMap(const formats::Problem& pb, double resolution, co
     fill_aabb(tree, a, c, resolution, &box);
   }
   if (!pb.environment.octomap_path.empty()) {
-    const std::string& path = pb.environment.octomap_path;
-    std::unique_ptr<octomap::OcTree> loaded;
-    if (path.size() > 3 && path.substr(path.size() - 3) == ".bt") {
-      loaded = std::make_unique<octomap::OcTree>(0.1);
-      if (!loaded->readBinary(path)) throw formats::InputError(path, "", "cannot read OctoMap binary file");
-    } else {
-      std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(path));
-      auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
-      if (!ot) throw formats::InputError(path, "", "not an OcTree OctoMap file");
-      t.release();
-      loaded.reset(ot);
-    }
+    const auto loaded = read_octomap(pb.environment.octomap_path);
     for (auto it = loaded->begin_leafs(); it != loaded->end_leafs(); ++it) {
       if (!loaded->isNodeOccupied(*it)) continue;
       const auto c = it.getCoordinate();

@@ -54,6 +54,10 @@ class PartsScene {
   std::unique_ptr<TriangleScene> scene_;
 };
 
+/// Reads an OctoMap file: binary (.bt) or full (.ot, an OcTree). Throws
+/// InputError naming the file when it cannot be read or holds another tree type.
+std::unique_ptr<octomap::OcTree> read_octomap(const std::string& path);
+
 /// The environment as an OctoMap occupancy tree: the floor (a layer of voxels
 /// under z = 0 over the workspace), the problem's boxes and its OctoMap file.
 class EnvironmentMap {
