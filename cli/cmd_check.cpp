@@ -1,11 +1,13 @@
 // `teamgrasp check PROBLEM.json [--json]`: load, validate, summarise.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/common.hpp"
 #include "formats/problem.hpp"
 
 namespace teamgrasp::cli {
@@ -17,6 +19,28 @@ struct CheckArgs {
   bool json = false;
   std::vector<std::string> package_path;
 };
+
+/// Per operation: robots its inputs need, and robots carrying an earlier
+/// output through it when every possible transfer is kept (the output of p
+/// consumed by c > p + 1 is carried through every operation strictly between).
+struct Demand {
+  int inputs = 0, carriers = 0;
+  int total() const { return inputs + carriers; }
+};
+
+std::vector<Demand> demand(const formats::Problem& pb) {
+  std::vector<Demand> d(pb.operations.size());
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) d[o].inputs = static_cast<int>(pb.operations[o].inputs.size());
+  for (const auto& t : pb.transfers)
+    for (int o = t.producer + 1; o < t.consumer; ++o) ++d[o].carriers;
+  return d;
+}
+
+bool any_payload(const formats::Problem& pb) {
+  for (const auto& t : pb.types)
+    if (t.payload) return true;
+  return false;
+}
 
 nlohmann::json summary_json(const formats::Problem& pb) {
   using nlohmann::json;
@@ -44,8 +68,45 @@ nlohmann::json summary_json(const formats::Problem& pb) {
     transfers.push_back({{"assembly", pb.operations[t.producer].output},
                          {"from", pb.operations[t.producer].name},
                          {"to", pb.operations[t.consumer].name}});
+  json types = json::array();
+  for (const auto& t : pb.types)
+    types.push_back({{"name", t.name},
+                     {"count", t.count},
+                     {"first_index", t.first_index},
+                     {"model", t.model.urdf_path},
+                     {"robot", t.model.name},
+                     {"dof", t.model.dof()},
+                     {"opening", {t.model.opening_min, t.model.opening_max}},
+                     {"payload", t.payload ? json(*t.payload) : json(nullptr)},
+                     {"pointer", t.pointer}});
+  json dem = json::array();
+  int peak = 0;
+  const auto d = demand(pb);
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    const auto& op = pb.operations[o];
+    json ins = json::array();
+    for (std::size_t k = 0; k < op.inputs.size(); ++k) {
+      json can = json::array();
+      for (std::size_t t = 0; t < pb.types.size(); ++t)
+        if (pb.type_can_hold(static_cast<int>(t), static_cast<int>(o), static_cast<int>(k))) can.push_back(pb.types[t].name);
+      ins.push_back({{"input", op.inputs[k]}, {"mass", pb.input_mass(static_cast<int>(o), static_cast<int>(k))},
+                     {"types", can}});
+    }
+    const std::string why = team_shortfall(pb, static_cast<int>(o));
+    dem.push_back({{"operation", op.name},
+                   {"inputs", d[o].inputs},
+                   {"carriers_if_all_transfers", d[o].carriers},
+                   {"total_if_all_transfers", d[o].total()},
+                   {"holders", ins},
+                   {"staffable", why.empty()}});
+    peak = std::max(peak, d[o].total());
+  }
   return {
       {"problem", pb.path},
+      {"types", types},
+      {"team_size", pb.robot_count},
+      {"demand", dem},
+      {"peak_demand_if_all_transfers", peak},
       {"units", pb.units},
       {"robots",
        {{"count", pb.robot_count},
@@ -68,20 +129,30 @@ nlohmann::json summary_json(const formats::Problem& pb) {
 }
 
 void print_text(const formats::Problem& pb) {
-  const auto& r = pb.robot;
   std::cout << "problem     " << pb.path << "\n";
-  std::cout << "robots      " << pb.robot_count << " x " << r.name << " (" << r.urdf_path << ")\n";
-  std::cout << "            planar base (x, y, yaw) on " << r.links[0].name << ", arm "
-            << r.links[r.arm_root_link].name << " -> " << r.links[r.tip_link].name << ", "
-            << r.dof() << " DOF, " << r.links.size() << " links, gripper opening ["
-            << r.opening_min << ", " << r.opening_max << "] m\n";
-  for (int ji : r.arm_joints) {
-    const auto& j = r.joints[ji];
-    std::cout << "            " << std::left << std::setw(16) << j.name << std::setw(11)
-              << formats::to_string(j.type) << "[" << std::fixed << std::setprecision(4) << j.lower
-              << ", " << j.upper << "]\n";
-    std::cout.unsetf(std::ios::fixed);
-    std::cout << std::setprecision(6);
+  if (pb.types.size() > 1) std::cout << "team        " << pb.robot_count << " robots: " << team_summary(pb) << "\n";
+  for (const auto& rt : pb.types) {
+    const auto& r = rt.model;
+    std::cout << (pb.types.size() > 1 ? "type        " : "robots      ") << rt.count << " x " << rt.name;
+    if (rt.name != r.name) std::cout << " [" << r.name << "]";
+    std::cout << " (" << r.urdf_path << ")";
+    if (pb.types.size() > 1)
+      std::cout << ", robots " << rt.first_index << ".." << rt.first_index + rt.count - 1;
+    std::cout << ", payload ";
+    if (rt.payload) std::cout << *rt.payload << " kg\n";
+    else std::cout << "unlimited\n";
+    std::cout << "            planar base (x, y, yaw) on " << r.links[0].name << ", arm "
+              << r.links[r.arm_root_link].name << " -> " << r.links[r.tip_link].name << ", "
+              << r.dof() << " DOF, " << r.links.size() << " links, gripper opening ["
+              << r.opening_min << ", " << r.opening_max << "] m\n";
+    for (int ji : r.arm_joints) {
+      const auto& j = r.joints[ji];
+      std::cout << "            " << std::left << std::setw(16) << j.name << std::setw(11)
+                << formats::to_string(j.type) << "[" << std::fixed << std::setprecision(4) << j.lower
+                << ", " << j.upper << "]\n";
+      std::cout.unsetf(std::ios::fixed);
+      std::cout << std::setprecision(6);
+    }
   }
   std::cout << "parts       " << pb.parts.size() << "\n";
   for (const auto& p : pb.parts) {
@@ -94,6 +165,27 @@ void print_text(const formats::Problem& pb) {
     for (std::size_t k = 0; k < op.inputs.size(); ++k) std::cout << (k ? " + " : "") << op.inputs[k];
     std::cout << " -> " << op.output << " (" << op.inputs.size() << " robots)\n";
   }
+  std::cout << "demand      robots per operation: inputs + carriers passing through when every transfer is kept\n";
+  const auto d = demand(pb);
+  int peak = 0;
+  const bool masses = any_payload(pb);
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    const auto& op = pb.operations[o];
+    std::cout << "            " << o + 1 << ". " << op.name << ": " << d[o].inputs << " inputs + " << d[o].carriers
+              << " carriers = " << d[o].total() << " of " << pb.robot_count << "\n";
+    peak = std::max(peak, d[o].total());
+    if (pb.types.size() > 1 || masses)
+      for (std::size_t k = 0; k < op.inputs.size(); ++k) {
+        std::cout << "               " << std::left << std::setw(16) << op.inputs[k] << std::right;
+        if (masses) std::cout << pb.input_mass(static_cast<int>(o), static_cast<int>(k)) << " kg, ";
+        std::string who;
+        for (std::size_t t = 0; t < pb.types.size(); ++t)
+          if (pb.type_can_hold(static_cast<int>(t), static_cast<int>(o), static_cast<int>(k)))
+            who += (who.empty() ? "" : ", ") + pb.types[t].name;
+        std::cout << (who.empty() ? "no type can hold it (payload)" : "held by " + who) << "\n";
+      }
+  }
+  std::cout << "            peak " << peak << " of " << pb.robot_count << " robots when every transfer is kept\n";
   std::cout << "variables   " << pb.variables.size() << " (one per operation input)\n";
   std::cout << "transfers   " << pb.transfers.size() << " possible\n";
   for (const auto& t : pb.transfers)
@@ -116,7 +208,14 @@ std::function<int()> add_check(CLI::App& app) {
     const formats::Problem pb = formats::load_problem(args->problem, opt);
     if (args->json) std::cout << summary_json(pb).dump(2) << "\n";
     else print_text(pb);
-    return static_cast<int>(kOk);
+    int rc = kOk;
+    for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+      const std::string why = team_shortfall(pb, static_cast<int>(o));
+      if (why.empty()) continue;
+      std::cerr << "teamgrasp: no solution: " << pb.path << ": " << why << "\n";
+      rc = kNoSolution;
+    }
+    return static_cast<int>(rc);
   };
 }
 

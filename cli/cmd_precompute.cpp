@@ -54,11 +54,19 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
   const auto& es = res.sampling;
   std::ostringstream meta;
   meta << "format=teamgrasp-cache\nprogram_version=0.1.0\n";
-  meta << "problem=" << pb.path << "\nunits=" << pb.units << "\nrobot=" << pb.robot.name
-       << "\nrobot_count=" << pb.robot_count << "\ndof=" << pb.robot.dof() << "\n";
-  meta << "joint_names=";
-  for (int k = 0; k < pb.robot.dof(); ++k) meta << (k ? "," : "") << pb.robot.joints[pb.robot.arm_joints[k]].name;
-  meta << "\npart_names=";
+  meta << "problem=" << pb.path << "\nunits=" << pb.units << "\nrobot_count=" << pb.robot_count
+       << "\ntype_count=" << pb.types.size() << "\njoint_stride=" << res.dof << "\n";
+  for (std::size_t t = 0; t < pb.types.size(); ++t) {
+    const auto& rt = pb.types[t];
+    const std::string k = "type." + std::to_string(t) + ".";
+    meta << k << "name=" << rt.name << "\n" << k << "count=" << rt.count << "\n" << k << "first_index=" << rt.first_index
+         << "\n" << k << "dof=" << rt.model.dof() << "\n" << k << "joint_names=";
+    for (int j = 0; j < rt.model.dof(); ++j) meta << (j ? "," : "") << rt.model.joints[rt.model.arm_joints[j]].name;
+    meta << "\n" << k << "model=" << rt.model.urdf_path << "\n" << k << "payload=";
+    if (rt.payload) meta << fmt(*rt.payload, 17);
+    meta << "\n";
+  }
+  meta << "part_names=";
   for (std::size_t p = 0; p < pb.parts.size(); ++p) meta << (p ? "," : "") << pb.parts[p].name;
   meta << "\noperation_names=";
   for (std::size_t o = 0; o < pb.operations.size(); ++o) meta << (o ? "," : "") << pb.operations[o].name;
@@ -96,11 +104,12 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
   w.add(Section::Operations, bytes_of(ops));
   w.add(Section::Variables, bytes_of(vars));
 
-  std::vector<std::uint32_t> gpart;
+  std::vector<std::uint32_t> gpart, gtype;
   std::vector<double> gpose, gwidth, gquality;
-  for (std::size_t p = 0; p < res.grasps.size(); ++p)
-    for (const auto& g : res.grasps[p]) {
-      gpart.push_back(static_cast<std::uint32_t>(p));
+  for (std::size_t sl = 0; sl < res.grasps.size(); ++sl)
+    for (const auto& g : res.grasps[sl]) {
+      gpart.push_back(static_cast<std::uint32_t>(sl % res.part_count));
+      gtype.push_back(static_cast<std::uint32_t>(sl / res.part_count));
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) gpose.push_back(g.pose.linear()(r, c));
       for (int k = 0; k < 3; ++k) gpose.push_back(g.pose.translation()[k]);
@@ -111,6 +120,7 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
   w.add(Section::GraspPose, bytes_of(gpose));
   w.add(Section::GraspWidth, bytes_of(gwidth));
   w.add(Section::GraspQuality, bytes_of(gquality));
+  w.add(Section::GraspType, bytes_of(gtype));
 
   std::vector<std::uint32_t> vpart, vgrasp;
   std::vector<double> vx, vy, vyaw, vjoints, vopen, vqual;
@@ -204,7 +214,7 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
     formats::SectionBuilder sb;
     RegraspHeader h{};
     h.graph_count = static_cast<std::uint32_t>(graphs.size());
-    h.dof = static_cast<std::uint32_t>(pb.robot.dof());
+    h.dof = static_cast<std::uint32_t>(res.dof);  // the joint stride
     sb.append(&h, sizeof h);
     std::vector<RegraspGraphRecord> recs(graphs.size());
     const auto rec_at = sb.append(recs);
@@ -255,6 +265,14 @@ std::function<int()> add_precompute(CLI::App& app) {
     formats::LoadOptions lo;
     lo.package_path = a->package_path;
     const formats::Problem pb = formats::load_problem(a->problem, lo);
+    // An operation the team cannot staff has no solution: say so before any work.
+    for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+      const std::string why = team_shortfall(pb, static_cast<int>(o));
+      if (!why.empty()) {
+        std::cerr << "teamgrasp: no solution: " << pb.path << ": " << why << "\n";
+        return kNoSolution;
+      }
+    }
     precompute::PrecomputeOptions opt;
     opt.seed = a->seed;
     opt.threads = a->threads;
@@ -293,8 +311,10 @@ std::function<int()> add_precompute(CLI::App& app) {
     std::cout << "grasps     spacing " << es.grasp_spacing << " m, approach step " << es.approach_step_deg << " deg, "
               << std::fixed << std::setprecision(2) << res.grasp_seconds << " s\n";
     std::cout.unsetf(std::ios::fixed);
-    for (std::size_t p = 0; p < pb.parts.size(); ++p) {
-      const auto& g = res.grasp_stats[p];
+    for (std::size_t sl = 0; sl < res.grasp_stats.size(); ++sl) {
+      const auto& g = res.grasp_stats[sl];
+      const std::size_t p = sl % res.part_count;
+      if (pb.types.size() > 1 && p == 0) std::cout << "           type " << pb.types[sl / res.part_count].name << "\n";
       std::cout << "           " << std::left << std::setw(12) << pb.parts[p].name << std::right << std::setw(6)
                 << g.samples << " samples " << std::setw(6) << g.antipodal << " antipodal " << std::setw(7) << g.kept
                 << " grasps\n";
@@ -304,15 +324,21 @@ std::function<int()> add_precompute(CLI::App& app) {
               << " s\n";
     std::cout.unsetf(std::ios::fixed);
     std::cout << "           variable                      grasps  tried blocked    bases       IK   wkspc    self  parts    env  refined   kept\n";
-    for (std::size_t v = 0; v < pb.variables.size(); ++v) {
-      const auto& s = res.stats[v];
-      std::cout << "           " << std::left << std::setw(28) << pb.variables[v].name << std::right << std::setw(8)
+    auto row = [&](const std::string& name, const precompute::VariableStats& s) {
+      std::cout << "           " << std::left << std::setw(28) << name << std::right << std::setw(8)
                 << s.grasps << std::setw(7) << s.grasps_tried << std::setw(8) << s.gripper_blocked << std::setw(9)
                 << s.base_candidates << std::setw(9) << s.ik_solutions << std::setw(8) << s.after_workspace << std::setw(8)
                 << s.after_self << std::setw(7)
                 << s.after_parts << std::setw(7) << s.after_environment << std::setw(9) << s.refined << std::setw(7)
                 << s.kept << "\n";
+    };
+    for (std::size_t v = 0; v < pb.variables.size(); ++v) {
+      row(pb.variables[v].name, res.stats[v]);
+      if (pb.types.size() > 1)
+        for (std::size_t t = 0; t < pb.types.size(); ++t)
+          if (res.type_eligible[v][t]) row("  " + pb.types[t].name, res.type_stats[v][t]);
     }
+    for (const auto& line : res.skipped) std::cout << line << "\n";
     {
       std::uint64_t pairs = 0, culled = 0, compatible = 0, narrow = 0;
       for (const auto& t : tables) {

@@ -32,6 +32,7 @@ const char* to_string(Section s) {
     case Section::PairTables: return "pair_tables";
     case Section::TransferKeys: return "transfer_keys";
     case Section::RegraspGraphs: return "regrasp_graphs";
+    case Section::GraspType: return "grasp_type";
   }
   return "unknown";
 }
@@ -182,6 +183,10 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
   r.size_ = size;
   const Header& h = r.header();
   if (std::memcmp(h.magic, kMagic, 8) != 0) throw CacheError(path + ": not a teamgrasp cache (wrong magic)");
+  if (h.version < kVersion)
+    throw CacheError(path + ": cache format version " + std::to_string(h.version) +
+                     " is older than this program's (version " + std::to_string(kVersion) +
+                     ": robot types); make a new cache: run teamgrasp precompute again");
   if (h.version != kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) + ", this program reads version " +
                      std::to_string(kVersion) + "; run teamgrasp precompute again");

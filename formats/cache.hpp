@@ -22,7 +22,7 @@ namespace teamgrasp::formats {
 namespace cache {
 
 inline constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
-inline constexpr std::uint32_t kVersion = 1;
+inline constexpr std::uint32_t kVersion = 2;
 inline constexpr std::size_t kAlignment = 64;
 
 /// Section kinds. Numbers are part of the format; never reuse one.
@@ -30,19 +30,20 @@ enum class Section : std::uint32_t {
   Meta = 1,          ///< UTF-8 text, one "key=value" per line
   Operations = 2,    ///< OperationRecord[operations]
   Variables = 3,     ///< VariableRecord[variables]
-  GraspPart = 4,     ///< u32[grasps]: part index of each grasp
+  GraspPart = 4,     ///< u32[grasps]: part index of each grasp (ids type-major, then by part)
   GraspPose = 5,     ///< f64[grasps][12]: tool frame in the part frame, R row-major then t
   GraspWidth = 6,    ///< f64[grasps]: jaw width (m)
   GraspQuality = 7,  ///< f64[grasps]
   ValuePart = 8,     ///< u32[values]: part grasped
   ValueGrasp = 9,    ///< u32[values]: global grasp id
   ValueBase = 10,    ///< f64[3][values]: all x, then all y, then all yaw
-  ValueJoints = 11,  ///< f64[values][dof]: arm joints, value-major
+  ValueJoints = 11,  ///< f64[values][joint_stride]: arm joints of the value's type, zero-padded, value-major
   ValueOpening = 12, ///< f64[values]: gripper opening (m)
   ValueQuality = 13, ///< f64[values]
   PairTables = 14,   ///< PairTablesHeader, PairTableRecord[], then the bit matrices
   TransferKeys = 15, ///< TransferKeysHeader, KeyIndexRecord[V], TransferLinkRecord[], then arrays
   RegraspGraphs = 16,///< RegraspHeader, RegraspGraphRecord[], then arrays
+  GraspType = 17,    ///< u32[grasps]: robot type index of each grasp
 };
 const char* to_string(Section s);
 
@@ -111,7 +112,7 @@ struct TransferLinkRecord {
   std::uint64_t reserved;
 };
 struct RegraspHeader {
-  std::uint32_t graph_count, dof;
+  std::uint32_t graph_count, dof;  ///< dof: the joint stride (largest dof over the types)
   std::uint32_t reserved[14];
 };
 struct RegraspGraphRecord {
@@ -122,7 +123,7 @@ struct RegraspGraphRecord {
   std::uint64_t node_grasp_offset;     ///< u32[nodes]: global grasp id, ascending
   std::uint64_t node_first_offset;     ///< u32[nodes + 1]: CSR into the incidences
   std::uint64_t inc_placement_offset;  ///< u32[incidences]: placement index
-  std::uint64_t inc_witness_offset;    ///< f64[incidences][3 + dof]: base x, y, yaw and joints that hold the grasp there
+  std::uint64_t inc_witness_offset;    ///< f64[incidences][3 + dof]: base x, y, yaw and joints (of the grasp's type, zero-padded) that hold the grasp there
   std::uint64_t component_offset;      ///< u32[nodes]: component id, 0xFFFFFFFF when no placement reaches the node
   std::uint64_t reserved[2];
 };

@@ -1,6 +1,7 @@
 #include "formats/problem.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -38,6 +39,24 @@ std::vector<PlacedPart> Problem::input_parts(int op, int input) const {
   std::vector<PlacedPart> sub = output_parts(o.input_operation[input]);
   for (auto& p : sub) p.pose = in_pose * p.pose;
   return sub;
+}
+
+double Problem::input_mass(int op, int input) const {
+  double m = 0;
+  for (const auto& pp : input_parts(op, input)) m += parts[pp.part].mass.value_or(0.0);
+  return m;
+}
+
+bool Problem::type_can_hold(int type, int op, int input) const {
+  const RobotType& t = types.at(type);
+  if (!t.payload) return true;
+  return input_mass(op, input) <= *t.payload;
+}
+
+int Problem::find_type(const std::string& name) const {
+  for (std::size_t i = 0; i < types.size(); ++i)
+    if (types[i].name == name) return static_cast<int>(i);
+  return -1;
 }
 
 namespace {
@@ -130,25 +149,11 @@ std::vector<std::string> split_path_list(const char* s) {
   return out;
 }
 
-}  // namespace
-
-Problem load_problem(const std::string& path, const LoadOptions& options) {
-  const nlohmann::json doc = detail::read_json_file(path);
-  const JsonReader root(doc, path, "");
-  root.expect_object({"units", "robots", "parts", "operations", "environment", "sampling", "name", "description"});
-  const std::string dir = fs::path(path).parent_path().string();
-
-  Problem pb;
-  pb.path = path;
-
-  if (auto u = root.find("units")) {
-    pb.units = u->as_string();
-    if (pb.units != "m") u->fail("unsupported units " + u->quoted() + " (only \"m\" is supported)");
-  }
-
-  // ---- robots -------------------------------------------------------------
-  const JsonReader robots = root.at("robots");
-  robots.expect_object({"model", "count", "base", "arm", "gripper", "package_path"});
+RobotType read_robot_type(const JsonReader& robots, const std::string& dir, const std::string& path,
+                          const LoadOptions& options) {
+  robots.expect_object({"name", "model", "count", "base", "arm", "gripper", "payload", "package_path"});
+  RobotType rt;
+  rt.pointer = robots.pointer().empty() ? "/" : robots.pointer();
   RobotSpec spec;
   spec.problem_file = path;
   {
@@ -161,7 +166,12 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
     const JsonReader count = robots.at("count");
     const auto n = count.as_int();
     if (n < 1 || n > 64) count.fail("robot count must be between 1 and 64, got " + count.quoted());
-    pb.robot_count = static_cast<int>(n);
+    rt.count = static_cast<int>(n);
+  }
+  if (auto p = robots.find("payload")) {
+    if (!p->raw().is_number() || !(p->as_number() > 0) || !std::isfinite(p->as_number()))
+      p->fail("payload must be a number > 0 (kg), got " + p->quoted());
+    rt.payload = p->as_number();
   }
   {
     const JsonReader base = robots.at("base");
@@ -204,7 +214,64 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
   // The folder above the URDF's folder, so package://<folder>/... resolves
   // for a URDF that lives inside its own package folder.
   spec.package_path.push_back(fs::path(spec.urdf_path).parent_path().parent_path().string());
-  pb.robot = load_robot(spec);
+  rt.model = load_robot(spec);
+  if (auto nm = robots.find("name")) {
+    rt.name = nm->as_string();
+    if (rt.name.empty()) nm->fail("a robot type name must not be empty");
+    if (rt.name.find_first_of(",=\n") != std::string::npos)
+      nm->fail("a robot type name must not contain ',', '=' or a newline, got " + nm->quoted());
+  } else {
+    rt.name = rt.model.name;
+  }
+  return rt;
+}
+
+}  // namespace
+
+Problem load_problem(const std::string& path, const LoadOptions& options) {
+  const nlohmann::json doc = detail::read_json_file(path);
+  const JsonReader root(doc, path, "");
+  root.expect_object({"units", "robots", "parts", "operations", "environment", "sampling", "name", "description"});
+  const std::string dir = fs::path(path).parent_path().string();
+
+  Problem pb;
+  pb.path = path;
+
+  if (auto u = root.find("units")) {
+    pb.units = u->as_string();
+    if (pb.units != "m") u->fail("unsupported units " + u->quoted() + " (only \"m\" is supported)");
+  }
+
+  // ---- robots -------------------------------------------------------------
+  {
+    const JsonReader robots = root.at("robots");
+    if (robots.raw().is_array()) {
+      const std::size_t n = robots.array_size();
+      if (n == 0) robots.fail("at least one robot type is required");
+      for (std::size_t i = 0; i < n; ++i) pb.types.push_back(read_robot_type(robots.at(i), dir, path, options));
+    } else {
+      pb.types.push_back(read_robot_type(robots, dir, path, options));
+    }
+    std::map<std::string, std::string> type_names;  // name -> pointer of its definition
+    int total = 0;
+    for (std::size_t t = 0; t < pb.types.size(); ++t) {
+      RobotType& rt = pb.types[t];
+      const JsonReader def = robots.raw().is_array() ? robots.at(t) : robots;
+      if (type_names.count(rt.name)) {
+        const JsonReader where = def.has("name") ? def.at("name") : def;
+        where.fail("duplicate robot type name \"" + rt.name + "\" (first defined at " + type_names[rt.name] +
+                   "); give each type a distinct \"name\"");
+      }
+      type_names[rt.name] = rt.pointer;
+      rt.first_index = total;
+      total += rt.count;
+      if (total > 64)
+        def.at("count").fail("the team would have " + std::to_string(total) +
+                             " robots; a team has at most 64 (all types together)");
+    }
+    pb.robot_count = total;
+    pb.robot = pb.types[0].model;
+  }
 
   // ---- parts --------------------------------------------------------------
   std::map<std::string, std::string> names;  // name -> pointer of its definition
@@ -229,6 +296,13 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
       if (auto ms = pr.find("mass")) part.mass = ms->as_positive();
       pb.parts.push_back(std::move(part));
     }
+    // Payload checks need the mass of every input a type might hold.
+    for (const auto& rt : pb.types)
+      if (rt.payload)
+        for (std::size_t i = 0; i < n; ++i)
+          if (!pb.parts[i].mass)
+            parts.at(i).fail("part \"" + pb.parts[i].name + "\" has no \"mass\"; robot type \"" + rt.name +
+                             "\" has a payload (" + rt.pointer + "/payload), so every part needs a mass");
   }
 
   // ---- operations ---------------------------------------------------------
@@ -261,10 +335,6 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
       const JsonReader inputs = o.at("inputs");
       const std::size_t ni = inputs.array_size();
       if (ni == 0) inputs.fail("an operation needs at least one input");
-      if (static_cast<int>(ni) > pb.robot_count)
-        inputs.fail("operation \"" + op.name + "\" has " + std::to_string(ni) +
-                    " inputs and needs one robot per input, but the team has " +
-                    std::to_string(pb.robot_count) + " robots");
       for (std::size_t k = 0; k < ni; ++k) {
         const JsonReader in = inputs.at(k);
         const std::string s = in.as_string();

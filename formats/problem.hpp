@@ -1,5 +1,5 @@
 #pragma once
-/// \file The problem: a team of identical mobile manipulators, the parts, the
+/// \file The problem: a team of mobile manipulators of one or more types, the parts, the
 /// sequence of assembly operations and the environment, loaded from the JSON
 /// format documented in formats/README.md and fully validated.
 ///
@@ -69,11 +69,24 @@ struct PlacedPart {
   Pose pose = Pose::Identity();
 };
 
+/// One kind of robot in the team: `count` identical robots of one model.
+/// Types are in file order; robot j of type t has the team-wide index
+/// first_index + j (the sum of the counts of the types before t, plus j).
+struct RobotType {
+  std::string name;               ///< unique among types
+  RobotModel model;
+  int count = 1;                  ///< 1..64; the whole team is at most 64
+  std::optional<double> payload;  ///< kg; none = unlimited
+  int first_index = 0;            ///< team-wide index of its first robot
+  std::string pointer;            ///< JSON pointer of its definition ("/robots" or "/robots/1")
+};
+
 struct Problem {
   std::string path;  ///< the problem file as given
   std::string units = "m";
-  RobotModel robot;
-  int robot_count = 0;
+  std::vector<RobotType> types;   ///< at least one, in file order
+  RobotModel robot;               ///< = types[0].model (for single-type code)
+  int robot_count = 0;            ///< the whole team (sum of the counts)
   std::vector<Part> parts;
   std::vector<Operation> operations;
   Environment environment;
@@ -86,6 +99,15 @@ struct Problem {
   std::vector<PlacedPart> input_parts(int op, int input) const;
   /// The parts of the output of `op`, placed in its output frame.
   std::vector<PlacedPart> output_parts(int op) const;
+  /// Mass (kg) of input `input` of operation `op`: the sum of its parts'
+  /// masses (a part without a mass counts 0; when any type has a payload the
+  /// loader requires every part's mass).
+  double input_mass(int op, int input) const;
+  /// Whether robots of type `type` may hold input `input` of `op`: true when
+  /// the type has no payload, else input_mass <= payload.
+  bool type_can_hold(int type, int op, int input) const;
+  /// Index of the type with that name, -1 when absent.
+  int find_type(const std::string& name) const;
 };
 
 struct LoadOptions {

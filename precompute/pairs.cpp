@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <array>
 #include <chrono>
 #include <bit>
 #include <cmath>
@@ -23,56 +24,79 @@ inline bool aabb_overlap(const float* alo, const float* ahi, const float* blo, c
 }
 }  // namespace
 
-ValueGeometry make_value_geometry(const formats::RobotModel& robot, const RobotShapes& shapes,
-                                  const VariableValues& values, double margin) {
+ValueGeometry make_value_geometry(const std::vector<const formats::RobotModel*>& robots,
+                                  const std::vector<const RobotShapes*>& shapes, const VariableValues& values,
+                                  int stride, double margin) {
   ValueGeometry g;
   g.values = values.size();
-  g.boxes = shapes.boxes.size();
   constexpr int G = ValueGeometry::kGroups;
+  const std::size_t T = robots.size();
+  // Per type: its box order (the base group, then the arm from the gripper
+  // back: distal boxes reach into other robots most often, so colliding pairs
+  // exit early; the arm's first half is the distal group) and group sizes.
+  std::vector<std::vector<std::size_t>> order(T);
+  std::vector<std::array<std::size_t, G>> count(T);
+  std::array<std::size_t, G> layout{0, 0, 0};
+  for (std::size_t t = 0; t < T; ++t) {
+    const RobotShapes& sh = *shapes[t];
+    const std::size_t nb = sh.boxes.size();
+    for (std::size_t b = 0; b < nb; ++b)
+      if (sh.on_base[b]) order[t].push_back(b);
+    const std::size_t base_boxes = order[t].size();
+    for (std::size_t b = nb; b-- > 0;)
+      if (!sh.on_base[b]) order[t].push_back(b);
+    const std::size_t distal = (nb - base_boxes + 1) / 2;
+    count[t] = {base_boxes, distal, nb - base_boxes - distal};
+    for (int k = 0; k < G; ++k) layout[k] = std::max(layout[k], count[t][k]);
+  }
+  // One layout for every type: each group padded to the largest type's count
+  // with empty boxes (inverted AABBs, which overlap nothing).
+  g.group_first[0] = 0;
+  for (int k = 0; k < G; ++k) g.group_first[k + 1] = g.group_first[k] + layout[k];
+  g.boxes = g.group_first[G];
   g.stride = 6 * (1 + G + g.boxes);
   g.aabb.assign(g.stride * g.values, 0.0f);
   g.obb.resize(g.values * g.boxes);
-  // Box order: the base group, then the arm group.
-  std::vector<std::size_t> order;
-  for (std::size_t b = 0; b < g.boxes; ++b)
-    if (shapes.on_base[b]) order.push_back(b);
-  // The arm from the gripper back: distal boxes reach into other robots most
-  // often, so colliding pairs exit early; its first half is the distal group.
-  const std::size_t base_boxes = order.size();
-  for (std::size_t b = g.boxes; b-- > 0;)
-    if (!shapes.on_base[b]) order.push_back(b);
-  g.group_first[0] = 0;
-  g.group_first[1] = base_boxes;
-  g.group_first[2] = base_boxes + (g.boxes - base_boxes + 1) / 2;
-  g.group_first[3] = g.boxes;
-  const int dof = robot.dof();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.values, 64), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<Obb> placed;
     for (std::size_t v = r.begin(); v != r.end(); ++v) {
-      shapes.place(link_poses(robot, values.x[v], values.y[v], values.yaw[v], &values.joints[v * dof], values.opening[v]),
-                   placed);
+      const std::size_t t = values.type.empty() ? 0 : values.type[v];
+      const formats::RobotModel& robot = *robots.at(t);
+      shapes[t]->place(link_poses(robot, values.x[v], values.y[v], values.yaw[v],
+                                  &values.joints[v * static_cast<std::size_t>(stride)], values.opening[v]),
+                       placed);
       float* out = &g.aabb[g.stride * v];
       Eigen::Vector3d glo[1 + G], ghi[1 + G];
       for (int k = 0; k <= G; ++k) {
         glo[k] = Eigen::Vector3d::Constant(1e300);
         ghi[k] = Eigen::Vector3d::Constant(-1e300);
       }
-      for (std::size_t b = 0; b < g.boxes; ++b) {
-        const Obb box = margin > 0 ? placed[order[b]].inflated(0.5 * margin) : placed[order[b]];
-        g.obb[v * g.boxes + b] = box;
-        Eigen::Vector3d lo, hi;
-        box.aabb(lo, hi);
-        for (int k = 0; k < 3; ++k) {
-          out[6 * (1 + G + b) + k] = down(lo[k] - kContactMargin);
-          out[6 * (1 + G + b) + 3 + k] = up(hi[k] + kContactMargin);
+      std::size_t src = 0;  // index into order[t]
+      for (int grp = 0; grp < G; ++grp)
+        for (std::size_t i = 0; i < layout[grp]; ++i) {
+          const std::size_t b = g.group_first[grp] + i;
+          float* slot = out + 6 * (1 + G + b);
+          if (i >= count[t][grp]) {
+            for (int k = 0; k < 3; ++k) {
+              slot[k] = INFINITY;
+              slot[3 + k] = -INFINITY;
+            }
+            continue;
+          }
+          const std::size_t box_index = order[t][src++];
+          const Obb box = margin > 0 ? placed[box_index].inflated(0.5 * margin) : placed[box_index];
+          g.obb[v * g.boxes + b] = box;
+          Eigen::Vector3d lo, hi;
+          box.aabb(lo, hi);
+          for (int k = 0; k < 3; ++k) {
+            slot[k] = down(lo[k] - kContactMargin);
+            slot[3 + k] = up(hi[k] + kContactMargin);
+          }
+          for (int k : {0, grp + 1}) {
+            glo[k] = glo[k].cwiseMin(lo);
+            ghi[k] = ghi[k].cwiseMax(hi);
+          }
         }
-        int grp = 1;
-        while (b >= g.group_first[grp]) ++grp;
-        for (int k : {0, grp}) {
-          glo[k] = glo[k].cwiseMin(lo);
-          ghi[k] = ghi[k].cwiseMax(hi);
-        }
-      }
       for (int grp = 0; grp <= G; ++grp)
         for (int k = 0; k < 3; ++k) {
           // An empty group gets an empty box, which overlaps nothing.
@@ -82,6 +106,22 @@ ValueGeometry make_value_geometry(const formats::RobotModel& robot, const RobotS
     }
   });
   return g;
+}
+
+ValueGeometry make_value_geometry(const formats::RobotModel& robot, const RobotShapes& shapes,
+                                  const VariableValues& values, double margin) {
+  return make_value_geometry({&robot}, {&shapes}, values, robot.dof(), margin);
+}
+
+ValueGeometry make_value_geometry(const formats::Problem& pb, const std::vector<RobotShapes>& shapes,
+                                  const VariableValues& values, int stride, double margin) {
+  std::vector<const formats::RobotModel*> robots;
+  std::vector<const RobotShapes*> sh;
+  for (std::size_t t = 0; t < pb.types.size(); ++t) {
+    robots.push_back(&pb.types[t].model);
+    sh.push_back(&shapes.at(t));
+  }
+  return make_value_geometry(robots, sh, values, stride, margin);
 }
 
 bool values_collide(const ValueGeometry& A, std::size_t a, const ValueGeometry& B, std::size_t b,
@@ -169,9 +209,10 @@ PairTable build_pair_table(const ValueGeometry& A, const ValueGeometry& B, int o
 
 std::vector<PairTable> build_pair_tables(const formats::Problem& pb, const PrecomputeResult& res, double margin,
                                          const std::function<void(const std::string&)>& progress) {
-  const RobotShapes shapes = make_robot_shapes(pb.robot);
+  std::vector<RobotShapes> shapes;
+  for (const auto& t : pb.types) shapes.push_back(make_robot_shapes(t.model));
   std::vector<ValueGeometry> geo;
-  for (const auto& v : res.values) geo.push_back(make_value_geometry(pb.robot, shapes, v, margin));
+  for (const auto& v : res.values) geo.push_back(make_value_geometry(pb, shapes, v, res.dof, margin));
   std::vector<PairTable> tables;
   for (std::size_t o = 0; o < pb.operations.size(); ++o) {
     std::vector<int> vars;

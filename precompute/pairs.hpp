@@ -32,10 +32,20 @@ struct ValueGeometry {
   std::vector<Obb> obb;                   ///< [value][box], in the same box order
 };
 
-/// Places every value (base, joints, opening) and records its boxes.
-/// \pre at most 32 boxes per robot.
+/// Places every value (base, joints, opening) and records its boxes, each
+/// value with its own type's model (`values.type`; empty means type 0) and
+/// joints at `stride` doubles per value. Every type shares one box layout:
+/// each group is padded to the largest type's box count with empty boxes
+/// (inverted AABBs: they overlap nothing, so they never collide).
+ValueGeometry make_value_geometry(const std::vector<const formats::RobotModel*>& robots,
+                                  const std::vector<const RobotShapes*>& shapes, const VariableValues& values,
+                                  int stride, double margin);
+/// One type (stride = robot.dof()).
 ValueGeometry make_value_geometry(const formats::RobotModel& robot, const RobotShapes& shapes,
                                   const VariableValues& values, double margin);
+/// Every type of the problem; shapes[t] = make_robot_shapes(pb.types[t].model).
+ValueGeometry make_value_geometry(const formats::Problem& pb, const std::vector<RobotShapes>& shapes,
+                                  const VariableValues& values, int stride, double margin);
 
 struct PairCounters {
   std::uint64_t pairs = 0;          ///< value pairs tested

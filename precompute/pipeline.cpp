@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -106,6 +107,59 @@ void workspace_bounds(const formats::Problem& pb, double reach, double margin, E
   hi += Eigen::Vector2d::Constant(m);
 }
 
+std::size_t PrecomputeResult::grasp_slot(std::uint32_t gid) const {
+  return static_cast<std::size_t>(std::upper_bound(grasp_offset.begin(), grasp_offset.end(), gid) -
+                                  grasp_offset.begin()) - 1;
+}
+
+int joint_stride(const formats::Problem& pb) {
+  int d = 0;
+  for (const auto& t : pb.types) d = std::max(d, t.model.dof());
+  return d;
+}
+
+namespace {
+
+std::string kg(double v) {
+  std::ostringstream os;
+  os << std::setprecision(4) << v;
+  return os.str();
+}
+
+// Everything one robot type's search reads.
+struct TypeGeometry {
+  GripperModel gripper;
+  std::unique_ptr<WholeBodyIk> ik;
+  RobotShapes shapes;
+};
+
+// Shares `cap` among types that found `available[t]` values: evenly, the
+// unused share of a type that found fewer going to the others (in type order).
+std::vector<std::size_t> share_cap(std::size_t cap, const std::vector<std::size_t>& available) {
+  std::vector<std::size_t> alloc(available.size(), 0);
+  std::size_t left = cap;
+  while (left > 0) {
+    std::vector<std::size_t> open;
+    for (std::size_t t = 0; t < available.size(); ++t)
+      if (alloc[t] < available[t]) open.push_back(t);
+    if (open.empty()) break;
+    const std::size_t each = left / open.size(), extra = left % open.size();
+    std::size_t given = 0;
+    for (std::size_t k = 0; k < open.size(); ++k) {
+      const std::size_t t = open[k];
+      const std::size_t want = each + (k < extra ? 1 : 0);
+      const std::size_t g = std::min(want, available[t] - alloc[t]);
+      alloc[t] += g;
+      given += g;
+    }
+    left -= given;
+    if (given == 0) break;
+  }
+  return alloc;
+}
+
+}  // namespace
+
 PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOptions& opt) {
   std::unique_ptr<tbb::global_control> limit;
   if (opt.threads > 0)
@@ -117,137 +171,205 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
   PrecomputeResult res;
   res.sampling = effective_sampling(pb, opt);
   const auto& es = res.sampling;
-  const auto& robot = pb.robot;
-  res.dof = robot.dof();
+  const int T = static_cast<int>(pb.types.size());
+  const std::size_t P = pb.parts.size();
+  res.type_count = T;
+  res.part_count = P;
+  res.dof = joint_stride(pb);
+  const int stride = res.dof;
 
-  // ---- grasps per part ---------------------------------------------------
+  // ---- grasps per (type, part) -------------------------------------------
   auto t0 = Clock::now();
-  const GripperModel gripper = make_gripper_model(robot, opt.pad_tolerance);
-  GraspOptions go;
-  go.spacing = es.grasp_spacing;
-  go.approach_step_deg = es.approach_step_deg;
-  go.friction = es.friction;
-  go.opening_min = robot.opening_min;
-  go.opening_max = robot.opening_max;
+  std::vector<TypeGeometry> tg(T);
   res.grasp_offset.push_back(0);
-  for (const auto& part : pb.parts) {
-    GraspStats gs;
-    res.grasps.push_back(find_grasps(part, gripper, go, &gs));
-    res.grasp_stats.push_back(gs);
-    res.grasp_offset.push_back(res.grasp_offset.back() + static_cast<std::uint32_t>(res.grasps.back().size()));
-    std::ostringstream os;
-    os << "grasps  " << part.name << ": " << gs.samples << " samples, " << gs.antipodal << " antipodal, "
-       << gs.kept << " grasps";
-    say(os.str());
+  for (int t = 0; t < T; ++t) {
+    const auto& robot = pb.types[t].model;
+    tg[t].gripper = make_gripper_model(robot, opt.pad_tolerance);
+    GraspOptions go;
+    go.spacing = es.grasp_spacing;
+    go.approach_step_deg = es.approach_step_deg;
+    go.friction = es.friction;
+    go.opening_min = robot.opening_min;
+    go.opening_max = robot.opening_max;
+    for (const auto& part : pb.parts) {
+      GraspStats gs;
+      res.grasps.push_back(find_grasps(part, tg[t].gripper, go, &gs));
+      res.grasp_stats.push_back(gs);
+      res.grasp_offset.push_back(res.grasp_offset.back() + static_cast<std::uint32_t>(res.grasps.back().size()));
+      std::ostringstream os;
+      os << "grasps  " << (T > 1 ? pb.types[t].name + " " : std::string()) << part.name << ": " << gs.samples
+         << " samples, " << gs.antipodal << " antipodal, " << gs.kept << " grasps";
+      say(os.str());
+    }
   }
   res.grasp_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
   // ---- shared geometry -----------------------------------------------------
   t0 = Clock::now();
-  const WholeBodyIk ik(robot, IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8});
-  const RobotShapes shapes = make_robot_shapes(robot);
+  double reach = 0;
+  for (int t = 0; t < T; ++t) {
+    tg[t].ik = std::make_unique<WholeBodyIk>(pb.types[t].model,
+                                             IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8});
+    tg[t].shapes = make_robot_shapes(pb.types[t].model);
+    reach = std::max(reach, tg[t].ik->reach());
+  }
   Eigen::Vector2d lo, hi;
-  workspace_bounds(pb, ik.reach(), opt.workspace_margin, lo, hi);
+  workspace_bounds(pb, reach, opt.workspace_margin, lo, hi);
   const EnvironmentMap env(pb, es.env_resolution, lo, hi);
   std::vector<std::unique_ptr<PartsScene>> scenes;
   for (std::size_t o = 0; o < pb.operations.size(); ++o)
     scenes.push_back(std::make_unique<PartsScene>(pb, static_cast<int>(o)));
 
-  // A fixed priority order of the grasps of each part, shared by every
-  // operation, so that the grasps tried for a transfer's two ends coincide.
-  std::vector<std::vector<int>> order(pb.parts.size());
-  for (std::size_t p = 0; p < pb.parts.size(); ++p) {
-    order[p].resize(res.grasps[p].size());
-    std::iota(order[p].begin(), order[p].end(), 0);
-    std::mt19937_64 rng(seed_of(opt.seed, 0x9a5b, p));
-    std::shuffle(order[p].begin(), order[p].end(), rng);
+  // A fixed priority order of the grasps of each (type, part), shared by
+  // every operation, so that the grasps tried for a transfer's two ends coincide.
+  std::vector<std::vector<int>> order(res.grasps.size());
+  for (std::size_t sl = 0; sl < res.grasps.size(); ++sl) {
+    order[sl].resize(res.grasps[sl].size());
+    std::iota(order[sl].begin(), order[sl].end(), 0);
+    std::mt19937_64 rng(seed_of(opt.seed, 0x9a5b, sl));
+    std::shuffle(order[sl].begin(), order[sl].end(), rng);
   }
 
   const double yaw_step = es.base_yaw_step_deg * M_PI / 180.0;
-  const ReachContext ctx{robot, ik, shapes, gripper, env, lo, hi, es.base_spacing, yaw_step, opt.pad_tolerance};
-  const int dof = robot.dof();
+  std::vector<std::unique_ptr<ReachContext>> ctxs;
+  for (int t = 0; t < T; ++t)
+    ctxs.push_back(std::make_unique<ReachContext>(ReachContext{pb.types[t].model, *tg[t].ik, tg[t].shapes,
+                                                               tg[t].gripper, env, lo, hi, es.base_spacing, yaw_step,
+                                                               opt.pad_tolerance}));
   for (std::size_t vi = 0; vi < pb.variables.size(); ++vi) {
     const auto tv = Clock::now();
     const auto& var = pb.variables[vi];
     const auto& op = pb.operations[var.operation];
     VariableStats vs;
-    // Grasps of every part of the input, parts interleaved round-robin.
-    std::vector<GraspRef> refs;
-    {
-      const auto placed = pb.input_parts(var.operation, var.input);
-      std::size_t longest = 0;
-      for (const auto& pp : placed) longest = std::max(longest, order[pp.part].size());
-      for (std::size_t k = 0; k < longest; ++k)
-        for (const auto& pp : placed)
-          if (k < order[pp.part].size()) refs.push_back({pp.part, order[pp.part][k], op.pose * pp.pose});
-    }
-    vs.grasps = refs.size();
-    const int cap = es.cap_per_variable;
-    // Few grasps (screws): more configurations per grasp, so that the variable
-    // still reaches its cap; many grasps: a few each, for diversity.
-    const int quota = std::clamp(static_cast<int>(std::ceil(3.0 * cap / std::max<std::size_t>(refs.size(), 1))), 2, 64);
-
-    // One grasp: try its base poses in a seeded order until `quota` values.
-    auto process = [&](std::size_t gi, int quota, std::size_t max_attempts, GraspOutcome& g) {
-      g = GraspOutcome{};
-      const GraspRef& ref = refs[gi];
-      const Grasp& grasp = res.grasps[ref.part][ref.local];
-      const Pose tool_world = ref.part_world * grasp.pose;
-      const std::uint32_t gid = res.grasp_offset[ref.part] + static_cast<std::uint32_t>(ref.local);
-      const PartsScene& scene = *scenes[var.operation];
-      // The gripper alone must be free of the operation's parts (a cheap
-      // subset of the full check): otherwise no configuration is.
-      if (gripper_blocked(ctx, scene, ref.part, grasp.width, tool_world)) {
-        g.counts.gripper_blocked = 1;
-        return;
+    std::vector<VariableStats> per_type(T);
+    std::vector<char> eligible(T, 0);
+    std::vector<int> elig;
+    const double mass = pb.input_mass(var.operation, var.input);
+    for (int t = 0; t < T; ++t) {
+      eligible[t] = pb.type_can_hold(t, var.operation, var.input);
+      if (eligible[t]) elig.push_back(t);
+      else {
+        const std::string line = "values  " + var.name + ": type " + pb.types[t].name + " skipped: payload " +
+                                 kg(*pb.types[t].payload) + " kg < input mass " + kg(mass) + " kg";
+        res.skipped.push_back(line);
+        say(line);
       }
-      reach_grasp(ctx, scene, ref.part, grasp.width, tool_world, quota, max_attempts, seed_of(opt.seed, vi + 1, gid),
-                  g.counts, g.values);
-    };
+    }
+    if (elig.empty())
+      throw NoValuesError("operation \"" + op.name + "\", input \"" + op.inputs[var.input] +
+                          "\": no value: no robot type can hold it (input mass " + kg(mass) +
+                          " kg exceeds every type's payload)");
+    const int cap = es.cap_per_variable;
+    const PartsScene& scene = *scenes[var.operation];
 
-    // Pass 1: blocks of grasps in priority order until `cap` grasps are usable.
-    std::vector<GraspOutcome> outcomes;
-    std::size_t productive = 0;
-    const std::size_t block = 256;
-    for (std::size_t begin = 0; begin < refs.size() && productive < static_cast<std::size_t>(cap); begin += block) {
-      const std::size_t end = std::min(refs.size(), begin + block);
-      outcomes.resize(end);
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 4), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t gi = r.begin(); gi != r.end(); ++gi) process(gi, quota, kMaxAttempts, outcomes[gi]);
-      });
-      for (std::size_t gi = begin; gi < end; ++gi) productive += !outcomes[gi].values.empty();
-      say("values  " + pb.variables[vi].name + ": " + std::to_string(end) + "/" + std::to_string(refs.size()) +
-          " grasps, " + std::to_string(productive) + " usable");
+    struct TypeSearch {
+      std::vector<GraspRef> refs;
+      std::vector<GraspOutcome> outcomes;
+      int max_rank = 0;
+      std::size_t available = 0;
+    };
+    std::vector<TypeSearch> searches(T);
+    for (std::size_t ei = 0; ei < elig.size(); ++ei) {
+      const int t = elig[ei];
+      const ReachContext& ctx = *ctxs[t];
+      TypeSearch& ts = searches[t];
+      VariableStats& ps = per_type[t];
+      // This type's share of the cap (evenly; see share_cap for the final split).
+      const int tcap = std::max(1, static_cast<int>(cap / elig.size() + (ei < cap % elig.size() ? 1 : 0)));
+      const std::size_t base_slot = static_cast<std::size_t>(t) * P;
+      // Grasps of every part of the input, parts interleaved round-robin.
+      std::vector<GraspRef>& refs = ts.refs;
+      {
+        const auto placed = pb.input_parts(var.operation, var.input);
+        std::size_t longest = 0;
+        for (const auto& pp : placed) longest = std::max(longest, order[base_slot + pp.part].size());
+        for (std::size_t k = 0; k < longest; ++k)
+          for (const auto& pp : placed)
+            if (k < order[base_slot + pp.part].size())
+              refs.push_back({pp.part, order[base_slot + pp.part][k], op.pose * pp.pose});
+      }
+      ps.grasps = refs.size();
+      // Few grasps (screws): more configurations per grasp, so that the variable
+      // still reaches its cap; many grasps: a few each, for diversity.
+      const int quota =
+          std::clamp(static_cast<int>(std::ceil(3.0 * tcap / std::max<std::size_t>(refs.size(), 1))), 2, 64);
+
+      // One grasp: try its base poses in a seeded order until `quota` values.
+      auto process = [&](std::size_t gi, int quota, std::size_t max_attempts, GraspOutcome& g) {
+        g = GraspOutcome{};
+        const GraspRef& ref = refs[gi];
+        const Grasp& grasp = res.grasps[base_slot + ref.part][ref.local];
+        const Pose tool_world = ref.part_world * grasp.pose;
+        const std::uint32_t gid = res.grasp_offset[base_slot + ref.part] + static_cast<std::uint32_t>(ref.local);
+        // The gripper alone must be free of the operation's parts (a cheap
+        // subset of the full check): otherwise no configuration is.
+        if (gripper_blocked(ctx, scene, ref.part, grasp.width, tool_world)) {
+          g.counts.gripper_blocked = 1;
+          return;
+        }
+        reach_grasp(ctx, scene, ref.part, grasp.width, tool_world, quota, max_attempts,
+                    seed_of(opt.seed, vi + 1, gid), g.counts, g.values);
+      };
+
+      // Pass 1: blocks of grasps in priority order until `tcap` grasps are usable.
+      std::vector<GraspOutcome>& outcomes = ts.outcomes;
+      std::size_t productive = 0;
+      const std::size_t block = 256;
+      const std::string label = var.name + (T > 1 ? " [" + pb.types[t].name + "]" : std::string());
+      for (std::size_t begin = 0; begin < refs.size() && productive < static_cast<std::size_t>(tcap); begin += block) {
+        const std::size_t end = std::min(refs.size(), begin + block);
+        outcomes.resize(end);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 4), [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t gi = r.begin(); gi != r.end(); ++gi) process(gi, quota, kMaxAttempts, outcomes[gi]);
+        });
+        for (std::size_t gi = begin; gi < end; ++gi) productive += !outcomes[gi].values.empty();
+        say("values  " + label + ": " + std::to_string(end) + "/" + std::to_string(refs.size()) + " grasps, " +
+            std::to_string(productive) + " usable");
+      }
+      // Pass 2: too few values and grasps that met their quota: ask those for
+      // more configurations (more base poses per grasp), from scratch.
+      std::size_t total_values = 0, saturated = 0;
+      for (const auto& g : outcomes) {
+        total_values += g.values.size();
+        saturated += static_cast<int>(g.values.size()) >= quota;
+      }
+      if (total_values < static_cast<std::size_t>(tcap) && saturated > 0) {
+        const int quota2 =
+            std::clamp(static_cast<int>(std::ceil(2.0 * (tcap - total_values) / saturated)) + quota, quota, 512);
+        std::vector<std::size_t> again;
+        for (std::size_t gi = 0; gi < outcomes.size(); ++gi)
+          if (static_cast<int>(outcomes[gi].values.size()) >= quota) again.push_back(gi);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, again.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t k = r.begin(); k != r.end(); ++k) process(again[k], quota2, 8 * kMaxAttempts, outcomes[again[k]]);
+        });
+        say("values  " + label + ": second pass over " + std::to_string(again.size()) + " grasps");
+      }
+      for (const auto& g : outcomes) {
+        ts.max_rank = std::max(ts.max_rank, static_cast<int>(g.values.size()));
+        ts.available += g.values.size();
+        ps.grasps_tried += 1;
+        ps.gripper_blocked += g.counts.gripper_blocked;
+        ps.base_candidates += g.counts.base_candidates;
+        ps.ik_solutions += g.counts.ik_solutions;
+        ps.after_workspace += g.counts.after_workspace;
+        ps.after_self += g.counts.after_self;
+        ps.after_parts += g.counts.after_parts;
+        ps.after_environment += g.counts.after_environment;
+        ps.refined += g.counts.refined;
+      }
     }
-    // Pass 2: too few values and grasps that met their quota: ask those for
-    // more configurations (more base poses per grasp), from scratch.
-    std::size_t total_values = 0, saturated = 0;
-    for (const auto& g : outcomes) {
-      total_values += g.values.size();
-      saturated += static_cast<int>(g.values.size()) >= quota;
-    }
-    if (total_values < static_cast<std::size_t>(cap) && saturated > 0) {
-      const int quota2 = std::clamp(static_cast<int>(std::ceil(2.0 * (cap - total_values) / saturated)) + quota, quota, 512);
-      std::vector<std::size_t> again;
-      for (std::size_t gi = 0; gi < outcomes.size(); ++gi)
-        if (static_cast<int>(outcomes[gi].values.size()) >= quota) again.push_back(gi);
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, again.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t k = r.begin(); k != r.end(); ++k) process(again[k], quota2, 8 * kMaxAttempts, outcomes[again[k]]);
-      });
-      say("values  " + pb.variables[vi].name + ": second pass over " + std::to_string(again.size()) + " grasps");
-    }
-    int max_rank = 0;
-    for (const auto& g : outcomes) {
-      max_rank = std::max(max_rank, static_cast<int>(g.values.size()));
-      vs.grasps_tried += 1;
-      vs.gripper_blocked += g.counts.gripper_blocked;
-      vs.base_candidates += g.counts.base_candidates;
-      vs.ik_solutions += g.counts.ik_solutions;
-      vs.after_workspace += g.counts.after_workspace;
-      vs.after_self += g.counts.after_self;
-      vs.after_parts += g.counts.after_parts;
-      vs.after_environment += g.counts.after_environment;
-      vs.refined += g.counts.refined;
+    for (int t = 0; t < T; ++t) {
+      const auto& ps = per_type[t];
+      vs.grasps += ps.grasps;
+      vs.grasps_tried += ps.grasps_tried;
+      vs.gripper_blocked += ps.gripper_blocked;
+      vs.base_candidates += ps.base_candidates;
+      vs.ik_solutions += ps.ik_solutions;
+      vs.after_workspace += ps.after_workspace;
+      vs.after_self += ps.after_self;
+      vs.after_parts += ps.after_parts;
+      vs.after_environment += ps.after_environment;
+      vs.refined += ps.refined;
     }
 
     if (vs.refined == 0) {
@@ -262,33 +384,48 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
       throw NoValuesError("operation \"" + op.name + "\", input \"" + op.inputs[var.input] + "\": no value: " + stage);
     }
 
-    // Stratified cap: the first value of every grasp in priority order, then
-    // the second, ... until the cap; stored sorted by (grasp id, rank).
+    // The cap shared among the types; per type a stratified cap: the first
+    // value of every grasp in priority order, then the second, ... until its
+    // share; stored sorted by (grasp id, rank), so type-major.
+    std::vector<std::size_t> available(T, 0);
+    for (int t : elig) available[t] = searches[t].available;
+    const std::vector<std::size_t> share = share_cap(static_cast<std::size_t>(cap), available);
     struct Pick {
       std::uint32_t gid;
       int rank;
+      int type;
       std::size_t outcome;
     };
     std::vector<Pick> picks;
-    for (int rank = 0; rank < max_rank && static_cast<int>(picks.size()) < cap; ++rank)
-      for (std::size_t k = 0; k < outcomes.size() && static_cast<int>(picks.size()) < cap; ++k)
-        if (rank < static_cast<int>(outcomes[k].values.size())) {
-          const GraspRef& ref = refs[k];
-          picks.push_back({res.grasp_offset[ref.part] + static_cast<std::uint32_t>(ref.local), rank, k});
-        }
+    for (int t : elig) {
+      const TypeSearch& ts = searches[t];
+      const std::size_t base_slot = static_cast<std::size_t>(t) * P;
+      std::size_t taken = 0;
+      for (int rank = 0; rank < ts.max_rank && taken < share[t]; ++rank)
+        for (std::size_t k = 0; k < ts.outcomes.size() && taken < share[t]; ++k)
+          if (rank < static_cast<int>(ts.outcomes[k].values.size())) {
+            const GraspRef& ref = ts.refs[k];
+            picks.push_back({res.grasp_offset[base_slot + ref.part] + static_cast<std::uint32_t>(ref.local), rank, t, k});
+            ++taken;
+          }
+      per_type[t].kept = taken;
+    }
     std::sort(picks.begin(), picks.end(),
               [](const Pick& a, const Pick& b) { return a.gid != b.gid ? a.gid < b.gid : a.rank < b.rank; });
     VariableValues vals;
     for (const auto& pk : picks) {
-      const GraspRef& ref = refs[pk.outcome];
-      const Grasp& grasp = res.grasps[ref.part][ref.local];
-      const FoundValue& fv = outcomes[pk.outcome].values[pk.rank];
+      const TypeSearch& ts = searches[pk.type];
+      const GraspRef& ref = ts.refs[pk.outcome];
+      const Grasp& grasp = res.grasps[static_cast<std::size_t>(pk.type) * P + ref.part][ref.local];
+      const FoundValue& fv = ts.outcomes[pk.outcome].values[pk.rank];
+      const int dof = pb.types[pk.type].model.dof();
       vals.part.push_back(static_cast<std::uint32_t>(ref.part));
       vals.grasp.push_back(pk.gid);
+      vals.type.push_back(static_cast<std::uint32_t>(pk.type));
       vals.x.push_back(fv.base.x);
       vals.y.push_back(fv.base.y);
       vals.yaw.push_back(fv.base.yaw);
-      for (int k = 0; k < dof; ++k) vals.joints.push_back(fv.q[k]);
+      for (int k = 0; k < stride; ++k) vals.joints.push_back(k < dof ? fv.q[k] : 0.0);
       vals.opening.push_back(grasp.width);
       vals.quality.push_back(grasp.quality);
     }
@@ -296,6 +433,8 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
     vs.seconds = std::chrono::duration<double>(Clock::now() - tv).count();
     res.values.push_back(std::move(vals));
     res.stats.push_back(vs);
+    res.type_stats.push_back(std::move(per_type));
+    res.type_eligible.push_back(std::move(eligible));
   }
   res.values_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return res;

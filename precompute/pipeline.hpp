@@ -41,9 +41,12 @@ struct EffectiveSampling {
 EffectiveSampling effective_sampling(const formats::Problem& pb, const PrecomputeOptions& opt);
 
 /// Values of one variable, structure of arrays. joints is value-major
-/// (joints[v * dof + k]).
+/// (joints[v * stride + k], stride = PrecomputeResult::dof, the largest dof
+/// over the types; a value's type's dof entries come first, the rest are 0).
+/// Sorted by grasp id, so the values of one type are contiguous.
 struct VariableValues {
   std::vector<std::uint32_t> part, grasp;  ///< problem part index, global grasp id
+  std::vector<std::uint32_t> type;         ///< robot type index of each value
   std::vector<double> x, y, yaw, joints, opening, quality;
   std::size_t size() const { return part.size(); }
 };
@@ -61,16 +64,36 @@ struct VariableStats {
   double seconds = 0;
 };
 
+/// Grasps are per (robot type, part), because grippers differ: slot
+/// s = type * parts + part. Global grasp ids are type-major: every grasp of
+/// type 0 in part order, then type 1, ... (for one type, slot = part).
 struct PrecomputeResult {
   EffectiveSampling sampling;
-  std::vector<std::vector<Grasp>> grasps;  ///< per part, part frame
-  std::vector<GraspStats> grasp_stats;     ///< per part
-  std::vector<std::uint32_t> grasp_offset; ///< global id of part p's first grasp (size parts + 1)
+  int type_count = 1;                      ///< robot types of the problem
+  std::size_t part_count = 0;              ///< parts of the problem
+  std::vector<std::vector<Grasp>> grasps;  ///< per slot (type * parts + part), part frame
+  std::vector<GraspStats> grasp_stats;     ///< per slot
+  std::vector<std::uint32_t> grasp_offset; ///< global id of slot s's first grasp (size slots + 1)
   std::vector<VariableValues> values;      ///< per problem variable
-  std::vector<VariableStats> stats;        ///< per problem variable
+  std::vector<VariableStats> stats;        ///< per problem variable (all types summed)
+  std::vector<std::vector<VariableStats>> type_stats;  ///< [variable][type]
+  std::vector<std::vector<char>> type_eligible;        ///< [variable][type]: the type may hold the input (payload)
+  std::vector<std::string> skipped;        ///< "values  op/input: type T skipped: payload ..." lines
   double grasp_seconds = 0, values_seconds = 0;
-  int dof = 0;
+  int dof = 0;                             ///< joint stride: the largest dof over the types
+
+  /// Slot, type and part of a global grasp id.
+  std::size_t grasp_slot(std::uint32_t gid) const;
+  int grasp_type(std::uint32_t gid) const { return static_cast<int>(grasp_slot(gid) / part_count); }
+  int grasp_part(std::uint32_t gid) const { return static_cast<int>(grasp_slot(gid) % part_count); }
+  const Grasp& grasp(std::uint32_t gid) const {
+    const std::size_t s = grasp_slot(gid);
+    return grasps[s][gid - grasp_offset[s]];
+  }
 };
+
+/// The largest arm dof over the problem's types.
+int joint_stride(const formats::Problem& pb);
 
 /// Thrown when a variable ends with no value; names the operation, the input
 /// and the stage that emptied it.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <set>
 
@@ -171,16 +172,29 @@ std::vector<Placement> stable_placements(const formats::Problem& pb, const std::
 
 std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const PrecomputeResult& res,
                                                const PrecomputeOptions& opt, const RegraspOptions& ropt) {
-  const auto& robot = pb.robot;
   const auto& es = res.sampling;
-  const WholeBodyIk ik(robot, IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8});
-  const RobotShapes shapes = make_robot_shapes(robot);
-  const GripperModel gripper = make_gripper_model(robot, opt.pad_tolerance);
+  const int T = static_cast<int>(pb.types.size());
+  // Per type: IK, shapes, gripper and the search context (the environment is
+  // laid over the workspace of the longest-reaching type, as in run_precompute).
+  std::vector<std::unique_ptr<WholeBodyIk>> iks;
+  std::vector<RobotShapes> shapes(T);
+  std::vector<GripperModel> grippers(T);
+  double reach = 0;
+  for (int t = 0; t < T; ++t) {
+    iks.push_back(std::make_unique<WholeBodyIk>(pb.types[t].model,
+                                                IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8}));
+    shapes[t] = make_robot_shapes(pb.types[t].model);
+    grippers[t] = make_gripper_model(pb.types[t].model, opt.pad_tolerance);
+    reach = std::max(reach, iks[t]->reach());
+  }
   Vector2d lo, hi;
-  workspace_bounds(pb, ik.reach(), opt.workspace_margin, lo, hi);
+  workspace_bounds(pb, reach, opt.workspace_margin, lo, hi);
   const EnvironmentMap env(pb, es.env_resolution, lo, hi);
-  const ReachContext ctx{robot, ik, shapes, gripper, env, lo, hi, es.base_spacing, es.base_yaw_step_deg * M_PI / 180,
-                         opt.pad_tolerance};
+  std::vector<std::unique_ptr<ReachContext>> ctxs;
+  for (int t = 0; t < T; ++t)
+    ctxs.push_back(std::make_unique<ReachContext>(ReachContext{pb.types[t].model, *iks[t], shapes[t], grippers[t], env,
+                                                               lo, hi, es.base_spacing,
+                                                               es.base_yaw_step_deg * M_PI / 180, opt.pad_tolerance}));
   std::vector<RegraspGraph> graphs;
   for (const auto& t : pb.transfers) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -198,10 +212,11 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
     }
     g.node_grasp.assign(used.begin(), used.end());
     // Part index and local grasp of each global grasp id.
-    auto locate = [&](std::uint32_t gid, int& part, int& local) {
-      part = static_cast<int>(std::upper_bound(res.grasp_offset.begin(), res.grasp_offset.end(), gid) -
-                              res.grasp_offset.begin()) - 1;
-      local = static_cast<int>(gid - res.grasp_offset[part]);
+    auto locate = [&](std::uint32_t gid, int& type, int& part, int& local) {
+      const std::size_t slot = res.grasp_slot(gid);
+      type = static_cast<int>(slot / res.part_count);
+      part = static_cast<int>(slot % res.part_count);
+      local = static_cast<int>(gid - res.grasp_offset[slot]);
     };
     std::vector<std::unique_ptr<PartsScene>> scenes;
     for (const auto& P : g.placements) scenes.push_back(std::make_unique<PartsScene>(pb, parts, P.pose));
@@ -211,12 +226,13 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, N * NP, 8), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t k = r.begin(); k != r.end(); ++k) {
         const std::size_t node = k / NP, pl = k % NP;
-        int part, local;
-        locate(g.node_grasp[node], part, local);
+        int type, part, local;
+        locate(g.node_grasp[node], type, part, local);
+        const ReachContext& ctx = *ctxs[type];
         Pose part_in_asm = Pose::Identity();
         for (const auto& pp : parts)
           if (pp.part == part) part_in_asm = pp.pose;
-        const Grasp& grasp = res.grasps[part][local];
+        const Grasp& grasp = res.grasps[res.grasp_slot(g.node_grasp[node])][local];
         const Pose tool_world = g.placements[pl].pose * part_in_asm * grasp.pose;
         if (tool_world.translation().z() < 0) continue;
         if (gripper_blocked(ctx, *scenes[pl], part, grasp.width, tool_world)) continue;
@@ -225,7 +241,7 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
                     opt.seed ^ (0x5e9a55ULL * (g.node_grasp[node] + 1)) ^ (pl << 40), counts, witness[k]);
       }
     });
-    const int dof = robot.dof();
+    const int stride = res.dof;
     g.node_first.push_back(0);
     for (std::size_t node = 0; node < N; ++node) {
       for (std::size_t pl = 0; pl < NP; ++pl) {
@@ -235,7 +251,8 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
         g.inc_witness.push_back(w[0].base.x);
         g.inc_witness.push_back(w[0].base.y);
         g.inc_witness.push_back(w[0].base.yaw);
-        for (int j = 0; j < dof; ++j) g.inc_witness.push_back(w[0].q[j]);
+        const int dof = pb.types[res.grasp_type(g.node_grasp[node])].model.dof();
+        for (int j = 0; j < stride; ++j) g.inc_witness.push_back(j < dof ? w[0].q[j] : 0.0);
       }
       g.node_first.push_back(static_cast<std::uint32_t>(g.inc_placement.size()));
     }

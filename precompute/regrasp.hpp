@@ -40,7 +40,7 @@ struct RegraspGraph {
   std::vector<std::uint32_t> node_grasp;   ///< global grasp id of each node (sorted)
   std::vector<std::uint32_t> node_first;   ///< CSR: incidences of node n are [node_first[n], node_first[n+1])
   std::vector<std::uint32_t> inc_placement;
-  std::vector<double> inc_witness;         ///< per incidence: base x, y, yaw, then the dof joints
+  std::vector<double> inc_witness;         ///< per incidence: base x, y, yaw, then joint_stride joints (the grasp type's dof, zero-padded)
   std::vector<std::uint32_t> component;    ///< per node; UINT32_MAX for a node no placement reaches
   std::uint32_t components = 0;            ///< among reachable nodes
   std::uint32_t unreachable = 0;           ///< nodes with no placement

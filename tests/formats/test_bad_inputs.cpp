@@ -29,6 +29,16 @@ std::string make_workspace() {
   return root;
 }
 
+// The chair's single robot object as a list of two types named a and b.
+json two_types(const json& d, const std::string& a, const std::string& b) {
+  json t0 = d["robots"], t1 = d["robots"];
+  t0["name"] = a;
+  t0["count"] = 2;
+  t1["name"] = b;
+  t1["count"] = 2;
+  return json::array({t0, t1});
+}
+
 class BadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadInput, ExitsTwoAndNamesTheField) {
@@ -56,7 +66,41 @@ const BadCase kCases[] = {
     {"output_used_twice", [](json& d, auto&) { d["operations"][2]["inputs"][1] = "A1"; }, "/operations/2/inputs/1"},
     {"input_from_later_operation", [](json& d, auto&) { d["operations"][0]["inputs"][0] = "A2"; },
      "/operations/0/inputs/0: \"A2\" is the output of a later operation"},
-    {"more_inputs_than_robots", [](json& d, auto&) { d["robots"]["count"] = 3; }, "/operations/2/inputs"},
+    // Robot types (the list form of /robots).
+    {"empty_type_list", [](json& d, auto&) { d["robots"] = json::array(); }, "problem.json: /robots: at least one robot type"},
+    {"duplicate_type_name",
+     [](json& d, auto&) { d["robots"] = two_types(d, "a", "a"); },
+     "problem.json: /robots/1/name: duplicate robot type name \"a\" (first defined at /robots/0)"},
+    {"default_type_names_collide",
+     [](json& d, auto&) {
+       d["robots"] = two_types(d, "a", "b");
+       d["robots"][0].erase("name");
+       d["robots"][1].erase("name");
+     },
+     "problem.json: /robots/1: duplicate robot type name \"youbot\""},
+    {"type_count_zero", [](json& d, auto&) { d["robots"] = two_types(d, "a", "b"); d["robots"][1]["count"] = 0; },
+     "problem.json: /robots/1/count: robot count must be between 1 and 64, got 0"},
+    {"type_payload_negative", [](json& d, auto&) { d["robots"] = two_types(d, "a", "b"); d["robots"][1]["payload"] = -1; },
+     "problem.json: /robots/1/payload: payload must be a number > 0 (kg), got -1"},
+    {"type_payload_string", [](json& d, auto&) { d["robots"] = two_types(d, "a", "b"); d["robots"][0]["payload"] = "heavy"; },
+     "problem.json: /robots/0/payload: payload must be a number > 0"},
+    {"team_over_64",
+     [](json& d, auto&) {
+       d["robots"] = two_types(d, "a", "b");
+       d["robots"][0]["count"] = 40;
+       d["robots"][1]["count"] = 30;
+     },
+     "problem.json: /robots/1/count: the team would have 70 robots; a team has at most 64"},
+    {"type_unknown_field", [](json& d, auto&) { d["robots"] = two_types(d, "a", "b"); d["robots"][1]["speed"] = 1; },
+     "problem.json: /robots/1/speed: unknown field"},
+    {"type_bad_tip", [](json& d, auto&) { d["robots"] = two_types(d, "a", "b"); d["robots"][1]["arm"]["tip"] = "hand"; },
+     "/robots/1/arm/tip: \"hand\" is not a link"},
+    {"payload_needs_masses",
+     [](json& d, auto&) {
+       d["robots"]["payload"] = 2.0;
+       d["parts"][3].erase("mass");
+     },
+     "problem.json: /parts/3: part \"seat\" has no \"mass\"; robot type \"youbot\" has a payload (/robots/payload)"},
     {"missing_mesh_file", [](json& d, auto&) { d["parts"][2] = {{"name", "back"}, {"mesh", "missing.stl"}}; }, "/parts/2/mesh"},
     {"malformed_urdf",
      [](json& d, const std::string& dir) {
@@ -100,6 +144,53 @@ const BadCase kCases[] = {
 
 INSTANTIATE_TEST_SUITE_P(Problem, BadInput, ::testing::ValuesIn(kCases),
                          [](const auto& info) { return std::string(info.param.name); });
+
+// An operation with more inputs than the team has robots is no input error
+// but has no solution: check and precompute exit 1 naming the operation, the
+// robots it needs and those the team has; precompute before any work.
+TEST(BadInput, TeamTooSmallExitsOne) {
+  const std::string root = make_workspace();
+  json doc = teamgrasp::test::read_json(teamgrasp::test::source_path("examples/chair/problem.json"));
+  doc["robots"]["count"] = 3;
+  const std::string file = root + "/chair/problem.json";
+  teamgrasp::test::write_text(file, doc.dump(2));
+  const std::string expect = "operation \"right_side_to_A2\" needs 4 robots";
+  const auto c = run_cli("check '" + file + "'");
+  EXPECT_EQ(c.exit_code, 1) << c.output;
+  EXPECT_NE(c.output.find(expect), std::string::npos) << c.output;
+  EXPECT_NE(c.output.find("the team has 3 robots"), std::string::npos) << c.output;
+  const auto j = run_cli("check --json '" + file + "'");
+  EXPECT_EQ(j.exit_code, 1) << j.output;
+  const std::string cache = root + "/c.tgc";
+  const auto p = run_cli("precompute '" + file + "' -o '" + cache + "' --resolution coarse");
+  EXPECT_EQ(p.exit_code, 1) << p.output;
+  EXPECT_NE(p.output.find(expect), std::string::npos) << p.output;
+  EXPECT_NE(p.output.find("the team has 3 robots"), std::string::npos) << p.output;
+  EXPECT_EQ(p.output.find("grasps"), std::string::npos) << "precompute did work first: " << p.output;
+  EXPECT_FALSE(fs::exists(cache));
+  fs::remove_all(root);
+}
+
+// Two inputs only one type can hold (payload) and one robot of that type.
+TEST(BadInput, TypesTooWeakExitsOne) {
+  const std::string root = make_workspace();
+  json doc = teamgrasp::test::read_json(teamgrasp::test::source_path("examples/chair/problem.json"));
+  doc["robots"] = two_types(doc, "strong", "weak");
+  doc["robots"][0]["count"] = 1;
+  doc["robots"][0]["payload"] = 5.0;
+  doc["robots"][1]["count"] = 3;
+  doc["robots"][1]["payload"] = 0.5;
+  const std::string file = root + "/chair/problem.json";
+  teamgrasp::test::write_text(file, doc.dump(2));
+  const auto c = run_cli("check '" + file + "'");
+  EXPECT_EQ(c.exit_code, 1) << c.output;
+  // seat_to_A1: A1 (0.66 kg) and the seat (1.2 kg) both need the one strong robot.
+  EXPECT_NE(c.output.find("operation \"seat_to_A1\" needs 3 robots"), std::string::npos) << c.output;
+  EXPECT_NE(c.output.find("the team has 4 robots (1 x strong (payload 5 kg), 3 x weak (payload 0.5 kg))"),
+            std::string::npos) << c.output;
+  EXPECT_NE(c.output.find("at most 2 can hold its inputs"), std::string::npos) << c.output;
+  fs::remove_all(root);
+}
 
 TEST(BadInput, MissingProblemFile) {
   const auto r = run_cli("check /nonexistent/problem.json");

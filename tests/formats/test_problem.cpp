@@ -116,4 +116,89 @@ TEST(CheckCommand, ChairSummaryText) {
   EXPECT_NE(r.output.find("arm_joint_5"), std::string::npos) << r.output;
 }
 
+TEST(Problem, ObjectFormIsOneType) {
+  const Problem pb = load_problem(source_path("examples/chair/problem.json"));
+  ASSERT_EQ(pb.types.size(), 1u);
+  EXPECT_EQ(pb.types[0].name, "youbot");  // the URDF's robot name
+  EXPECT_EQ(pb.types[0].count, 4);
+  EXPECT_EQ(pb.types[0].first_index, 0);
+  EXPECT_FALSE(pb.types[0].payload.has_value());
+  EXPECT_EQ(pb.types[0].pointer, "/robots");
+  EXPECT_EQ(pb.types[0].model.urdf_path, pb.robot.urdf_path);
+  EXPECT_TRUE(pb.type_can_hold(0, 2, 0));
+}
+
+TEST(Problem, ListFormLoadsTypesInFileOrder) {
+  const Problem pb = load_problem(source_path("examples/chair_mixed/problem.json"));
+  ASSERT_EQ(pb.types.size(), 2u);
+  EXPECT_EQ(pb.robot_count, 4);
+  EXPECT_EQ(pb.types[0].name, "youbot_long");
+  EXPECT_EQ(pb.types[1].name, "youbot_std");
+  EXPECT_EQ(pb.types[0].first_index, 0);
+  EXPECT_EQ(pb.types[1].first_index, 2);
+  EXPECT_EQ(pb.types[1].pointer, "/robots/1");
+  EXPECT_EQ(pb.types[1].model.name, "youbot_standard");
+  EXPECT_DOUBLE_EQ(*pb.types[0].payload, 2.5);
+  EXPECT_DOUBLE_EQ(*pb.types[1].payload, 0.5);
+  EXPECT_DOUBLE_EQ(pb.types[1].model.opening_max, 0.023);
+  EXPECT_EQ(pb.robot.urdf_path, pb.types[0].model.urdf_path);
+  EXPECT_EQ(pb.find_type("youbot_std"), 1);
+  // Masses: a sub-assembly weighs the sum of its parts.
+  EXPECT_NEAR(pb.input_mass(1, 0), 0.35 + 0.3 + 0.01, 1e-12);      // A1
+  EXPECT_NEAR(pb.input_mass(2, 0), 0.66 + 1.2 + 0.01, 1e-12);      // A2
+  EXPECT_TRUE(pb.type_can_hold(1, 0, 1));   // the back, 0.3 kg
+  EXPECT_FALSE(pb.type_can_hold(1, 1, 0));  // A1, 0.66 kg > 0.5
+  EXPECT_FALSE(pb.type_can_hold(1, 1, 1));  // the seat
+  EXPECT_TRUE(pb.type_can_hold(0, 2, 0));   // A2 by a long-stroke one
+}
+
+TEST(CheckCommand, MixedTeamDemandJson) {
+  const auto r = teamgrasp::test::run_cli("check --json " + source_path("examples/chair_mixed/problem.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(j["types"].size(), 2u);
+  EXPECT_EQ(j["types"][1]["name"], "youbot_std");
+  EXPECT_EQ(j["types"][1]["count"], 2);
+  EXPECT_EQ(j["types"][1]["first_index"], 2);
+  EXPECT_DOUBLE_EQ(j["types"][1]["payload"].get<double>(), 0.5);
+  ASSERT_EQ(j["demand"].size(), 3u);
+  EXPECT_EQ(j["demand"][2]["operation"], "right_side_to_A2");
+  EXPECT_EQ(j["demand"][2]["inputs"], 4);
+  EXPECT_EQ(j["demand"][2]["carriers_if_all_transfers"], 0);
+  EXPECT_EQ(j["demand"][2]["total_if_all_transfers"], 4);
+  EXPECT_EQ(j["demand"][2]["holders"][0]["types"], nlohmann::json::array({"youbot_long"}));
+  EXPECT_EQ(j["demand"][2]["holders"][2]["types"].size(), 2u);
+  EXPECT_EQ(j["peak_demand_if_all_transfers"], 4);
+  const auto t = teamgrasp::test::run_cli("check " + source_path("examples/chair_mixed/problem.json"));
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  EXPECT_NE(t.output.find("team        4 robots: 2 x youbot_long (payload 2.5 kg), 2 x youbot_std (payload 0.5 kg)"),
+            std::string::npos) << t.output;
+  EXPECT_NE(t.output.find("A2              1.87 kg, held by youbot_long\n"), std::string::npos) << t.output;
+}
+
+// An output consumed two operations later is carried through the one between.
+TEST(CheckCommand, CarriersCountTowardsDemand) {
+  auto doc = teamgrasp::test::read_json(source_path("examples/chair/problem.json"));
+  doc["robots"]["model"] = source_path("examples/robots/youbot/youbot.urdf");
+  doc["robots"]["count"] = 5;
+  auto& ops = doc["operations"];
+  ops[1]["inputs"] = {"seat", "screw_2"};
+  ops[1]["output"] = "B";
+  ops[1]["part_poses"].erase("A1");
+  ops[2]["inputs"] = {"A1", "B", "right_side", "screw_3", "screw_4"};
+  ops[2]["part_poses"].erase("A2");
+  ops[2]["part_poses"]["A1"] = {0, 0, 0, 0, 0, 0};
+  ops[2]["part_poses"]["B"] = {0, 0, 0, 0, 0, 0};
+  const std::string dir = teamgrasp::test::make_temp_dir("carriers");
+  teamgrasp::test::write_text(dir + "/p.json", doc.dump());
+  const auto r = teamgrasp::test::run_cli("check --json " + dir + "/p.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["demand"][1]["carriers_if_all_transfers"], 1);  // A1 through seat_to_A1
+  EXPECT_EQ(j["demand"][1]["total_if_all_transfers"], 3);
+  EXPECT_EQ(j["demand"][2]["total_if_all_transfers"], 5);
+  EXPECT_EQ(j["peak_demand_if_all_transfers"], 5);
+  fs::remove_all(dir);
+}
+
 }  // namespace
