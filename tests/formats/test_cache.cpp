@@ -105,6 +105,11 @@ TEST(Cache, TruncatedWrongMagicWrongVersion) {
   auto version = bytes;
   version[8] = 99;
   expect_refused(version, "format version 99");
+  // A cache from before robot types (format version 1) asks for a new precompute.
+  auto v1 = bytes;
+  v1[8] = 1;
+  expect_refused(v1, "cache format version 1 is older than this program's (version 2");
+  expect_refused(v1, "make a new cache: run teamgrasp precompute again");
   auto table = bytes;
   table[64 + 8] ^= 1;  // first section's offset
   expect_refused(table, "section table checksum mismatch");
@@ -121,6 +126,46 @@ TEST(Precompute, SameBytesAtOneAndTwoThreads) {
   EXPECT_EQ(slurp(dir + "/one.tgc"), slurp(dir + "/two.tgc"));
   // Another seed gives another cache.
   EXPECT_NE(slurp(dir + "/one.tgc"), slurp(teamgrasp::test::coarse_chair_cache()));
+  fs::remove_all(dir);
+}
+
+TEST(Precompute, MixedTeamSameBytesAtOneAndTwoThreads) {
+  const std::string dir = teamgrasp::test::make_temp_dir("detmixed");
+  const std::string problem = teamgrasp::test::source_path("examples/chair_mixed/problem.json");
+  const auto a = run_cli("precompute " + problem + " -o " + dir + "/one.tgc --resolution coarse --threads 1 --seed 1");
+  const auto b = run_cli("precompute " + problem + " -o " + dir + "/two.tgc --resolution coarse --threads 2 --seed 1");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_EQ(slurp(dir + "/one.tgc"), slurp(dir + "/two.tgc"));
+  // The per-stage counts say which type a payload excludes.
+  EXPECT_NE(a.output.find("values  seat_to_A1/A1: type youbot_std skipped: payload 0.5 kg < input mass 0.66 kg"),
+            std::string::npos) << a.output;
+  const auto v = run_cli("inspect --verify " + dir + "/one.tgc");
+  EXPECT_EQ(v.exit_code, 0) << v.output;
+  fs::remove_all(dir);
+}
+
+// The input hash covers every type: another payload, count or model of the
+// second type gives another hash.
+TEST(Precompute, InputHashCoversEveryType) {
+  const std::string dir = teamgrasp::test::make_temp_dir("hashtypes");
+  auto doc = teamgrasp::test::read_json(teamgrasp::test::source_path("examples/chair_mixed/problem.json"));
+  for (auto& t : doc["robots"]) t["model"] = teamgrasp::test::source_path("examples/robots/youbot/" + std::string(
+                                    t["name"] == "youbot_std" ? "youbot_standard.urdf" : "youbot.urdf"));
+  auto hash_of = [&](const nlohmann::json& d) {
+    teamgrasp::test::write_text(dir + "/p.json", d.dump());
+    const auto r = run_cli("precompute " + dir + "/p.json -o " + dir + "/x.tgc --resolution coarse --cap 8 --skip-regrasp");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return CacheReader::open(dir + "/x.tgc").header().input_hash;
+  };
+  const auto h0 = hash_of(doc);
+  auto d1 = doc;
+  d1["robots"][1]["payload"] = 0.6;
+  auto d2 = doc;
+  d2["robots"][1]["count"] = 3;
+  EXPECT_NE(hash_of(d1), h0);
+  EXPECT_NE(hash_of(d2), h0);
+  EXPECT_EQ(hash_of(doc), h0);
   fs::remove_all(dir);
 }
 

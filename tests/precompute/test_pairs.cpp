@@ -4,13 +4,18 @@
 #include <gtest/gtest.h>
 
 
+#include <cmath>
 #include <cstdio>
+#include <random>
+#include <string>
 
 #include "formats/cache.hpp"
 #include "formats/problem.hpp"
 #include "oracles.hpp"
 #include "precompute/chair_cache.hpp"
 #include "precompute/kinematics.hpp"
+#include "precompute/pairs.hpp"
+#include "precompute/pipeline.hpp"
 #include "testutil.hpp"
 
 using namespace teamgrasp;
@@ -109,6 +114,161 @@ TEST(TransferKeys, MatchEqualGraspsInConstantTime) {
   // The shared grasp priority makes transfers possible: some producer values
   // have a consumer value with the same grasp.
   EXPECT_GT(matches, 0u);
+}
+
+// The mixed team (examples/chair_mixed): two youBot types with different
+// grippers and payloads.
+TEST(MixedTeam, GraspIdsAreTypeMajorAndValuesOfATypeContiguous) {
+  const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/chair_mixed/problem.json"));
+  const auto r = formats::CacheReader::open(teamgrasp::test::coarse_chair_mixed_cache());
+  EXPECT_EQ(r.meta("type_count"), "2");
+  EXPECT_EQ(r.meta("robot_count"), "4");
+  EXPECT_EQ(r.meta("joint_stride"), "5");
+  EXPECT_EQ(r.meta("type.0.name"), "youbot_long");
+  EXPECT_EQ(r.meta("type.1.name"), "youbot_std");
+  EXPECT_EQ(r.meta("type.1.count"), "2");
+  EXPECT_EQ(r.meta("type.1.first_index"), "2");
+  EXPECT_EQ(r.meta("type.1.dof"), "5");
+  EXPECT_EQ(r.meta("type.1.joint_names"), "arm_joint_1,arm_joint_2,arm_joint_3,arm_joint_4,arm_joint_5");
+  EXPECT_EQ(r.meta("type.1.payload"), "0.5");
+  EXPECT_EQ(r.meta("type.1.model"), pb.types[1].model.urdf_path);
+  EXPECT_EQ(r.meta("dof"), "");  // removed in version 2
+  EXPECT_EQ(r.meta("joint_names"), "");
+  const auto gtype = r.array<std::uint32_t>(S::GraspType);
+  const auto gpart = r.array<std::uint32_t>(S::GraspPart);
+  ASSERT_EQ(gtype.size(), gpart.size());
+  // Type-major: all grasps of type 0 in part order, then type 1.
+  for (std::size_t g = 1; g < gtype.size(); ++g) {
+    ASSERT_LE(gtype[g - 1], gtype[g]) << g;
+    if (gtype[g - 1] == gtype[g]) ASSERT_LE(gpart[g - 1], gpart[g]) << g;
+  }
+  ASSERT_EQ(gtype.back(), 1u);
+  const auto vars = r.array<formats::cache::VariableRecord>(S::Variables);
+  const auto vgrasp = r.array<std::uint32_t>(S::ValueGrasp);
+  const auto vpart = r.array<std::uint32_t>(S::ValuePart);
+  std::size_t std_values = 0;
+  for (std::size_t v = 0; v < vars.size(); ++v) {
+    const auto& var = vars[v];
+    const std::string& in = pb.operations[var.operation].inputs[var.input];
+    std::uint32_t prev = 0;
+    std::size_t of_std = 0;
+    for (std::uint64_t i = 0; i < var.value_count; ++i) {
+      const std::uint32_t g = vgrasp[var.first_value + i];
+      ASSERT_EQ(gpart[g], vpart[var.first_value + i]);
+      const std::uint32_t t = gtype[g];
+      ASSERT_GE(t, prev) << "values of one type not contiguous in " << r.meta("variable." + std::to_string(v));
+      prev = t;
+      of_std += t == 1;
+    }
+    std_values += of_std;
+    // The standard gripper (23 mm) fits neither the sides (25-30 mm) nor the
+    // seat, and its payload (0.5 kg) excludes the seat and A1, A2.
+    if (in == "left_side" || in == "right_side" || in == "seat" || in == "A1" || in == "A2")
+      EXPECT_EQ(of_std, 0u) << in;
+    else
+      EXPECT_GT(of_std, 0u) << in;  // the back and the screws: both types
+    if (in == "back" || in.rfind("screw", 0) == 0) EXPECT_LT(of_std, var.value_count) << in;
+  }
+  EXPECT_GT(std_values, 0u);
+}
+
+TEST(MixedTeam, PairBitsAgreeWithFclOnBothModels) {
+  const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/chair_mixed/problem.json"));
+  ASSERT_EQ(pb.types.size(), 2u);
+  const auto r = formats::CacheReader::open(teamgrasp::test::coarse_chair_mixed_cache());
+  const int stride = std::stoi(r.meta("joint_stride"));
+  const auto vars = r.array<formats::cache::VariableRecord>(S::Variables);
+  const auto base = r.array<double>(S::ValueBase);
+  const auto joints = r.array<double>(S::ValueJoints);
+  const auto opening = r.array<double>(S::ValueOpening);
+  const auto vgrasp = r.array<std::uint32_t>(S::ValueGrasp);
+  const auto gtype = r.array<std::uint32_t>(S::GraspType);
+  const std::size_t N = opening.size();
+  ASSERT_EQ(joints.size(), N * stride);
+  std::vector<oracles::FclRobot> robots;
+  std::vector<int> type_of(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    type_of[i] = static_cast<int>(gtype[vgrasp[i]]);
+    const auto& model = pb.types[type_of[i]].model;
+    robots.push_back(oracles::fcl_robot(
+        model, precompute::link_poses(model, base[i], base[N + i], base[2 * N + i], &joints[stride * i], opening[i])));
+  }
+  const auto h = r.at<formats::cache::PairTablesHeader>(S::PairTables, 0, 1)[0];
+  ASSERT_EQ(h.table_count, 12u);
+  const auto recs = r.at<formats::cache::PairTableRecord>(S::PairTables, 64, h.table_count);
+  std::uint64_t pairs = 0, unsafe = 0, mixed_pairs = 0, incompatible = 0, incompatible_free = 0;
+  for (const auto& t : recs) {
+    const auto ab = r.at<std::uint64_t>(S::PairTables, t.ab_offset, std::uint64_t{t.rows} * t.row_words);
+    const auto fa = vars[t.var_a].first_value, fb = vars[t.var_b].first_value;
+    for (std::uint32_t i = 0; i < t.rows; ++i)
+      for (std::uint32_t j = 0; j < t.cols; ++j) {
+        const bool bit = (ab[i * t.row_words + j / 64] >> (j % 64)) & 1u;
+        const bool collide = robots[fa + i].collides(robots[fb + j]);
+        ++pairs;
+        mixed_pairs += type_of[fa + i] != type_of[fb + j];
+        if (bit && collide && ++unsafe < 4)
+          ADD_FAILURE() << "marked compatible but FCL finds a collision: table " << t.var_a << "x" << t.var_b << " ("
+                        << i << ", " << j << "), types " << type_of[fa + i] << ", " << type_of[fb + j];
+        if (!bit) {
+          ++incompatible;
+          incompatible_free += !collide;
+        }
+      }
+  }
+  std::printf("mixed pair tables vs FCL: %llu pairs (%llu between types), %llu unsafe, %llu of %llu incompatible are free\n",
+              static_cast<unsigned long long>(pairs), static_cast<unsigned long long>(mixed_pairs),
+              static_cast<unsigned long long>(unsafe), static_cast<unsigned long long>(incompatible_free),
+              static_cast<unsigned long long>(incompatible));
+  EXPECT_EQ(unsafe, 0u);
+  EXPECT_GT(mixed_pairs, 10000u);
+  EXPECT_LT(incompatible ? static_cast<double>(incompatible_free) / incompatible : 0.0, 0.01);
+}
+
+// One box layout for both types, padded with empty boxes: a type with fewer
+// boxes (here a model without its fingers' boxes) still tests exactly.
+TEST(MixedTeam, PaddedBoxLayoutIsExact) {
+  const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/chair_mixed/problem.json"));
+  const auto& full = pb.types[0].model;
+  formats::RobotModel fewer = pb.types[1].model;
+  for (int f : fewer.finger_joints) fewer.links[fewer.joints[f].child_link].collisions.clear();
+  const precompute::RobotShapes sf = precompute::make_robot_shapes(full), sl = precompute::make_robot_shapes(fewer);
+  ASSERT_LT(sl.boxes.size(), sf.boxes.size());
+  precompute::VariableValues a, b;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<> U(0, 1);
+  const int n = 300;
+  for (auto* v : {&a, &b})
+    for (int i = 0; i < n; ++i) {
+      v->x.push_back(0.9 * U(rng));
+      v->y.push_back(0.9 * U(rng));
+      v->yaw.push_back(2 * M_PI * U(rng));
+      v->type.push_back(static_cast<std::uint32_t>(i % 2));
+      for (int k = 0; k < 5; ++k) {
+        const auto& j = full.joints[full.arm_joints[k]];
+        v->joints.push_back(j.lower + (j.upper - j.lower) * U(rng));
+      }
+      v->opening.push_back(0.01);
+      v->part.push_back(0);
+      v->grasp.push_back(0);
+      v->quality.push_back(1);
+    }
+  const auto ga = precompute::make_value_geometry({&full, &fewer}, {&sf, &sl}, a, 5, 0);
+  const auto gb = precompute::make_value_geometry({&full, &fewer}, {&sf, &sl}, b, 5, 0);
+  EXPECT_EQ(ga.boxes, sf.boxes.size());
+  std::size_t unsafe = 0, colliding = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto& mi = a.type[i] ? fewer : full;
+    const auto ri = oracles::fcl_robot(mi, precompute::link_poses(mi, a.x[i], a.y[i], a.yaw[i], &a.joints[5 * i], 0.01));
+    for (int j = 0; j < n; ++j) {
+      const auto& mj = b.type[j] ? fewer : full;
+      const auto rj = oracles::fcl_robot(mj, precompute::link_poses(mj, b.x[j], b.y[j], b.yaw[j], &b.joints[5 * j], 0.01));
+      const bool fcl = ri.collides(rj);
+      colliding += fcl;
+      unsafe += fcl && !precompute::values_collide(ga, i, gb, j);
+    }
+  }
+  EXPECT_GT(colliding, 100u);
+  EXPECT_EQ(unsafe, 0u);
 }
 
 }  // namespace
