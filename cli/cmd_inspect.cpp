@@ -1,5 +1,6 @@
 // `teamgrasp inspect CACHE.tgc [--verify] [--json]`: what a cache file holds.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -70,6 +71,35 @@ std::function<int()> add_inspect(CLI::App& app) {
     } catch (const formats::CacheError& e) {
       var_error = e.what();
     }
+    // Robot types: names from meta, values per variable per type (GraspType).
+    const int type_count = r.has(Section::Meta) && !r.meta("type_count").empty() ? std::stoi(r.meta("type_count")) : 0;
+    std::vector<std::string> type_names;
+    for (int t = 0; t < type_count; ++t) type_names.push_back(r.meta("type." + std::to_string(t) + ".name"));
+    std::vector<std::vector<std::uint64_t>> by_type(vars.size(), std::vector<std::uint64_t>(std::max(type_count, 1), 0));
+    try {
+      if (type_count > 0 && r.has(Section::GraspType) && r.has(Section::ValueGrasp) && !is_bad(Section::GraspType) &&
+          !is_bad(Section::ValueGrasp)) {
+        const auto gtype = r.array<std::uint32_t>(Section::GraspType);
+        const auto vgrasp = r.array<std::uint32_t>(Section::ValueGrasp);
+        if (gtype.size() != grasps)
+          throw formats::CacheError(r.path() + ": section grasp_type has " + std::to_string(gtype.size()) +
+                                    " entries for " + std::to_string(grasps) + " grasps");
+        for (std::size_t g = 0; g < gtype.size(); ++g)
+          if (gtype[g] >= static_cast<std::uint32_t>(type_count) || (g > 0 && gtype[g] < gtype[g - 1]))
+            throw formats::CacheError(r.path() + ": section grasp_type: grasp " + std::to_string(g) +
+                                      " has type " + std::to_string(gtype[g]) + " (grasp ids must be type-major, types < " +
+                                      std::to_string(type_count) + ")");
+        for (std::size_t v = 0; v < vars.size(); ++v)
+          for (std::uint64_t i = 0; i < vars[v].value_count; ++i) {
+            const std::uint64_t k = vars[v].first_value + i;
+            if (k >= vgrasp.size() || vgrasp[k] >= gtype.size())
+              throw formats::CacheError(r.path() + ": value " + std::to_string(k) + " out of range");
+            ++by_type[v][gtype[vgrasp[k]]];
+          }
+      }
+    } catch (const formats::CacheError& e) {
+      var_error = e.what();
+    }
     auto var_name = [&](std::uint32_t v) {
       return r.has(Section::Meta) ? r.meta("variable." + std::to_string(v)) : std::to_string(v);
     };
@@ -102,6 +132,22 @@ std::function<int()> add_inspect(CLI::App& app) {
                                   {"operation_index", vars[v].operation},
                                   {"input_index", vars[v].input},
                                   {"values", vars[v].value_count}});
+        if (type_count > 0) {
+          nlohmann::json bt;
+          for (int t = 0; t < type_count; ++t) bt[type_names[t]] = by_type[v][t];
+          j["variables"].back()["values_by_type"] = bt;
+        }
+      }
+      j["types"] = nlohmann::json::array();
+      for (int t = 0; t < type_count; ++t) {
+        const std::string k = "type." + std::to_string(t) + ".";
+        const std::string payload = r.meta(k + "payload");
+        j["types"].push_back({{"name", type_names[t]},
+                              {"count", r.meta(k + "count")},
+                              {"first_index", r.meta(k + "first_index")},
+                              {"dof", r.meta(k + "dof")},
+                              {"model", r.meta(k + "model")},
+                              {"payload", payload.empty() ? nlohmann::json(nullptr) : nlohmann::json(payload)}});
       }
       j["grasps"] = grasps;
       j["values"] = values;
@@ -145,6 +191,15 @@ std::function<int()> add_inspect(CLI::App& app) {
       if (r.has(Section::Meta))
         std::cout << "made from   " << r.meta("problem") << " (" << r.meta("resolution") << ", seed " << r.meta("seed")
                   << ")\n";
+      if (type_count > 0) {
+        std::cout << "team        " << r.meta("robot_count") << " robots:";
+        for (int t = 0; t < type_count; ++t) {
+          const std::string k = "type." + std::to_string(t) + ".";
+          std::cout << (t ? "," : "") << " " << r.meta(k + "count") << " x " << type_names[t];
+          if (!r.meta(k + "payload").empty()) std::cout << " (payload " << r.meta(k + "payload") << " kg)";
+        }
+        std::cout << "\n";
+      }
       std::cout << "sections    " << r.sections().size() << "\n";
       for (const auto& s : r.sections()) {
         std::cout << "            " << std::left << std::setw(15) << to_string(s.kind) << std::right << " @"
@@ -165,10 +220,17 @@ std::function<int()> add_inspect(CLI::App& app) {
                   << " grasps " << std::setw(10) << g.edges << " edges " << std::setw(4) << g.components
                   << " components " << std::setw(6) << g.unreachable << " grasps no placement reaches\n";
       std::cout << "variables   " << vars.size() << "\n";
-      for (std::size_t v = 0; v < vars.size(); ++v)
+      for (std::size_t v = 0; v < vars.size(); ++v) {
         std::cout << "            " << std::left << std::setw(32)
                   << (r.has(Section::Meta) ? r.meta("variable." + std::to_string(v)) : std::to_string(v)) << std::right
-                  << std::setw(8) << vars[v].value_count << " values\n";
+                  << std::setw(8) << vars[v].value_count << " values";
+        if (type_count > 1) {
+          std::cout << " (";
+          for (int t = 0; t < type_count; ++t) std::cout << (t ? ", " : "") << type_names[t] << " " << by_type[v][t];
+          std::cout << ")";
+        }
+        std::cout << "\n";
+      }
     }
     if (!bad.empty()) {
       std::string list;

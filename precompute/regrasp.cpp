@@ -204,11 +204,14 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
     const Vector2d station = pb.operations[t.producer].pose.translation().head<2>();
     g.placements = stable_placements(pb, parts, station, ropt.com_margin);
     // Nodes: grasps used by the values of the producer's variables and of the consumer's input.
+    // Only grasps of types that may hold the whole assembly (payload): a
+    // robot that cannot lift it can neither set it down nor pick it up.
     std::set<std::uint32_t> used;
     for (std::size_t v = 0; v < pb.variables.size(); ++v) {
       const auto& var = pb.variables[v];
       if (var.operation == t.producer || (var.operation == t.consumer && var.input == t.consumer_input))
-        used.insert(res.values[v].grasp.begin(), res.values[v].grasp.end());
+        for (const std::uint32_t gid : res.values[v].grasp)
+          if (pb.type_can_hold(res.grasp_type(gid), t.consumer, t.consumer_input)) used.insert(gid);
     }
     g.node_grasp.assign(used.begin(), used.end());
     // Part index and local grasp of each global grasp id.

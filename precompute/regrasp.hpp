@@ -54,7 +54,9 @@ struct RegraspOptions {
 };
 
 /// One graph per consumed assembly, nodes = the grasps that the cache's values
-/// use on that assembly (in the producing operation or in its consumer).
+/// use on that assembly (in the producing operation or in its consumer) whose
+/// robot type may hold the whole assembly (payload); each witness uses the
+/// model of its grasp's type.
 std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const PrecomputeResult& res,
                                                const PrecomputeOptions& opt, const RegraspOptions& ropt = {});
 

@@ -4,6 +4,8 @@
 // the assembly by FCL.
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include <fcl/narrowphase/collision.h>
 
 #include <set>
@@ -171,6 +173,69 @@ TEST(Regrasp, WitnessesHoldTheirGraspFreeOfFloorAndAssembly) {
     }
   for (auto c : per) edges += c > 1 ? c * (c - 1) / 2 : 0;
   EXPECT_EQ(edges, g.edges);
+}
+
+// Mixed team: every witness is a configuration of its grasp's own type, and
+// reaches that grasp on the resting assembly.
+TEST(Regrasp, MixedTeamWitnessesUseTheirGraspsType) {
+  const std::string dir = teamgrasp::test::make_temp_dir("regraspmixed");
+  const std::string problem = teamgrasp::test::source_path("examples/chair_mixed/problem.json");
+  const auto out = teamgrasp::test::run_cli("precompute " + problem + " -o " + dir + "/m.tgc --resolution coarse");
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  const auto pb = formats::load_problem(problem);
+  const auto r = formats::CacheReader::open(dir + "/m.tgc");
+  const auto h = r.at<formats::cache::RegraspHeader>(S::RegraspGraphs, 0, 1)[0];
+  ASSERT_EQ(h.graph_count, 2u);
+  ASSERT_EQ(h.dof, 5u);  // the joint stride
+  const auto gpose = r.array<double>(S::GraspPose);
+  const auto gwidth = r.array<double>(S::GraspWidth);
+  const auto gpart = r.array<std::uint32_t>(S::GraspPart);
+  const auto gtype = r.array<std::uint32_t>(S::GraspType);
+  std::vector<std::unique_ptr<precompute::ArmKinematics>> fk;
+  for (const auto& t : pb.types) fk.push_back(std::make_unique<precompute::ArmKinematics>(t.model));
+  const auto recs = r.at<formats::cache::RegraspGraphRecord>(S::RegraspGraphs, 64, h.graph_count);
+  std::size_t checked = 0;
+  for (const auto& g : recs) {
+    const auto parts = pb.output_parts(static_cast<int>(g.producer_operation));
+    const auto placements = r.at<double>(S::RegraspGraphs, g.placements_offset, 13 * g.placements);
+    const auto node_grasp = r.at<std::uint32_t>(S::RegraspGraphs, g.node_grasp_offset, g.nodes);
+    const auto node_first = r.at<std::uint32_t>(S::RegraspGraphs, g.node_first_offset, g.nodes + 1);
+    const auto inc_pl = r.at<std::uint32_t>(S::RegraspGraphs, g.inc_placement_offset, g.incidences);
+    const auto witness = r.at<double>(S::RegraspGraphs, g.inc_witness_offset, g.incidences * (3 + h.dof));
+    for (std::uint32_t n = 0; n < g.nodes; ++n) {
+      const std::uint32_t gid = node_grasp[n];
+      const int type = static_cast<int>(gtype[gid]);
+      // The assembly A1/A2 weighs more than the standard type's payload.
+      EXPECT_EQ(type, 0) << "grasp " << gid;
+      const auto& model = pb.types[type].model;
+      EXPECT_GE(gwidth[gid], model.opening_min - 1e-12);
+      EXPECT_LE(gwidth[gid], model.opening_max + 1e-12);
+      Pose part_in_asm = Pose::Identity();
+      for (const auto& pp : parts)
+        if (pp.part == static_cast<int>(gpart[gid])) part_in_asm = pp.pose;
+      Pose grasp = Pose::Identity();
+      const double* G = &gpose[12 * gid];
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) grasp.linear()(a, b) = G[3 * a + b];
+      grasp.translation() = Eigen::Vector3d(G[9], G[10], G[11]);
+      for (std::uint32_t i = node_first[n]; i < node_first[n + 1]; ++i) {
+        const double* P = &placements[13 * inc_pl[i]];
+        Pose place = Pose::Identity();
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) place.linear()(a, b) = P[3 * a + b];
+        place.translation() = Eigen::Vector3d(P[9], P[10], P[11]);
+        const double* w = &witness[(3 + h.dof) * i];
+        double pe, re;
+        precompute::WholeBodyIk::pose_error(place * part_in_asm * grasp, fk[type]->tool_in_world(w[0], w[1], w[2], w + 3),
+                                            pe, re);
+        EXPECT_LE(pe, 1e-4);
+        EXPECT_LE(re, 1e-3);
+        EXPECT_TRUE(model.within_limits(w + 3, 1e-9));
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 100u);
 }
 
 }  // namespace
