@@ -269,18 +269,30 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
       std::size_t available = 0;
     };
     std::vector<TypeSearch> searches(T);
+    // The types that share the cap: eligible ones with some grasp on the
+    // input (a gripper that fits none of its parts takes no share).
+    const auto placed_parts = pb.input_parts(var.operation, var.input);
+    std::vector<int> sharing;
+    for (int t : elig) {
+      std::size_t n = 0;
+      for (const auto& pp : placed_parts) n += res.grasps[static_cast<std::size_t>(t) * P + pp.part].size();
+      if (n > 0) sharing.push_back(t);
+    }
+    if (sharing.empty()) sharing = elig;
     for (std::size_t ei = 0; ei < elig.size(); ++ei) {
       const int t = elig[ei];
+      const std::size_t si = static_cast<std::size_t>(std::find(sharing.begin(), sharing.end(), t) - sharing.begin());
+      if (si == sharing.size()) continue;  // no grasp: nothing to search
       const ReachContext& ctx = *ctxs[t];
       TypeSearch& ts = searches[t];
       VariableStats& ps = per_type[t];
       // This type's share of the cap (evenly; see share_cap for the final split).
-      const int tcap = std::max(1, static_cast<int>(cap / elig.size() + (ei < cap % elig.size() ? 1 : 0)));
+      const int tcap = std::max(1, static_cast<int>(cap / sharing.size() + (si < cap % sharing.size() ? 1 : 0)));
       const std::size_t base_slot = static_cast<std::size_t>(t) * P;
       // Grasps of every part of the input, parts interleaved round-robin.
       std::vector<GraspRef>& refs = ts.refs;
       {
-        const auto placed = pb.input_parts(var.operation, var.input);
+        const auto& placed = placed_parts;
         std::size_t longest = 0;
         for (const auto& pp : placed) longest = std::max(longest, order[base_slot + pp.part].size());
         for (std::size_t k = 0; k < longest; ++k)
