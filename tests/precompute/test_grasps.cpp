@@ -180,4 +180,31 @@ TEST(Grasps, RealGripperIsFreeOfThePartByFcl) {
   }
 }
 
+// Grasps are per (type, part): the stock youBot gripper (23 mm) of the mixed
+// chair finds none on the sides (25-30 mm rails and legs) or the seat, some on
+// the 20 mm back and the screws; the long-stroke one finds some on each.
+TEST(Grasps, PerTypeGrippersOfTheMixedChair) {
+  const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/chair_mixed/problem.json"));
+  ASSERT_EQ(pb.types.size(), 2u);
+  for (std::size_t t = 0; t < pb.types.size(); ++t) {
+    const auto& robot = pb.types[t].model;
+    const GripperModel gripper = make_gripper_model(robot, 1e-3);
+    GraspOptions opt;
+    opt.spacing = 0.025;
+    opt.approach_step_deg = 30;
+    opt.opening_min = robot.opening_min;
+    opt.opening_max = robot.opening_max;
+    for (const auto& part : pb.parts) {
+      const auto grasps = find_grasps(part, gripper, opt);
+      for (const auto& g : grasps) {
+        EXPECT_GE(g.width, robot.opening_min);
+        EXPECT_LE(g.width, robot.opening_max);
+      }
+      const bool wide = part.name == "left_side" || part.name == "right_side" || part.name == "seat";
+      if (t == 1 && wide) EXPECT_TRUE(grasps.empty()) << pb.types[t].name << " on " << part.name;
+      else EXPECT_FALSE(grasps.empty()) << pb.types[t].name << " on " << part.name;
+    }
+  }
+}
+
 }  // namespace
