@@ -3,6 +3,14 @@
 add_library(teamgrasp_planner STATIC
   bitset.cpp
   csp.cpp
+  search.cpp
+  team.cpp
+  complete.cpp
+  min_conflicts.cpp
+  anytime.cpp
+  naive.cpp
+  exact.cpp
+  portfolio.cpp
   solver.cpp
   regrasp_path.cpp
 )

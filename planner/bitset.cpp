@@ -58,6 +58,12 @@ bool Bitset::and_with(const Word* other) {
   return acc != 0;
 }
 
+bool Bitset::and_not_with(const Bitset& other) {
+  Word any = 0;
+  for (std::size_t w = 0; w < words_.size(); ++w) any |= (words_[w] &= ~other.words_[w]);
+  return any != 0;
+}
+
 void Bitset::or_with(const Bitset& other) {
   for (std::size_t i = 0; i < words_.size(); ++i) words_[i] |= other.words_[i];
 }

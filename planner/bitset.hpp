@@ -41,6 +41,8 @@ class Bitset {
   /// this &= other (same size). Returns whether any bit remains set.
   bool and_with(const Word* other);
   bool and_with(const Bitset& other) { return and_with(other.words()); }
+  /// this &= ~other (same size). Returns whether any bit remains set.
+  bool and_not_with(const Bitset& other);
   /// this |= other (same size).
   void or_with(const Bitset& other);
   /// Clears every bit outside [first, last). Returns whether any bit remains set.

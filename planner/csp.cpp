@@ -24,6 +24,12 @@ std::vector<TransferConstraint> Csp::transfer_options(int consumer_variable) con
   return out;
 }
 
+int Csp::team_size() const {
+  int n = 0;
+  for (const auto& t : team_) n += t.count;
+  return n;
+}
+
 void Csp::finish() {
   targets_.clear();
   for (int v = 0; v < variable_count(); ++v)
@@ -33,6 +39,15 @@ void Csp::finish() {
     ops_[vars_[v].producer].consumer = vars_[v].operation;
     ops_[vars_[v].producer].consumer_variable = v;
   }
+  const std::size_t T = team_.size();
+  masks_.assign(vars_.size() * T, Bitset());
+  for (std::size_t v = 0; v < vars_.size(); ++v) {
+    for (std::size_t t = 0; t < T; ++t) masks_[v * T + t] = Bitset(vars_[v].size);
+    for (std::uint32_t i = 0; i < vars_[v].size; ++i) masks_[v * T + vars_[v].type[i]].set(i);
+  }
+  spanning_.assign(ops_.size(), {});
+  for (int x : targets_)
+    for (int o = vars_[x].producer + 1; o < vars_[x].operation; ++o) spanning_[o].push_back(x);
 }
 
 namespace {
@@ -49,11 +64,63 @@ std::vector<std::string> split(const std::string& s) {
 }
 }  // namespace
 
+namespace {
+int parse_int(const formats::CacheReader& r, const std::string& key, int lo, int hi) {
+  const std::string s = r.meta(key);
+  std::size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (s.empty() || used != s.size() || v < lo || v > hi)
+    throw CacheError(r.path() + ": metadata \"" + key + "\" must be an integer in [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "], got \"" + s + "\"");
+  return v;
+}
+}  // namespace
+
+std::vector<TeamType> read_team(const formats::CacheReader& r) {
+  std::vector<TeamType> team;
+  if (r.meta("type_count").empty()) {
+    team.push_back({r.meta("robot").empty() ? "robot" : r.meta("robot"), parse_int(r, "robot_count", 1, 64), 0});
+    return team;
+  }
+  const int n = parse_int(r, "type_count", 1, 64);
+  int first = 0;
+  for (int k = 0; k < n; ++k) {
+    const std::string p = "type." + std::to_string(k) + ".";
+    TeamType t{r.meta(p + "name"), parse_int(r, p + "count", 1, 64), first};
+    if (!r.meta(p + "first_index").empty() && parse_int(r, p + "first_index", 0, 63) != first)
+      throw CacheError(r.path() + ": metadata \"" + p + "first_index\" does not follow the counts of the types before it");
+    if (t.name.empty()) t.name = "type" + std::to_string(k);
+    first += t.count;
+    team.push_back(t);
+  }
+  if (first > 64) throw CacheError(r.path() + ": the team has " + std::to_string(first) + " robots (at most 64)");
+  return team;
+}
+
 Csp Csp::from_cache(const formats::CacheReader& r) {
   Csp csp;
   const auto ops = r.array<fc::OperationRecord>(fc::Section::Operations);
   const auto vars = r.array<fc::VariableRecord>(fc::Section::Variables);
   const auto grasp = r.array<std::uint32_t>(fc::Section::ValueGrasp);
+  csp.team_ = read_team(r);
+  // The robot type of every value, through its grasp (grasps are per type).
+  csp.owned_types_ = std::make_shared<std::vector<std::vector<std::uint32_t>>>();
+  std::vector<std::uint32_t>& value_type = csp.owned_types_->emplace_back(grasp.size(), 0u);
+  if (r.has(fc::Section::GraspType)) {
+    const auto gtype = r.array<std::uint32_t>(fc::Section::GraspType);
+    for (std::size_t i = 0; i < grasp.size(); ++i) {
+      if (grasp[i] >= gtype.size() || gtype[grasp[i]] >= csp.team_.size())
+        throw CacheError(r.path() + ": value " + std::to_string(i) + " refers to a grasp or robot type beyond the tables");
+      value_type[i] = gtype[grasp[i]];
+    }
+  } else if (csp.team_.size() != 1) {
+    throw CacheError(r.path() + ": a team of several robot types needs the GraspType section");
+  }
   const auto op_names = split(r.meta("operation_names"));
   for (std::size_t o = 0; o < ops.size(); ++o) {
     CspOperation op;
@@ -73,6 +140,7 @@ Csp Csp::from_cache(const formats::CacheReader& r) {
     var.input = static_cast<int>(rec.input);
     var.size = static_cast<std::uint32_t>(rec.value_count);
     var.grasp = grasp.data() + rec.first_value;
+    var.type = value_type.data() + rec.first_value;
     var.producer = rec.producer_operation;
     var.name = r.meta("variable." + std::to_string(v));
     if (!std::is_sorted(var.grasp, var.grasp + var.size))
@@ -105,6 +173,12 @@ Csp Csp::from_spec(const Spec& spec) {
   Csp csp;
   csp.owned_tables_ = std::make_shared<std::vector<std::vector<std::uint64_t>>>();
   csp.owned_keys_ = std::make_shared<std::vector<std::vector<std::uint32_t>>>();
+  csp.owned_types_ = std::make_shared<std::vector<std::vector<std::uint32_t>>>();
+  if (spec.team.empty()) csp.team_.push_back({"robot", 64, 0});
+  for (std::size_t t = 0; t < spec.team.size(); ++t) {
+    if (spec.team[t] < 1) throw std::invalid_argument("Csp::from_spec: every type needs at least one robot");
+    csp.team_.push_back({"type" + std::to_string(t), spec.team[t], t ? csp.team_.back().first_index + csp.team_.back().count : 0});
+  }
   for (std::size_t o = 0; o < spec.ops.size(); ++o) {
     CspOperation op;
     op.first_variable = static_cast<int>(csp.vars_.size());
@@ -113,6 +187,15 @@ Csp Csp::from_spec(const Spec& spec) {
     csp.ops_.push_back(op);
     for (std::size_t k = 0; k < spec.ops[o].grasps.size(); ++k) {
       csp.owned_keys_->push_back(spec.ops[o].grasps[k]);
+      if (spec.types.empty()) {
+        csp.owned_types_->emplace_back(spec.ops[o].grasps[k].size(), 0u);
+      } else {
+        csp.owned_types_->push_back(spec.types.at(o).at(k));
+        if (csp.owned_types_->back().size() != spec.ops[o].grasps[k].size())
+          throw std::invalid_argument("Csp::from_spec: one type per value");
+        for (auto t : csp.owned_types_->back())
+          if (t >= csp.team_.size()) throw std::invalid_argument("Csp::from_spec: type beyond the team");
+      }
       if (!std::is_sorted(csp.owned_keys_->back().begin(), csp.owned_keys_->back().end()))
         throw std::invalid_argument("Csp::from_spec: grasp keys must be ascending");
       CspVariable v;
@@ -124,7 +207,10 @@ Csp Csp::from_spec(const Spec& spec) {
       csp.vars_.push_back(v);
     }
   }
-  for (std::size_t v = 0; v < csp.vars_.size(); ++v) csp.vars_[v].grasp = (*csp.owned_keys_)[v].data();
+  for (std::size_t v = 0; v < csp.vars_.size(); ++v) {
+    csp.vars_[v].grasp = (*csp.owned_keys_)[v].data();
+    csp.vars_[v].type = (*csp.owned_types_)[v].data();
+  }
   const std::size_t V = csp.vars_.size();
   csp.tables_.assign(V * V, Table{});
   csp.owned_tables_->reserve(V * V);

@@ -13,17 +13,27 @@
 #include <vector>
 
 #include "formats/cache.hpp"
+#include "planner/bitset.hpp"
 
 namespace teamgrasp::planner {
 
 /// Words per domain or row for n values: ceil(n / 512) * 8 (64-byte rows).
 std::uint32_t padded_words(std::uint32_t n);
 
+/// One kind of robot of the team: `count` identical robots, team-wide
+/// indices first_index .. first_index + count - 1.
+struct TeamType {
+  std::string name;
+  int count = 1;
+  int first_index = 0;
+};
+
 struct CspVariable {
   int operation = -1;
   int input = -1;
   std::uint32_t size = 0;              ///< number of values
-  const std::uint32_t* grasp = nullptr; ///< grasp key of each value, ascending
+  const std::uint32_t* grasp = nullptr; ///< grasp key of each value, ascending (a key implies the robot type)
+  const std::uint32_t* type = nullptr;  ///< robot type of each value
   int producer = -1;                   ///< operation whose output this input is, -1 for a part
   std::string name;
 };
@@ -67,6 +77,18 @@ class Csp {
 
   /// The consumer variables (one per consumed output) in operation order.
   const std::vector<int>& transfer_targets() const { return targets_; }
+
+  // ---- the team ----
+  int type_count() const { return static_cast<int>(team_.size()); }
+  const TeamType& team_type(int t) const { return team_[t]; }
+  /// Robots in the whole team.
+  int team_size() const;
+  /// Values of v held by a robot of type t.
+  const Bitset& type_mask(int v, int t) const { return masks_[static_cast<std::size_t>(v) * team_.size() + t]; }
+  /// The transfer targets (consumer variables) whose output is produced
+  /// before operation o and consumed after it: a robot that keeps such a
+  /// grasp is busy carrying through o.
+  const std::vector<int>& spanning(int o) const { return spanning_[o]; }
   /// Every possible transfer constraint into a consumer variable: one per
   /// variable of the producing operation.
   std::vector<TransferConstraint> transfer_options(int consumer_variable) const;
@@ -87,6 +109,11 @@ class Csp {
       std::vector<int> producer;                       ///< per input: producing operation or -1
     };
     std::vector<Op> ops;
+    /// Robots per type (empty: one type of 64 robots, i.e. no team limit).
+    std::vector<int> team;
+    /// types[op][input][value]: the robot type of each value (empty: all type 0).
+    /// Keys of values of different types must differ (a key implies its type).
+    std::vector<std::vector<std::vector<std::uint32_t>>> types;
     /// compatible(op, input_a, i, input_b, j), queried for input_a < input_b.
     std::function<bool(int, int, std::uint32_t, int, std::uint32_t)> compatible;
   };
@@ -102,8 +129,16 @@ class Csp {
   std::vector<CspOperation> ops_;
   std::vector<Table> tables_;  // V x V
   std::vector<int> targets_;
+  std::vector<TeamType> team_;
+  std::vector<Bitset> masks_;                 // V x types
+  std::vector<std::vector<int>> spanning_;    // per operation
+  std::shared_ptr<std::vector<std::vector<std::uint32_t>>> owned_types_;
   std::shared_ptr<std::vector<std::vector<std::uint64_t>>> owned_tables_;
   std::shared_ptr<std::vector<std::vector<std::uint32_t>>> owned_keys_;
 };
+
+/// The team a cache describes (its `type.*` metadata, or one type of
+/// `robot_count` robots). Throws formats::CacheError on bad metadata.
+std::vector<TeamType> read_team(const formats::CacheReader& reader);
 
 }  // namespace teamgrasp::planner

@@ -58,6 +58,9 @@ target_link_libraries(test_chair PRIVATE teamgrasp_formats teamgrasp_oracles)
 teamgrasp_test(test_solvers planner/test_solvers.cpp)
 target_link_libraries(test_solvers PRIVATE teamgrasp_planner)
 
+teamgrasp_test(test_team planner/test_team.cpp)
+target_link_libraries(test_team PRIVATE teamgrasp_planner)
+
 teamgrasp_test(test_bitset planner/test_bitset.cpp)
 target_link_libraries(test_bitset PRIVATE teamgrasp_planner)
 

@@ -1,0 +1,181 @@
+#include "planner/complete.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+namespace teamgrasp::planner {
+
+namespace {
+
+struct Neighbor {
+  int local;  // index in the search's variable list
+  int kind;   // 0 collision, 1 transfer (the other end is the consumer), 2 transfer (the other end is the source)
+};
+
+class Complete {
+ public:
+  Complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
+           const std::vector<Bitset>* domains, std::uint64_t seed, const Budget& budget, SearchStats& stats,
+           const std::vector<CapacityGroup>& groups)
+      : csp_(csp), vars_(vars), budget_(budget), stats_(stats) {
+    const int n = static_cast<int>(vars.size());
+    std::vector<int> local(csp.variable_count(), -1);
+    for (int i = 0; i < n; ++i) local[vars[i]] = i;
+    nbrs_.resize(n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        if (csp.linked(vars[i], vars[j])) nbrs_[i].push_back({j, 0});
+    for (const auto& t : T) {
+      const int s = local[t.source], c = local[t.consumer];
+      if (s < 0 || c < 0) continue;
+      nbrs_[s].push_back({c, 1});
+      nbrs_[c].push_back({s, 2});
+    }
+    dom_.resize(n);
+    order_.resize(n);
+    std::mt19937_64 rng(seed);
+    for (int i = 0; i < n; ++i) {
+      const auto size = csp.variable(vars[i]).size;
+      if (domains && (*domains)[vars[i]].size() != 0) dom_[i] = (*domains)[vars[i]];
+      else dom_[i] = Bitset(size, true);
+      order_[i].resize(size);
+      std::iota(order_[i].begin(), order_[i].end(), 0u);
+      std::shuffle(order_[i].begin(), order_[i].end(), rng);
+    }
+    value_.assign(n, -1);
+    // Team limits: groups in local indices.
+    member_of_.resize(n);
+    for (const auto& g : groups) {
+      Group lg;
+      lg.cap = g.cap;
+      for (int v : g.vars)
+        if (local[v] >= 0) lg.members.push_back(local[v]);
+      if (lg.members.empty()) continue;
+      // A type whose cap is already reached (or the members are too few to
+      // reach it) matters from the start, or never.
+      bool binding = false;
+      for (int c : lg.cap) binding = binding || c < static_cast<int>(lg.members.size());
+      if (!binding) continue;
+      for (int m : lg.members) member_of_[m].push_back(static_cast<int>(groups_.size()));
+      groups_.push_back(std::move(lg));
+    }
+    used_.assign(groups_.size() * csp.type_count(), 0);
+    initially_empty_ = false;
+    for (const auto& g : groups_)
+      for (int t = 0; t < csp.type_count(); ++t)
+        if (g.cap[t] <= 0)
+          for (int m : g.members) initially_empty_ = !dom_[m].and_not_with(csp.type_mask(vars_[m], t)) || initially_empty_;
+  }
+
+  SearchStatus run(Assignment& out) {
+    if (initially_empty_) return SearchStatus::Infeasible;
+    for (const auto& d : dom_)
+      if (d.none()) return SearchStatus::Infeasible;
+    const SearchStatus s = dfs(0);
+    if (s == SearchStatus::Solved)
+      for (std::size_t i = 0; i < vars_.size(); ++i) out[vars_[i]] = value_[i];
+    return s;
+  }
+
+ private:
+  struct Group {
+    std::vector<int> members;
+    std::vector<int> cap;
+  };
+
+  bool filter(int x, std::uint32_t i) {
+    const int gx = vars_[x];
+    for (const auto& nb : nbrs_[x]) {
+      if (value_[nb.local] >= 0) continue;
+      const int gy = vars_[nb.local];
+      Bitset& d = dom_[nb.local];
+      bool any;
+      if (nb.kind == 0) {
+        any = d.and_with(csp_.row(gx, gy, i));
+      } else {
+        const auto r = csp_.grasp_range(gy, csp_.variable(gx).grasp[i]);
+        any = d.keep_range(r.first, r.second);
+      }
+      if (!any) return false;
+    }
+    if (!member_of_[x].empty()) {
+      const int T = csp_.type_count();
+      const int t = static_cast<int>(csp_.variable(gx).type[i]);
+      for (int g : member_of_[x]) {
+        const int u = used_[static_cast<std::size_t>(g) * T + t];
+        if (u > groups_[g].cap[t]) return false;
+        if (u == groups_[g].cap[t])
+          for (int m : groups_[g].members)
+            if (value_[m] < 0 && !dom_[m].and_not_with(csp_.type_mask(vars_[m], t))) return false;
+      }
+    }
+    return true;
+  }
+
+  void use(int x, std::uint32_t i, int delta) {
+    if (member_of_[x].empty()) return;
+    const int T = csp_.type_count();
+    const int t = static_cast<int>(csp_.variable(vars_[x]).type[i]);
+    for (int g : member_of_[x]) used_[static_cast<std::size_t>(g) * T + t] += delta;
+  }
+
+  SearchStatus dfs(std::size_t depth) {
+    if (depth == vars_.size()) return SearchStatus::Solved;
+    // MRV: the unassigned variable with the fewest values left.
+    int x = -1;
+    std::size_t best = SIZE_MAX;
+    for (std::size_t i = 0; i < vars_.size(); ++i) {
+      if (value_[i] >= 0) continue;
+      const std::size_t c = dom_[i].count();
+      if (c < best) {
+        best = c;
+        x = static_cast<int>(i);
+      }
+    }
+    const std::vector<Bitset> saved = dom_;
+    for (std::uint32_t i : order_[x]) {
+      if (!saved[x].test(i)) continue;
+      if (budget_.out(++stats_.nodes)) return SearchStatus::BudgetOut;
+      value_[x] = static_cast<std::int32_t>(i);
+      use(x, i, +1);
+      if (filter(x, i)) {
+        const SearchStatus s = dfs(depth + 1);
+        if (s != SearchStatus::Infeasible) return s;
+      }
+      use(x, i, -1);
+      dom_ = saved;
+      value_[x] = -1;
+    }
+    return SearchStatus::Infeasible;
+  }
+
+  const Csp& csp_;
+  const std::vector<int>& vars_;
+  const Budget& budget_;
+  SearchStats& stats_;
+  std::vector<std::vector<Neighbor>> nbrs_;
+  std::vector<std::vector<std::uint32_t>> order_;
+  std::vector<Bitset> dom_;
+  std::vector<std::int32_t> value_;
+  std::vector<Group> groups_;
+  std::vector<std::vector<int>> member_of_;
+  std::vector<int> used_;  // groups x types
+  bool initially_empty_ = false;
+};
+
+}  // namespace
+
+SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
+                            const std::vector<Bitset>* domains, Assignment& out, std::uint64_t seed,
+                            const Budget& budget, SearchStats* stats, const std::vector<CapacityGroup>* groups) {
+  SearchStats local;
+  SearchStats& st = stats ? *stats : local;
+  ++st.searches;
+  if (out.size() != static_cast<std::size_t>(csp.variable_count())) out.assign(csp.variable_count(), -1);
+  const std::vector<CapacityGroup> own = groups ? std::vector<CapacityGroup>{} : capacity_groups(csp, vars, T);
+  Complete search(csp, vars, T, domains, seed, budget, st, groups ? *groups : own);
+  return search.run(out);
+}
+
+}  // namespace teamgrasp::planner
