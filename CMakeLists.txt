@@ -38,6 +38,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 add_subdirectory(formats)
 add_subdirectory(precompute)
 add_subdirectory(planner)
+add_subdirectory(validate)
 add_subdirectory(cli)
 
 # The planner must stay linkable alone on a robot's online computer: it may

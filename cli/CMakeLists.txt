@@ -9,6 +9,6 @@ add_executable(teamgrasp
   cmd_validate.cpp
   cmd_export.cpp
 )
-target_link_libraries(teamgrasp PRIVATE teamgrasp_formats teamgrasp_precompute teamgrasp_planner
+target_link_libraries(teamgrasp PRIVATE teamgrasp_formats teamgrasp_precompute teamgrasp_planner teamgrasp_plan_output teamgrasp_validate
   CLI11::CLI11 nlohmann_json::nlohmann_json fcl ${OCTOMAP_LIBRARIES})
 target_include_directories(teamgrasp PRIVATE ${OCTOMAP_INCLUDE_DIRS})

@@ -11,40 +11,12 @@
 #include <sstream>
 
 #include "formats/cache.hpp"
+#include "formats/input_hash.hpp"
 
 namespace teamgrasp::cli {
 
-namespace {
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-}  // namespace
-
 std::uint64_t input_hash(const formats::Problem& pb, const std::string& parameters) {
-  std::string blob = "teamgrasp-inputs-v1\n";
-  // Canonical JSON: parsed and dumped with sorted keys, no whitespace.
-  blob += nlohmann::json::parse(read_all(pb.path)).dump();
-  blob += "\n";
-  std::set<std::string> files;
-  for (const auto& t : pb.types) {
-    files.insert(t.model.urdf_path);
-    for (const auto& l : t.model.links)
-      for (const auto& s : l.collisions)
-        if (s.mesh) files.insert(s.mesh->source);
-  }
-  for (const auto& p : pb.parts)
-    for (const auto& s : p.shapes)
-      if (s.mesh) files.insert(s.mesh->source);
-  if (!pb.environment.octomap_path.empty()) files.insert(pb.environment.octomap_path);
-  for (const auto& f : files) {
-    const std::string bytes = read_all(f);
-    blob += std::to_string(bytes.size()) + ":" + bytes + "\n";
-  }
-  blob += parameters;
-  return formats::cache::checksum(blob.data(), blob.size());
+  return formats::input_hash(pb, parameters);
 }
 
 namespace {

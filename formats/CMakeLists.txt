@@ -14,6 +14,7 @@ add_library(teamgrasp_formats STATIC
   robot_model.cpp
   problem.cpp
   plan.cpp
+  input_hash.cpp
 )
 add_library(teamgrasp::formats ALIAS teamgrasp_formats)
 target_include_directories(teamgrasp_formats PUBLIC ${PROJECT_SOURCE_DIR})

@@ -38,7 +38,7 @@ std::string str(const JsonReader& r, const char* key) { return r.at(key).as_stri
 std::string plan_to_json(const PlanFile& p) {
   json j;
   j["format"] = "teamgrasp-plan";
-  j["version"] = 1;
+  j["version"] = 2;
   j["cache"] = p.cache;
   j["problem"] = p.problem;
   j["input_hash"] = p.input_hash;
@@ -48,18 +48,28 @@ std::string plan_to_json(const PlanFile& p) {
   j["status"] = p.status;
   if (!p.reason.empty()) j["reason"] = p.reason;
   j["stats"] = {{"time_to_first_s", p.time_to_first_s}, {"time_to_best_s", p.time_to_best_s}, {"total_s", p.total_s},
-                {"nodes", p.nodes}, {"steps", p.steps}, {"improvements", json::array()}};
+                {"nodes", p.nodes}, {"steps", p.steps}, {"termination", p.termination},
+                {"threads", json::array()}, {"improvements", json::array()}};
+  for (const auto& t : p.threads)
+    j["stats"]["threads"].push_back({{"algorithm", t.algorithm}, {"termination", t.termination}, {"seconds", t.seconds},
+                                     {"nodes", t.nodes}, {"steps", t.steps}, {"searches", t.searches},
+                                     {"subproblems", t.subproblems}});
   for (const auto& i : p.improvements)
     j["stats"]["improvements"].push_back({{"t", i.t}, {"regrasps", i.regrasps}, {"transfers", i.transfers}, {"algorithm", i.algorithm}});
   if (!p.has_plan) return j.dump(2) + "\n";
   j["regrasps"] = p.regrasps;
+  j["robots"] = json::array();
+  for (const auto& r : p.robots)
+    j["robots"].push_back({{"robot", r.robot}, {"name", r.name}, {"type", r.type}, {"type_index", r.type_index},
+                           {"index", r.index}});
   j["operations"] = json::array();
   for (const auto& o : p.operations) {
     json jo{{"name", o.name}, {"output", o.output}, {"inputs", json::array()}};
     for (const auto& in : o.inputs) {
       json jj = json::object();
       for (const auto& [name, v] : in.joints) jj[name] = v;
-      jo["inputs"].push_back({{"input", in.input}, {"variable", in.variable}, {"robot", in.robot}, {"value", in.value},
+      jo["inputs"].push_back({{"input", in.input}, {"variable", in.variable}, {"robot", in.robot},
+                              {"robot_name", in.robot_name}, {"robot_type", in.robot_type}, {"value", in.value},
                               {"part", in.part}, {"grasp", in.grasp}, {"grasp_pose", pose_json(in.grasp_pose)},
                               {"width", in.width}, {"base", {in.base[0], in.base[1], in.base[2]}}, {"joints", jj},
                               {"opening", in.opening}});
@@ -69,8 +79,13 @@ std::string plan_to_json(const PlanFile& p) {
   j["transfers"] = json::array();
   for (const auto& t : p.transfers)
     j["transfers"].push_back({{"assembly", t.assembly}, {"from_operation", t.from_operation}, {"to_operation", t.to_operation},
-                              {"robot", t.robot}, {"source", t.source}, {"consumer", t.consumer}, {"part", t.part},
-                              {"grasp", t.grasp}});
+                              {"robot", t.robot}, {"robot_name", t.robot_name}, {"source", t.source},
+                              {"consumer", t.consumer}, {"part", t.part}, {"grasp", t.grasp}});
+  j["carrying"] = json::array();
+  for (const auto& c : p.carrying)
+    j["carrying"].push_back({{"robot", c.robot}, {"robot_name", c.robot_name}, {"assembly", c.assembly},
+                             {"from_operation", c.from_operation}, {"to_operation", c.to_operation},
+                             {"through", c.through}});
   j["regrasp_steps"] = json::array();
   for (const auto& r : p.regrasp_steps) {
     json jr{{"assembly", r.assembly}, {"from_operation", r.from_operation}, {"to_operation", r.to_operation},
@@ -96,7 +111,9 @@ PlanFile read_plan(const std::string& path) {
   const json doc = detail::read_json_file(path);
   const JsonReader root(doc, path, "");
   if (str(root, "format") != "teamgrasp-plan") root.at("format").fail("not a teamgrasp plan: " + root.at("format").quoted());
-  if (root.at("version").as_int() != 1) root.at("version").fail("unsupported plan version " + root.at("version").quoted());
+  if (root.at("version").as_int() != 2)
+    root.at("version").fail("unsupported plan version " + root.at("version").quoted() +
+                            " (this program reads version 2, which names the team; plan again with teamgrasp plan)");
   PlanFile p;
   p.cache = str(root, "cache");
   p.problem = str(root, "problem");
@@ -109,6 +126,12 @@ PlanFile read_plan(const std::string& path) {
   p.has_plan = root.has("operations");
   if (!p.has_plan) return p;
   p.regrasps = static_cast<int>(root.at("regrasps").as_int());
+  const JsonReader robots = root.at("robots");
+  for (std::size_t i = 0; i < robots.array_size(); ++i) {
+    const JsonReader jr = robots.at(i);
+    p.robots.push_back({static_cast<int>(jr.at("robot").as_int()), str(jr, "name"), str(jr, "type"),
+                        static_cast<int>(jr.at("type_index").as_int()), static_cast<int>(jr.at("index").as_int())});
+  }
   const JsonReader ops = root.at("operations");
   for (std::size_t o = 0; o < ops.array_size(); ++o) {
     const JsonReader jo = ops.at(o);
@@ -122,6 +145,8 @@ PlanFile read_plan(const std::string& path) {
       in.input = str(ji, "input");
       in.variable = str(ji, "variable");
       in.robot = static_cast<int>(ji.at("robot").as_int());
+      in.robot_name = str(ji, "robot_name");
+      in.robot_type = str(ji, "robot_type");
       in.value = ji.at("value").as_int();
       in.part = str(ji, "part");
       in.grasp = ji.at("grasp").as_int();
@@ -141,7 +166,16 @@ PlanFile read_plan(const std::string& path) {
     const JsonReader jt = trs.at(t);
     p.transfers.push_back({str(jt, "assembly"), str(jt, "from_operation"), str(jt, "to_operation"), str(jt, "source"),
                            str(jt, "consumer"), str(jt, "part"), static_cast<int>(jt.at("robot").as_int()),
-                           jt.at("grasp").as_int()});
+                           jt.at("grasp").as_int(), str(jt, "robot_name")});
+  }
+  const JsonReader car = root.at("carrying");
+  for (std::size_t c = 0; c < car.array_size(); ++c) {
+    const JsonReader jc = car.at(c);
+    PlanCarry pc{static_cast<int>(jc.at("robot").as_int()), str(jc, "robot_name"), str(jc, "assembly"),
+                 str(jc, "from_operation"), str(jc, "to_operation"), {}};
+    const JsonReader th = jc.at("through");
+    for (std::size_t k = 0; k < th.array_size(); ++k) pc.through.push_back(th.at(k).as_string());
+    p.carrying.push_back(std::move(pc));
   }
   const JsonReader st = root.at("stats");
   p.time_to_first_s = st.at("time_to_first_s").as_number();

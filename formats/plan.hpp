@@ -10,9 +10,18 @@
 
 namespace teamgrasp::formats {
 
+/// A robot of the team.
+struct PlanRobot {
+  int robot = -1;          ///< team-wide index
+  std::string name;        ///< "<type>_<index within the type>"
+  std::string type;        ///< robot type name
+  int type_index = -1, index = -1;  ///< the type's index in the problem, the robot's index within it
+};
+
 struct PlanInput {
   std::string input, variable;  ///< input name, "operation/input"
-  int robot = -1;
+  int robot = -1;               ///< team-wide index
+  std::string robot_name, robot_type;
   std::int64_t value = -1;      ///< variable-relative value index in the cache
   std::string part;
   std::int64_t grasp = -1;      ///< global grasp id
@@ -32,6 +41,14 @@ struct PlanTransfer {
   std::string assembly, from_operation, to_operation, source, consumer, part;
   int robot = -1;
   std::int64_t grasp = -1;
+  std::string robot_name;
+};
+
+/// A robot that keeps its grasp on an assembly between two operations.
+struct PlanCarry {
+  int robot = -1;
+  std::string robot_name, assembly, from_operation, to_operation;
+  std::vector<std::string> through;  ///< the operations it waits through, holding the assembly
 };
 
 struct PlanRegraspStep {
@@ -59,11 +76,20 @@ struct PlanFile {
   std::uint64_t seed = 0;
   bool has_plan = false;  ///< false for infeasible / no_plan: no operations below
   int regrasps = 0;
+  std::vector<PlanRobot> robots;  ///< the whole team
   std::vector<PlanOperation> operations;
   std::vector<PlanTransfer> transfers;
+  std::vector<PlanCarry> carrying;
   std::vector<PlanRegrasp> regrasp_steps;
   double time_to_first_s = -1, time_to_best_s = -1, total_s = 0;
   std::uint64_t nodes = 0, steps = 0;
+  std::string termination;  ///< why the search stopped
+  struct Thread {
+    std::string algorithm, termination;
+    double seconds = 0;
+    std::uint64_t nodes = 0, steps = 0, searches = 0, subproblems = 0;
+  };
+  std::vector<Thread> threads;
   std::vector<PlanImprovement> improvements;
 };
 

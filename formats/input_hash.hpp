@@ -1,0 +1,18 @@
+#pragma once
+/// \file The hash of a problem's canonical inputs, stored in a cache's header
+/// and in every plan: the problem (as canonical JSON, which holds every
+/// type's count and payload), every type's robot description, every mesh and
+/// OctoMap file they use, and a parameter string.
+#include <cstdint>
+#include <string>
+
+#include "formats/problem.hpp"
+
+namespace teamgrasp::formats {
+
+std::uint64_t input_hash(const Problem& pb, const std::string& parameters);
+
+/// "0x%016x", the form caches and plans print hashes in.
+std::string hex64(std::uint64_t v);
+
+}  // namespace teamgrasp::formats

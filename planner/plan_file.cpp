@@ -1,0 +1,172 @@
+#include "planner/plan_file.hpp"
+
+#include <optional>
+#include <sstream>
+
+#include "formats/input_hash.hpp"
+#include "planner/regrasp_path.hpp"
+#include "planner/team.hpp"
+
+namespace teamgrasp::planner {
+
+namespace {
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+
+formats::Pose pose12(const double* P) {
+  formats::Pose p = formats::Pose::Identity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) p.linear()(i, j) = P[3 * i + j];
+  p.translation() = Eigen::Vector3d(P[9], P[10], P[11]);
+  return p;
+}
+
+}  // namespace
+
+bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanResult& res, const std::string& algorithm,
+                    std::uint64_t seed, formats::PlanFile& f, std::string& error) {
+  using namespace formats::cache;
+  const auto parts = split(r.meta("part_names"));
+  const auto outputs = split(r.meta("output_names"));
+  const auto vars = r.array<VariableRecord>(Section::Variables);
+  const auto vpart = r.array<std::uint32_t>(Section::ValuePart);
+  const auto vgrasp = r.array<std::uint32_t>(Section::ValueGrasp);
+  const auto base = r.array<double>(Section::ValueBase);
+  const auto vjoints = r.array<double>(Section::ValueJoints);
+  const auto vopen = r.array<double>(Section::ValueOpening);
+  const auto gpose = r.array<double>(Section::GraspPose);
+  const auto gwidth = r.array<double>(Section::GraspWidth);
+  const std::size_t N = vpart.size();
+  std::vector<std::vector<std::string>> joints(csp.type_count());
+  for (int t = 0; t < csp.type_count(); ++t) joints[t] = split(r.meta("type." + std::to_string(t) + ".joint_names"));
+  std::size_t stride = 0;
+  for (const auto& j : joints) stride = std::max(stride, j.size());
+  if (!r.meta("joint_stride").empty()) stride = std::stoul(r.meta("joint_stride"));
+  auto fail = [&](const std::string& what) {
+    error = r.path() + ": " + what;
+    return false;
+  };
+  if (base.size() != 3 * N || vjoints.size() != N * stride || vopen.size() != N || gwidth.size() * 12 != gpose.size())
+    return fail("value or grasp arrays of inconsistent sizes");
+
+  f = formats::PlanFile{};
+  f.cache = r.path();
+  f.problem = r.meta("problem");
+  f.input_hash = formats::hex64(r.header().input_hash);
+  f.hash_parameters = r.meta("hash_parameters");
+  f.algorithm = algorithm;
+  f.seed = seed;
+  f.status = to_string(res.status);
+  f.reason = res.reason;
+  f.time_to_first_s = res.time_to_first;
+  f.time_to_best_s = res.time_to_best;
+  f.total_s = res.total;
+  f.nodes = res.stats.nodes;
+  f.steps = res.stats.steps;
+  f.termination = res.termination;
+  for (const auto& t : res.threads)
+    f.threads.push_back({t.algorithm, t.termination, t.seconds, t.stats.nodes, t.stats.steps, t.stats.searches,
+                         t.stats.subproblems});
+  for (const auto& imp : res.trace) f.improvements.push_back({imp.seconds, imp.regrasps, imp.transfers, imp.algorithm});
+  if (res.time_to_first < 0 || res.status == PlanStatus::Infeasible || res.status == PlanStatus::NoPlan) return true;
+  const Plan& plan = res.plan;
+  RobotAssignment ra;
+  if (!assign_robots(csp, plan, ra, &error)) return false;
+  f.has_plan = true;
+  f.regrasps = plan.regrasps;
+  for (int i = 0; i < csp.team_size(); ++i) {
+    const RobotId id = robot_id(csp, i);
+    f.robots.push_back({i, id.name, csp.team_type(id.type).name, id.type, id.index});
+  }
+  auto name_of = [&](int robot) { return robot_id(csp, robot).name; };
+  for (int o = 0; o < csp.operation_count(); ++o) {
+    const auto& op = csp.operation(o);
+    formats::PlanOperation po{op.name, o < static_cast<int>(outputs.size()) ? outputs[o] : "", {}};
+    for (int k = 0; k < op.variable_count; ++k) {
+      const int v = op.first_variable + k;
+      const std::size_t g = vars[v].first_value + static_cast<std::uint64_t>(plan.values[v]);
+      const int type = static_cast<int>(csp.variable(v).type[plan.values[v]]);
+      if (g >= N || vpart[g] >= parts.size() || vgrasp[g] >= gwidth.size()) return fail("value beyond the arrays");
+      const std::string name = csp.variable(v).name;
+      formats::PlanInput in;
+      in.input = name.substr(name.find('/') + 1);
+      in.variable = name;
+      in.robot = ra.robot_of[v];
+      in.robot_name = name_of(in.robot);
+      in.robot_type = csp.team_type(type).name;
+      in.value = plan.values[v];
+      in.part = parts[vpart[g]];
+      in.grasp = vgrasp[g];
+      in.grasp_pose = pose12(&gpose[12 * vgrasp[g]]);
+      in.width = gwidth[vgrasp[g]];
+      in.base[0] = base[g];
+      in.base[1] = base[N + g];
+      in.base[2] = base[2 * N + g];
+      for (std::size_t d = 0; d < joints[type].size() && d < stride; ++d)
+        in.joints.emplace_back(joints[type][d], vjoints[g * stride + d]);
+      in.opening = vopen[g];
+      po.inputs.push_back(std::move(in));
+    }
+    f.operations.push_back(std::move(po));
+  }
+  for (const auto& t : plan.transfers) {
+    const int p = csp.variable(t.source).operation, c = csp.variable(t.consumer).operation;
+    const std::size_t g = vars[t.source].first_value + static_cast<std::uint64_t>(plan.values[t.source]);
+    f.transfers.push_back({outputs.at(p), csp.operation(p).name, csp.operation(c).name, csp.variable(t.source).name,
+                           csp.variable(t.consumer).name, parts.at(vpart[g]), ra.robot_of[t.source], vgrasp[g],
+                           name_of(ra.robot_of[t.source])});
+  }
+  for (const auto& c : ra.carries) {
+    formats::PlanCarry pc{c.robot, name_of(c.robot), outputs.at(c.from_operation), csp.operation(c.from_operation).name,
+                          csp.operation(c.to_operation).name, {}};
+    for (int m : c.through) pc.through.push_back(csp.operation(m).name);
+    f.carrying.push_back(std::move(pc));
+  }
+  // Regrasps: the shortest sequence of set-downs in the regrasp graph from a
+  // grasp of the producer's robots to the consumer's grasp.
+  for (int c : csp.transfer_targets()) {
+    bool transferred = false;
+    for (const auto& t : plan.transfers) transferred = transferred || t.consumer == c;
+    if (transferred) continue;
+    const int p = csp.variable(c).producer;
+    formats::PlanRegrasp rg;
+    rg.assembly = outputs.at(p);
+    rg.from_operation = csp.operation(p).name;
+    rg.to_operation = csp.operation(csp.variable(c).operation).name;
+    rg.to_grasp = vgrasp[vars[c].first_value + static_cast<std::uint64_t>(plan.values[c])];
+    rg.robot_after = ra.robot_of[c];
+    const auto graph = RegraspGraphView::find(r, static_cast<std::uint32_t>(p));
+    std::optional<std::vector<RegraspStep>> best;
+    int best_src = -1;
+    if (graph)
+      for (int k = 0; k < csp.operation(p).variable_count; ++k) {
+        const int s = csp.operation(p).first_variable + k;
+        const std::uint32_t from = vgrasp[vars[s].first_value + static_cast<std::uint64_t>(plan.values[s])];
+        auto path = graph->path(from, static_cast<std::uint32_t>(rg.to_grasp));
+        if (path && (!best || path->size() < best->size())) {
+          best = std::move(path);
+          best_src = s;
+        }
+      }
+    if (best) {
+      rg.feasible = true;
+      rg.robot_before = ra.robot_of[best_src];
+      rg.from_grasp = vgrasp[vars[best_src].first_value + static_cast<std::uint64_t>(plan.values[best_src])];
+      for (const auto& st : *best)
+        rg.steps.push_back({st.placement, pose12(graph->placement_pose(st.placement)), st.release_grasp, st.pick_grasp});
+    } else {
+      rg.reason = graph ? "the regrasp graph joins none of the producer's grasps to the consumer's grasp"
+                        : "the cache holds no regrasp graph for this assembly";
+    }
+    f.regrasp_steps.push_back(std::move(rg));
+  }
+  return true;
+}
+
+}  // namespace teamgrasp::planner

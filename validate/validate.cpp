@@ -1,0 +1,361 @@
+#include "validate/validate.hpp"
+
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include "formats/input_hash.hpp"
+#include "precompute/collision.hpp"
+#include "precompute/kinematics.hpp"
+
+namespace teamgrasp::validate {
+
+namespace {
+
+using formats::Pose;
+using Obj = std::unique_ptr<fcl::CollisionObjectd>;
+
+std::shared_ptr<fcl::CollisionGeometryd> geometry(const formats::Shape& s, double shrink) {
+  switch (s.kind) {
+    case formats::Shape::Kind::Box:
+      return std::make_shared<fcl::Boxd>(std::max(1e-6, s.size.x() - 2 * shrink), std::max(1e-6, s.size.y() - 2 * shrink),
+                                         std::max(1e-6, s.size.z() - 2 * shrink));
+    case formats::Shape::Kind::Cylinder:
+      return std::make_shared<fcl::Cylinderd>(std::max(1e-6, s.radius - shrink), std::max(1e-6, s.length - 2 * shrink));
+    case formats::Shape::Kind::Sphere: return std::make_shared<fcl::Sphered>(std::max(1e-6, s.radius - shrink));
+    case formats::Shape::Kind::Mesh: {
+      auto m = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      m->beginModel();
+      for (const auto& t : s.mesh->triangles)
+        m->addTriangle(s.mesh->vertices[t[0]], s.mesh->vertices[t[1]], s.mesh->vertices[t[2]]);
+      m->endModel();
+      return m;
+    }
+  }
+  return nullptr;
+}
+
+Obj object(const formats::Shape& s, const Pose& world, double shrink = 0) {
+  return std::make_unique<fcl::CollisionObjectd>(geometry(s, shrink), fcl::Transform3d((world * s.pose).matrix()));
+}
+
+bool collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  fcl::CollisionRequestd req;
+  fcl::CollisionResultd res;
+  fcl::collide(&a, &b, req, res);
+  return res.isCollision();
+}
+
+std::string fmt_pose(const Pose& p) {
+  const auto v = formats::xyzrpy_from_pose(p);
+  std::ostringstream os;
+  os.precision(17);
+  os << "[" << v[0] << ", " << v[1] << ", " << v[2] << ", " << v[3] << ", " << v[4] << ", " << v[5] << "]";
+  return os.str();
+}
+
+// Per robot type: its kinematics, shapes (in RobotShapes order) and the
+// self-collision policy.
+struct TypeGeometry {
+  const formats::RobotModel* robot = nullptr;
+  std::unique_ptr<precompute::ArmKinematics> fk;
+  precompute::RobotShapes shapes;
+  std::vector<std::pair<int, const formats::Shape*>> rshape;
+};
+
+}  // namespace
+
+Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, const Options& a) {
+  Report rep;
+  std::vector<std::string>& violations = rep.violations;
+  std::size_t& checks = rep.checks;
+  auto violate = [&](const std::string& s) { violations.push_back(s); };
+  auto team_name = [&](int r) -> std::string {
+    for (const auto& t : pb.types)
+      if (r >= t.first_index && r < t.first_index + t.count) return t.name + "_" + std::to_string(r - t.first_index);
+    return "robot " + std::to_string(r);
+  };
+  auto type_of = [&](int r) {
+    for (std::size_t t = 0; t < pb.types.size(); ++t)
+      if (r >= pb.types[t].first_index && r < pb.types[t].first_index + pb.types[t].count) return static_cast<int>(t);
+    return -1;
+  };
+
+  if (!plan.has_plan) {
+    violate("the plan holds no assignment (status " + plan.status + ")");
+  } else {
+    // The plan must come from this problem.
+    const std::string hash = formats::hex64(formats::input_hash(pb, plan.hash_parameters));
+    ++checks;
+    if (hash != plan.input_hash)
+      violate("input hash " + plan.input_hash + " of the plan does not match the problem's " + hash +
+              " (the problem, robot or meshes changed since the cache was made)");
+    // The plan's team is the problem's.
+    ++checks;
+    if (static_cast<int>(plan.robots.size()) != pb.robot_count)
+      violate("the plan's team has " + std::to_string(plan.robots.size()) + " robots, the problem's " +
+              std::to_string(pb.robot_count));
+    for (const auto& r : plan.robots) {
+      ++checks;
+      const int t = type_of(r.robot);
+      if (t < 0 || pb.types[t].name != r.type || r.name != team_name(r.robot))
+        violate("robot " + std::to_string(r.robot) + " (\"" + r.name + "\", type \"" + r.type +
+                "\") is not that robot of the problem's team (" + (t < 0 ? std::string("outside the team") : team_name(r.robot)) + ")");
+    }
+    std::vector<TypeGeometry> geo(pb.types.size());
+    for (std::size_t t = 0; t < pb.types.size(); ++t) {
+      geo[t].robot = &pb.types[t].model;
+      geo[t].fk = std::make_unique<precompute::ArmKinematics>(pb.types[t].model);
+      geo[t].shapes = precompute::make_robot_shapes(pb.types[t].model);
+      for (std::size_t l = 0; l < pb.types[t].model.links.size(); ++l)
+        for (const auto& s : pb.types[t].model.links[l].collisions) geo[t].rshape.emplace_back(static_cast<int>(l), &s);
+    }
+    if (plan.operations.size() != pb.operations.size())
+      violate("the plan has " + std::to_string(plan.operations.size()) + " operations, the problem " +
+              std::to_string(pb.operations.size()));
+    const formats::Shape floor = formats::Shape::box({1e3, 1e3, 1}, formats::pose_from_xyzrpy({0, 0, -0.5, 0, 0, 0}));
+    const Obj floor_obj = object(floor, Pose::Identity());
+    std::vector<Obj> env_objs;
+    for (const auto& b : pb.environment.boxes) env_objs.push_back(object(b, Pose::Identity()));
+    // The OctoMap file's occupied voxels, tested as FCL boxes (the file is
+    // read again; the precompute's occupancy tree is not used).
+    std::unique_ptr<octomap::OcTree> octree;
+    if (!pb.environment.octomap_path.empty()) octree = precompute::read_octomap(pb.environment.octomap_path);
+    auto hits_octree = [&](fcl::CollisionObjectd& obj) {
+      if (!octree) return false;
+      obj.computeAABB();
+      const auto& box = obj.getAABB();
+      const octomap::point3d lo(box.min_.x(), box.min_.y(), box.min_.z()), hi(box.max_.x(), box.max_.y(), box.max_.z());
+      for (auto it = octree->begin_leafs_bbx(lo, hi), end = octree->end_leafs_bbx(); it != end; ++it) {
+        if (!octree->isNodeOccupied(*it)) continue;
+        const double s = it.getSize();
+        const auto c = it.getCoordinate();
+        const Obj voxel = object(formats::Shape::box({s, s, s}, formats::pose_from_xyzrpy({c.x(), c.y(), c.z(), 0, 0, 0})),
+                                 Pose::Identity());
+        if (collide(obj, *voxel)) return true;
+      }
+      return false;
+    };
+    // (robot, part, grasp) per variable, for the transfer checks; the robots
+    // of each operation.
+    std::map<std::string, std::tuple<int, std::string, long long>> held;
+    std::map<std::string, int> op_index;
+    std::vector<std::map<int, std::string>> robots_at(pb.operations.size());
+    for (std::size_t o = 0; o < pb.operations.size(); ++o) op_index[pb.operations[o].name] = static_cast<int>(o);
+    for (std::size_t o = 0; o < pb.operations.size() && o < plan.operations.size(); ++o) {
+      const auto& op = pb.operations[o];
+      const auto& inputs = plan.operations[o].inputs;
+      ++checks;
+      if (plan.operations[o].name != op.name) violate("operation " + std::to_string(o) + " of the plan is \"" +
+                                                      plan.operations[o].name + "\", the problem's is \"" + op.name + "\"");
+      if (inputs.size() != op.inputs.size()) {
+        violate(op.name + ": the plan has " + std::to_string(inputs.size()) + " inputs, the problem " +
+                std::to_string(op.inputs.size()));
+        continue;
+      }
+      std::vector<std::vector<Obj>> robot_objs(inputs.size());
+      std::vector<int> input_type(inputs.size(), -1);
+      for (std::size_t k = 0; k < inputs.size(); ++k) {
+        const auto& in = inputs[k];
+        const std::string where = op.name + "/" + op.inputs[k];
+        ++checks;
+        const int type = type_of(in.robot);
+        if (type < 0) {
+          violate(where + ": robot index " + std::to_string(in.robot) + " outside the team");
+          continue;
+        }
+        ++checks;
+        if (robots_at[o].count(in.robot))
+          violate(op.name + ": robot " + team_name(in.robot) + " holds two inputs (" + robots_at[o][in.robot] + " and " +
+                  op.inputs[k] + ")");
+        robots_at[o][in.robot] = op.inputs[k];
+        ++checks;
+        if (in.robot_type != pb.types[type].name || (!in.robot_name.empty() && in.robot_name != team_name(in.robot)))
+          violate(where + ": the plan says robot \"" + in.robot_name + "\" of type \"" + in.robot_type +
+                  "\", but team index " + std::to_string(in.robot) + " is " + team_name(in.robot) + " of type \"" +
+                  pb.types[type].name + "\"");
+        ++checks;
+        if (!pb.type_can_hold(type, static_cast<int>(o), static_cast<int>(k))) {
+          std::ostringstream os;
+          os << where << ": the input weighs " << pb.input_mass(static_cast<int>(o), static_cast<int>(k))
+             << " kg, over the payload of " << team_name(in.robot) << " (type \"" << pb.types[type].name << "\", "
+             << *pb.types[type].payload << " kg)";
+          violate(os.str());
+        }
+        input_type[k] = type;
+        const auto& robot = *geo[type].robot;
+        const auto& shapes = geo[type].shapes;
+        const auto& rshape = geo[type].rshape;
+        const int part = pb.find_part(in.part);
+        Pose part_world = Pose::Identity();
+        bool in_input = false;
+        for (const auto& pp : pb.input_parts(static_cast<int>(o), static_cast<int>(k)))
+          if (pp.part == part) {
+            part_world = op.pose * pp.pose;
+            in_input = true;
+          }
+        ++checks;
+        if (!in_input) {
+          violate(where + ": grasps part \"" + in.part + "\", which is not part of this input");
+          continue;
+        }
+        held[in.variable] = {in.robot, in.part, in.grasp};
+        std::vector<double> q(robot.dof());
+        bool joints_ok = true;
+        for (int d = 0; d < robot.dof(); ++d) {
+          const auto& name = robot.joints[robot.arm_joints[d]].name;
+          auto it = std::find_if(in.joints.begin(), in.joints.end(), [&](const auto& j) { return j.first == name; });
+          if (it == in.joints.end()) {
+            violate(where + ": no value for joint \"" + name + "\" of type \"" + pb.types[type].name + "\"");
+            joints_ok = false;
+          } else {
+            q[d] = it->second;
+          }
+        }
+        if (!joints_ok) continue;
+        const double x = in.base[0], y = in.base[1], yaw = in.base[2];
+        // Reaches the grasp.
+        const Pose target = part_world * in.grasp_pose, got = geo[type].fk->tool_in_world(x, y, yaw, q.data());
+        const double pe = (target.translation() - got.translation()).norm();
+        const double re = Eigen::AngleAxisd(target.linear().transpose() * got.linear()).angle();
+        ++checks;
+        if (pe > a.position_tolerance || re > a.rotation_tolerance)
+          violate(where + ": the tool is " + std::to_string(pe) + " m / " + std::to_string(re) + " rad from its grasp; target " +
+                  fmt_pose(target) + ", reached " + fmt_pose(got));
+        ++checks;
+        if (!robot.within_limits(q.data(), 1e-9)) violate(where + ": joints outside their limits");
+        ++checks;
+        if (in.opening < robot.opening_min - 1e-9 || in.opening > robot.opening_max + 1e-9)
+          violate(where + ": gripper opening " + std::to_string(in.opening) + " outside the range of type \"" +
+                  pb.types[type].name + "\"");
+        // Geometry of this robot.
+        const auto T = precompute::link_poses(robot, x, y, yaw, q.data(), in.opening);
+        for (const auto& [l, s] : rshape) robot_objs[k].push_back(object(*s, T[l]));
+        // Self-collision (the pairs the robot model checks).
+        for (const auto& [i, j] : shapes.self_pairs) {
+          ++checks;
+          if (collide(*robot_objs[k][i], *robot_objs[k][j]))
+            violate(where + ": self-collision between " + robot.links[rshape[i].first].name + " and " +
+                    robot.links[rshape[j].first].name);
+        }
+        // Parts of the operation; the fingers may touch the grasped part within the pad tolerance.
+        for (const auto& pp : pb.output_parts(static_cast<int>(o)))
+          for (const auto& s : pb.parts[pp.part].shapes) {
+            const Obj po = object(s, op.pose * pp.pose);
+            for (std::size_t i = 0; i < rshape.size(); ++i) {
+              ++checks;
+              const bool finger = shapes.is_finger[i] && pp.part == part;
+              const bool hit = finger ? collide(*object(*rshape[i].second, T[rshape[i].first], a.pad_tolerance), *po)
+                                      : collide(*robot_objs[k][i], *po);
+              if (hit)
+                violate(where + ": " + robot.links[rshape[i].first].name + " collides with part \"" +
+                        pb.parts[pp.part].name + "\"" + (finger ? " beyond the finger pads" : ""));
+            }
+          }
+        // Environment: the floor (links not rigid with the base) and boxes.
+        for (std::size_t i = 0; i < rshape.size(); ++i) {
+          ++checks;
+          if (pb.environment.floor && !shapes.on_base[i] && collide(*robot_objs[k][i], *floor_obj))
+            violate(where + ": " + robot.links[rshape[i].first].name + " touches the floor");
+          for (const auto& e : env_objs)
+            if (collide(*robot_objs[k][i], *e)) violate(where + ": " + robot.links[rshape[i].first].name + " hits an obstacle");
+          if (hits_octree(*robot_objs[k][i]))
+            violate(where + ": " + robot.links[rshape[i].first].name + " hits an obstacle of the OctoMap");
+        }
+      }
+      // Robot against robot.
+      for (std::size_t k1 = 0; k1 < inputs.size(); ++k1)
+        for (std::size_t k2 = k1 + 1; k2 < inputs.size(); ++k2) {
+          if (input_type[k1] < 0 || input_type[k2] < 0) continue;
+          const auto& g1 = geo[input_type[k1]];
+          const auto& g2 = geo[input_type[k2]];
+          bool hit = false;
+          for (std::size_t i = 0; i < robot_objs[k1].size() && !hit; ++i)
+            for (std::size_t j = 0; j < robot_objs[k2].size() && !hit; ++j) {
+              ++checks;
+              hit = collide(*robot_objs[k1][i], *robot_objs[k2][j]);
+              if (hit)
+                violate(op.name + ": the robots of " + op.inputs[k1] + " and " + op.inputs[k2] + " collide (" +
+                        g1.robot->links[g1.rshape[i].first].name + " / " + g2.robot->links[g2.rshape[j].first].name + ")");
+            }
+        }
+    }
+    // Transfers keep part, grasp, robot and type; a carrying robot takes part
+    // in no operation between its producer and its consumer.
+    std::set<std::tuple<int, std::string, std::string>> carries;  // (robot, from, to) the transfers imply
+    for (const auto& t : plan.transfers) {
+      ++checks;
+      if (!held.count(t.source) || !held.count(t.consumer)) {
+        violate("transfer " + t.source + " -> " + t.consumer + ": unknown variable");
+        continue;
+      }
+      const auto& [r1, p1, g1] = held[t.source];
+      const auto& [r2, p2, g2] = held[t.consumer];
+      if (p1 != p2 || g1 != g2)
+        violate("transfer " + t.source + " -> " + t.consumer + ": the grasp changes (" + p1 + "#" + std::to_string(g1) +
+                " vs " + p2 + "#" + std::to_string(g2) + ")");
+      if (r1 != r2)
+        violate("transfer " + t.source + " -> " + t.consumer + ": the robot changes (" + team_name(r1) + " vs " +
+                team_name(r2) + ")");
+      if (type_of(r1) != type_of(r2))
+        violate("transfer " + t.source + " -> " + t.consumer + ": the robot type changes");
+      const auto fo = op_index.find(t.from_operation), to = op_index.find(t.to_operation);
+      const std::string src_op = t.source.substr(0, t.source.find('/')), dst_op = t.consumer.substr(0, t.consumer.find('/'));
+      ++checks;
+      if (fo == op_index.end() || to == op_index.end() || src_op != t.from_operation || dst_op != t.to_operation) {
+        violate("transfer " + t.source + " -> " + t.consumer + ": from/to operations do not match its variables");
+        continue;
+      }
+      // The consumer must consume the producer's output.
+      bool feeds = false;
+      for (const auto& tr : pb.transfers)
+        feeds = feeds || (tr.producer == fo->second && tr.consumer == to->second &&
+                          pb.operations[tr.consumer].name + "/" + pb.operations[tr.consumer].inputs[tr.consumer_input] == t.consumer);
+      ++checks;
+      if (!feeds) violate("transfer " + t.source + " -> " + t.consumer + ": that input is not the output of " + t.from_operation);
+      for (int o = fo->second + 1; o < to->second; ++o) {
+        ++checks;
+        auto it = robots_at[o].find(r1);
+        if (it != robots_at[o].end())
+          violate("robot " + team_name(r1) + " carries " + t.assembly + " from " + t.from_operation + " to " +
+                  t.to_operation + " but holds " + it->second + " in " + pb.operations[o].name + " between them");
+      }
+      carries.insert({r1, t.from_operation, t.to_operation});
+    }
+    // The carrying list states what the transfers imply.
+    std::set<std::tuple<int, std::string, std::string>> listed;
+    for (const auto& c : plan.carrying) {
+      listed.insert({c.robot, c.from_operation, c.to_operation});
+      ++checks;
+      if (!carries.count({c.robot, c.from_operation, c.to_operation}))
+        violate("carrying: " + team_name(c.robot) + " from " + c.from_operation + " to " + c.to_operation +
+                " is not a transfer of the plan");
+    }
+    for (const auto& c : carries) {
+      ++checks;
+      if (!listed.count(c))
+        violate("carrying: the plan does not say that " + team_name(std::get<0>(c)) + " holds its assembly from " +
+                std::get<1>(c) + " to " + std::get<2>(c));
+    }
+    ++checks;
+    if (plan.regrasps != static_cast<int>(pb.transfers.size() - plan.transfers.size()))
+      violate("the plan counts " + std::to_string(plan.regrasps) + " regrasps, its transfers leave " +
+              std::to_string(pb.transfers.size() - plan.transfers.size()));
+  }
+  std::size_t real = 0;
+  for (const auto& v : violations) real += v.rfind("note:", 0) != 0;
+  rep.valid = real == 0;
+  return rep;
+}
+
+}  // namespace teamgrasp::validate
