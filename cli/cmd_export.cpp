@@ -2,7 +2,8 @@
 // solver. Writes DIR/teamgrasp.mzn (the model, specific to the cache's
 // variables and tables) and DIR/teamgrasp.dzn (the data: allowed value pairs
 // per collision table and grasp keys per variable); the objective is the
-// number of regrasps.
+// number of regrasps. The team is part of the model: robot types per value
+// and, per operation and type, inputs plus carriers within the count.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,38 @@ std::uint64_t export_minizinc(const planner::Csp& csp, const std::string& dir) {
     for (std::size_t i = 0; i < opts.size(); ++i)
       mzn << "constraint t[" << k + 1 << "] = " << i + 1 << " -> G" << opts[i].source + 1 << "[x[" << opts[i].source + 1
           << "]] = G" << c + 1 << "[x[" << c + 1 << "]];\n";
+  }
+  // The team: the robot type of every value; at every operation, per type,
+  // its inputs of that type plus the carriers of that type passing through
+  // (a kept transfer into a later operation, its source's type) fit the count.
+  mzn << "% Team: " << csp.type_count() << " robot type(s); Y<v> = the type (1-based) of each value of variable v.\n";
+  mzn << "int: NT = " << csp.type_count() << ";\narray[1..NT] of int: team;\n";
+  dzn << "team = [";
+  for (int t = 0; t < csp.type_count(); ++t) dzn << (t ? ", " : "") << csp.team_type(t).count;
+  dzn << "];  % ";
+  for (int t = 0; t < csp.type_count(); ++t) dzn << (t ? ", " : "") << csp.team_type(t).name;
+  dzn << "\n";
+  for (int v = 0; v < V; ++v) {
+    mzn << "array[int] of int: Y" << v + 1 << ";\n";
+    dzn << "Y" << v + 1 << " = [";
+    for (std::uint32_t i = 0; i < csp.variable(v).size; ++i) dzn << (i ? "," : "") << csp.variable(v).type[i] + 1;
+    dzn << "];\n";
+  }
+  std::vector<int> target_index(V, -1);
+  for (std::size_t k = 0; k < targets.size(); ++k) target_index[targets[k]] = static_cast<int>(k);
+  for (int o = 0; o < csp.operation_count(); ++o) {
+    mzn << "constraint forall(r in 1..NT)(0";
+    for (int k = 0; k < csp.operation(o).variable_count; ++k) {
+      const int v = csp.operation(o).first_variable + k;
+      mzn << " + bool2int(Y" << v + 1 << "[x[" << v + 1 << "]] = r)";
+    }
+    for (int c : csp.spanning(o)) {
+      const auto opts = csp.transfer_options(c);
+      for (std::size_t i = 0; i < opts.size(); ++i)
+        mzn << " + bool2int(t[" << target_index[c] + 1 << "] = " << i + 1 << " /\\ Y" << opts[i].source + 1 << "[x["
+            << opts[i].source + 1 << "]] = r)";
+    }
+    mzn << " <= team[r]);  % robots at " << csp.operation(o).name << "\n";
   }
   mzn << "var int: regrasps = sum(k in index_set(t))(bool2int(t[k] = 0));\n";
   mzn << "solve minimize regrasps;\n";

@@ -61,6 +61,9 @@ target_link_libraries(test_solvers PRIVATE teamgrasp_planner)
 teamgrasp_test(test_team planner/test_team.cpp)
 target_link_libraries(test_team PRIVATE teamgrasp_planner)
 
+teamgrasp_test(test_validate validate/test_validate.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_validate PRIVATE teamgrasp_validate)
+
 teamgrasp_test(test_bitset planner/test_bitset.cpp)
 target_link_libraries(test_bitset PRIVATE teamgrasp_planner)
 

@@ -23,7 +23,7 @@ struct ScalingArgs {
   std::string out;
   std::vector<int> sizes{3, 5, 10, 20, 50, 100};
   double cap = 60;
-  bool trees = true;
+  bool trees = true, chains = true;
 };
 
 int run_paper(const PaperArgs& a);

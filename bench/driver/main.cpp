@@ -33,11 +33,14 @@ int main(int argc, char** argv) {
   sc->add_option("--cap", scaling.cap, "seconds per planning run")->capture_default_str();
   bool chains_only = false;
   sc->add_flag("--chains-only", chains_only, "skip the trees");
+  bool trees_only = false;
+  sc->add_flag("--trees-only", trees_only, "skip the chains");
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out);
     paper.out = blocks.out = scaling.out = out;
     scaling.trees = !chains_only;
+    scaling.chains = !trees_only;
     if (app.got_subcommand("paper")) return run_paper(paper);
     if (app.got_subcommand("ik")) return run_ik(blocks);
     if (app.got_subcommand("collision")) return run_collision(blocks);

@@ -6,8 +6,12 @@
 
 #include "bench.hpp"
 #include "formats/cache.hpp"
+#include "formats/plan.hpp"
+#include "formats/problem.hpp"
 #include "planner/csp.hpp"
+#include "planner/plan_file.hpp"
 #include "planner/solver.hpp"
+#include "validate/validate.hpp"
 
 namespace teamgrasp::bench {
 
@@ -104,6 +108,7 @@ int run_scaling(const ScalingArgs& a) {
               "exact: proven optimum / regr", "portfolio: optimum / regr", "naive: total / regr");
   for (const bool tree : {false, true}) {
     if (tree && !a.trees) continue;
+    if (!tree && !a.chains) continue;
     for (int n : a.sizes) {
       const std::string name = std::string(tree ? "tree" : "chain") + "-" + std::to_string(n);
       const std::string dir = a.out + "/scaling/" + name;
@@ -124,6 +129,7 @@ int run_scaling(const ScalingArgs& a) {
       }
       const auto reader = formats::CacheReader::open(dir + "/cache.tgc");
       const auto csp = planner::Csp::from_cache(reader);
+      const formats::Problem problem = formats::load_problem(dir + "/problem.json");
       row["variables"] = csp.variable_count();
       row["transfers_possible"] = csp.transfer_targets().size();
       std::string cells[4];
@@ -135,18 +141,39 @@ int run_scaling(const ScalingArgs& a) {
         const auto r = planner::plan(csp, alg, opt);
         const bool capped = r.total >= 0.99 * a.cap && r.status != planner::PlanStatus::Optimal;
         const int regr = r.time_to_first >= 0 ? r.plan.regrasps : -1;
+        // The plan file, written and re-checked from geometry and the team.
+        formats::PlanFile file;
+        std::string error;
+        bool valid = false;
+        nlohmann::json violations = nlohmann::json::array();
+        if (!planner::make_plan_file(reader, csp, r, alg, 1, file, error)) {
+          violations.push_back("internal error: " + error);
+        } else {
+          formats::write_plan(dir + "/plan-" + alg + ".json", file);
+          if (file.has_plan) {
+            const auto rep = validate::validate_plan(problem, file);
+            valid = rep.valid;
+            for (std::size_t k = 0; k < rep.violations.size() && k < 5; ++k) violations.push_back(rep.violations[k]);
+          }
+        }
         row[alg] = {{"status", planner::to_string(r.status)},
                     {"capped", capped},
                     {"time_to_all_regrasps_s", r.time_to_first},
                     {"time_to_best_s", r.time_to_best},
                     {"total_s", r.total},
-                    {"regrasps", regr}};
-        char buf[96];
+                    {"regrasps", regr},
+                    {"termination", r.termination},
+                    {"plan_written", file.has_plan},
+                    {"valid", valid},
+                    {"violations", violations}};
+        char buf[128];
         const std::string total = capped ? ">= " + std::to_string(static_cast<int>(a.cap)) + " s (cap)" : "";
         if (alg == "anytime")
-          std::snprintf(buf, sizeof buf, "%.4f / %.4f / %d%s", r.time_to_first, r.time_to_best, regr, capped ? " (capped)" : "");
+          std::snprintf(buf, sizeof buf, "%.4f / %.4f / %d%s%s", r.time_to_first, r.time_to_best, regr, capped ? " (capped)" : "",
+                        file.has_plan && !valid ? " INVALID" : "");
         else
-          std::snprintf(buf, sizeof buf, "%s / %d", capped ? total.c_str() : (std::to_string(r.total) + " s").c_str(), regr);
+          std::snprintf(buf, sizeof buf, "%s / %d%s", capped ? total.c_str() : (std::to_string(r.total) + " s").c_str(), regr,
+                        file.has_plan && !valid ? " INVALID" : "");
         cells[c++] = buf;
         const std::string key = alg;
         auto& s = series[key];
