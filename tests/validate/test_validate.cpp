@@ -4,7 +4,10 @@
 // library and through the CLI.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "formats/plan.hpp"
 #include "formats/problem.hpp"
@@ -243,6 +246,24 @@ TEST(Validate, OldPlanVersionIsRefusedWithAHint) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("/version"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("plan again"), std::string::npos) << r.output;
+}
+
+TEST(Export, MiniZincCarriesTheTeam) {
+  const Tree t = make_tree(3);
+  const std::string dir = t.dir + "/mzn";
+  const auto r = run_cli("export --minizinc " + t.cache + " " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir + "/teamgrasp.mzn");
+  const std::string model((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(model.find("<= team[r]);  % robots at join_B"), std::string::npos);
+  // A's carrier counts at join_B only when A's transfer is kept.
+  EXPECT_NE(model.find("bool2int(t[1] = 1 /\\ Y1[x[1]] = r)"), std::string::npos) << model.substr(0, 2000);
+  if (std::system("command -v minizinc > /dev/null 2>&1") != 0) GTEST_SKIP() << "minizinc is not installed";
+  const std::string out = t.dir + "/mzn.out";
+  ASSERT_EQ(std::system(("minizinc --solver gecode " + dir + "/teamgrasp.mzn " + dir + "/teamgrasp.dzn > " + out + " 2>&1").c_str()), 0);
+  std::ifstream res(out);
+  const std::string text((std::istreambuf_iterator<char>(res)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("regrasps=1"), std::string::npos) << text;
 }
 
 TEST(Chair, SingleTypeOptimumUnchanged) {
