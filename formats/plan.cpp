@@ -33,6 +33,14 @@ Pose read_pose_json(const JsonReader& r) {
 
 std::string str(const JsonReader& r, const char* key) { return r.at(key).as_string(); }
 
+// An integer that must fit an int (robot indices, counts): a larger value is
+// an error, never truncated.
+int small_int(const JsonReader& r) {
+  const std::int64_t v = r.as_int();
+  if (v < -(std::int64_t{1} << 30) || v > (std::int64_t{1} << 30)) r.fail("integer out of range: " + r.quoted());
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
 std::string plan_to_json(const PlanFile& p) {
@@ -125,12 +133,12 @@ PlanFile read_plan(const std::string& path) {
   p.seed = static_cast<std::uint64_t>(root.at("seed").as_int());
   p.has_plan = root.has("operations");
   if (!p.has_plan) return p;
-  p.regrasps = static_cast<int>(root.at("regrasps").as_int());
+  p.regrasps = small_int(root.at("regrasps"));
   const JsonReader robots = root.at("robots");
   for (std::size_t i = 0; i < robots.array_size(); ++i) {
     const JsonReader jr = robots.at(i);
-    p.robots.push_back({static_cast<int>(jr.at("robot").as_int()), str(jr, "name"), str(jr, "type"),
-                        static_cast<int>(jr.at("type_index").as_int()), static_cast<int>(jr.at("index").as_int())});
+    p.robots.push_back({small_int(jr.at("robot")), str(jr, "name"), str(jr, "type"),
+                        small_int(jr.at("type_index")), small_int(jr.at("index"))});
   }
   const JsonReader ops = root.at("operations");
   for (std::size_t o = 0; o < ops.array_size(); ++o) {
@@ -144,7 +152,7 @@ PlanFile read_plan(const std::string& path) {
       PlanInput in;
       in.input = str(ji, "input");
       in.variable = str(ji, "variable");
-      in.robot = static_cast<int>(ji.at("robot").as_int());
+      in.robot = small_int(ji.at("robot"));
       in.robot_name = str(ji, "robot_name");
       in.robot_type = str(ji, "robot_type");
       in.value = ji.at("value").as_int();
@@ -165,13 +173,13 @@ PlanFile read_plan(const std::string& path) {
   for (std::size_t t = 0; t < trs.array_size(); ++t) {
     const JsonReader jt = trs.at(t);
     p.transfers.push_back({str(jt, "assembly"), str(jt, "from_operation"), str(jt, "to_operation"), str(jt, "source"),
-                           str(jt, "consumer"), str(jt, "part"), static_cast<int>(jt.at("robot").as_int()),
+                           str(jt, "consumer"), str(jt, "part"), small_int(jt.at("robot")),
                            jt.at("grasp").as_int(), str(jt, "robot_name")});
   }
   const JsonReader car = root.at("carrying");
   for (std::size_t c = 0; c < car.array_size(); ++c) {
     const JsonReader jc = car.at(c);
-    PlanCarry pc{static_cast<int>(jc.at("robot").as_int()), str(jc, "robot_name"), str(jc, "assembly"),
+    PlanCarry pc{small_int(jc.at("robot")), str(jc, "robot_name"), str(jc, "assembly"),
                  str(jc, "from_operation"), str(jc, "to_operation"), {}};
     const JsonReader th = jc.at("through");
     for (std::size_t k = 0; k < th.array_size(); ++k) pc.through.push_back(th.at(k).as_string());

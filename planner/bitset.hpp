@@ -43,6 +43,12 @@ class Bitset {
   bool and_with(const Bitset& other) { return and_with(other.words()); }
   /// this &= ~other (same size). Returns whether any bit remains set.
   bool and_not_with(const Bitset& other);
+  /// Whether this and other (same size) share a set bit.
+  bool intersects(const Bitset& other) const {
+    for (std::size_t w = 0; w < words_.size(); ++w)
+      if (words_[w] & other.words_[w]) return true;
+    return false;
+  }
   /// this |= other (same size).
   void or_with(const Bitset& other);
   /// Clears every bit outside [first, last). Returns whether any bit remains set.

@@ -69,7 +69,7 @@ class Complete {
   }
 
   SearchStatus run(Assignment& out) {
-    if (initially_empty_) return SearchStatus::Infeasible;
+    if (initially_empty_ || !pigeonholes_fit()) return SearchStatus::Infeasible;
     for (const auto& d : dom_)
       if (d.none()) return SearchStatus::Infeasible;
     const SearchStatus s = dfs(0);
@@ -99,7 +99,7 @@ class Complete {
       }
       if (!any) return false;
     }
-    if (!member_of_[x].empty()) {
+    if (!groups_.empty()) {
       const int T = csp_.type_count();
       const int t = static_cast<int>(csp_.variable(gx).type[i]);
       for (int g : member_of_[x]) {
@@ -109,6 +109,36 @@ class Complete {
           for (int m : groups_[g].members)
             if (value_[m] < 0 && !dom_[m].and_not_with(csp_.type_mask(vars_[m], t))) return false;
       }
+      if (!pigeonholes_fit()) return false;
+    }
+    return true;
+  }
+
+  // Per group and type: the robots already used plus the unassigned members
+  // that can only take that type must fit the cap (and, over all types, the
+  // unassigned members must fit what is left).
+  bool pigeonholes_fit() const {
+    const int T = csp_.type_count();
+    std::vector<int> only(T);
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      int left = 0, open = 0;
+      std::fill(only.begin(), only.end(), 0);
+      for (int t = 0; t < T; ++t) left += std::max(0, groups_[g].cap[t] - used_[g * T + t]);
+      for (int m : groups_[g].members) {
+        if (value_[m] >= 0) continue;
+        ++open;
+        if (T == 1) continue;
+        int kind = -1, kinds = 0;
+        for (int t = 0; t < T && kinds < 2; ++t)
+          if (dom_[m].intersects(csp_.type_mask(vars_[m], t))) {
+            kind = t;
+            ++kinds;
+          }
+        if (kinds == 1) ++only[kind];
+      }
+      if (open > left) return false;
+      for (int t = 0; t < T; ++t)
+        if (used_[g * T + t] + only[t] > groups_[g].cap[t]) return false;
     }
     return true;
   }

@@ -77,8 +77,9 @@ bool min_conflicts(const Csp& csp, const std::vector<TransferConstraint>& T, Ass
   std::mt19937_64 rng(seed);
   const Assignment start = a;
   std::vector<int> conflicted;
-  // Bit-sliced conflict counters (4 planes: up to 15 conflicts per value).
-  std::vector<std::uint64_t> c0, c1, c2, c3, inc;
+  // Bit-sliced conflict counters (4 planes and a saturation plane: counts
+  // up to 15, then 15 for anything more).
+  std::vector<std::uint64_t> c0, c1, c2, c3, sat, inc;
   std::uint64_t steps = 0;
   if (stats) ++stats->searches;
   auto add = [&](std::size_t W) {
@@ -89,7 +90,8 @@ bool min_conflicts(const Csp& csp, const std::vector<TransferConstraint>& T, Ass
       c1[w] ^= k1;
       const std::uint64_t k3 = c2[w] & k2;
       c2[w] ^= k2;
-      c3[w] |= k3;  // saturates at 8+
+      sat[w] |= c3[w] & k3;  // past 15
+      c3[w] ^= k3;
     }
   };
   for (int attempt = 0; attempt <= opt.restarts; ++attempt) {
@@ -123,6 +125,7 @@ bool min_conflicts(const Csp& csp, const std::vector<TransferConstraint>& T, Ass
       c1.assign(W, 0);
       c2.assign(W, 0);
       c3.assign(W, 0);
+      sat.assign(W, 0);
       inc.resize(W);
       for (const auto& nb : nbrs[v]) {
         // inc = values of v that violate the constraint with nb's current value.
@@ -149,7 +152,7 @@ bool min_conflicts(const Csp& csp, const std::vector<TransferConstraint>& T, Ass
       for (int g : groups_of[v])
         for (int t = 0; t < NT; ++t) {
           const int with_v = used[static_cast<std::size_t>(g) * NT + t] + (t == cur ? 0 : 1);
-          const int excess = std::min(with_v - groups[g].cap[t], 8);
+          const int excess = std::min(with_v - groups[g].cap[t], 16);
           if (excess <= 0) continue;
           const auto* m = csp.type_mask(v, t).words();
           for (std::size_t w = 0; w < W; ++w) inc[w] = m[w];
@@ -158,7 +161,13 @@ bool min_conflicts(const Csp& csp, const std::vector<TransferConstraint>& T, Ass
       if (n % 64) {
         const std::uint64_t valid = (std::uint64_t{1} << (n % 64)) - 1;
         // Padding values count as maximal conflicts.
-        c3[W - 1] |= ~valid;
+        sat[W - 1] |= ~valid;
+      }
+      for (std::size_t w = 0; w < W; ++w) {
+        c0[w] |= sat[w];
+        c1[w] |= sat[w];
+        c2[w] |= sat[w];
+        c3[w] |= sat[w];
       }
       // The values with the fewest conflicts, ties at random.
       std::size_t zero = 0;

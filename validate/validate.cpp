@@ -292,9 +292,15 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
     }
     // Transfers keep part, grasp, robot and type; a carrying robot takes part
     // in no operation between its producer and its consumer.
-    std::set<std::tuple<int, std::string, std::string>> carries;  // (robot, from, to) the transfers imply
+    using Carry = std::tuple<int, std::string, std::string, std::string, std::vector<std::string>>;  // robot, assembly, from, to, through
+    std::vector<Carry> carries;  // what the transfers imply
+    std::set<std::string> consumers;
     for (const auto& t : plan.transfers) {
       ++checks;
+      if (!consumers.insert(t.consumer).second) {
+        violate("transfer into " + t.consumer + " listed twice (at most one robot keeps its grasp into an input)");
+        continue;
+      }
       if (!held.count(t.source) || !held.count(t.consumer)) {
         violate("transfer " + t.source + " -> " + t.consumer + ": unknown variable");
         continue;
@@ -309,6 +315,11 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
                 team_name(r2) + ")");
       if (type_of(r1) != type_of(r2))
         violate("transfer " + t.source + " -> " + t.consumer + ": the robot type changes");
+      ++checks;
+      if (t.robot != r1 || t.robot_name != team_name(r1) || t.part != p1 || t.grasp != g1)
+        violate("transfer " + t.source + " -> " + t.consumer + ": its robot, part or grasp fields (" + t.robot_name + ", " +
+                t.part + "#" + std::to_string(t.grasp) + ") are not those of its source input (" + team_name(r1) + ", " +
+                p1 + "#" + std::to_string(g1) + ")");
       const auto fo = op_index.find(t.from_operation), to = op_index.find(t.to_operation);
       const std::string src_op = t.source.substr(0, t.source.find('/')), dst_op = t.consumer.substr(0, t.consumer.find('/'));
       ++checks;
@@ -316,6 +327,10 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
         violate("transfer " + t.source + " -> " + t.consumer + ": from/to operations do not match its variables");
         continue;
       }
+      ++checks;
+      if (t.assembly != pb.operations[fo->second].output)
+        violate("transfer " + t.source + " -> " + t.consumer + ": the assembly is " + pb.operations[fo->second].output +
+                ", not " + t.assembly);
       // The consumer must consume the producer's output.
       bool feeds = false;
       for (const auto& tr : pb.transfers)
@@ -323,34 +338,41 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
                           pb.operations[tr.consumer].name + "/" + pb.operations[tr.consumer].inputs[tr.consumer_input] == t.consumer);
       ++checks;
       if (!feeds) violate("transfer " + t.source + " -> " + t.consumer + ": that input is not the output of " + t.from_operation);
+      std::vector<std::string> through;
       for (int o = fo->second + 1; o < to->second; ++o) {
+        through.push_back(pb.operations[o].name);
         ++checks;
         auto it = robots_at[o].find(r1);
         if (it != robots_at[o].end())
           violate("robot " + team_name(r1) + " carries " + t.assembly + " from " + t.from_operation + " to " +
                   t.to_operation + " but holds " + it->second + " in " + pb.operations[o].name + " between them");
       }
-      carries.insert({r1, t.from_operation, t.to_operation});
+      carries.emplace_back(r1, pb.operations[fo->second].output, t.from_operation, t.to_operation, through);
     }
-    // The carrying list states what the transfers imply.
-    std::set<std::tuple<int, std::string, std::string>> listed;
+    // The carrying list states exactly what the transfers imply.
+    std::vector<Carry> listed;
     for (const auto& c : plan.carrying) {
-      listed.insert({c.robot, c.from_operation, c.to_operation});
+      const Carry k{c.robot, c.assembly, c.from_operation, c.to_operation, c.through};
       ++checks;
-      if (!carries.count({c.robot, c.from_operation, c.to_operation}))
-        violate("carrying: " + team_name(c.robot) + " from " + c.from_operation + " to " + c.to_operation +
-                " is not a transfer of the plan");
+      if (std::find(listed.begin(), listed.end(), k) != listed.end()) violate("carrying: " + c.robot_name + " listed twice");
+      listed.push_back(k);
+      if (c.robot_name != team_name(c.robot))
+        violate("carrying: robot " + std::to_string(c.robot) + " is " + team_name(c.robot) + ", not " + c.robot_name);
+      if (std::find(carries.begin(), carries.end(), k) == carries.end())
+        violate("carrying: " + team_name(c.robot) + " holding " + c.assembly + " from " + c.from_operation + " to " +
+                c.to_operation + " (through " + std::to_string(c.through.size()) +
+                " operations) is not what a transfer of the plan implies");
     }
     for (const auto& c : carries) {
       ++checks;
-      if (!listed.count(c))
+      if (std::find(listed.begin(), listed.end(), c) == listed.end())
         violate("carrying: the plan does not say that " + team_name(std::get<0>(c)) + " holds its assembly from " +
-                std::get<1>(c) + " to " + std::get<2>(c));
+                std::get<2>(c) + " to " + std::get<3>(c));
     }
     ++checks;
-    if (plan.regrasps != static_cast<int>(pb.transfers.size() - plan.transfers.size()))
+    if (plan.regrasps != static_cast<int>(pb.transfers.size() - consumers.size()))
       violate("the plan counts " + std::to_string(plan.regrasps) + " regrasps, its transfers leave " +
-              std::to_string(pb.transfers.size() - plan.transfers.size()));
+              std::to_string(pb.transfers.size() - consumers.size()));
   }
   std::size_t real = 0;
   for (const auto& v : violations) real += v.rfind("note:", 0) != 0;

@@ -375,6 +375,44 @@ TEST(Team, TeamTooSmallForAnOperationIsInfeasibleNamingIt) {
   }
 }
 
+// Three sub-assemblies then one joining them, with 3 strong robots and 1
+// weak one that can hold nothing: keeping every grasp needs 4 strong robots
+// while the third is built (two carriers and its two inputs), although the
+// team has 4 robots. The naive search must rule such transfer sets out fast
+// (forward checking counts the inputs that only one type can hold).
+TEST(Team, NaiveRulesOutSetsThatBreakATypeLimitFast) {
+  Csp::Spec spec;
+  spec.team = {3, 1};
+  spec.ops.resize(4);
+  const int n = 40;
+  auto values = [&](std::uint32_t base) {
+    std::vector<std::uint32_t> k;
+    for (int i = 0; i < n; ++i) k.push_back(base + static_cast<std::uint32_t>(i));
+    return k;
+  };
+  for (int o = 0; o < 3; ++o) {
+    spec.ops[o].grasps = {values(100 * o), values(100 * o + 50)};
+    spec.ops[o].producer = {-1, -1};
+  }
+  spec.ops[3].grasps = {values(0), values(100), values(200)};
+  spec.ops[3].producer = {0, 1, 2};
+  spec.types.resize(4);
+  for (int o = 0; o < 4; ++o)
+    for (const auto& g : spec.ops[o].grasps) spec.types[o].emplace_back(g.size(), 0u);
+  spec.compatible = [](int, int, std::uint32_t, int, std::uint32_t) { return true; };
+  const Csp csp = Csp::from_spec(spec);
+  PlanOptions opt;
+  opt.time_limit = 20;
+  for (const char* alg : {"naive", "exact", "portfolio"}) {
+    const auto r = plan(csp, alg, opt);
+    EXPECT_EQ(r.status, PlanStatus::Optimal) << alg << ": " << r.reason;
+    EXPECT_EQ(r.plan.regrasps, 1) << alg;
+    EXPECT_LT(r.stats.nodes, 100000u) << alg;  // the search must not thrash (deterministic count)
+    std::string why;
+    EXPECT_TRUE(check_plan(csp, r.plan, &why)) << alg << ": " << why;
+  }
+}
+
 TEST(Team, TypesLimitAnOperation) {
   // Two inputs that only type 0 can hold, one robot of type 0: infeasible.
   Csp::Spec spec;

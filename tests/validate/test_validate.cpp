@@ -149,6 +149,33 @@ TEST(Validate, RejectsPlansThatBreakTheTeam) {
     EXPECT_TRUE(mentions(v, "does not say that youbot_" + std::to_string(carrier) + " holds its assembly from join_A"))
         << join(v);
   }
+  {  // A transfer listed twice, to claim fewer regrasps.
+    const Tree t3 = make_tree(3);
+    auto j = plan_json(t3.cache, t3.dir + "/plan.json", "exact");
+    ASSERT_EQ(j["regrasps"], 1);
+    j["transfers"].push_back(j["transfers"][0]);
+    j["carrying"].push_back(j["carrying"][0]);
+    j["regrasps"] = 0;
+    const auto v = violations(t3.problem, j, t3.dir);
+    EXPECT_TRUE(mentions(v, "listed twice")) << join(v);
+    EXPECT_TRUE(mentions(v, "the plan counts 0 regrasps, its transfers leave 1")) << join(v);
+  }
+  {  // A transfer whose own fields name another robot; a carrying entry through the wrong operations.
+    auto j = good;
+    j["transfers"][0]["robot_name"] = "youbot_9";
+    j["carrying"][0]["through"] = nlohmann::json::array({"join_A_B"});
+    const auto v = violations(t.problem, j, t.dir);
+    EXPECT_TRUE(mentions(v, "its robot, part or grasp fields")) << join(v);
+    EXPECT_TRUE(mentions(v, "is not what a transfer of the plan implies")) << join(v);
+  }
+  {  // A robot index past 32 bits is an error, not a wrapped index.
+    auto j = good;
+    j["operations"][0]["inputs"][0]["robot"] = std::int64_t{1} << 40;
+    teamgrasp::test::write_text(t.dir + "/huge.json", j.dump());
+    const auto r = run_cli("validate " + t.problem + " " + t.dir + "/huge.json");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("/operations/0/inputs/0/robot: integer out of range"), std::string::npos) << r.output;
+  }
   {  // A robot outside the team.
     auto j = good;
     j["operations"][0]["inputs"][0]["robot"] = 7;
