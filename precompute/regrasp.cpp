@@ -2,17 +2,29 @@
 
 #include <tbb/parallel_for.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <memory>
 #include <numeric>
 #include <set>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "precompute/collision.hpp"
 #include "precompute/ik.hpp"
 #include "precompute/obb.hpp"
 #include "precompute/reach.hpp"
+
+// Last: Qhull's headers define macros (True, False, ...).
+extern "C" {
+#include <libqhull_r/qhull_ra.h>
+}
 
 namespace teamgrasp::precompute {
 
@@ -42,6 +54,14 @@ Vector3d shape_centre(const formats::Shape& s) {
   formats::shape_bounds(s, lo, hi);
   return 0.5 * (lo + hi);
 }
+
+struct KeyHash {
+  std::size_t operator()(const std::array<long long, 3>& k) const {
+    std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+    for (const long long x : k) h = (h ^ static_cast<std::uint64_t>(x)) * 0x100000001b3ULL;
+    return static_cast<std::size_t>(h ^ (h >> 29));
+  }
+};
 
 double cross2(const Vector2d& o, const Vector2d& a, const Vector2d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
@@ -90,61 +110,189 @@ Vector3d centre_of_mass(const formats::Problem& pb, const std::vector<formats::P
   return total > 0 ? Vector3d(sum / total) : Vector3d::Zero();
 }
 
-std::vector<Placement> stable_placements(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts,
-                                         const Vector2d& station, double margin) {
-  // Every vertex of the (circumscribing) tessellations, deduplicated.
+std::vector<Eigen::Vector3d> hull_input_points(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts) {
+  // Every vertex of the (circumscribing) tessellations, deduplicated, in a
+  // deterministic order (first occurrence).
   std::vector<Vector3d> pts;
-  {
-    std::set<std::array<long long, 3>> seen;
-    for (const auto& pp : parts)
-      for (const auto& s : pb.parts[pp.part].shapes) {
-        formats::Shape w = s;
-        w.pose = pp.pose * s.pose;
-        for (const auto& v : tessellate(w, 24).vertices) {
-          const std::array<long long, 3> key{std::llround(v.x() * 1e8), std::llround(v.y() * 1e8),
-                                             std::llround(v.z() * 1e8)};
-          if (seen.insert(key).second) pts.push_back(v);
-        }
+  std::unordered_set<std::array<long long, 3>, KeyHash> seen;
+  for (const auto& pp : parts)
+    for (const auto& s : pb.parts[pp.part].shapes) {
+      formats::Shape w = s;
+      w.pose = pp.pose * s.pose;
+      for (const auto& v : tessellate(w, 24).vertices) {
+        const std::array<long long, 3> key{std::llround(v.x() * 1e8), std::llround(v.y() * 1e8),
+                                           std::llround(v.z() * 1e8)};
+        if (seen.insert(key).second) pts.push_back(v);
       }
+    }
+  return pts;
+}
+
+std::vector<HullFace> convex_hull_faces(const std::vector<Eigen::Vector3d>& pts, HullStats* stats) {
+  std::vector<HullFace> faces;
+  if (stats) *stats = HullStats{pts.size(), 0, 0, 0, false};
+  if (pts.size() < 4) {
+    if (stats) stats->degenerate = true;
+    return faces;
   }
-  const Vector3d com = centre_of_mass(pb, parts);
-  const double eps = 1e-7;
-  struct Plane {
-    Vector3d n;
-    double d;
-  };
-  std::vector<Plane> planes;
-  const std::size_t n = pts.size();
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j)
-      for (std::size_t k = j + 1; k < n; ++k) {
-        Vector3d nn = (pts[j] - pts[i]).cross(pts[k] - pts[i]);
-        const double len = nn.norm();
-        if (len < 1e-10) continue;
-        nn /= len;
-        const double d = nn.dot(pts[i]);
-        double mx = -1e300, mn = 1e300;
-        for (const auto& p : pts) {
-          const double s = nn.dot(p) - d;
-          mx = std::max(mx, s);
-          mn = std::min(mn, s);
-          if (mx > eps && mn < -eps) break;
-        }
-        Plane pl;
-        if (mx <= eps) pl = {nn, d};
-        else if (mn >= -eps) pl = {-nn, -d};
-        else continue;
-        bool dup = false;
-        for (const auto& q : planes) dup = dup || ((q.n - pl.n).norm() < 1e-6 && std::abs(q.d - pl.d) < 1e-6);
-        if (!dup) planes.push_back(pl);
+  // Qhull (reentrant): default options in 3-d merge facets that are coplanar
+  // within round-off (C-0); Qhull's messages go to a temporary file, quoted in
+  // the error when the input is not degenerate.
+  std::vector<coordT> coords(3 * pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    for (int a = 0; a < 3; ++a) coords[3 * i + a] = pts[i][a];
+  struct Qh {
+    qhT qh;
+    FILE* err = nullptr;
+    bool ran = false;
+    ~Qh() {
+      if (ran) {
+        int curlong = 0, totlong = 0;
+        qh_freeqhull(&qh, !qh_ALL);
+        qh_memfreeshort(&qh, &curlong, &totlong);
       }
+      if (err) std::fclose(err);
+    }
+  };
+  auto holder = std::make_unique<Qh>();
+  qhT* qh = &holder->qh;
+  holder->err = std::tmpfile();
+  qh_zero(qh, holder->err);
+  char cmd[] = "qhull";
+  holder->ran = true;
+  const int code = qh_new_qhull(qh, 3, static_cast<int>(pts.size()), coords.data(), False, cmd, nullptr, holder->err);
+  if (code != 0) {
+    // Flat or collinear input (every point within round-off of one plane):
+    // no solid, no resting face.
+    Vector3d mean = Vector3d::Zero();
+    for (const auto& p : pts) mean += p;
+    mean /= static_cast<double>(pts.size());
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    double extent = 0;
+    for (const auto& p : pts) {
+      C += (p - mean) * (p - mean).transpose();
+      extent = std::max(extent, (p - mean).norm());
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+    const Vector3d thin = es.eigenvectors().col(0);
+    double thickness = 0;
+    for (const auto& p : pts) thickness = std::max(thickness, std::abs(thin.dot(p - mean)));
+    if (thickness <= 1e-9 * std::max(extent, 1e-3)) {
+      if (stats) stats->degenerate = true;
+      return faces;
+    }
+    std::string msg;
+    if (holder->err) {
+      std::rewind(holder->err);
+      char buf[512];
+      while (msg.size() < 2000 && std::fgets(buf, sizeof buf, holder->err)) msg += buf;
+    }
+    while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
+    throw std::runtime_error("convex hull of " + std::to_string(pts.size()) + " points failed (Qhull exit code " +
+                             std::to_string(code) + "): " + msg);
+  }
+  // The facets, their planes (outward normal n, n . x = d) and neighbours.
+  std::vector<facetT*> facets;
+  std::unordered_map<const facetT*, std::size_t> index;
+  {
+    facetT* facet;
+    FORALLfacets {
+      index.emplace(facet, facets.size());
+      facets.push_back(facet);
+    }
+  }
+  auto point_of = [&](const vertexT* v) { return static_cast<std::size_t>(qh_pointid(qh, v->point)); };
+  auto plane_of = [&](const facetT* f, Vector3d& n, double& d) {
+    n = Vector3d(f->normal[0], f->normal[1], f->normal[2]);
+    d = -f->offset;
+  };
+  if (stats) {
+    stats->hull_facets = facets.size();
+    stats->hull_vertices = static_cast<std::size_t>(qh->num_vertices);
+  }
+  // Faces: neighbouring facets merged while all their vertices lie within
+  // kOnPlane of the seed facet's plane (a flat face tessellated into many
+  // triangles, or split by rounding, is one face). Seeds in Qhull's facet
+  // order, which is deterministic for the same input.
+  constexpr double kOnPlane = 1e-6;
+  std::vector<int> group(facets.size(), -1);
+  std::vector<std::size_t> stack;
+  for (std::size_t s = 0; s < facets.size(); ++s) {
+    if (group[s] >= 0) continue;
+    const int gi = static_cast<int>(faces.size());
+    HullFace face;
+    plane_of(facets[s], face.normal, face.offset);
+    group[s] = gi;
+    stack.assign(1, s);
+    std::vector<std::size_t> members;
+    while (!stack.empty()) {
+      const std::size_t f = stack.back();
+      stack.pop_back();
+      members.push_back(f);
+      facetT *neighbor, **neighborp;
+      FOREACHneighbor_(facets[f]) {
+        const auto it = index.find(neighbor);
+        if (it == index.end() || group[it->second] >= 0) continue;
+        Vector3d nn;
+        double dd;
+        plane_of(neighbor, nn, dd);
+        if (nn.dot(face.normal) <= 0.5) continue;
+        bool flat = true;
+        vertexT *vertex, **vertexp;
+        FOREACHvertex_(neighbor->vertices) {
+          if (std::abs(face.normal.dot(pts[point_of(vertex)]) - face.offset) > kOnPlane) {
+            flat = false;
+            break;
+          }
+        }
+        if (!flat) continue;
+        group[it->second] = gi;
+        stack.push_back(it->second);
+      }
+    }
+    // The face's points: vertices of its facets and of their neighbours
+    // within kOnPlane of the plane (as the points of a face of the exact hull).
+    std::vector<std::size_t> ids;
+    for (const std::size_t f : members) {
+      vertexT *vertex, **vertexp;
+      FOREACHvertex_(facets[f]->vertices) ids.push_back(point_of(vertex));
+      facetT *neighbor, **neighborp;
+      FOREACHneighbor_(facets[f]) {
+        FOREACHvertex_(neighbor->vertices) ids.push_back(point_of(vertex));
+      }
+    }
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    double top = -1e300;
+    for (const std::size_t id : ids) {
+      const double s = face.normal.dot(pts[id]) - face.offset;
+      if (std::abs(s) < kOnPlane) {
+        face.points.push_back(id);
+        top = std::max(top, s);
+      }
+    }
+    // The plane through the face's outermost point: nothing of the hull
+    // lies beyond it.
+    if (top > 0) face.offset += top;
+    face.facets = members.size();
+    faces.push_back(std::move(face));
+  }
+  if (stats) stats->faces = faces.size();
+  return faces;
+}
+
+std::vector<Placement> stable_placements(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts,
+                                         const Vector2d& station, double margin, HullStats* stats) {
+  const std::vector<Vector3d> pts = hull_input_points(pb, parts);
+  const auto faces = convex_hull_faces(pts, stats);
+  const Vector3d com = centre_of_mass(pb, parts);
   std::vector<Placement> out;
-  for (const auto& pl : planes) {
-    // The face: hull points on the plane, in a 2-D basis of the plane.
-    const Vector3d u = pl.n.unitOrthogonal(), v = pl.n.cross(u);
+  for (const auto& f : faces) {
+    // The face polygon in a 2-D basis of its plane.
+    const Vector3d u = f.normal.unitOrthogonal(), v = f.normal.cross(u);
     std::vector<Vector2d> face;
-    for (const auto& p : pts)
-      if (std::abs(pl.n.dot(p) - pl.d) < 1e-6) face.emplace_back(u.dot(p), v.dot(p));
+    face.reserve(f.points.size());
+    for (const std::size_t id : f.points) face.emplace_back(u.dot(pts[id]), v.dot(pts[id]));
     const auto poly = hull2(face);
     if (poly.size() < 3) continue;
     const Vector2d c(u.dot(com), v.dot(com));
@@ -155,18 +303,24 @@ std::vector<Placement> stable_placements(const formats::Problem& pb, const std::
     }
     if (inside < margin) continue;
     Placement P;
-    P.normal = pl.n;
+    P.normal = f.normal;
     P.stability = inside;
     // Rotation taking the face normal to -z, then the face onto z = 0 and the
     // centre of mass above the station.
-    const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(pl.n, -Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(f.normal, -Vector3d::UnitZ()).toRotationMatrix();
     P.pose.linear() = R;
     const Vector3d rc = R * com;
-    P.pose.translation() = Vector3d(station.x() - rc.x(), station.y() - rc.y(), pl.d);
+    P.pose.translation() = Vector3d(station.x() - rc.x(), station.y() - rc.y(), f.offset);
     out.push_back(P);
   }
-  // A deterministic order: most stable first.
-  std::stable_sort(out.begin(), out.end(), [](const Placement& a, const Placement& b) { return a.stability > b.stability; });
+  // A deterministic order: most stable first, ties by normal.
+  std::sort(out.begin(), out.end(), [](const Placement& a, const Placement& b) {
+    if (a.stability != b.stability) return a.stability > b.stability;
+    for (int k = 0; k < 3; ++k)
+      if (a.normal[k] != b.normal[k]) return a.normal[k] < b.normal[k];
+    return false;
+  });
+  if (stats) stats->placements = out.size();
   return out;
 }
 
@@ -202,7 +356,10 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
     g.producer = t.producer;
     const auto parts = pb.output_parts(t.producer);
     const Vector2d station = pb.operations[t.producer].pose.translation().head<2>();
-    g.placements = stable_placements(pb, parts, station, ropt.com_margin);
+    HullStats hs;
+    const auto th = std::chrono::steady_clock::now();
+    g.placements = stable_placements(pb, parts, station, ropt.com_margin, &hs);
+    const double hull_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - th).count();
     // Nodes: grasps used by the values of the producer's variables and of the consumer's input.
     // Only grasps of types that may hold the whole assembly (payload): a
     // robot that cannot lift it can neither set it down nor pick it up.
@@ -221,6 +378,13 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
       part = static_cast<int>(slot % res.part_count);
       local = static_cast<int>(gid - res.grasp_offset[slot]);
     };
+    if (opt.progress) {
+      char line[256];
+      std::snprintf(line, sizeof line, "regrasp %s: %zu points, hull %zu faces (%.2f s), %zu placements, %zu grasps",
+                    pb.operations[t.producer].output.c_str(), hs.points, hs.faces, hull_seconds, g.placements.size(),
+                    g.node_grasp.size());
+      opt.progress(line);
+    }
     std::vector<std::unique_ptr<PartsScene>> scenes;
     for (const auto& P : g.placements) scenes.push_back(std::make_unique<PartsScene>(pb, parts, P.pose));
     const std::size_t N = g.node_grasp.size(), NP = g.placements.size();

@@ -28,11 +28,43 @@ struct Placement {
 /// mass is given) at the volume-weighted centre of its shapes.
 Eigen::Vector3d centre_of_mass(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts);
 
+/// Hull sizes of one stable_placements call (progress lines, benchmarks).
+struct HullStats {
+  std::size_t points = 0;         ///< distinct input points (vertices of the tessellated shapes)
+  std::size_t hull_vertices = 0;  ///< Qhull's vertices
+  std::size_t hull_facets = 0;    ///< Qhull's facets (already merged where coplanar within round-off)
+  std::size_t faces = 0;          ///< faces after merging coplanar facets
+  bool degenerate = false;        ///< fewer than 4 points, or all within round-off of one plane
+  std::size_t placements = 0;     ///< stable placements kept
+};
+
+/// A face of a convex hull: outward unit normal, plane n . x = offset, and the
+/// indices of the input points on it (within 1e-6 m of the plane).
+struct HullFace {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double offset = 0;
+  std::vector<std::size_t> points;
+  std::size_t facets = 0;  ///< Qhull facets merged into this face
+};
+
+/// The points whose hull stable_placements takes: every vertex of the parts'
+/// (circumscribing) tessellations in the assembly frame, deduplicated at 1e-8 m.
+std::vector<Eigen::Vector3d> hull_input_points(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts);
+
+/// Faces of the convex hull of `pts` with Qhull (O(n log n)); neighbouring
+/// facets whose vertices lie within 1e-6 m of one plane are one face. The
+/// order is deterministic for the same input. Flat or collinear input (or
+/// fewer than 4 points) has no faces (stats->degenerate); any other Qhull
+/// failure throws std::runtime_error quoting Qhull's message.
+std::vector<HullFace> convex_hull_faces(const std::vector<Eigen::Vector3d>& pts, HullStats* stats = nullptr);
+
 /// Faces of the convex hull of the parts on which the assembly rests with its
 /// centre of mass's projection at least `margin` inside the face; the pose puts
-/// the face on z = 0 with the centre of mass above `station` (x, y).
+/// the face on z = 0 with the centre of mass above `station` (x, y). Sorted by
+/// stability (most stable first), ties by normal. A flat assembly has none.
 std::vector<Placement> stable_placements(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts,
-                                         const Eigen::Vector2d& station, double margin = 0.002);
+                                         const Eigen::Vector2d& station, double margin = 0.002,
+                                         HullStats* stats = nullptr);
 
 struct RegraspGraph {
   int producer = -1;                       ///< operation whose output this is

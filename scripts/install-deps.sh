@@ -12,7 +12,7 @@ packages=(
   liburdfdom-dev liburdfdom-headers-dev libassimp-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  liborocos-kdl-dev libfcl-dev
+  liborocos-kdl-dev libfcl-dev libqhull-dev
 )
 if [ "${1:-}" = "--bench" ]; then
   packages+=(minizinc librsvg2-bin)
