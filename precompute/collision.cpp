@@ -103,20 +103,29 @@ bool PartsScene::collides(const RobotShapes& robot, const std::vector<Obb>& plac
 
 namespace {
 
+// Marks occupied every voxel (cell [k res, (k + 1) res) per axis) that the
+// box [lo, hi] overlaps or touches, and, with `exact`, that the oriented box
+// itself overlaps or touches: conservative wherever the obstacle lies
+// relative to the grid. The cells are enumerated by index, so a face in the
+// upper half of a cell marks that cell too.
 void fill_aabb(octomap::OcTree& tree, const Vector3d& lo, const Vector3d& hi, double res,
                const Obb* exact = nullptr) {
   const Obb* box = exact;
-  for (double x = std::floor(lo.x() / res) * res + 0.5 * res; x < hi.x(); x += res)
-    for (double y = std::floor(lo.y() / res) * res + 0.5 * res; y < hi.y(); y += res)
-      for (double z = std::floor(lo.z() / res) * res + 0.5 * res; z < hi.z(); z += res) {
+  auto first = [&](double v) { return static_cast<long long>(std::floor(v / res)); };
+  const long long x0 = first(lo.x()), x1 = first(hi.x()), y0 = first(lo.y()), y1 = first(hi.y()), z0 = first(lo.z()),
+                  z1 = first(hi.z());
+  for (long long i = x0; i <= x1; ++i)
+    for (long long j = y0; j <= y1; ++j)
+      for (long long k = z0; k <= z1; ++k) {
+        const double x = (static_cast<double>(i) + 0.5) * res, y = (static_cast<double>(j) + 0.5) * res,
+                     z = (static_cast<double>(k) + 0.5) * res;
         if (box) {
           Obb voxel;
           voxel.c = Vector3d(x, y, z);
           voxel.h = Vector3d::Constant(0.5 * res);
-          if (!obb_overlap(*box, voxel, 0.0)) continue;
+          if (!obb_overlap(*box, voxel)) continue;  // touching (within the contact margin) counts
         }
-        tree.updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)), true,
-                        true);
+        tree.updateNode(tree.coordToKey(x, y, z), true, true);
       }
 }
 
@@ -139,7 +148,9 @@ EnvironmentMap::EnvironmentMap(const formats::Problem& pb, double resolution, co
                                const Eigen::Vector2d& hi)
     : tree_(std::make_unique<octomap::OcTree>(resolution)), resolution_(resolution) {
   auto& tree = *tree_;
-  if (pb.environment.floor) fill_aabb(tree, {lo.x(), lo.y(), -resolution}, {hi.x(), hi.y(), 0.0}, resolution);
+  // The floor: the layer of cells just below z = 0 (the half-space z < 0).
+  if (pb.environment.floor)
+    fill_aabb(tree, {lo.x(), lo.y(), -0.5 * resolution}, {hi.x(), hi.y(), -0.5 * resolution}, resolution);
   for (const auto& b : pb.environment.boxes) {
     const Obb box = obb_of_shape(b);
     Vector3d a, c;
@@ -153,7 +164,11 @@ EnvironmentMap::EnvironmentMap(const formats::Problem& pb, double resolution, co
       const auto c = it.getCoordinate();
       const double h = 0.5 * it.getSize();
       const Vector3d ctr(c.x(), c.y(), c.z());
-      fill_aabb(tree, ctr - Vector3d::Constant(h - 1e-9), ctr + Vector3d::Constant(h - 1e-9), resolution);
+      // Every cell of ours that the file's voxel overlaps (its faces may lie
+      // anywhere in our cells when the resolutions differ); a face exactly on
+      // one of our cell faces does not mark the neighbour.
+      const double eps = 1e-9 * std::max(1.0, h / resolution);
+      fill_aabb(tree, ctr - Vector3d::Constant(h - eps), ctr + Vector3d::Constant(h - eps), resolution);
     }
   }
   tree.updateInnerOccupancy();
@@ -165,8 +180,11 @@ bool EnvironmentMap::collides(const Obb& box, bool ignore_floor) const {
   Vector3d lo, hi;
   box.aabb(lo, hi);
   const auto& tree = *tree_;
-  const octomap::point3d mn(static_cast<float>(lo.x()), static_cast<float>(lo.y()), static_cast<float>(lo.z()));
-  const octomap::point3d mx(static_cast<float>(hi.x()), static_cast<float>(hi.y()), static_cast<float>(hi.z()));
+  // The query box grown a little, so that float rounding of its corners and
+  // voxels that only touch it are not left out.
+  const double g = 1e-6;
+  const octomap::point3d mn(static_cast<float>(lo.x() - g), static_cast<float>(lo.y() - g), static_cast<float>(lo.z() - g));
+  const octomap::point3d mx(static_cast<float>(hi.x() + g), static_cast<float>(hi.y() + g), static_cast<float>(hi.z() + g));
   for (auto it = tree.begin_leafs_bbx(mn, mx), end = tree.end_leafs_bbx(); it != end; ++it) {
     if (!tree.isNodeOccupied(*it)) continue;
     const auto c = it.getCoordinate();

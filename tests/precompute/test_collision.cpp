@@ -175,4 +175,88 @@ TEST(Collision, OctoMapFileObstaclesAreFiltered) {
   std::filesystem::remove_all(dir);
 }
 
+// The world model never misses an obstacle: boxes whose faces lie in the
+// lower or the upper half of a voxel, tilted boxes, and OctoMap files at a
+// coarser and a finer resolution than the map's. Small random probe boxes
+// near every obstacle: each one FCL finds touching an obstacle (the file's
+// occupied voxels, the boxes, the floor) must collide with the map.
+TEST(Collision, OffGridObstaclesAreNeverMissed) {
+  const double res = 0.04;
+  const std::string dir = teamgrasp::test::make_temp_dir("offgrid");
+  auto write_block = [&](const std::string& name, double r, Eigen::Vector3d lo, Eigen::Vector3d hi) {
+    octomap::OcTree tree(r);
+    for (double x = lo.x(); x < hi.x(); x += r)
+      for (double y = lo.y(); y < hi.y(); y += r)
+        for (double z = lo.z(); z < hi.z(); z += r) tree.updateNode(octomap::point3d(x + r / 2, y + r / 2, z + r / 2), true);
+    tree.updateInnerOccupancy();
+    EXPECT_TRUE(tree.writeBinary(dir + "/" + name));
+    return dir + "/" + name;
+  };
+  const std::string coarse = write_block("coarse.bt", 0.08, {0.96, -0.16, 0.08}, {1.12, 0.0, 0.24});
+  const std::string fine = write_block("fine.bt", 0.01, {-1.13, 0.37, 0.11}, {-1.05, 0.45, 0.27});
+  const auto base = formats::load_problem(teamgrasp::test::source_path("examples/chair/problem.json"));
+  // Boxes with faces in the lower half (x lo 0.503 = 12.6 cells) and the upper half (x hi 0.637) of a cell, one tilted.
+  std::vector<formats::Shape> boxes = {
+      formats::Shape::box({0.134, 0.05, 0.093}, formats::pose_from_xyzrpy({0.570, 0.515, 0.1615, 0, 0, 0})),
+      formats::Shape::box({0.07, 0.11, 0.05}, formats::pose_from_xyzrpy({-0.41, -0.63, 0.337, 0.3, -0.2, 0.7})),
+  };
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<> u(-1, 1);
+  std::size_t probes = 0, hits = 0, missed = 0, extra = 0;
+  for (const std::string& octo : {coarse, fine}) {
+    formats::Problem pb = base;
+    pb.environment.boxes = boxes;
+    pb.environment.octomap_path = octo;
+    const EnvironmentMap env(pb, res, {-3, -3}, {6, 3});
+    // The oracle's obstacles.
+    std::vector<Obj> obstacles;
+    for (const auto& b : boxes) obstacles.push_back(make(b, Pose::Identity()));
+    // The floor as the map holds it: one layer of voxels under z = 0, which
+    // every body that reaches the floor from above meets.
+    obstacles.push_back(
+        make(formats::Shape::box({20, 20, res}, formats::pose_from_xyzrpy({0, 0, -res / 2, 0, 0, 0})), Pose::Identity()));
+    const auto tree = read_octomap(octo);
+    std::vector<Eigen::Vector3d> centres;
+    for (auto it = tree->begin_leafs(); it != tree->end_leafs(); ++it) {
+      if (!tree->isNodeOccupied(*it)) continue;
+      const double sz = it.getSize();
+      const auto c = it.getCoordinate();
+      obstacles.push_back(make(formats::Shape::box({sz, sz, sz}, formats::pose_from_xyzrpy({c.x(), c.y(), c.z(), 0, 0, 0})),
+                               Pose::Identity()));
+      centres.emplace_back(c.x(), c.y(), c.z());
+    }
+    for (const auto& b : boxes) centres.push_back(b.pose.translation());
+    centres.emplace_back(0.3, 0.2, 0.0);  // the floor
+    for (int n = 0; n < 20000; ++n) {
+      const Eigen::Vector3d& c0 = centres[rng() % centres.size()];
+      const Eigen::Vector3d half(0.0005 + 0.0045 * (u(rng) + 1) / 2, 0.0005 + 0.0045 * (u(rng) + 1) / 2,
+                                 0.0005 + 0.0045 * (u(rng) + 1) / 2);
+      const Eigen::Vector3d c = c0 + Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.09;
+      const formats::Pose pose = formats::pose_from_xyzrpy({c.x(), c.y(), c.z(), 3 * u(rng), 3 * u(rng), 3 * u(rng)});
+      const formats::Shape probe = formats::Shape::box(2 * half, Pose::Identity());
+      const Obj po = make(probe, pose);
+      bool truth = false;
+      int which = -1;
+      for (std::size_t oi = 0; oi < obstacles.size() && !truth; ++oi)
+        if (collide(po.get(), obstacles[oi].get())) truth = true, which = static_cast<int>(oi);
+      Obb box;
+      box.R = pose.linear();
+      box.c = pose.translation();
+      box.h = half;
+      const bool ours = env.collides(box);
+      ++probes;
+      hits += truth;
+      missed += truth && !ours;
+      if (truth && !ours && missed < 6)
+        std::printf("missed: obstacle %d (boxes, the floor, then voxels), probe at (%g, %g, %g) half (%g, %g, %g)\n", which,
+                    c.x(), c.y(), c.z(), half.x(), half.y(), half.z());
+      extra += !truth && ours;
+    }
+  }
+  std::printf("off-grid probes: %zu, %zu touch an obstacle, %zu missed, %zu free ones reported occupied\n", probes, hits,
+              missed, extra);
+  EXPECT_EQ(missed, 0u);
+  EXPECT_GT(hits, 2000u);
+}
+
 }  // namespace
