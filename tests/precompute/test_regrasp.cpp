@@ -9,6 +9,7 @@
 #include <fcl/narrowphase/collision.h>
 
 #include <set>
+#include <tuple>
 
 #include "formats/cache.hpp"
 #include "formats/problem.hpp"
@@ -236,6 +237,260 @@ TEST(Regrasp, MixedTeamWitnessesUseTheirGraspsType) {
     }
   }
   EXPECT_GT(checked, 100u);
+}
+
+
+// ---- Qhull against a brute-force hull (the project's former O(n^4) search) ----
+
+// Every plane through three points with all points on one side (within 1e-7),
+// deduplicated; each face = the points within 1e-6 of its plane, as a 2-D hull;
+// placements as in stable_placements.
+std::vector<precompute::Placement> brute_force_placements(const formats::Problem& pb,
+                                                          const std::vector<formats::PlacedPart>& parts,
+                                                          const Eigen::Vector2d& station, double margin,
+                                                          std::size_t* face_count = nullptr) {
+  using Eigen::Vector2d;
+  using Eigen::Vector3d;
+  const auto pts = precompute::hull_input_points(pb, parts);
+  const Vector3d com = precompute::centre_of_mass(pb, parts);
+  struct Plane {
+    Vector3d n;
+    double d;
+  };
+  std::vector<Plane> planes;
+  const std::size_t n = pts.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      for (std::size_t k = j + 1; k < n; ++k) {
+        Vector3d nn = (pts[j] - pts[i]).cross(pts[k] - pts[i]);
+        const double len = nn.norm();
+        if (len < 1e-10) continue;
+        nn /= len;
+        const double d = nn.dot(pts[i]);
+        double mx = -1e300, mn = 1e300;
+        for (const auto& p : pts) {
+          const double s = nn.dot(p) - d;
+          mx = std::max(mx, s);
+          mn = std::min(mn, s);
+          if (mx > 1e-7 && mn < -1e-7) break;
+        }
+        Plane pl;
+        if (mx <= 1e-7) pl = {nn, d};
+        else if (mn >= -1e-7) pl = {-nn, -d};
+        else continue;
+        bool dup = false;
+        for (const auto& q : planes) dup = dup || ((q.n - pl.n).norm() < 1e-6 && std::abs(q.d - pl.d) < 1e-6);
+        if (!dup) planes.push_back(pl);
+      }
+  auto cross2 = [](const Vector2d& o, const Vector2d& a, const Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  auto hull2 = [&](std::vector<Vector2d> p) {
+    std::sort(p.begin(), p.end(), [](const Vector2d& a, const Vector2d& b) {
+      return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
+    });
+    if (p.size() < 3) return p;
+    std::vector<Vector2d> h(2 * p.size());
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
+      h[k++] = p[i];
+    }
+    for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+      while (k >= t && cross2(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
+      h[k++] = p[i];
+    }
+    h.resize(k - 1);
+    return h;
+  };
+  if (face_count) *face_count = planes.size();
+  std::vector<precompute::Placement> out;
+  for (const auto& pl : planes) {
+    const Vector3d u = pl.n.unitOrthogonal(), v = pl.n.cross(u);
+    std::vector<Vector2d> face;
+    for (const auto& p : pts)
+      if (std::abs(pl.n.dot(p) - pl.d) < 1e-6) face.emplace_back(u.dot(p), v.dot(p));
+    const auto poly = hull2(face);
+    if (poly.size() < 3) continue;
+    const Vector2d c(u.dot(com), v.dot(com));
+    double inside = 1e300;
+    for (std::size_t e = 0; e < poly.size(); ++e) {
+      const Vector2d a = poly[e], b = poly[(e + 1) % poly.size()];
+      inside = std::min(inside, cross2(a, b, c) / (b - a).norm());
+    }
+    if (inside < margin) continue;
+    precompute::Placement P;
+    P.normal = pl.n;
+    P.stability = inside;
+    const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(pl.n, -Vector3d::UnitZ()).toRotationMatrix();
+    P.pose.linear() = R;
+    const Vector3d rc = R * com;
+    P.pose.translation() = Vector3d(station.x() - rc.x(), station.y() - rc.y(), pl.d);
+    out.push_back(P);
+  }
+  return out;
+}
+
+// Same faces (normals), same stabilities and poses, whatever the order.
+void expect_same_placements(const std::vector<precompute::Placement>& a, const std::vector<precompute::Placement>& b,
+                            const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  std::vector<bool> used(b.size(), false);
+  for (const auto& p : a) {
+    std::size_t hit = b.size();
+    for (std::size_t i = 0; i < b.size(); ++i)
+      if (!used[i] && (b[i].normal - p.normal).norm() < 1e-6) hit = i;
+    ASSERT_LT(hit, b.size()) << what << ": no brute-force face with normal " << p.normal.transpose();
+    used[hit] = true;
+    const auto& q = b[hit];
+    EXPECT_NEAR(p.stability, q.stability, 1e-7) << what << " normal " << p.normal.transpose();
+    EXPECT_LT((p.pose.linear() - q.pose.linear()).norm(), 1e-5) << what;
+    EXPECT_LT((p.pose.translation() - q.pose.translation()).norm(), 1e-6) << what;
+  }
+}
+
+// A box of extents e as a closed mesh with every face cut into g x g quads
+// (many coplanar triangles per face).
+formats::Shape tessellated_box(const Eigen::Vector3d& e, int g, const Pose& pose) {
+  auto m = std::make_shared<formats::TriangleMesh>();
+  const Eigen::Vector3d h = 0.5 * e;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = -1; side <= 1; side += 2) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const auto base = static_cast<std::uint32_t>(m->vertices.size());
+      for (int i = 0; i <= g; ++i)
+        for (int j = 0; j <= g; ++j) {
+          Eigen::Vector3d p;
+          p[axis] = side * h[axis];
+          p[u] = -h[u] + e[u] * i / g;
+          p[v] = -h[v] + e[v] * j / g;
+          m->vertices.push_back(p);
+        }
+      for (int i = 0; i < g; ++i)
+        for (int j = 0; j < g; ++j) {
+          const std::uint32_t a = base + i * (g + 1) + j, b = a + (g + 1), c = b + 1, d = a + 1;
+          if (side > 0) {
+            m->triangles.push_back({a, b, c});
+            m->triangles.push_back({a, c, d});
+          } else {
+            m->triangles.push_back({a, c, b});
+            m->triangles.push_back({a, d, c});
+          }
+        }
+    }
+  formats::Shape s;
+  s.kind = formats::Shape::Kind::Mesh;
+  s.mesh = m;
+  s.pose = pose;
+  return s;
+}
+
+formats::Problem blocks_with(const std::vector<formats::Part>& parts) {
+  auto pb = formats::load_problem(teamgrasp::test::source_path("tests/data/blocks/problem.json"));
+  pb.parts = parts;
+  return pb;
+}
+
+void compare_with_brute_force(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts,
+                              const std::string& what, std::size_t expect_faces = 0) {
+  std::size_t bf_faces = 0;
+  precompute::HullStats hs;
+  const auto all = precompute::stable_placements(pb, parts, {0.3, -0.2}, -1e9, &hs);  // every hull face
+  const auto bf_all = brute_force_placements(pb, parts, {0.3, -0.2}, -1e9, &bf_faces);
+  EXPECT_FALSE(hs.degenerate) << what;
+  EXPECT_EQ(hs.faces, bf_faces) << what;
+  if (expect_faces) EXPECT_EQ(hs.faces, expect_faces) << what;
+  expect_same_placements(all, bf_all, what + " (all faces)");
+  const auto stable = precompute::stable_placements(pb, parts, {0.3, -0.2});
+  expect_same_placements(stable, brute_force_placements(pb, parts, {0.3, -0.2}, 0.002), what + " (stable)");
+  // Deterministic: the same input gives the same placements in the same order.
+  const auto again = precompute::stable_placements(pb, parts, {0.3, -0.2});
+  ASSERT_EQ(again.size(), stable.size());
+  for (std::size_t i = 0; i < stable.size(); ++i) {
+    EXPECT_EQ(again[i].normal, stable[i].normal) << what;
+    EXPECT_EQ(again[i].stability, stable[i].stability) << what;
+    EXPECT_EQ(again[i].pose.matrix(), stable[i].pose.matrix()) << what;
+    if (i > 0) EXPECT_GE(stable[i - 1].stability, stable[i].stability) << what;
+  }
+}
+
+TEST(RegraspHull, QhullAgreesWithBruteForceOnBoxes) {
+  const auto pb = formats::load_problem(teamgrasp::test::source_path("tests/data/blocks/problem.json"));
+  compare_with_brute_force(pb, pb.output_parts(0), "blocks", 6);
+  // The L-shaped column and cube (faces lost to the overhang).
+  formats::Part column, cube;
+  column.shapes.push_back(formats::Shape::box({0.02, 0.02, 0.4}, Pose::Identity()));
+  column.mass = 0.01;
+  cube.shapes.push_back(formats::Shape::box({0.1, 0.1, 0.1}, Pose::Identity()));
+  cube.mass = 5.0;
+  compare_with_brute_force(blocks_with({column, cube}),
+                           {{0, Pose::Identity()}, {1, formats::pose_from_xyzrpy({0.06, 0, 0.25, 0, 0, 0})}}, "column+cube");
+}
+
+TEST(RegraspHull, TessellatedBoxHasSixFaces) {
+  formats::Part p;
+  p.shapes.push_back(tessellated_box({0.3, 0.12, 0.05}, 4, Pose::Identity()));
+  p.mass = 1;
+  const auto pb = blocks_with({p});
+  const std::vector<formats::PlacedPart> parts{{0, Pose::Identity()}};
+  compare_with_brute_force(pb, parts, "tessellated box", 6);
+  EXPECT_EQ(precompute::stable_placements(pb, parts, {0, 0}).size(), 6u);
+  // Tilted in the assembly frame: coplanar triangles on tilted planes merge too.
+  const std::vector<formats::PlacedPart> tilted{{0, formats::pose_from_xyzrpy({0.1, -0.2, 0.3, 0.4, -0.7, 1.1})}};
+  compare_with_brute_force(pb, tilted, "tilted tessellated box", 6);
+}
+
+TEST(RegraspHull, TiltedShapesAgreeWithBruteForce) {
+  // A tilted plate with a tilted cylinder (a 24-sided prism) standing on it
+  // and a heavy offset block: many slanted faces, some unstable.
+  formats::Part plate, peg, block;
+  plate.shapes.push_back(formats::Shape::box({0.25, 0.15, 0.02}, Pose::Identity()));
+  plate.mass = 1.0;
+  peg.shapes.push_back(formats::Shape::cylinder(0.02, 0.2, formats::pose_from_xyzrpy({0, 0, 0.1, 0.3, 0.2, 0})));
+  peg.mass = 0.2;
+  block.shapes.push_back(formats::Shape::box({0.05, 0.04, 0.03}, formats::pose_from_xyzrpy({0.1, 0.05, 0.03, 0.1, 0.2, 0.3})));
+  block.mass = 2.0;
+  const auto pb = blocks_with({plate, peg, block});
+  const Pose tilt = formats::pose_from_xyzrpy({0.2, 0.1, 0.4, 0.5, -0.3, 0.9});
+  compare_with_brute_force(pb, {{0, tilt}, {1, tilt}, {2, tilt}}, "tilted plate+peg+block");
+}
+
+TEST(RegraspHull, DegenerateInputHasNoPlacementAndNoCrash) {
+  // All points on one plane: a flat square grid (and its tilted copy), a
+  // single triangle, collinear points.
+  auto flat = std::make_shared<formats::TriangleMesh>();
+  for (int i = 0; i <= 3; ++i)
+    for (int j = 0; j <= 3; ++j) flat->vertices.emplace_back(0.1 * i, 0.1 * j, 0.05);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const std::uint32_t a = i * 4 + j;
+      flat->triangles.push_back({a, a + 4, a + 5});
+      flat->triangles.push_back({a, a + 5, a + 1});
+    }
+  auto tri = std::make_shared<formats::TriangleMesh>();
+  tri->vertices = {{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}};
+  tri->triangles = {{0, 1, 2}};
+  auto line = std::make_shared<formats::TriangleMesh>();
+  line->vertices = {{0, 0, 0}, {0.1, 0.1, 0.1}, {0.2, 0.2, 0.2}, {0.3, 0.3, 0.3}, {0.4, 0.4, 0.4}};
+  line->triangles = {{0, 1, 2}, {2, 3, 4}};
+  for (const auto& [name, mesh, pose] :
+       {std::tuple{"flat grid", flat, Pose::Identity()},
+        std::tuple{"tilted flat grid", flat, formats::pose_from_xyzrpy({0.1, 0.2, 0.3, 0.7, -0.4, 0.2})},
+        std::tuple{"triangle", tri, Pose::Identity()}, std::tuple{"collinear", line, Pose::Identity()}}) {
+    formats::Part p;
+    formats::Shape s;
+    s.kind = formats::Shape::Kind::Mesh;
+    s.mesh = mesh;
+    p.shapes.push_back(s);
+    p.mass = 1;
+    const auto pb = blocks_with({p});
+    precompute::HullStats hs;
+    std::vector<precompute::Placement> P;
+    EXPECT_NO_THROW(P = precompute::stable_placements(pb, {{0, pose}}, {0, 0}, -1e9, &hs)) << name;
+    EXPECT_TRUE(P.empty()) << name;
+    EXPECT_TRUE(hs.degenerate) << name;
+    EXPECT_EQ(hs.faces, 0u) << name;
+  }
 }
 
 }  // namespace
