@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
@@ -208,6 +209,24 @@ std::function<int()> add_check(CLI::App& app) {
     const formats::Problem pb = formats::load_problem(args->problem, opt);
     if (args->json) std::cout << summary_json(pb).dump(2) << "\n";
     else print_text(pb);
+    for (const auto& rt : pb.types) {
+      const auto below = formats::base_shapes_below_floor(rt.model);
+      double deepest = 0;
+      for (const auto& b : below) {
+        std::ostringstream os;
+        os << std::setprecision(4) << b.depth;
+        std::cerr << "teamgrasp: warning: " << pb.path << ": robot type \"" << rt.name << "\": link \"" << b.link
+                  << "\" (fixed to the base) lies " << os.str() << " m below the floor (z < 0) at the base pose\n";
+        deepest = std::max(deepest, b.depth);
+      }
+      if (below.empty()) continue;
+      std::ostringstream h;
+      h << std::setprecision(6) << rt.model.base_height + deepest;
+      std::cerr << "teamgrasp: warning: " << pb.path << ": the base link \"" << rt.model.links[0].name
+                << "\" is placed at z = " << rt.model.base_height
+                << "; if it is not at the wheel contact, give its height above the floor: \"height\": " << h.str()
+                << " in " << (rt.pointer == "/" ? std::string("/robots") : rt.pointer) << "/base\n";
+    }
     int rc = kOk;
     for (std::size_t o = 0; o < pb.operations.size(); ++o) {
       const std::string why = team_shortfall(pb, static_cast<int>(o));

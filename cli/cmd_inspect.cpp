@@ -71,10 +71,29 @@ std::function<int()> add_inspect(CLI::App& app) {
     } catch (const formats::CacheError& e) {
       var_error = e.what();
     }
-    // Robot types: names from meta, values per variable per type (GraspType).
-    const int type_count = r.has(Section::Meta) && !r.meta("type_count").empty() ? std::stoi(r.meta("type_count")) : 0;
+    // Names from the length-prefixed Names section (indices when it is missing or bad).
+    Names names;
+    bool have_names = false;
+    try {
+      if (!is_bad(Section::Names)) {
+        names = r.names();
+        have_names = true;
+      }
+    } catch (const formats::CacheError& e) {
+      var_error = e.what();
+    }
+    // Robot types: values per variable per type (GraspType).
+    int type_count = 0;
+    try {
+      type_count = r.has(Section::Meta) && !r.meta("type_count").empty() ? std::stoi(r.meta("type_count")) : 0;
+    } catch (const std::exception&) {
+      var_error = r.path() + ": metadata \"type_count\" is not a number";
+    }
+    type_count = std::clamp(type_count, 0, 64);
     std::vector<std::string> type_names;
-    for (int t = 0; t < type_count; ++t) type_names.push_back(r.meta("type." + std::to_string(t) + ".name"));
+    for (int t = 0; t < type_count; ++t)
+      type_names.push_back(have_names && static_cast<std::size_t>(t) < names.types.size() ? names.types[t]
+                                                                                       : "type" + std::to_string(t));
     std::vector<std::vector<std::uint64_t>> by_type(vars.size(), std::vector<std::uint64_t>(std::max(type_count, 1), 0));
     try {
       if (type_count > 0 && r.has(Section::GraspType) && r.has(Section::ValueGrasp) && !is_bad(Section::GraspType) &&
@@ -101,13 +120,10 @@ std::function<int()> add_inspect(CLI::App& app) {
       var_error = e.what();
     }
     auto var_name = [&](std::uint32_t v) {
-      return r.has(Section::Meta) ? r.meta("variable." + std::to_string(v)) : std::to_string(v);
+      return have_names && v < names.variables.size() ? names.variables[v] : std::to_string(v);
     };
     auto op_output = [&](std::uint32_t o) {
-      const std::string names = r.has(Section::Meta) ? r.meta("output_names") : "";
-      std::size_t pos = 0;
-      for (std::uint32_t k = 0; k < o && pos != std::string::npos; ++k) pos = names.find(',', pos) + 1;
-      return names.substr(pos, names.find(',', pos) - pos);
+      return have_names && o < names.outputs.size() ? names.outputs[o] : std::to_string(o);
     };
     if (a->json) {
       nlohmann::json j;
@@ -124,11 +140,13 @@ std::function<int()> add_inspect(CLI::App& app) {
       }
       j["variables"] = nlohmann::json::array();
       for (std::size_t v = 0; v < vars.size(); ++v) {
-        const std::string name = r.has(Section::Meta) ? r.meta("variable." + std::to_string(v)) : "";
-        const auto slash = name.find('/');
+        const std::string name = var_name(static_cast<std::uint32_t>(v));
+        const bool named = have_names && vars[v].operation < names.operations.size() && v < names.variables.size();
+        const std::string op = named ? names.operations[vars[v].operation] : std::to_string(vars[v].operation);
+        const std::string input = named && name.size() > op.size() ? name.substr(op.size() + 1) : std::to_string(vars[v].input);
         j["variables"].push_back({{"name", name},
-                                  {"operation", slash == std::string::npos ? std::to_string(vars[v].operation) : name.substr(0, slash)},
-                                  {"input", slash == std::string::npos ? std::to_string(vars[v].input) : name.substr(slash + 1)},
+                                  {"operation", op},
+                                  {"input", input},
                                   {"operation_index", vars[v].operation},
                                   {"input_index", vars[v].input},
                                   {"values", vars[v].value_count}});
@@ -222,7 +240,7 @@ std::function<int()> add_inspect(CLI::App& app) {
       std::cout << "variables   " << vars.size() << "\n";
       for (std::size_t v = 0; v < vars.size(); ++v) {
         std::cout << "            " << std::left << std::setw(32)
-                  << (r.has(Section::Meta) ? r.meta("variable." + std::to_string(v)) : std::to_string(v)) << std::right
+                  << var_name(static_cast<std::uint32_t>(v)) << std::right
                   << std::setw(8) << vars[v].value_count << " values";
         if (type_count > 1) {
           std::cout << " (";

@@ -56,24 +56,56 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
   meta << "format=teamgrasp-cache\nprogram_version=0.1.0\n";
   meta << "problem=" << pb.path << "\nunits=" << pb.units << "\nrobot_count=" << pb.robot_count
        << "\ntype_count=" << pb.types.size() << "\njoint_stride=" << res.dof << "\n";
+  // Names in meta are for people reading the file: percent-escaped ('%', ',',
+  // CR and LF). Programs read them from the length-prefixed Names section.
+  auto esc = [](const std::string& n) {
+    std::string o;
+    for (const char c : n) {
+      if (c == '%') o += "%25";
+      else if (c == ',') o += "%2C";
+      else if (c == '\n') o += "%0A";
+      else if (c == '\r') o += "%0D";
+      else o += c;
+    }
+    return o;
+  };
+  formats::cache::Names names;
   for (std::size_t t = 0; t < pb.types.size(); ++t) {
     const auto& rt = pb.types[t];
     const std::string k = "type." + std::to_string(t) + ".";
-    meta << k << "name=" << rt.name << "\n" << k << "count=" << rt.count << "\n" << k << "first_index=" << rt.first_index
+    names.types.push_back(rt.name);
+    names.joints.emplace_back();
+    meta << k << "name=" << esc(rt.name) << "\n" << k << "count=" << rt.count << "\n" << k << "first_index=" << rt.first_index
          << "\n" << k << "dof=" << rt.model.dof() << "\n" << k << "joint_names=";
-    for (int j = 0; j < rt.model.dof(); ++j) meta << (j ? "," : "") << rt.model.joints[rt.model.arm_joints[j]].name;
+    for (int j = 0; j < rt.model.dof(); ++j) {
+      const std::string& jn = rt.model.joints[rt.model.arm_joints[j]].name;
+      names.joints.back().push_back(jn);
+      meta << (j ? "," : "") << esc(jn);
+    }
     meta << "\n" << k << "model=" << rt.model.urdf_path << "\n" << k << "payload=";
     if (rt.payload) meta << fmt(*rt.payload, 17);
     meta << "\n";
   }
   meta << "part_names=";
-  for (std::size_t p = 0; p < pb.parts.size(); ++p) meta << (p ? "," : "") << pb.parts[p].name;
+  for (std::size_t p = 0; p < pb.parts.size(); ++p) {
+    meta << (p ? "," : "") << esc(pb.parts[p].name);
+    names.parts.push_back(pb.parts[p].name);
+  }
   meta << "\noperation_names=";
-  for (std::size_t o = 0; o < pb.operations.size(); ++o) meta << (o ? "," : "") << pb.operations[o].name;
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    meta << (o ? "," : "") << esc(pb.operations[o].name);
+    names.operations.push_back(pb.operations[o].name);
+  }
   meta << "\noutput_names=";
-  for (std::size_t o = 0; o < pb.operations.size(); ++o) meta << (o ? "," : "") << pb.operations[o].output;
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    meta << (o ? "," : "") << esc(pb.operations[o].output);
+    names.outputs.push_back(pb.operations[o].output);
+  }
   meta << "\n";
-  for (std::size_t v = 0; v < pb.variables.size(); ++v) meta << "variable." << v << "=" << pb.variables[v].name << "\n";
+  for (std::size_t v = 0; v < pb.variables.size(); ++v) {
+    meta << "variable." << v << "=" << esc(pb.variables[v].name) << "\n";
+    names.variables.push_back(pb.variables[v].name);
+  }
   meta << "seed=" << opt.seed << "\nresolution=" << precompute::to_string(opt.resolution)
        << "\ngrasp_spacing=" << fmt(es.grasp_spacing, 17) << "\napproach_step_deg=" << fmt(es.approach_step_deg, 17)
        << "\nbase_spacing=" << fmt(es.base_spacing, 17) << "\nbase_yaw_step_deg=" << fmt(es.base_yaw_step_deg, 17)
@@ -83,6 +115,7 @@ void write_cache(const formats::Problem& pb, const precompute::PrecomputeResult&
        << "\npair_margin=" << fmt(pair_margin, 17) << "\ninput_hash=" << hex64(hash)
        << "\nhash_parameters=" << hash_parameters << "\n";
   w.add_text(Section::Meta, meta.str());
+  w.add(Section::Names, encode_names(names));
 
   std::vector<OperationRecord> ops(pb.operations.size());
   std::vector<VariableRecord> vars;

@@ -33,6 +33,7 @@ const char* to_string(Section s) {
     case Section::TransferKeys: return "transfer_keys";
     case Section::RegraspGraphs: return "regrasp_graphs";
     case Section::GraspType: return "grasp_type";
+    case Section::Names: return "names";
   }
   return "unknown";
 }
@@ -59,6 +60,67 @@ std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed) {
   h *= 0x94d049bb133111ebULL;
   h ^= h >> 31;
   return h;
+}
+
+namespace {
+void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
+  for (int k = 0; k < 4; ++k) out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+}
+void put_list(std::vector<std::uint8_t>& out, const std::vector<std::string>& list) {
+  put_u32(out, static_cast<std::uint32_t>(list.size()));
+  for (const auto& s : list) {
+    put_u32(out, static_cast<std::uint32_t>(s.size()));
+    out.insert(out.end(), s.begin(), s.end());
+  }
+}
+}  // namespace
+
+std::vector<std::uint8_t> encode_names(const Names& n) {
+  std::vector<std::uint8_t> out;
+  put_u32(out, static_cast<std::uint32_t>(5 + n.joints.size()));
+  for (const auto* l : {&n.parts, &n.operations, &n.outputs, &n.variables, &n.types}) put_list(out, *l);
+  for (const auto& j : n.joints) put_list(out, j);
+  return out;
+}
+
+Names decode_names(const std::uint8_t* data, std::size_t size, const std::string& path) {
+  std::size_t at = 0;
+  auto fail = [&](const std::string& what) -> void {
+    throw CacheError(path + ": section names: " + what + " (the file is corrupt or not from this program)");
+  };
+  auto u32 = [&](const char* what) {
+    if (size - at < 4) fail(std::string("the ") + what + " at byte " + std::to_string(at) + " runs past the end of the section (" + std::to_string(size) + " bytes)");
+    std::uint32_t v = 0;
+    for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(data[at + k]) << (8 * k);
+    at += 4;
+    return v;
+  };
+  auto list = [&](std::vector<std::string>& out) {
+    const std::uint32_t count = u32("name count");
+    if (count > (size - at) / 4)
+      fail("a list of " + std::to_string(count) + " names at byte " + std::to_string(at - 4) + " runs past the end of the section");
+    out.reserve(count);
+    for (std::uint32_t i = 0; i < count; ++i) {
+      const std::uint32_t len = u32("name length");
+      if (len > size - at)
+        fail("a name of " + std::to_string(len) + " bytes at byte " + std::to_string(at - 4) + " runs past the end of the section (" +
+             std::to_string(size) + " bytes)");
+      out.emplace_back(reinterpret_cast<const char*>(data + at), len);
+      at += len;
+    }
+  };
+  Names n;
+  const std::uint32_t lists = u32("list count");
+  if (lists < 5) fail("holds " + std::to_string(lists) + " name lists, expected at least 5");
+  for (auto* l : {&n.parts, &n.operations, &n.outputs, &n.variables, &n.types}) list(*l);
+  if (lists - 5 != n.types.size())
+    fail("holds " + std::to_string(lists - 5) + " joint name lists for " + std::to_string(n.types.size()) + " robot types");
+  n.joints.resize(n.types.size());
+  for (auto& j : n.joints) list(j);
+  if (at != size) fail(std::to_string(size - at) + " bytes follow the last name list");
+  if (n.outputs.size() != n.operations.size())
+    fail(std::to_string(n.outputs.size()) + " output names for " + std::to_string(n.operations.size()) + " operations");
+  return n;
 }
 
 }  // namespace cache
@@ -186,7 +248,7 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
   if (h.version < kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) +
                      " is older than this program's (version " + std::to_string(kVersion) +
-                     ": robot types); make a new cache: run teamgrasp precompute again");
+                     ": names length-prefixed); make a new cache: run teamgrasp precompute again");
   if (h.version != kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) + ", this program reads version " +
                      std::to_string(kVersion) + "; run teamgrasp precompute again");
@@ -250,6 +312,11 @@ void CacheReader::fail_range(Section kind, std::uint64_t offset) const {
 std::string_view CacheReader::text(Section kind) const {
   const SectionView& s = section(kind);
   return {reinterpret_cast<const char*>(s.data), static_cast<std::size_t>(s.size)};
+}
+
+Names CacheReader::names() const {
+  const SectionView& s = section(Section::Names);
+  return decode_names(s.data, static_cast<std::size_t>(s.size), path_);
 }
 
 std::string CacheReader::meta(const std::string& key) const {

@@ -22,7 +22,7 @@ namespace teamgrasp::formats {
 namespace cache {
 
 inline constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
-inline constexpr std::uint32_t kVersion = 2;
+inline constexpr std::uint32_t kVersion = 3;
 inline constexpr std::size_t kAlignment = 64;
 
 /// Section kinds. Numbers are part of the format; never reuse one.
@@ -44,6 +44,7 @@ enum class Section : std::uint32_t {
   TransferKeys = 15, ///< TransferKeysHeader, KeyIndexRecord[V], TransferLinkRecord[], then arrays
   RegraspGraphs = 16,///< RegraspHeader, RegraspGraphRecord[], then arrays
   GraspType = 17,    ///< u32[grasps]: robot type index of each grasp
+  Names = 18,        ///< length-prefixed UTF-8 name lists (CacheNames)
 };
 const char* to_string(Section s);
 
@@ -140,6 +141,21 @@ static_assert(sizeof(SectionEntry) == 32);
 static_assert(sizeof(OperationRecord) == 16);
 static_assert(sizeof(VariableRecord) == 32);
 
+/// The names a cache stores (section Names), any UTF-8 (commas, '=',
+/// newlines included). Encoded as u32 list_count (= 5 + types), then per list
+/// u32 count and per name u32 byte length + bytes, no padding; lists in the
+/// order parts, operations, outputs, variables, types, then the arm joint
+/// names of each type.
+struct Names {
+  std::vector<std::string> parts, operations, outputs, variables, types;
+  std::vector<std::vector<std::string>> joints;  ///< per type, arm joints in order
+};
+std::vector<std::uint8_t> encode_names(const Names& n);
+/// Decodes a Names section; throws CacheError naming `path` when a count or a
+/// length runs past the end of the section, the lists do not match
+/// (one joint list per type) or bytes are left over.
+Names decode_names(const std::uint8_t* data, std::size_t size, const std::string& path);
+
 /// The format's 64-bit checksum (documented in formats/README.md).
 std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed = 0);
 
@@ -230,6 +246,8 @@ class CacheReader {
     if (offset > s.size || count > (s.size - offset) / sizeof(T) || offset % alignof(T) != 0) fail_range(kind, offset);
     return {reinterpret_cast<const T*>(s.data + offset), static_cast<std::size_t>(count)};
   }
+  /// The decoded Names section; throws CacheError when it is missing or malformed.
+  cache::Names names() const;
   /// Value of "key=value" in the Meta section, or "" when absent.
   std::string meta(const std::string& key) const;
 

@@ -175,13 +175,19 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
   }
   {
     const JsonReader base = robots.at("base");
-    base.expect_object({"type", "link"});
+    base.expect_object({"type", "link", "height"});
     const JsonReader type = base.at("type");
     if (type.as_string() != "planar")
       type.fail("unsupported base type " + type.quoted() + " (only \"planar\": x, y, yaw)");
     const JsonReader link = base.at("link");
     spec.base_link = link.as_string();
     spec.base_pointer = link.pointer();
+    spec.height_pointer = base.pointer() + "/height";
+    if (auto h = base.find("height")) {
+      if (!h->raw().is_number() || !std::isfinite(h->as_number()) || std::abs(h->as_number()) > 10)
+        h->fail("base height must be a number of metres (the base link above the floor, |h| <= 10), got " + h->quoted());
+      spec.base_height = h->as_number();
+    }
   }
   {
     const JsonReader arm = robots.at("arm");
@@ -218,8 +224,6 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
   if (auto nm = robots.find("name")) {
     rt.name = nm->as_string();
     if (rt.name.empty()) nm->fail("a robot type name must not be empty");
-    if (rt.name.find_first_of(",=\n") != std::string::npos)
-      nm->fail("a robot type name must not contain ',', '=' or a newline, got " + nm->quoted());
   } else {
     rt.name = rt.model.name;
   }

@@ -288,7 +288,71 @@ RobotModel load_robot(const RobotSpec& spec) {
     }
     m.finger_joints.push_back(ji);
   }
+  if (spec.base_height != 0) {
+    Pose lift = Pose::Identity();
+    lift.translation() = Eigen::Vector3d(0, 0, spec.base_height);
+    for (auto& j : m.joints)
+      if (j.parent_link == 0) j.origin = lift * j.origin;
+    for (auto& s : m.links[0].collisions) s.pose = lift * s.pose;
+    m.base_height = spec.base_height;
+  }
   return m;
+}
+
+std::vector<Pose> rest_link_poses(const RobotModel& m) {
+  std::vector<double> q(m.dof(), 0.0);
+  const std::vector<double> v = m.joint_values(q.data(), m.opening_min);
+  std::vector<Pose> T(m.links.size(), Pose::Identity());
+  for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
+    const Joint& j = m.joints[ji];
+    Pose motion = Pose::Identity();
+    if (j.type == JointType::Prismatic) motion.translation() = j.axis * v[ji];
+    else if (j.type != JointType::Fixed) motion.linear() = Eigen::AngleAxisd(v[ji], j.axis).toRotationMatrix();
+    T[j.child_link] = T[j.parent_link] * j.origin * motion;
+  }
+  return T;
+}
+
+double lowest_z(const Shape& s, const Pose& owner) {
+  const Pose P = owner * s.pose;
+  const Eigen::Matrix3d R = P.linear();
+  const double z = P.translation().z();
+  switch (s.kind) {
+    case Shape::Kind::Box:
+      return z - 0.5 * (std::abs(R(2, 0)) * s.size.x() + std::abs(R(2, 1)) * s.size.y() + std::abs(R(2, 2)) * s.size.z());
+    case Shape::Kind::Cylinder: {
+      const double c = std::abs(R(2, 2));  // |cos| of the axis against world z
+      return z - 0.5 * s.length * c - s.radius * std::sqrt(std::max(0.0, 1.0 - c * c));
+    }
+    case Shape::Kind::Sphere: return z - s.radius;
+    case Shape::Kind::Mesh: {
+      double lo = 1e300;
+      for (const auto& v : s.mesh->vertices) lo = std::min(lo, (P * v).z());
+      return lo;
+    }
+  }
+  return z;
+}
+
+std::vector<BelowFloor> base_shapes_below_floor(const RobotModel& m, double tol) {
+  // A link moves with the arm or the fingers when an arm or finger joint lies
+  // between it and the base; joints come after their parent link's joint.
+  std::vector<char> moves(m.links.size(), 0);
+  for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
+    const Joint& j = m.joints[ji];
+    const bool own = std::find(m.arm_joints.begin(), m.arm_joints.end(), static_cast<int>(ji)) != m.arm_joints.end() ||
+                     std::find(m.finger_joints.begin(), m.finger_joints.end(), static_cast<int>(ji)) != m.finger_joints.end();
+    moves[j.child_link] = moves[j.parent_link] || own;
+  }
+  const std::vector<Pose> T = rest_link_poses(m);
+  std::vector<BelowFloor> out;
+  for (std::size_t l = 0; l < m.links.size(); ++l) {
+    if (moves[l]) continue;
+    double lo = 1e300;
+    for (const auto& s : m.links[l].collisions) lo = std::min(lo, lowest_z(s, T[l]));
+    if (lo < -tol) out.push_back({m.links[l].name, -lo});
+  }
+  return out;
 }
 
 }  // namespace teamgrasp::formats

@@ -49,6 +49,8 @@ struct RobotSpec {
   std::vector<std::string> finger_joints;  ///< prismatic finger joints (may be empty)
   std::string fingers_pointer;
   std::vector<std::string> package_path;  ///< directories searched for package:// URIs
+  double base_height = 0;                 ///< m: base link frame above the floor (/robots/base/height)
+  std::string height_pointer;             ///< pointer of /robots/base/height, or of /robots/base
 };
 
 /// The loaded robot. Links and joints are restricted to the subtree of the
@@ -69,6 +71,12 @@ struct RobotModel {
   std::vector<int> finger_joints;
   Pose tool_frame = Pose::Identity();
   double opening_min = 0, opening_max = 0;
+  /// Height (m) of the base link frame above the floor (/robots/base/height).
+  /// Folded in at load time: every joint whose parent is the base link and
+  /// every collision of the base link are raised by it, so links[0]'s frame
+  /// (the one the planar base pose x, y, yaw places, at z = 0) is the floor
+  /// point under the base link, and kinematics need not know about it.
+  double base_height = 0;
 
   int dof() const { return static_cast<int>(arm_joints.size()); }
   /// Index of the link or joint with that name, -1 when absent.
@@ -81,6 +89,23 @@ struct RobotModel {
   /// Whether every arm joint of q lies within its limits (+- tol).
   bool within_limits(const double* q, double tol = 0) const;
 };
+
+/// A collision shape fixed to the base (no arm or finger joint above its link)
+/// that reaches below the floor when the base stands at the origin.
+struct BelowFloor {
+  std::string link;
+  double depth = 0;  ///< m below z = 0 (> 0)
+};
+
+/// Poses of every link in the base frame with every joint at rest (arm at 0,
+/// fingers at their lower limit, other joints at 0 clamped into their limits).
+std::vector<Pose> rest_link_poses(const RobotModel& m);
+/// Lowest z of a shape placed by `owner` (its link's pose): exact for boxes,
+/// cylinders, spheres and meshes.
+double lowest_z(const Shape& s, const Pose& owner);
+/// Links fixed to the base whose collision shapes reach more than `tol` below
+/// the floor at the base pose, with the deepest point of each, in link order.
+std::vector<BelowFloor> base_shapes_below_floor(const RobotModel& m, double tol = 1e-6);
 
 /// Loads and checks a robot. Throws InputError naming the URDF for a file
 /// that cannot be read or parsed, or a mesh that cannot be resolved; naming

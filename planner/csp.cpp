@@ -51,20 +51,6 @@ void Csp::finish() {
 }
 
 namespace {
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::size_t pos = 0;
-  while (pos <= s.size()) {
-    const auto c = s.find(',', pos);
-    out.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
-    if (c == std::string::npos) break;
-    pos = c + 1;
-  }
-  return out;
-}
-}  // namespace
-
-namespace {
 int parse_int(const formats::CacheReader& r, const std::string& key, int lo, int hi) {
   const std::string s = r.meta(key);
   std::size_t used = 0;
@@ -88,10 +74,14 @@ std::vector<TeamType> read_team(const formats::CacheReader& r) {
     return team;
   }
   const int n = parse_int(r, "type_count", 1, 64);
+  const auto names = r.names();
+  if (names.types.size() != static_cast<std::size_t>(n))
+    throw CacheError(r.path() + ": section names lists " + std::to_string(names.types.size()) + " robot types, metadata \"type_count\" says " +
+                     std::to_string(n));
   int first = 0;
   for (int k = 0; k < n; ++k) {
     const std::string p = "type." + std::to_string(k) + ".";
-    TeamType t{r.meta(p + "name"), parse_int(r, p + "count", 1, 64), first};
+    TeamType t{names.types[k], parse_int(r, p + "count", 1, 64), first};
     if (!r.meta(p + "first_index").empty() && parse_int(r, p + "first_index", 0, 63) != first)
       throw CacheError(r.path() + ": metadata \"" + p + "first_index\" does not follow the counts of the types before it");
     if (t.name.empty()) t.name = "type" + std::to_string(k);
@@ -121,7 +111,12 @@ Csp Csp::from_cache(const formats::CacheReader& r) {
   } else if (csp.team_.size() != 1) {
     throw CacheError(r.path() + ": a team of several robot types needs the GraspType section");
   }
-  const auto op_names = split(r.meta("operation_names"));
+  const auto names = r.names();
+  const auto& op_names = names.operations;
+  if (op_names.size() != ops.size() || names.variables.size() != vars.size())
+    throw CacheError(r.path() + ": section names holds " + std::to_string(op_names.size()) + " operation and " +
+                     std::to_string(names.variables.size()) + " variable names for " + std::to_string(ops.size()) +
+                     " operations and " + std::to_string(vars.size()) + " variables");
   for (std::size_t o = 0; o < ops.size(); ++o) {
     CspOperation op;
     op.first_variable = static_cast<int>(ops[o].first_variable);
@@ -142,7 +137,7 @@ Csp Csp::from_cache(const formats::CacheReader& r) {
     var.grasp = grasp.data() + rec.first_value;
     var.type = value_type.data() + rec.first_value;
     var.producer = rec.producer_operation;
-    var.name = r.meta("variable." + std::to_string(v));
+    var.name = names.variables[v];
     if (!std::is_sorted(var.grasp, var.grasp + var.size))
       throw CacheError(r.path() + ": values of variable " + std::to_string(v) + " are not sorted by grasp");
     csp.vars_.push_back(var);

@@ -11,14 +11,6 @@ namespace teamgrasp::planner {
 
 namespace {
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  return out;
-}
-
 formats::Pose pose12(const double* P) {
   formats::Pose p = formats::Pose::Identity();
   for (int i = 0; i < 3; ++i)
@@ -32,8 +24,15 @@ formats::Pose pose12(const double* P) {
 bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanResult& res, const std::string& algorithm,
                     std::uint64_t seed, formats::PlanFile& f, std::string& error) {
   using namespace formats::cache;
-  const auto parts = split(r.meta("part_names"));
-  const auto outputs = split(r.meta("output_names"));
+  formats::cache::Names names;
+  try {
+    names = r.names();
+  } catch (const formats::CacheError& e) {
+    error = e.what();
+    return false;
+  }
+  const auto& parts = names.parts;
+  const auto& outputs = names.outputs;
   const auto vars = r.array<VariableRecord>(Section::Variables);
   const auto vpart = r.array<std::uint32_t>(Section::ValuePart);
   const auto vgrasp = r.array<std::uint32_t>(Section::ValueGrasp);
@@ -44,7 +43,12 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
   const auto gwidth = r.array<double>(Section::GraspWidth);
   const std::size_t N = vpart.size();
   std::vector<std::vector<std::string>> joints(csp.type_count());
-  for (int t = 0; t < csp.type_count(); ++t) joints[t] = split(r.meta("type." + std::to_string(t) + ".joint_names"));
+  if (names.joints.size() != static_cast<std::size_t>(csp.type_count())) {
+    error = r.path() + ": section names holds the joints of " + std::to_string(names.joints.size()) + " robot types, not " +
+            std::to_string(csp.type_count());
+    return false;
+  }
+  for (int t = 0; t < csp.type_count(); ++t) joints[t] = names.joints[t];
   std::size_t stride = 0;
   for (const auto& j : joints) stride = std::max(stride, j.size());
   if (!r.meta("joint_stride").empty()) stride = std::stoul(r.meta("joint_stride"));
@@ -95,7 +99,9 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
       if (g >= N || vpart[g] >= parts.size() || vgrasp[g] >= gwidth.size()) return fail("value beyond the arrays");
       const std::string name = csp.variable(v).name;
       formats::PlanInput in;
-      in.input = name.substr(name.find('/') + 1);
+      // "operation/input": the operation's name may itself hold a '/'.
+      in.input = name.compare(0, op.name.size() + 1, op.name + "/") == 0 ? name.substr(op.name.size() + 1)
+                                                                         : name.substr(name.find('/') + 1);
       in.variable = name;
       in.robot = ra.robot_of[v];
       in.robot_name = name_of(in.robot);

@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cstring>
 #include <fstream>
+#include <tuple>
 #include <iterator>
+#include <nlohmann/json.hpp>
 
 #include "formats/cache.hpp"
 #include "precompute/chair_cache.hpp"
@@ -108,7 +111,11 @@ TEST(Cache, TruncatedWrongMagicWrongVersion) {
   // A cache from before robot types (format version 1) asks for a new precompute.
   auto v1 = bytes;
   v1[8] = 1;
-  expect_refused(v1, "cache format version 1 is older than this program's (version 2");
+  expect_refused(v1, "cache format version 1 is older than this program's (version 3");
+  auto v2 = bytes;  // before length-prefixed names
+  v2[8] = 2;
+  expect_refused(v2, "cache format version 2 is older than this program's (version 3: names length-prefixed)");
+  expect_refused(v2, "make a new cache: run teamgrasp precompute again");
   expect_refused(v1, "make a new cache: run teamgrasp precompute again");
   auto table = bytes;
   table[64 + 8] ^= 1;  // first section's offset
@@ -208,6 +215,139 @@ TEST(Precompute, BadArguments) {
   const auto missing = run_cli("inspect /nonexistent.tgc");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.output.find("/nonexistent.tgc: cannot open cache file"), std::string::npos) << missing.output;
+}
+
+TEST(Cache, NamesRoundTripAnyUtf8) {
+  cache::Names n;
+  n.parts = {"leg, left", "a=b", "two\nlines", "", "caf\xc3\xa9 \xe6\xa4\x85\xe5\xad\x90", "%2C"};
+  n.operations = {"op,1", "op=2"};
+  n.outputs = {"out\r\n", "x"};
+  n.variables = {"op,1/leg, left", "op=2/a=b"};
+  n.types = {"you,bot=1", "std"};
+  n.joints = {{"j,1", "j=2"}, {}};
+  const auto bytes = cache::encode_names(n);
+  const auto d = cache::decode_names(bytes.data(), bytes.size(), "x.tgc");
+  EXPECT_EQ(d.parts, n.parts);
+  EXPECT_EQ(d.operations, n.operations);
+  EXPECT_EQ(d.outputs, n.outputs);
+  EXPECT_EQ(d.variables, n.variables);
+  EXPECT_EQ(d.types, n.types);
+  EXPECT_EQ(d.joints, n.joints);
+  // Every truncation is refused, never read past the end.
+  for (std::size_t k = 0; k < bytes.size(); ++k)
+    EXPECT_THROW(cache::decode_names(bytes.data(), k, "x.tgc"), CacheError) << k;
+  auto longer = bytes;
+  longer.push_back(0);
+  EXPECT_THROW(cache::decode_names(longer.data(), longer.size(), "x.tgc"), CacheError);
+}
+
+// Writes `bytes` with one u32 of section `kind` replaced at `at`, the section
+// and table checksums recomputed, so that only the reader's own checks stand.
+std::vector<char> patch_u32(const std::vector<char>& bytes, cache::Section kind, std::size_t at, std::uint32_t v) {
+  auto b = bytes;
+  cache::Header h;
+  std::memcpy(&h, b.data(), sizeof h);
+  auto* table = reinterpret_cast<cache::SectionEntry*>(b.data() + sizeof h);
+  for (std::uint32_t i = 0; i < h.section_count; ++i) {
+    if (table[i].kind != static_cast<std::uint32_t>(kind)) continue;
+    std::memcpy(b.data() + table[i].offset + at, &v, 4);
+    table[i].checksum = cache::checksum(b.data() + table[i].offset, table[i].size);
+  }
+  h.table_checksum = cache::checksum(table, h.section_count * sizeof(cache::SectionEntry));
+  std::memcpy(b.data(), &h, sizeof h);
+  return b;
+}
+
+TEST(Cache, HostileNameLengthsAreRefused) {
+  const std::string& good = teamgrasp::test::coarse_chair_cache();
+  const auto bytes = slurp(good);
+  ASSERT_EQ(CacheReader::open(good).names().parts.at(0), "left_side");
+  const std::string dir = teamgrasp::test::make_temp_dir("hostile");
+  const std::string p = dir + "/h.tgc";
+  // u32 lists, u32 part count, then the first part's length: far past the end.
+  for (const auto& [at, v, why] : {std::tuple<std::size_t, std::uint32_t, std::string>{8, 0xFFFFFF00u, "a name of 4294967040 bytes"},
+                                   {4, 0x7FFFFFFFu, "a list of 2147483647 names"},
+                                   {0, 4u, "expected at least 5"}}) {
+    spit(p, patch_u32(bytes, cache::Section::Names, at, v));
+    const auto r = CacheReader::open(p);  // checksums agree
+    try {
+      (void)r.names();
+      ADD_FAILURE() << "accepted " << why;
+    } catch (const CacheError& e) {
+      EXPECT_NE(std::string(e.what()).find("section names: " ), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+    const auto out = run_cli("inspect --verify " + p);
+    EXPECT_EQ(out.exit_code, 2) << out.output;
+    EXPECT_NE(out.output.find("section names: "), std::string::npos) << out.output;
+    const auto plan = run_cli("plan " + p + " -o " + dir + "/plan.json --time-limit 2");
+    EXPECT_EQ(plan.exit_code, 2) << plan.output;
+    EXPECT_NE(plan.output.find(p + ": section names: "), std::string::npos) << plan.output;
+    EXPECT_EQ(plan.output.find("internal error"), std::string::npos) << plan.output;
+  }
+  fs::remove_all(dir);
+}
+
+// Names with commas, '=' and a newline go through precompute, plan and
+// validate, and come back as they were.
+TEST(Precompute, NamesWithCommasAndEqualsRoundTrip) {
+  const std::string dir = teamgrasp::test::make_temp_dir("names");
+  auto doc = teamgrasp::test::read_json(teamgrasp::test::source_path("examples/chair/problem.json"));
+  doc["robots"]["model"] = teamgrasp::test::source_path("examples/robots/youbot/youbot.urdf");
+  doc["robots"]["name"] = "you,bot=1\nlong";
+  const std::string leg = "leg, left", op = "a=b", out1 = "A1, \"with\" = and\nnewline";
+  for (auto& part : doc["parts"])
+    if (part["name"] == "left_side") part["name"] = leg;
+  auto& o0 = doc["operations"][0];
+  o0["name"] = op;
+  for (auto& in : o0["inputs"])
+    if (in == "left_side") in = leg;
+  o0["part_poses"][leg] = o0["part_poses"]["left_side"];
+  o0["part_poses"].erase("left_side");
+  o0["output"] = out1;
+  auto& o1 = doc["operations"][1];
+  for (auto& in : o1["inputs"])
+    if (in == "A1") in = out1;
+  o1["part_poses"][out1] = o1["part_poses"]["A1"];
+  o1["part_poses"].erase("A1");
+  teamgrasp::test::write_text(dir + "/p.json", doc.dump());
+  const auto pre = run_cli("precompute " + dir + "/p.json -o " + dir + "/c.tgc --resolution coarse");
+  ASSERT_EQ(pre.exit_code, 0) << pre.output;
+  const auto r = CacheReader::open(dir + "/c.tgc");
+  const auto n = r.names();
+  EXPECT_EQ(n.parts.at(0), leg);
+  EXPECT_EQ(n.operations.at(0), op);
+  EXPECT_EQ(n.outputs.at(0), out1);
+  EXPECT_EQ(n.variables.at(0), op + "/" + leg);
+  EXPECT_EQ(n.variables.at(3), "seat_to_A1/" + out1);
+  EXPECT_EQ(n.types.at(0), "you,bot=1\nlong");
+  ASSERT_EQ(n.joints.size(), 1u);
+  EXPECT_EQ(n.joints[0].size(), 5u);
+  EXPECT_EQ(r.meta("part_names").substr(0, 11), "leg%2C left");  // escaped for people, one line
+  const auto ins = run_cli("inspect --verify --json " + dir + "/c.tgc");
+  ASSERT_EQ(ins.exit_code, 0) << ins.output;
+  const auto ij = nlohmann::json::parse(ins.output);
+  EXPECT_EQ(ij["variables"][0]["operation"], op);
+  EXPECT_EQ(ij["variables"][0]["input"], leg);
+  EXPECT_EQ(ij["variables"][3]["input"], out1);
+  EXPECT_EQ(ij["types"][0]["name"], "you,bot=1\nlong");
+  const auto plan = run_cli("plan " + dir + "/c.tgc -o " + dir + "/plan.json --time-limit 10");
+  ASSERT_EQ(plan.exit_code, 0) << plan.output;
+  const auto pj = teamgrasp::test::read_json(dir + "/plan.json");
+  EXPECT_EQ(pj["operations"][0]["name"], op);
+  EXPECT_EQ(pj["operations"][0]["output"], out1);
+  bool found = false;
+  for (const auto& in : pj["operations"][0]["inputs"])
+    if (in["input"] == leg) {
+      found = true;
+      EXPECT_EQ(in["part"], leg);
+      EXPECT_EQ(in["variable"], op + "/" + leg);
+      EXPECT_EQ(in["robot_type"], "you,bot=1\nlong");
+    }
+  EXPECT_TRUE(found) << pj["operations"][0].dump();
+  const auto val = run_cli("validate " + dir + "/p.json " + dir + "/plan.json");
+  EXPECT_EQ(val.exit_code, 0) << val.output;
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "formats/error.hpp"
 #include "formats/problem.hpp"
@@ -198,6 +200,79 @@ TEST(CheckCommand, CarriersCountTowardsDemand) {
   EXPECT_EQ(j["demand"][1]["total_if_all_transfers"], 3);
   EXPECT_EQ(j["demand"][2]["total_if_all_transfers"], 5);
   EXPECT_EQ(j["peak_demand_if_all_transfers"], 5);
+  fs::remove_all(dir);
+}
+
+// A youBot whose base_footprint sits at the base link's height (zero offset),
+// so that its wheels reach 0.0815 m below the floor until /robots/base/height
+// lifts the base link.
+std::string sunken_youbot_problem(const std::string& dir, const nlohmann::json* height) {
+  std::ifstream in(source_path("examples/robots/youbot/youbot.urdf"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string urdf = ss.str();
+  const std::string from = "<origin xyz=\"0 0 0.0815\" rpy=\"0 0 0\"/>";
+  const auto at = urdf.find(from);
+  EXPECT_NE(at, std::string::npos);
+  urdf.replace(at, from.size(), "<origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>");
+  teamgrasp::test::write_text(dir + "/youbot_sunken.urdf", urdf);
+  auto doc = teamgrasp::test::read_json(source_path("examples/chair/problem.json"));
+  doc["robots"]["model"] = dir + "/youbot_sunken.urdf";
+  if (height) doc["robots"]["base"]["height"] = *height;
+  teamgrasp::test::write_text(dir + "/p.json", doc.dump());
+  return dir + "/p.json";
+}
+
+TEST(CheckCommand, WarnsWhenTheBaseIsBelowTheFloor) {
+  const std::string dir = teamgrasp::test::make_temp_dir("sunken");
+  const auto r = teamgrasp::test::run_cli("check " + sunken_youbot_problem(dir, nullptr));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("link \"wheel_link_fl\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0.0815 m below the floor"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("link \"base_link\" (fixed to the base) lies 0.05 m below"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"height\": 0.0815 in /robots/base"), std::string::npos) << r.output;
+  const Problem sunk = load_problem(dir + "/p.json");
+  const auto below = base_shapes_below_floor(sunk.robot);
+  ASSERT_EQ(below.size(), 5u);  // the base box (0.05 m) and the four wheels
+  EXPECT_EQ(below[0].link, "base_link");
+  EXPECT_NEAR(below[0].depth, 0.05, 1e-9);
+  EXPECT_NEAR(below[1].depth, 0.0815, 1e-9);
+  fs::remove_all(dir);
+}
+
+TEST(CheckCommand, BaseHeightPutsTheWheelsOnTheFloor) {
+  const std::string dir = teamgrasp::test::make_temp_dir("lifted");
+  const nlohmann::json h = 0.0815;
+  const std::string p = sunken_youbot_problem(dir, &h);
+  const auto r = teamgrasp::test::run_cli("check " + p);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  const Problem pb = load_problem(p);
+  EXPECT_DOUBLE_EQ(pb.robot.base_height, 0.0815);
+  EXPECT_TRUE(base_shapes_below_floor(pb.robot).empty());
+  // Forward kinematics: the lowest point of every wheel is on the floor, and
+  // the lifted model places every link where the stock youBot does.
+  const auto T = rest_link_poses(pb.robot);
+  for (const char* w : {"wheel_link_fl", "wheel_link_fr", "wheel_link_bl", "wheel_link_br"}) {
+    const int l = pb.robot.find_link(w);
+    ASSERT_GE(l, 0);
+    EXPECT_NEAR(lowest_z(pb.robot.links[l].collisions.at(0), T[l]), 0.0, 1e-9) << w;
+  }
+  const Problem stock = load_problem(source_path("examples/chair/problem.json"));
+  const auto S = rest_link_poses(stock.robot);
+  for (const auto& link : stock.robot.links) {
+    const int a = stock.robot.find_link(link.name), b = pb.robot.find_link(link.name);
+    if (b < 0) continue;  // base_link is a child of base_footprint in both; names agree
+    EXPECT_LT((S[a].translation() - T[b].translation()).norm(), 1e-9) << link.name;
+  }
+  const int base = pb.robot.find_link("base_link");
+  EXPECT_NEAR(T[base].translation().z(), 0.0815, 1e-12);
+  // A height that is not a number is an input error naming the field.
+  const nlohmann::json bad = "high";
+  const auto e = teamgrasp::test::run_cli("check " + sunken_youbot_problem(dir, &bad));
+  EXPECT_EQ(e.exit_code, 2) << e.output;
+  EXPECT_NE(e.output.find("/robots/base/height"), std::string::npos) << e.output;
   fs::remove_all(dir);
 }
 
