@@ -40,6 +40,7 @@ add_subdirectory(precompute)
 add_subdirectory(planner)
 add_subdirectory(validate)
 add_subdirectory(cli)
+add_subdirectory(examples)
 
 # The planner must stay linkable alone on a robot's online computer: it may
 # depend on the cache reader only, never on the geometry stack.
