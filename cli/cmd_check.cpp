@@ -55,7 +55,7 @@ nlohmann::json summary_json(const formats::Problem& pb) {
   for (const auto& p : pb.parts) {
     json kinds = json::array();
     for (const auto& s : p.shapes) kinds.push_back(formats::to_string(s.kind));
-    parts.push_back({{"name", p.name}, {"shapes", kinds}});
+    parts.push_back({{"name", p.name}, {"shapes", kinds}, {"repairs", p.repairs}, {"convex_hull", p.convex_hull}});
   }
   json ops = json::array();
   for (const auto& o : pb.operations)
@@ -209,6 +209,7 @@ std::function<int()> add_check(CLI::App& app) {
     const formats::Problem pb = formats::load_problem(args->problem, opt);
     if (args->json) std::cout << summary_json(pb).dump(2) << "\n";
     else print_text(pb);
+    print_mesh_repairs(pb);
     for (const auto& rt : pb.types) {
       const auto below = formats::base_shapes_below_floor(rt.model);
       double deepest = 0;

@@ -298,6 +298,7 @@ std::function<int()> add_precompute(CLI::App& app) {
     formats::LoadOptions lo;
     lo.package_path = a->package_path;
     const formats::Problem pb = formats::load_problem(a->problem, lo);
+    print_mesh_repairs(pb);
     // An operation the team cannot staff has no solution: say so before any work.
     for (std::size_t o = 0; o < pb.operations.size(); ++o) {
       const std::string why = team_shortfall(pb, static_cast<int>(o));

@@ -1,5 +1,7 @@
 #include "cli/common.hpp"
 
+#include <iostream>
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -94,6 +96,11 @@ std::string hex64(std::uint64_t v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(v));
   return buf;
+}
+
+void print_mesh_repairs(const formats::Problem& pb) {
+  for (const auto& part : pb.parts)
+    for (const auto& r : part.repairs) std::cerr << "teamgrasp: warning: " << pb.path << ": " << r << "\n";
 }
 
 }  // namespace teamgrasp::cli

@@ -20,6 +20,10 @@ std::string team_shortfall(const formats::Problem& pb, int op);
 /// The team as text: "2 x youbot_long (payload 2.5 kg), 2 x youbot_std (...)".
 std::string team_summary(const formats::Problem& pb);
 
+/// Prints what loading repaired in the part meshes (Part::repairs), one
+/// "teamgrasp: warning: PROBLEM: POINTER: ..." line each, on stderr.
+void print_mesh_repairs(const formats::Problem& pb);
+
 /// Whether stderr is a terminal (progress displays only then).
 bool stderr_is_tty();
 

@@ -1,11 +1,18 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <assimp/Importer.hpp>
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "formats/geometry.hpp"
+#include "formats/mesh.hpp"
 
 namespace teamgrasp::formats {
 
@@ -68,12 +75,12 @@ void shape_bounds(const Shape& s, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
   hi = t + ext;
 }
 
-std::shared_ptr<const TriangleMesh> load_mesh(const std::string& path,
-                                              const Eigen::Vector3d& scale) {
+namespace {
+std::shared_ptr<TriangleMesh> read_mesh_file(const std::string& path, const Eigen::Vector3d& scale, bool join) {
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("no such file");
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
+      path, aiProcess_Triangulate | aiProcess_PreTransformVertices | (join ? aiProcess_JoinIdenticalVertices : 0));
   if (!scene || !scene->mRootNode) throw std::runtime_error(importer.GetErrorString());
   auto mesh = std::make_shared<TriangleMesh>();
   mesh->source = path;
@@ -92,6 +99,330 @@ std::shared_ptr<const TriangleMesh> load_mesh(const std::string& path,
   }
   if (mesh->triangles.empty()) throw std::runtime_error("the file holds no triangles");
   return mesh;
+}
+}  // namespace
+
+std::shared_ptr<const TriangleMesh> load_mesh(const std::string& path, const Eigen::Vector3d& scale) {
+  return read_mesh_file(path, scale, true);
+}
+
+// ---- checks, repairs and the convex hull -----------------------------------
+
+namespace {
+
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) { return (static_cast<std::uint64_t>(a) << 32) | b; }
+
+struct CellHash {
+  std::size_t operator()(const std::array<long long, 3>& k) const {
+    std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+    for (long long v : k) h = (h ^ static_cast<std::uint64_t>(v)) * 0x100000001b3ULL;
+    return static_cast<std::size_t>(h ^ (h >> 29));
+  }
+};
+
+std::string plural(std::size_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+}  // namespace
+
+double signed_volume(const TriangleMesh& m) {
+  double v = 0;
+  for (const auto& t : m.triangles)
+    v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]]));
+  return v / 6.0;
+}
+
+std::vector<std::string> MeshReport::repairs() const {
+  std::vector<std::string> out;
+  if (merged_vertices) out.push_back("merged " + plural(merged_vertices, "duplicate vertex", "duplicate vertices"));
+  if (degenerate_triangles)
+    out.push_back("dropped " + plural(degenerate_triangles, "degenerate (zero-area) triangle", "degenerate (zero-area) triangles"));
+  if (duplicate_triangles) out.push_back("dropped " + plural(duplicate_triangles, "repeated triangle", "repeated triangles"));
+  if (flipped) out.push_back("reversed every triangle (the surface faced inwards)");
+  return out;
+}
+
+std::string MeshReport::defects() const {
+  std::string s;
+  auto add = [&](const std::string& t) { s += (s.empty() ? "" : ", ") + t; };
+  if (boundary_edges) add(plural(boundary_edges, "boundary edge (used by one triangle: a hole)", "boundary edges (used by one triangle: holes)"));
+  if (nonmanifold_edges) add(plural(nonmanifold_edges, "edge shared by more than two triangles", "edges shared by more than two triangles"));
+  if (inconsistent_edges)
+    add(plural(inconsistent_edges, "edge whose two triangles have the same direction (inconsistent orientation)",
+               "edges whose two triangles have the same direction (inconsistent orientation)"));
+  return s;
+}
+
+std::shared_ptr<TriangleMesh> repair_mesh(const TriangleMesh& in, MeshReport& rep) {
+  rep = MeshReport{};
+  auto out = std::make_shared<TriangleMesh>();
+  out->source = in.source;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  for (const auto& t : in.triangles)
+    for (auto i : t) {
+      lo = lo.cwiseMin(in.vertices.at(i));
+      hi = hi.cwiseMax(in.vertices.at(i));
+    }
+  if (in.triangles.empty()) return out;
+  const double diag = std::max((hi - lo).norm(), 1e-300);
+  // 1. Vertices at the same position (to 1e-6 of the size: files store
+  // floats) become one.
+  const double cell = diag * 1e-6;
+  std::unordered_map<std::array<long long, 3>, std::uint32_t, CellHash> cells;
+  std::vector<std::uint32_t> remap(in.vertices.size(), 0xFFFFFFFFu);
+  std::size_t referenced = 0;
+  std::vector<char> used(in.vertices.size(), 0);
+  for (const auto& t : in.triangles)
+    for (auto i : t) used[i] = 1;
+  for (std::size_t i = 0; i < in.vertices.size(); ++i) {
+    if (!used[i]) continue;
+    ++referenced;
+    const Eigen::Vector3d& p = in.vertices[i];
+    const std::array<long long, 3> k{std::llround((p.x() - lo.x()) / cell), std::llround((p.y() - lo.y()) / cell),
+                                     std::llround((p.z() - lo.z()) / cell)};
+    auto [it, fresh] = cells.emplace(k, static_cast<std::uint32_t>(out->vertices.size()));
+    if (fresh) out->vertices.push_back(p);
+    remap[i] = it->second;
+  }
+  rep.merged_vertices = referenced - out->vertices.size();
+  // 2. Zero-area and repeated triangles are dropped.
+  const double area_tol = 1e-14 * diag * diag;
+  std::unordered_set<std::string> seen;
+  for (const auto& t0 : in.triangles) {
+    const std::array<std::uint32_t, 3> t{remap[t0[0]], remap[t0[1]], remap[t0[2]]};
+    const auto& a = out->vertices[t[0]];
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
+        (out->vertices[t[1]] - a).cross(out->vertices[t[2]] - a).norm() <= area_tol) {
+      ++rep.degenerate_triangles;
+      continue;
+    }
+    std::array<std::uint32_t, 3> s = t;
+    std::sort(s.begin(), s.end());
+    std::string key(reinterpret_cast<const char*>(s.data()), sizeof s);
+    if (!seen.insert(std::move(key)).second) {
+      ++rep.duplicate_triangles;
+      continue;
+    }
+    out->triangles.push_back(t);
+  }
+  // Vertices only degenerate triangles used go too (they would widen the bounds).
+  {
+    std::vector<std::uint32_t> keep(out->vertices.size(), 0xFFFFFFFFu);
+    std::vector<Eigen::Vector3d> vs;
+    for (auto& t : out->triangles)
+      for (auto& i : t) {
+        if (keep[i] == 0xFFFFFFFFu) {
+          keep[i] = static_cast<std::uint32_t>(vs.size());
+          vs.push_back(out->vertices[i]);
+        }
+        i = keep[i];
+      }
+    out->vertices = std::move(vs);
+  }
+  lo = Eigen::Vector3d::Constant(1e300);
+  hi = Eigen::Vector3d::Constant(-1e300);
+  for (const auto& v : out->vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  rep.extent = out->vertices.empty() ? 0.0 : (hi - lo).maxCoeff();
+  // 3. Every edge: two triangles, opposite directions.
+  struct Use {
+    std::uint32_t forward = 0, backward = 0;  // a -> b with a < b, and b -> a
+  };
+  std::unordered_map<std::uint64_t, Use> edges;
+  edges.reserve(out->triangles.size() * 2);
+  for (const auto& t : out->triangles)
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = t[e], b = t[(e + 1) % 3];
+      Use& u = edges[edge_key(std::min(a, b), std::max(a, b))];
+      (a < b ? u.forward : u.backward) += 1;
+    }
+  for (const auto& [k, u] : edges) {
+    const std::uint32_t n = u.forward + u.backward;
+    if (n == 1) ++rep.boundary_edges;
+    else if (n > 2) ++rep.nonmanifold_edges;
+    else if (u.forward != 1) ++rep.inconsistent_edges;
+  }
+  if (rep.closed() && signed_volume(*out) < 0) {
+    for (auto& t : out->triangles) std::swap(t[1], t[2]);
+    rep.flipped = true;
+  }
+  return out;
+}
+
+std::shared_ptr<TriangleMesh> convex_hull_mesh(const std::vector<Eigen::Vector3d>& pts) {
+  const std::size_t n = pts.size();
+  if (n < 4) throw std::runtime_error("a convex hull needs at least 4 points, got " + std::to_string(n));
+  Eigen::Vector3d lo = pts[0], hi = pts[0];
+  for (const auto& p : pts) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double diag = (hi - lo).norm();
+  const double eps = 1e-10 * std::max(diag, 1e-300);
+  // Initial simplex: the farthest pair of axis extremes, the point farthest
+  // from their line, the point farthest from their plane.
+  std::size_t ext[6] = {0, 0, 0, 0, 0, 0};
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      if (pts[i][k] < pts[ext[2 * k]][k]) ext[2 * k] = i;
+      if (pts[i][k] > pts[ext[2 * k + 1]][k]) ext[2 * k + 1] = i;
+    }
+  std::size_t i0 = ext[0], i1 = ext[1];
+  double best = -1;
+  for (int a = 0; a < 6; ++a)
+    for (int b = a + 1; b < 6; ++b) {
+      const double d = (pts[ext[a]] - pts[ext[b]]).squaredNorm();
+      if (d > best) best = d, i0 = ext[a], i1 = ext[b];
+    }
+  const Eigen::Vector3d dir = (pts[i1] - pts[i0]).normalized();
+  std::size_t i2 = i0;
+  best = -1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d v = pts[i] - pts[i0];
+    const double d = (v - dir * v.dot(dir)).squaredNorm();
+    if (d > best) best = d, i2 = i;
+  }
+  if (std::sqrt(std::max(best, 0.0)) <= eps || std::sqrt((pts[i1] - pts[i0]).squaredNorm()) <= eps)
+    throw std::runtime_error("the points are collinear: no convex hull");
+  const Eigen::Vector3d nrm = (pts[i1] - pts[i0]).cross(pts[i2] - pts[i0]).normalized();
+  std::size_t i3 = i0;
+  best = -1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = std::abs(nrm.dot(pts[i] - pts[i0]));
+    if (d > best) best = d, i3 = i;
+  }
+  if (best <= eps) throw std::runtime_error("the points are coplanar: no convex hull");
+
+  struct Face {
+    std::uint32_t v[3];
+    Eigen::Vector3d n;
+    double d = 0;
+    std::vector<std::uint32_t> outside;
+    bool alive = true;
+  };
+  std::vector<Face> faces;
+  std::unordered_map<std::uint64_t, std::uint32_t> edge_face;  // directed edge -> face
+  auto dist = [&](const Face& f, std::size_t p) { return f.n.dot(pts[p]) - f.d; };
+  auto make = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    Face f;
+    f.v[0] = a, f.v[1] = b, f.v[2] = c;
+    f.n = (pts[b] - pts[a]).cross(pts[c] - pts[a]);
+    const double len = f.n.norm();
+    f.n = len > 0 ? Eigen::Vector3d(f.n / len) : Eigen::Vector3d::Zero();
+    f.d = f.n.dot(pts[a]);
+    const auto id = static_cast<std::uint32_t>(faces.size());
+    for (int e = 0; e < 3; ++e) edge_face[edge_key(f.v[e], f.v[(e + 1) % 3])] = id;
+    faces.push_back(std::move(f));
+    return id;
+  };
+  {
+    const Eigen::Vector3d centre = (pts[i0] + pts[i1] + pts[i2] + pts[i3]) / 4.0;
+    const std::uint32_t s[4] = {static_cast<std::uint32_t>(i0), static_cast<std::uint32_t>(i1),
+                                static_cast<std::uint32_t>(i2), static_cast<std::uint32_t>(i3)};
+    const int tri[4][3] = {{0, 1, 2}, {0, 3, 1}, {1, 3, 2}, {2, 3, 0}};
+    // Orient the tetrahedron outwards: flip all four when the first faces in.
+    const bool flip = ((pts[s[1]] - pts[s[0]]).cross(pts[s[2]] - pts[s[0]])).dot(centre - pts[s[0]]) > 0;
+    for (const auto& t : tri) {
+      if (flip) make(s[t[0]], s[t[2]], s[t[1]]);
+      else make(s[t[0]], s[t[1]], s[t[2]]);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i == i0 || i == i1 || i == i2 || i == i3) continue;
+      int arg = -1;
+      double far = eps;
+      for (int f = 0; f < 4; ++f)
+        if (const double d = dist(faces[f], i); d > far) far = d, arg = f;
+      if (arg >= 0) faces[arg].outside.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  std::vector<std::uint32_t> stack = {0, 1, 2, 3};
+  std::vector<std::uint32_t> visible, new_faces;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> horizon;
+  std::unordered_set<std::uint32_t> is_visible;
+  while (!stack.empty()) {
+    const std::uint32_t f0 = stack.back();
+    stack.pop_back();
+    if (!faces[f0].alive || faces[f0].outside.empty()) continue;
+    // The farthest outside point of the face is a hull vertex.
+    std::uint32_t p = faces[f0].outside[0];
+    double far = -1;
+    for (auto q : faces[f0].outside)
+      if (const double d = dist(faces[f0], q); d > far) far = d, p = q;
+    // The faces p sees, flooding from f0; their boundary is the horizon.
+    visible.assign(1, f0);
+    is_visible.clear();
+    is_visible.insert(f0);
+    horizon.clear();
+    for (std::size_t k = 0; k < visible.size(); ++k) {
+      const Face& f = faces[visible[k]];
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t a = f.v[e], b = f.v[(e + 1) % 3];
+        const auto it = edge_face.find(edge_key(b, a));
+        if (it == edge_face.end()) throw std::runtime_error("convex hull: lost an edge (numerical failure)");
+        const std::uint32_t g = it->second;
+        if (is_visible.count(g)) continue;
+        if (dist(faces[g], p) > eps) {
+          is_visible.insert(g);
+          visible.push_back(g);
+        }
+      }
+    }
+    for (auto fi : visible) {
+      const Face& f = faces[fi];
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t a = f.v[e], b = f.v[(e + 1) % 3];
+        if (!is_visible.count(edge_face.at(edge_key(b, a)))) horizon.emplace_back(a, b);
+      }
+    }
+    std::vector<std::uint32_t> orphans;
+    for (auto fi : visible) {
+      Face& f = faces[fi];
+      f.alive = false;
+      for (int e = 0; e < 3; ++e) {
+        const auto it = edge_face.find(edge_key(f.v[e], f.v[(e + 1) % 3]));
+        if (it != edge_face.end() && it->second == fi) edge_face.erase(it);
+      }
+      for (auto q : f.outside)
+        if (q != p) orphans.push_back(q);
+      f.outside.clear();
+      f.outside.shrink_to_fit();
+    }
+    new_faces.clear();
+    for (const auto& [a, b] : horizon) new_faces.push_back(make(a, b, p));
+    for (auto q : orphans) {
+      int arg = -1;
+      double best_d = eps;
+      for (auto fi : new_faces)
+        if (const double d = dist(faces[fi], q); d > best_d) best_d = d, arg = static_cast<int>(fi);
+      if (arg >= 0) faces[arg].outside.push_back(q);
+    }
+    for (auto fi : new_faces)
+      if (!faces[fi].outside.empty()) stack.push_back(fi);
+  }
+  auto out = std::make_shared<TriangleMesh>();
+  std::vector<std::uint32_t> index(n, 0xFFFFFFFFu);
+  for (const auto& f : faces) {
+    if (!f.alive) continue;
+    std::array<std::uint32_t, 3> t{};
+    for (int e = 0; e < 3; ++e) {
+      if (index[f.v[e]] == 0xFFFFFFFFu) {
+        index[f.v[e]] = static_cast<std::uint32_t>(out->vertices.size());
+        out->vertices.push_back(pts[f.v[e]]);
+      }
+      t[e] = index[f.v[e]];
+    }
+    out->triangles.push_back(t);
+  }
+  // Closed and consistently oriented, or the construction failed numerically.
+  for (const auto& f : faces)
+    if (f.alive)
+      for (int e = 0; e < 3; ++e)
+        if (!edge_face.count(edge_key(f.v[(e + 1) % 3], f.v[e])))
+          throw std::runtime_error("convex hull: the result is not closed (numerical failure)");
+  return out;
 }
 
 }  // namespace teamgrasp::formats

@@ -1,14 +1,17 @@
 #include "formats/problem.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <iomanip>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "formats/detail/json_reader.hpp"
+#include "formats/mesh.hpp"
 
 namespace fs = std::filesystem;
 
@@ -96,15 +99,26 @@ Shape read_sphere(const JsonReader& r) {
   return Shape::sphere(radius, pose);
 }
 
-Shape read_mesh(const JsonReader& r, const std::string& dir) {
+std::string fmt_g(double v) {
+  std::ostringstream os;
+  os << std::setprecision(4) << v;
+  return os.str();
+}
+
+// A part mesh: loaded, repaired where that is safe (duplicate vertices merged,
+// zero-area and repeated triangles dropped, an inward-facing surface
+// reversed), checked for its size and for a closed surface; replaced by its
+// convex hull when the part asks for it. Repairs are recorded in `repairs`.
+Shape read_mesh(const JsonReader& r, const std::string& dir, std::vector<std::string>& repairs, bool& hull) {
   std::string file;
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   Pose pose = Pose::Identity();
   JsonReader file_field = r;
+  hull = false;
   if (r.raw().is_string()) {
     file = r.as_string();
   } else {
-    r.expect_object({"file", "scale", "pose"});
+    r.expect_object({"file", "scale", "pose", "use_convex_hull"});
     file_field = r.at("file");
     file = file_field.as_string();
     if (auto s = r.find("scale")) {
@@ -117,17 +131,74 @@ Shape read_mesh(const JsonReader& r, const std::string& dir) {
       }
     }
     if (auto p = r.find("pose")) pose = read_pose(*p);
+    if (auto h = r.find("use_convex_hull")) hull = h->as_bool();
   }
   const std::string path = resolve_path(dir, file);
   Shape s;
   s.kind = Shape::Kind::Mesh;
   s.pose = pose;
   if (!fs::is_regular_file(path)) file_field.fail("mesh file \"" + file + "\" not found (looked for " + path + ")");
+  std::shared_ptr<const TriangleMesh> raw;
   try {
-    s.mesh = load_mesh(path, scale);
+    raw = load_mesh(path, scale);  // assimp joins vertices identical in every attribute
   } catch (const std::exception& e) {
     file_field.fail("cannot load mesh \"" + file + "\": " + e.what());
   }
+  MeshReport rep;
+  std::shared_ptr<TriangleMesh> mesh = repair_mesh(*raw, rep);
+  {
+    // STL stores every triangle's corners on their own: merging them is how
+    // the file is read, not a repair worth a warning.
+    std::string ext = fs::path(path).extension().string();
+    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".stl") rep.merged_vertices = 0;
+  }
+  const std::string quoted = "mesh \"" + file + "\"";
+  if (mesh->triangles.empty())
+    file_field.fail(quoted + " holds no triangle of non-zero area (" + std::to_string(rep.degenerate_triangles) +
+                    " degenerate triangles)");
+  // A part of more than 5 m or less than 1 mm is most likely in other units.
+  if (rep.extent > 5.0 || rep.extent < 1e-3) {
+    double suggest = 1;
+    for (double f : {0.001, 0.01, 0.0254, 1000.0, 100.0})
+      if (rep.extent * f >= 1e-3 && rep.extent * f <= 5.0) {
+        suggest = f;
+        break;
+      }
+    std::string hint;
+    if (suggest == 0.001) hint = "a file in millimetres needs \"scale\": 0.001";
+    else if (suggest == 0.01) hint = "a file in centimetres needs \"scale\": 0.01";
+    else if (suggest == 0.0254) hint = "a file in inches needs \"scale\": 0.0254";
+    else if (suggest != 1) hint = "give \"scale\": " + fmt_g(suggest);
+    else hint = "give \"scale\"";
+    r.fail(quoted + " is " + fmt_g(rep.extent) + " m across (the largest side of its bounding box" +
+           (scale != Eigen::Vector3d::Ones() ? ", after its scale" : "") +
+           "); parts are between 1 mm and 5 m, so the file is probably in other units: " + hint + " in " +
+           r.pointer() + " ({\"file\": \"" + file + "\", \"scale\": " + fmt_g(suggest) + "}); units are metres");
+  }
+  if (!rep.closed() && !hull)
+    r.fail(quoted + " is not closed: " + rep.defects() +
+           "; the inside test needs a closed surface (every edge shared by two triangles of opposite direction). "
+           "Repair the mesh, or use its convex hull: {\"file\": \"" + file + "\", \"use_convex_hull\": true} in " +
+           r.pointer());
+  const auto fixes = rep.repairs();
+  if (!fixes.empty()) {
+    std::string list;
+    for (const auto& f : fixes) list += (list.empty() ? "" : ", ") + f;
+    repairs.push_back(r.pointer() + ": " + quoted + ": repaired: " + list);
+  }
+  if (hull) {
+    try {
+      mesh = convex_hull_mesh(mesh->vertices);
+    } catch (const std::exception& e) {
+      r.fail("cannot make the convex hull of " + quoted + ": " + e.what());
+    }
+    mesh->source = raw->source;
+    repairs.push_back(r.pointer() + ": " + quoted + ": replaced by its convex hull (" +
+                      std::to_string(mesh->vertices.size()) + " vertices, " + std::to_string(mesh->triangles.size()) +
+                      " triangles)" + (rep.closed() ? "" : ", as \"use_convex_hull\" asks; the mesh itself is not closed: " + rep.defects()));
+  }
+  s.mesh = std::move(mesh);
   return s;
 }
 
@@ -292,7 +363,7 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
       if (part.name.empty()) name.fail("a part name must not be empty");
       if (names.count(part.name)) name.fail("duplicate name \"" + part.name + "\" (first defined at " + names[part.name] + ")");
       names[part.name] = name.pointer();
-      if (auto m = pr.find("mesh")) part.shapes.push_back(read_mesh(*m, dir));
+      if (auto m = pr.find("mesh")) part.shapes.push_back(read_mesh(*m, dir, part.repairs, part.convex_hull));
       read_list(pr, "boxes", [&](const JsonReader& r) { part.shapes.push_back(read_box(r)); });
       read_list(pr, "cylinders", [&](const JsonReader& r) { part.shapes.push_back(read_cylinder(r)); });
       read_list(pr, "spheres", [&](const JsonReader& r) { part.shapes.push_back(read_sphere(r)); });

@@ -19,6 +19,11 @@ struct Part {
   std::string name;
   std::vector<Shape> shapes;
   std::optional<double> mass;  ///< kg, when given
+  /// What loading did to its mesh, one line each ("/parts/0/mesh: mesh \"x.obj\":
+  /// repaired: merged 4 duplicate vertices"); `teamgrasp check` and
+  /// `precompute` print them as warnings.
+  std::vector<std::string> repairs;
+  bool convex_hull = false;  ///< its mesh was replaced by its convex hull (use_convex_hull)
 };
 
 /// One assembly operation o = (A_in, a_out, p).

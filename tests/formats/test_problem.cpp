@@ -2,10 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "formats/error.hpp"
+#include "formats/mesh.hpp"
 #include "formats/problem.hpp"
 #include "testutil.hpp"
 
@@ -274,6 +277,192 @@ TEST(CheckCommand, BaseHeightPutsTheWheelsOnTheFloor) {
   EXPECT_EQ(e.exit_code, 2) << e.output;
   EXPECT_NE(e.output.find("/robots/base/height"), std::string::npos) << e.output;
   fs::remove_all(dir);
+}
+
+// ---- part meshes: closed, open, degenerate, wrong unit, repaired ----------
+
+const int kCubeTris[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                              {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+
+// An OBJ cube of side `a` (outward faces), with the triangles `skip` left out,
+// `reverse` reversed, every vertex listed twice when `duplicate` (the second
+// copy 10 nm off, used by every other triangle) and every face inwards when `inside_out`.
+std::string cube_obj(double a, int skip = -1, int reverse = -1, bool duplicate = false, bool inside_out = false) {
+  std::ostringstream os;
+  os.precision(17);
+  for (int copy = 0; copy < (duplicate ? 2 : 1); ++copy)
+    for (int i = 0; i < 8; ++i)
+      os << "v " << ((i == 1 || i == 2 || i == 5 || i == 6) ? a : 0.0) + copy * 1e-8 << " "
+         << ((i == 2 || i == 3 || i == 6 || i == 7) ? a : 0.0) << " " << (i >= 4 ? a : 0.0) << "\n";
+  for (int t = 0; t < 12; ++t) {
+    if (t == skip) continue;
+    int v[3] = {kCubeTris[t][0], kCubeTris[t][1], kCubeTris[t][2]};
+    if (t == reverse || inside_out) std::swap(v[1], v[2]);
+    os << "f";
+    for (int k : v) os << " " << (duplicate && t % 2 ? k + 8 : k) + 1;
+    os << "\n";
+  }
+  return os.str();
+}
+
+// An ASCII STL cube of side a with one extra zero-area triangle.
+std::string cube_stl_with_degenerate(double a) {
+  std::ostringstream os;
+  auto vtx = [&](int i) {
+    os << "      vertex " << ((i == 1 || i == 2 || i == 5 || i == 6) ? a : 0.0) << " "
+       << ((i == 2 || i == 3 || i == 6 || i == 7) ? a : 0.0) << " " << (i >= 4 ? a : 0.0) << "\n";
+  };
+  os << "solid cube\n";
+  for (int t = 0; t <= 12; ++t) {
+    os << "  facet normal 0 0 0\n    outer loop\n";
+    if (t < 12) for (int k : kCubeTris[t]) vtx(k);
+    else vtx(0), vtx(1), vtx(1);  // zero area
+    os << "    endloop\n  endfacet\n";
+  }
+  os << "endsolid cube\n";
+  return os.str();
+}
+
+// The chair with its back replaced by the mesh `file` (written from `text`),
+// `mesh` being the value of /parts/2/mesh.
+std::string mesh_problem(const std::string& dir, const std::string& file, const std::string& text,
+                         const nlohmann::json& mesh) {
+  teamgrasp::test::write_text(dir + "/" + file, text);
+  auto doc = teamgrasp::test::read_json(source_path("examples/chair/problem.json"));
+  doc["robots"]["model"] = source_path("examples/robots/youbot/youbot.urdf");
+  doc["parts"][2] = {{"name", "back"}, {"mesh", mesh}};
+  teamgrasp::test::write_text(dir + "/p.json", doc.dump());
+  return dir + "/p.json";
+}
+
+TEST(PartMesh, ClosedMeshLoadsWithoutRepairs) {
+  const std::string dir = teamgrasp::test::make_temp_dir("closed");
+  const Problem pb = load_problem(mesh_problem(dir, "cube.obj", cube_obj(0.1), "cube.obj"));
+  EXPECT_TRUE(pb.parts[2].repairs.empty());
+  EXPECT_FALSE(pb.parts[2].convex_hull);
+  EXPECT_EQ(pb.parts[2].shapes[0].mesh->triangles.size(), 12u);
+  EXPECT_NEAR(signed_volume(*pb.parts[2].shapes[0].mesh), 1e-3, 1e-9);  // assimp stores floats
+  const auto r = teamgrasp::test::run_cli("check " + dir + "/p.json");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(PartMesh, OpenMeshIsAnErrorThatSaysHowToUseTheHull) {
+  const std::string dir = teamgrasp::test::make_temp_dir("open");
+  const auto r = teamgrasp::test::run_cli("check " + mesh_problem(dir, "open.obj", cube_obj(0.1, 3), "open.obj"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("p.json: /parts/2/mesh: mesh \"open.obj\" is not closed: 3 boundary edges"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("\"use_convex_hull\": true"), std::string::npos) << r.output;
+  // Opted in: the part is the hull of the vertices, closed, and check says so.
+  const std::string p = mesh_problem(dir, "open.obj", cube_obj(0.1, 3), {{"file", "open.obj"}, {"use_convex_hull", true}});
+  const Problem pb = load_problem(p);
+  EXPECT_TRUE(pb.parts[2].convex_hull);
+  const auto& m = *pb.parts[2].shapes[0].mesh;
+  EXPECT_EQ(m.vertices.size(), 8u);
+  EXPECT_EQ(m.triangles.size(), 12u);
+  EXPECT_NEAR(signed_volume(m), 1e-3, 1e-9);  // assimp stores floats
+  MeshReport rep;
+  repair_mesh(m, rep);
+  EXPECT_TRUE(rep.closed());
+  const auto c = teamgrasp::test::run_cli("check --json " + p);
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_NE(c.output.find("warning: " + p + ": /parts/2/mesh: mesh \"open.obj\": replaced by its convex hull (8 vertices, 12 triangles)"),
+            std::string::npos) << c.output;
+  fs::remove_all(dir);
+}
+
+TEST(PartMesh, InconsistentOrientationIsNamed) {
+  const std::string dir = teamgrasp::test::make_temp_dir("flip");
+  const auto r = teamgrasp::test::run_cli("check " + mesh_problem(dir, "flip.obj", cube_obj(0.1, -1, 5), "flip.obj"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("/parts/2/mesh: mesh \"flip.obj\" is not closed: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("3 edges whose two triangles have the same direction (inconsistent orientation)"), std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(PartMesh, RepairsAreReported) {
+  const std::string dir = teamgrasp::test::make_temp_dir("repair");
+  {  // duplicate vertices (an OBJ whose faces use two copies of each corner)
+    const std::string p = mesh_problem(dir, "dup.obj", cube_obj(0.1, -1, -1, true), "dup.obj");
+    const Problem pb = load_problem(p);
+    ASSERT_EQ(pb.parts[2].repairs.size(), 1u);
+    EXPECT_EQ(pb.parts[2].repairs[0], "/parts/2/mesh: mesh \"dup.obj\": repaired: merged 8 duplicate vertices");
+    EXPECT_EQ(pb.parts[2].shapes[0].mesh->vertices.size(), 8u);
+    const auto r = teamgrasp::test::run_cli("check " + p);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("teamgrasp: warning: " + p + ": /parts/2/mesh: mesh \"dup.obj\": repaired: merged 8 duplicate vertices"),
+              std::string::npos) << r.output;
+    const auto j = teamgrasp::test::run_cli("check --json " + p);  // the warning follows the JSON
+    const auto doc = nlohmann::json::parse(j.output.substr(0, j.output.rfind('}') + 1));
+    EXPECT_EQ(doc["parts"][2]["repairs"][0], pb.parts[2].repairs[0]);
+  }
+  {  // a zero-area triangle in an STL (its corners merged silently: that is STL)
+    const Problem pb = load_problem(mesh_problem(dir, "deg.stl", cube_stl_with_degenerate(0.1), "deg.stl"));
+    ASSERT_EQ(pb.parts[2].repairs.size(), 1u);
+    EXPECT_EQ(pb.parts[2].repairs[0], "/parts/2/mesh: mesh \"deg.stl\": repaired: dropped 1 degenerate (zero-area) triangle");
+    EXPECT_EQ(pb.parts[2].shapes[0].mesh->triangles.size(), 12u);
+  }
+  {  // a closed surface facing inwards is reversed
+    const Problem pb = load_problem(mesh_problem(dir, "in.obj", cube_obj(0.1, -1, -1, false, true), "in.obj"));
+    ASSERT_EQ(pb.parts[2].repairs.size(), 1u);
+    EXPECT_EQ(pb.parts[2].repairs[0], "/parts/2/mesh: mesh \"in.obj\": repaired: reversed every triangle (the surface faced inwards)");
+    EXPECT_NEAR(signed_volume(*pb.parts[2].shapes[0].mesh), 1e-3, 1e-9);  // assimp stores floats
+  }
+  fs::remove_all(dir);
+}
+
+TEST(PartMesh, WrongUnitSuggestsScale) {
+  const std::string dir = teamgrasp::test::make_temp_dir("unit");
+  const auto mm = teamgrasp::test::run_cli("check " + mesh_problem(dir, "mm.obj", cube_obj(100), "mm.obj"));
+  EXPECT_EQ(mm.exit_code, 2) << mm.output;
+  EXPECT_NE(mm.output.find("/parts/2/mesh: mesh \"mm.obj\" is 100 m across"), std::string::npos) << mm.output;
+  EXPECT_NE(mm.output.find("a file in millimetres needs \"scale\": 0.001 in /parts/2/mesh"), std::string::npos) << mm.output;
+  const auto tiny = teamgrasp::test::run_cli("check " + mesh_problem(dir, "tiny.obj", cube_obj(0.0005), "tiny.obj"));
+  EXPECT_EQ(tiny.exit_code, 2) << tiny.output;
+  EXPECT_NE(tiny.output.find("mesh \"tiny.obj\" is 0.0005 m across"), std::string::npos) << tiny.output;
+  EXPECT_NE(tiny.output.find("\"scale\": 1000"), std::string::npos) << tiny.output;
+  // With the scale the same file is fine.
+  const auto ok = teamgrasp::test::run_cli(
+      "check " + mesh_problem(dir, "mm.obj", cube_obj(100), {{"file", "mm.obj"}, {"scale", 0.001}}));
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  fs::remove_all(dir);
+}
+
+TEST(ConvexHull, PointsInsideAndOnTheHull) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 3; ++trial) {
+    std::vector<Eigen::Vector3d> pts;
+    // Cube corners, points inside, points on a sphere inside the cube's corners' reach.
+    for (int i = 0; i < 8; ++i) pts.emplace_back(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
+    for (int i = 0; i < 3000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+    for (int i = 0; i < 500; ++i) pts.push_back(Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized() * 1.4);
+    const auto h = convex_hull_mesh(pts);
+    MeshReport rep;
+    repair_mesh(*h, rep);
+    EXPECT_TRUE(rep.closed()) << rep.defects();
+    for (const auto& t : h->triangles) {
+      const Eigen::Vector3d a = h->vertices[t[0]], n = (h->vertices[t[1]] - a).cross(h->vertices[t[2]] - a).normalized();
+      double worst = -1e300;
+      for (const auto& p : pts) worst = std::max(worst, n.dot(p - a));
+      ASSERT_LT(worst, 1e-9);
+    }
+    EXPECT_EQ(h->triangles.size(), 2 * h->vertices.size() - 4);  // a triangulated sphere
+    EXPECT_GT(signed_volume(*h), 8.0);
+  }
+  // Points on a sphere: all of them are hull vertices.
+  std::vector<Eigen::Vector3d> sphere;
+  for (int i = 0; i < 2000; ++i) sphere.push_back(Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized());
+  const auto hs = convex_hull_mesh(sphere);
+  EXPECT_EQ(hs->vertices.size(), 2000u);
+  EXPECT_EQ(hs->triangles.size(), 3996u);
+  EXPECT_NEAR(signed_volume(*hs), 4.0 / 3.0 * M_PI, 0.05);
+  // Flat input has no hull.
+  std::vector<Eigen::Vector3d> flat = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0.5, 0.5, 0}};
+  EXPECT_THROW(convex_hull_mesh(flat), std::runtime_error);
 }
 
 }  // namespace
