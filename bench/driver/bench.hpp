@@ -26,12 +26,20 @@ struct ScalingArgs {
   bool trees = true, chains = true;
 };
 
+struct RegraspArgs {
+  std::string out;
+  std::vector<int> triangles{1000, 10000, 100000};
+  int repetitions = 5;
+  std::string resolution = "coarse";
+};
+
 int run_paper(const PaperArgs& a);
 int run_ik(const BlockArgs& a);
 int run_collision(const BlockArgs& a);
 int run_csp(const BlockArgs& a);
 int run_precompute(const BlockArgs& a);
 int run_scaling(const ScalingArgs& a);
+int run_regrasp(const RegraspArgs& a);
 
 /// The chair's cache at `resolution`, made in `out` unless `cache` is given.
 std::string ensure_chair_cache(const std::string& out, const std::string& cache, const std::string& resolution);

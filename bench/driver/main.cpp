@@ -35,10 +35,16 @@ int main(int argc, char** argv) {
   sc->add_flag("--chains-only", chains_only, "skip the trees");
   bool trees_only = false;
   sc->add_flag("--trees-only", trees_only, "skip the chains");
+  RegraspArgs regrasp;
+  auto* rg = app.add_subcommand("regrasp", "The regrasp stage (stable_placements, build_regrasp_graphs) on meshes of 1k-100k triangles");
+  rg->add_option("--triangles", regrasp.triangles, "mesh sizes (triangles, about)")->capture_default_str();
+  rg->add_option("--repetitions", regrasp.repetitions)->capture_default_str();
+  rg->add_option("--resolution", regrasp.resolution, "precompute resolution of the grasps and values")
+      ->check(CLI::IsMember({"coarse", "default", "fine"}))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out);
-    paper.out = blocks.out = scaling.out = out;
+    paper.out = blocks.out = scaling.out = regrasp.out = out;
     scaling.trees = !chains_only;
     scaling.chains = !trees_only;
     if (app.got_subcommand("paper")) return run_paper(paper);
@@ -47,6 +53,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("csp")) return run_csp(blocks);
     if (app.got_subcommand("precompute")) return run_precompute(blocks);
     if (app.got_subcommand("scaling")) return run_scaling(scaling);
+    if (app.got_subcommand("regrasp")) return run_regrasp(regrasp);
   } catch (const std::exception& e) {
     std::cerr << "teamgrasp-bench: error: " << e.what() << "\n";
     return 3;
