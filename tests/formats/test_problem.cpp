@@ -279,6 +279,38 @@ TEST(CheckCommand, BaseHeightPutsTheWheelsOnTheFloor) {
   fs::remove_all(dir);
 }
 
+// The lifted model is the stock youBot: precompute finds the same values,
+// and the plan validates.
+TEST(CheckCommand, BaseHeightPrecomputesPlansAndValidates) {
+  const std::string dir = teamgrasp::test::make_temp_dir("liftedplan");
+  const nlohmann::json h = 0.0815;
+  const std::string p = sunken_youbot_problem(dir, &h);
+  auto stock = teamgrasp::test::read_json(source_path("examples/chair/problem.json"));
+  stock["robots"]["model"] = source_path("examples/robots/youbot/youbot.urdf");
+  teamgrasp::test::write_text(dir + "/stock.json", stock.dump());
+  const std::string opts = " --resolution coarse --skip-regrasp --threads 1 --seed 3";
+  const auto a = teamgrasp::test::run_cli("precompute " + p + " -o " + dir + "/a.tgc" + opts);
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const auto b = teamgrasp::test::run_cli("precompute " + dir + "/stock.json -o " + dir + "/b.tgc" + opts);
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  auto bytes_of = [](const std::string& cache, const char* section) {
+    const auto j = teamgrasp::test::run_cli("inspect --json " + cache);
+    const auto doc = nlohmann::json::parse(j.output);
+    for (const auto& s : doc["sections"])
+      if (s["kind"] == section) return s["checksum"].get<std::string>();
+    return std::string();
+  };
+  for (const char* s : {"value_base", "value_joints", "value_grasp", "pair_tables"}) {
+    EXPECT_FALSE(bytes_of(dir + "/a.tgc", s).empty()) << s;
+    EXPECT_EQ(bytes_of(dir + "/a.tgc", s), bytes_of(dir + "/b.tgc", s)) << s;
+  }
+  const auto plan = teamgrasp::test::run_cli("plan " + dir + "/a.tgc -o " + dir + "/plan.json --time-limit 5");
+  ASSERT_EQ(plan.exit_code, 0) << plan.output;
+  const auto val = teamgrasp::test::run_cli("validate " + p + " " + dir + "/plan.json");
+  EXPECT_EQ(val.exit_code, 0) << val.output;
+  fs::remove_all(dir);
+}
+
 // ---- part meshes: closed, open, degenerate, wrong unit, repaired ----------
 
 const int kCubeTris[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
