@@ -39,6 +39,20 @@ json two_types(const json& d, const std::string& a, const std::string& b) {
   return json::array({t0, t1});
 }
 
+// An OBJ box of sides a x a x h with the triangle `skip` left out (-1: closed).
+std::string box_obj(double a, double h, int skip = -1) {
+  static const int tris[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                                  {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  std::string s;
+  for (int i = 0; i < 8; ++i)
+    s += "v " + std::to_string((i == 1 || i == 2 || i == 5 || i == 6) ? a : 0.0) + " " +
+         std::to_string((i == 2 || i == 3 || i == 6 || i == 7) ? a : 0.0) + " " + std::to_string(i >= 4 ? h : 0.0) + "\n";
+  for (int t = 0; t < 12; ++t)
+    if (t != skip)
+      s += "f " + std::to_string(tris[t][0] + 1) + " " + std::to_string(tris[t][1] + 1) + " " + std::to_string(tris[t][2] + 1) + "\n";
+  return s;
+}
+
 class BadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadInput, ExitsTwoAndNamesTheField) {
@@ -108,6 +122,31 @@ const BadCase kCases[] = {
        d["robots"]["model"] = "../robots/youbot/broken.urdf";
      },
      "broken.urdf: malformed URDF"},
+    {"open_part_mesh",
+     [](json& d, const std::string& dir) {
+       teamgrasp::test::write_text(dir + "/chair/open.obj", box_obj(0.2, 0.02, 0));
+       d["parts"][3] = {{"name", "seat"}, {"mesh", "open.obj"}};
+     },
+     "problem.json: /parts/3/mesh: mesh \"open.obj\" is not closed: 3 boundary edges"},
+    {"part_mesh_in_millimetres",
+     [](json& d, const std::string& dir) {
+       teamgrasp::test::write_text(dir + "/chair/seat_mm.obj", box_obj(290, 60));
+       d["parts"][3] = {{"name", "seat"}, {"mesh", {{"file", "seat_mm.obj"}}}};
+     },
+     "/parts/3/mesh: mesh \"seat_mm.obj\" is 290 m across"},
+    {"flat_mesh_has_no_hull",
+     [](json& d, const std::string& dir) {
+       teamgrasp::test::write_text(dir + "/chair/sheet.obj", "v 0 0 0\nv 0.1 0 0\nv 0.1 0.1 0\nv 0 0.1 0\nf 1 2 3\nf 1 3 4\n");
+       d["parts"][3] = {{"name", "seat"}, {"mesh", {{"file", "sheet.obj"}, {"use_convex_hull", true}}}};
+     },
+     "/parts/3/mesh: cannot make the convex hull of mesh \"sheet.obj\""},
+    {"convex_hull_not_bool",
+     [](json& d, const std::string& dir) {
+       teamgrasp::test::write_text(dir + "/chair/seat.obj", box_obj(0.2, 0.02));
+       d["parts"][3] = {{"name", "seat"}, {"mesh", {{"file", "seat.obj"}, {"use_convex_hull", "yes"}}}};
+     },
+     "/parts/3/mesh/use_convex_hull"},
+    {"base_height_not_a_number", [](json& d, auto&) { d["robots"]["base"]["height"] = {0.1}; }, "/robots/base/height"},
     {"missing_robot_model", [](json& d, auto&) { d["robots"]["model"] = "nowhere.urdf"; }, "/robots/model"},
     {"tip_not_below_root", [](json& d, auto&) { d["robots"]["arm"]["tip"] = "base_link"; }, "/robots/arm/tip"},
     {"unknown_tip", [](json& d, auto&) { d["robots"]["arm"]["tip"] = "hand"; }, "/robots/arm/tip: \"hand\" is not a link"},
