@@ -125,7 +125,10 @@ int run_regrasp(const RegraspArgs& a) {
                           {"hull_vertices", hs.hull_vertices}, {"hull_facets", hs.hull_facets}, {"faces", hs.faces},
                           {"placements", hs.placements}, {"graph_nodes", nodes},
                           {"stable_placements_s", to_json(sp)}, {"regrasp_stage_s", to_json(sr)},
-                          {"precompute_before_s", pre_s}});
+                          {"precompute_before_s", pre_s}, {"grasps_s", res.grasp_seconds},
+                          {"values_s", res.values_seconds}});
+    std::printf("%10s (grasps and values before it: %.2f s, of which grasps %.2f s, values %.2f s)\n", "",
+                pre_s, res.grasp_seconds, res.values_seconds);
   }
   write_json(a.out + "/regrasp.json", j);
   std::printf("wrote %s/regrasp.json\n", a.out.c_str());
