@@ -26,7 +26,7 @@ bool RobotShapes::self_collides(const std::vector<Obb>& placed) const {
   return false;
 }
 
-RobotShapes make_robot_shapes(const formats::RobotModel& robot) {
+RobotShapes make_robot_shapes(const formats::RobotModel& robot, MeshBound bound) {
   RobotShapes rs;
   const std::size_t L = robot.links.size();
   // Rigid body of each link: the last arm or finger joint on its path from the base.
@@ -47,7 +47,7 @@ RobotShapes make_robot_shapes(const formats::RobotModel& robot) {
   auto parent_body = [&](int b) { return b < 0 ? -2 : body[robot.joints[b].parent_link]; };
   for (std::size_t l = 0; l < L; ++l)
     for (const auto& s : robot.links[l].collisions) {
-      rs.boxes.push_back(obb_of_shape(s));
+      rs.boxes.push_back(obb_of_shape(s, bound));
       rs.link_of.push_back(static_cast<int>(l));
       rs.is_finger.push_back(finger[l]);
       rs.on_base.push_back(body[l] < 0);

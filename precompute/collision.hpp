@@ -35,7 +35,8 @@ struct RobotShapes {
   bool self_collides(const std::vector<Obb>& placed) const;
 };
 
-RobotShapes make_robot_shapes(const formats::RobotModel& robot);
+/// `bound` says how mesh links are enclosed (a tight oriented box by default).
+RobotShapes make_robot_shapes(const formats::RobotModel& robot, MeshBound bound = MeshBound::TightBox);
 
 /// Every part of one operation in its final world pose, as an Embree scene.
 class PartsScene {

@@ -1,5 +1,9 @@
 #include "precompute/obb.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+
 #include <algorithm>
 #include <cmath>
 
@@ -28,13 +32,65 @@ void Obb::aabb(Vector3d& lo, Vector3d& hi) const {
   hi = c + e;
 }
 
-Obb obb_of_shape(const formats::Shape& s) {
+namespace {
+
+// The box of the points along the orthonormal axes R (columns); its volume.
+double fit_axes(const std::vector<Vector3d>& pts, const Eigen::Matrix3d& R, Obb& out) {
+  Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
+  for (const auto& p : pts) {
+    const Vector3d q = R.transpose() * p;
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  out.R = R;
+  out.c = R * (0.5 * (lo + hi));
+  out.h = 0.5 * (hi - lo);
+  return (hi - lo).prod();
+}
+
+}  // namespace
+
+Obb tight_obb(const std::vector<Vector3d>& pts) {
+  Obb best;
+  if (pts.empty()) return best;
+  double vol = fit_axes(pts, Eigen::Matrix3d::Identity(), best);
+  // Principal axes.
+  Vector3d mean = Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) C += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  Eigen::Matrix3d P = es.eigenvectors();
+  if (P.determinant() < 0) P.col(2) = -P.col(2);
+  Obb cand;
+  if (const double v = fit_axes(pts, P, cand); v < vol) vol = v, best = cand;
+  // Rotations of the best about each of its axes.
+  for (int round = 0; round < 2; ++round)
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Matrix3d R0 = best.R;
+      for (int k = 1; k < 60; ++k) {
+        const double a = k * (M_PI / 120.0);  // 1.5 degree steps over 90 degrees
+        const Eigen::Matrix3d R = R0 * Eigen::AngleAxisd(a, Vector3d::Unit(axis)).toRotationMatrix();
+        if (const double v = fit_axes(pts, R, cand); v < vol) vol = v, best = cand;
+      }
+    }
+  return best;
+}
+
+Obb obb_of_shape(const formats::Shape& s) { return obb_of_shape(s, MeshBound::TightBox); }
+
+Obb obb_of_shape(const formats::Shape& s, MeshBound bound) {
   Obb o;
   switch (s.kind) {
     case formats::Shape::Kind::Box: o.h = 0.5 * s.size; break;
     case formats::Shape::Kind::Cylinder: o.h = Vector3d(s.radius, s.radius, 0.5 * s.length); break;
     case formats::Shape::Kind::Sphere: o.h = Vector3d::Constant(s.radius); break;
     case formats::Shape::Kind::Mesh: {
+      if (bound == MeshBound::TightBox) {
+        o = tight_obb(s.mesh->vertices);
+        break;
+      }
       Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
       for (const auto& v : s.mesh->vertices) {
         lo = lo.cwiseMin(v);

@@ -30,6 +30,19 @@ struct Obb {
 /// The enclosing box of a shape in its owner's frame (exact for boxes).
 Obb obb_of_shape(const formats::Shape& s);
 
+/// How a mesh is enclosed: by the axis-aligned box of its vertices in its own
+/// frame (the link frame; what version 0.1 did), or by a tight oriented box.
+enum class MeshBound { LinkFrameBox, TightBox };
+/// obb_of_shape with the mesh bound chosen (obb_of_shape uses TightBox).
+Obb obb_of_shape(const formats::Shape& s, MeshBound bound);
+
+/// A tight oriented box enclosing the points (conservative: every point is
+/// inside or on it): the smallest by volume among the frame's axes, the
+/// principal axes of the points, and rotations of the best so far about each
+/// of its axes in 1.5-degree steps (two rounds). The points' convex hull has
+/// the same box, so this is the box fitted to the hull.
+Obb tight_obb(const std::vector<Eigen::Vector3d>& points);
+
 /// Shapes closer than this (m) count as touching, and touching counts as a
 /// collision, as in FCL: a configuration is free only with a positive gap.
 inline constexpr double kContactMargin = 1e-7;

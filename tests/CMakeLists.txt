@@ -52,6 +52,9 @@ if(TEAMGRASP_BUILD_BENCH)
   add_dependencies(test_end_to_end teamgrasp-bench)
 endif()
 
+teamgrasp_test(test_table examples/test_table.cpp)
+add_dependencies(test_table make_table_meshes)
+
 teamgrasp_test(test_chair examples/test_chair.cpp)
 target_link_libraries(test_chair PRIVATE teamgrasp_formats teamgrasp_oracles)
 

@@ -7,6 +7,11 @@
 #include <octomap/OcTree.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <iterator>
+#include <fstream>
+#include <array>
 #include <filesystem>
 #include <memory>
 #include <random>
@@ -135,6 +140,229 @@ TEST(Collision, ObbTestsAgainstFcl) {
   }
   EXPECT_GT(hits, 1000);
   EXPECT_LE(disagree, 5);  // grazing contacts only
+}
+
+// ---- link meshes: link-frame boxes against tight boxes, on the true meshes ----
+
+// A closed prism along z through the shape's cross-section polygon (counter-
+// clockwise), from -h to +h, with fans on both caps.
+void add_prism(std::vector<Eigen::Vector3d>& V, std::vector<std::array<int, 3>>& F,
+               const std::vector<Eigen::Vector2d>& poly, double h) {
+  const int n = static_cast<int>(poly.size()), base = static_cast<int>(V.size());
+  for (const auto& p : poly) V.emplace_back(p.x(), p.y(), -h);
+  for (const auto& p : poly) V.emplace_back(p.x(), p.y(), h);
+  V.emplace_back(0, 0, -h);
+  V.emplace_back(0, 0, h);
+  const int cb = base + 2 * n, ct = cb + 1;
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    F.push_back({base + i, base + j, base + n + j});
+    F.push_back({base + i, base + n + j, base + n + i});
+    F.push_back({cb, base + j, base + i});
+    F.push_back({ct, base + n + i, base + n + j});
+  }
+}
+
+// The youBot with every collision shape replaced by a tessellated mesh in the
+// link frame: boxes become rounded-rectangle prisms, cylinders 24-gon prisms,
+// each tilted about its centre, so that the link-frame box of the mesh is
+// larger than a tight box. Returns the problem file (the chair with that robot).
+std::string write_mesh_youbot(const std::string& dir) {
+  std::ifstream in(teamgrasp::test::source_path("examples/robots/youbot/youbot.urdf"));
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string out;
+  std::size_t pos = 0;
+  int count = 0;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<> tilt(-0.6, 0.6);
+  while (true) {
+    const std::size_t a = urdf.find("<collision>", pos);
+    if (a == std::string::npos) break;
+    const std::size_t b = urdf.find("</collision>", a) + std::string("</collision>").size();
+    out += urdf.substr(pos, a - pos);
+    const std::string block = urdf.substr(a, b - a);
+    auto attr = [&](const std::string& key) {
+      const auto k = block.find(key + "=\"");
+      const auto e = block.find('"', k + key.size() + 2);
+      std::stringstream ss(block.substr(k + key.size() + 2, e - k - key.size() - 2));
+      std::vector<double> v;
+      for (double x; ss >> x;) v.push_back(x);
+      return v;
+    };
+    const auto xyz = attr("xyz"), rpy = attr("rpy");
+    const Pose origin = formats::pose_from_xyzrpy({xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]});
+    std::vector<Eigen::Vector3d> V;
+    std::vector<std::array<int, 3>> F;
+    if (block.find("<box") != std::string::npos) {
+      const auto sz = attr("size");
+      const double hx = sz[0] / 2, hy = sz[1] / 2, r = 0.3 * std::min(hx, hy);
+      std::vector<Eigen::Vector2d> poly;
+      const double cx[4] = {hx - r, -(hx - r), -(hx - r), hx - r}, cy[4] = {hy - r, hy - r, -(hy - r), -(hy - r)};
+      for (int c = 0; c < 4; ++c)
+        for (int k = 0; k <= 4; ++k) {
+          const double t = (c + k / 4.0) * M_PI / 2;
+          poly.emplace_back(cx[c] + r * std::cos(t), cy[c] + r * std::sin(t));
+        }
+      add_prism(V, F, poly, sz[2] / 2);
+    } else {
+      const double rad = attr("radius")[0], len = attr("length")[0];
+      std::vector<Eigen::Vector2d> poly;
+      for (int k = 0; k < 24; ++k) poly.emplace_back(rad * std::cos(k * M_PI / 12), rad * std::sin(k * M_PI / 12));
+      add_prism(V, F, poly, len / 2);
+    }
+    // Fingers and wheels keep their orientation (the gripper model relies on
+    // the finger pads' faces); every other shape is tilted.
+    const bool keep = block.find("0.02 0.01 0.04") != std::string::npos || block.find("0.0475") != std::string::npos;
+    const Pose T = origin * (keep ? Pose::Identity() : formats::pose_from_xyzrpy({0, 0, 0, tilt(rng), tilt(rng), tilt(rng)}));
+    const std::string file = dir + "/link_" + std::to_string(count++) + ".stl";
+    std::ofstream stl(file);
+    stl << "solid m\n";
+    for (const auto& f : F) {
+      stl << " facet normal 0 0 0\n  outer loop\n";
+      for (int k : f) {
+        const Eigen::Vector3d p = T * V[k];
+        stl << "   vertex " << p.x() << " " << p.y() << " " << p.z() << "\n";
+      }
+      stl << "  endloop\n endfacet\n";
+    }
+    stl << "endsolid m\n";
+    out += "<collision><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><geometry><mesh filename=\"" + file +
+           "\"/></geometry></collision>";
+    pos = b;
+  }
+  out += urdf.substr(pos);
+  teamgrasp::test::write_text(dir + "/youbot_meshes.urdf", out);
+  auto doc = teamgrasp::test::read_json(teamgrasp::test::source_path("examples/chair/problem.json"));
+  doc["robots"]["model"] = dir + "/youbot_meshes.urdf";
+  teamgrasp::test::write_text(dir + "/problem.json", doc.dump());
+  return dir + "/problem.json";
+}
+
+// Against FCL on the true meshes: robot-robot pairs and single-robot
+// configurations (self-collision on the model's pair policy, the floor) at
+// random configurations; neither representation may call a colliding pair or
+// configuration free; the free ones each rejects are counted.
+TEST(Collision, LinkMeshBoxesAgainstFclOnTheTrueMeshes) {
+  const std::string dir = teamgrasp::test::make_temp_dir("meshbot");
+  const auto pb = formats::load_problem(write_mesh_youbot(dir));
+  const auto& robot = pb.robot;
+  std::size_t meshes = 0;
+  for (const auto& l : robot.links)
+    for (const auto& sh : l.collisions) meshes += sh.kind == formats::Shape::Kind::Mesh;
+  ASSERT_GE(meshes, 14u);
+  const RobotShapes loose = make_robot_shapes(robot, MeshBound::LinkFrameBox);
+  const RobotShapes tight = make_robot_shapes(robot, MeshBound::TightBox);
+  double vl = 0, vt = 0;
+  for (std::size_t i = 0; i < loose.boxes.size(); ++i) {
+    vl += 8 * loose.boxes[i].h.prod();
+    vt += 8 * tight.boxes[i].h.prod();
+  }
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<> u(0, 1);
+  auto random_q = [&]() {
+    std::vector<double> q(robot.dof());
+    for (int d = 0; d < robot.dof(); ++d) {
+      const auto& j = robot.joints[robot.arm_joints[d]];
+      q[d] = j.lower + (j.upper - j.lower) * u(rng);
+    }
+    return q;
+  };
+  auto any_overlap = [](const std::vector<Obb>& A, const std::vector<Obb>& B) {
+    for (const auto& a : A)
+      for (const auto& b : B)
+        if (obb_overlap(a, b)) return true;
+    return false;
+  };
+  // FCL objects of the true shapes, geometry built once; FCL's own AABBs as
+  // its broad phase.
+  std::vector<std::pair<int, const formats::Shape*>> rshape;
+  for (std::size_t l = 0; l < robot.links.size(); ++l)
+    for (const auto& sh : robot.links[l].collisions) rshape.emplace_back(static_cast<int>(l), &sh);
+  std::vector<std::shared_ptr<fcl::CollisionGeometryd>> geom;
+  for (const auto& [l, sh] : rshape) geom.push_back(oracles::fcl_geometry(*sh));
+  auto fcl_objects = [&](const std::vector<Pose>& T) {
+    std::vector<Obj> objs;
+    for (std::size_t i = 0; i < rshape.size(); ++i) {
+      objs.push_back(std::make_unique<fcl::CollisionObjectd>(
+          geom[i], fcl::Transform3d((T[rshape[i].first] * rshape[i].second->pose).matrix())));
+      objs.back()->computeAABB();
+    }
+    return objs;
+  };
+  auto fcl_pair = [&](const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+    return a.getAABB().overlap(b.getAABB()) && oracles::fcl_collide(a, b);
+  };
+  // Pairs of robots 0.35 to 1.0 m apart.
+  const int N = std::getenv("TEAMGRASP_MESH_SAMPLES") ? std::atoi(std::getenv("TEAMGRASP_MESH_SAMPLES")) : 100000;
+  std::size_t truth_free = 0, unsafe_l = 0, unsafe_t = 0, rej_l = 0, rej_t = 0;
+  std::vector<Obb> al, bl, at, bt;
+  for (int n = 0; n < N; ++n) {
+    const auto qa = random_q(), qb = random_q();
+    const double d = 0.35 + 0.65 * u(rng), th = 2 * M_PI * u(rng);
+    const auto Ta = link_poses(robot, 0, 0, 2 * M_PI * u(rng), qa.data(), robot.opening_min);
+    const auto Tb = link_poses(robot, d * std::cos(th), d * std::sin(th), 2 * M_PI * u(rng), qb.data(), robot.opening_min);
+    const auto fa = fcl_objects(Ta), fb = fcl_objects(Tb);
+    bool truth = false;
+    for (std::size_t i = 0; i < fa.size() && !truth; ++i)
+      for (std::size_t k = 0; k < fb.size() && !truth; ++k) truth = fcl_pair(*fa[i], *fb[k]);
+    loose.place(Ta, al);
+    loose.place(Tb, bl);
+    tight.place(Ta, at);
+    tight.place(Tb, bt);
+    const bool l = any_overlap(al, bl), t = any_overlap(at, bt);
+    truth_free += !truth;
+    unsafe_l += truth && !l;
+    unsafe_t += truth && !t;
+    rej_l += !truth && l;
+    rej_t += !truth && t;
+  }
+  // Single configurations: self-collision on each representation's own pair
+  // policy (the truth on the same pairs) and the floor.
+  std::size_t cfg_free_l = 0, cfg_free_t = 0, cunsafe_l = 0, cunsafe_t = 0, crej_l = 0, crej_t = 0;
+  const Obj floor = make(formats::Shape::box({20, 20, 1}, formats::pose_from_xyzrpy({0, 0, -0.5, 0, 0, 0})), Pose::Identity());
+  floor->computeAABB();
+  auto below_floor = [](const Obb& b) {
+    Eigen::Vector3d lo, hi;
+    b.aabb(lo, hi);
+    return lo.z() <= 1e-7;
+  };
+  for (int n = 0; n < N; ++n) {
+    const auto q = random_q();
+    const auto T = link_poses(robot, 0, 0, 0, q.data(), robot.opening_min + (robot.opening_max - robot.opening_min) * u(rng));
+    const auto objs = fcl_objects(T);
+    loose.place(T, al);
+    tight.place(T, at);
+    bool on_floor = false;
+    for (std::size_t i = 0; i < objs.size() && !on_floor; ++i) on_floor = !tight.on_base[i] && fcl_pair(*objs[i], *floor);
+    auto judge = [&](const RobotShapes& rs, const std::vector<Obb>& P, std::size_t& free, std::size_t& unsafe,
+                     std::size_t& rejected) {
+      bool truth = on_floor;
+      for (const auto& [i, j] : rs.self_pairs) truth = truth || fcl_pair(*objs[i], *objs[j]);
+      bool ours = false;
+      for (const auto& [i, j] : rs.self_pairs) ours = ours || obb_overlap(P[i], P[j]);
+      for (std::size_t i = 0; i < P.size(); ++i) ours = ours || (!rs.on_base[i] && below_floor(P[i]));
+      free += !truth;
+      unsafe += truth && !ours;
+      rejected += !truth && ours;
+    };
+    judge(loose, al, cfg_free_l, cunsafe_l, crej_l);
+    judge(tight, at, cfg_free_t, cunsafe_t, crej_t);
+  }
+  std::printf("link meshes: box volume link-frame %.5f m3, tight %.5f m3 (ratio %.2f)\n", vl, vt, vl / vt);
+  std::printf("robot pairs: %d, FCL free %zu; unsafe: link-frame %zu, tight %zu; free rejected: link-frame %zu (%.2f %%), tight %zu (%.2f %%)\n",
+              N, truth_free, unsafe_l, unsafe_t, rej_l, 100.0 * rej_l / truth_free, rej_t, 100.0 * rej_t / truth_free);
+  std::printf("configurations: %d; link-frame boxes: %zu self pairs, FCL free %zu, unsafe %zu, free rejected %zu (%.2f %%); "
+              "tight boxes: %zu self pairs, FCL free %zu, unsafe %zu, free rejected %zu (%.2f %%)\n",
+              N, loose.self_pairs.size(), cfg_free_l, cunsafe_l, crej_l, 100.0 * crej_l / std::max<std::size_t>(cfg_free_l, 1),
+              tight.self_pairs.size(), cfg_free_t, cunsafe_t, crej_t, 100.0 * crej_t / std::max<std::size_t>(cfg_free_t, 1));
+  EXPECT_EQ(unsafe_l, 0u);
+  EXPECT_EQ(unsafe_t, 0u);
+  EXPECT_EQ(cunsafe_l, 0u);
+  EXPECT_EQ(cunsafe_t, 0u);
+  EXPECT_LT(vt, vl);
+  EXPECT_LE(rej_t, rej_l);
+  EXPECT_LE(100.0 * crej_t / std::max<std::size_t>(cfg_free_t, 1), 100.0 * crej_l / std::max<std::size_t>(cfg_free_l, 1));
+  EXPECT_GT(truth_free, 1000u);
 }
 
 }  // namespace
