@@ -209,7 +209,10 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
           violate(where + ": grasps part \"" + in.part + "\", which is not part of this input");
           continue;
         }
-        held[in.variable] = {in.robot, in.part, in.grasp};
+        ++checks;
+        if (in.variable != where)
+          violate(where + ": the plan names this input's variable \"" + in.variable + "\"");
+        held[where] = {in.robot, in.part, in.grasp};
         std::vector<double> q(robot.dof());
         bool joints_ok = true;
         for (int d = 0; d < robot.dof(); ++d) {
@@ -321,9 +324,10 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
                 t.part + "#" + std::to_string(t.grasp) + ") are not those of its source input (" + team_name(r1) + ", " +
                 p1 + "#" + std::to_string(g1) + ")");
       const auto fo = op_index.find(t.from_operation), to = op_index.find(t.to_operation);
-      const std::string src_op = t.source.substr(0, t.source.find('/')), dst_op = t.consumer.substr(0, t.consumer.find('/'));
+      // Variables are named "operation/input"; operation names may hold '/'.
+      const bool src_ok = t.source.rfind(t.from_operation + "/", 0) == 0, dst_ok = t.consumer.rfind(t.to_operation + "/", 0) == 0;
       ++checks;
-      if (fo == op_index.end() || to == op_index.end() || src_op != t.from_operation || dst_op != t.to_operation) {
+      if (fo == op_index.end() || to == op_index.end() || !src_ok || !dst_ok) {
         violate("transfer " + t.source + " -> " + t.consumer + ": from/to operations do not match its variables");
         continue;
       }

@@ -205,7 +205,9 @@ TEST(MixedTeam, PlansAndValidatesWithEveryAlgorithm) {
     for (const auto& op : j["operations"])
       for (const auto& in : op["inputs"]) {
         const std::string name = in["input"];
-        if (name.rfind("screw", 0) != 0 && name != "back") EXPECT_EQ(in["robot_type"], "youbot_long") << alg << " " << name;
+        if (name.rfind("screw", 0) != 0 && name != "back") {
+          EXPECT_EQ(in["robot_type"], "youbot_long") << alg << " " << name;
+        }
         EXPECT_EQ(in["robot_name"].get<std::string>().rfind(in["robot_type"].get<std::string>() + "_", 0), 0u);
       }
     const auto v = run_cli("validate " + problem + " " + dir + "/plan.json");
