@@ -132,6 +132,12 @@ void sample_surface(const formats::Part& part, double spacing, std::vector<Vecto
       }
       case formats::Shape::Kind::Mesh: {
         const auto& m = *s.mesh;
+        // Triangles smaller than a sample's share of the surface (spacing^2)
+        // pool their area: one sample, at a centroid, per spacing^2 gathered,
+        // so that the samples follow the surface area and not the number of
+        // triangles (a finely tessellated mesh gets as many as a coarse one).
+        const double cell = spacing * spacing;
+        double pooled = 0;
         for (const auto& t : m.triangles) {
           const Vector3d& a = m.vertices[t[0]];
           const Vector3d& b = m.vertices[t[1]];
@@ -139,6 +145,15 @@ void sample_surface(const formats::Part& part, double spacing, std::vector<Vecto
           const Vector3d cr = (b - a).cross(c - a);
           const double area = 0.5 * cr.norm();
           if (area <= 0) continue;
+          if (area < 0.5 * cell) {
+            pooled += area;
+            if (pooled >= cell) {
+              pooled -= cell;
+              p.push_back((a + b + c) / 3);
+              n.push_back(cr.normalized());
+            }
+            continue;
+          }
           // Regular subdivision into k*k sub-triangles, one sample at each centroid.
           const int k = std::max(1, static_cast<int>(std::lround(std::sqrt(area / (spacing * spacing)))));
           const Vector3d nn = cr.normalized();
