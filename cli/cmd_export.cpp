@@ -13,6 +13,7 @@
 #include "cli/commands.hpp"
 #include "formats/cache.hpp"
 #include "formats/error.hpp"
+#include "formats/output_path.hpp"
 #include "planner/csp.hpp"
 
 namespace teamgrasp::cli {
@@ -121,6 +122,8 @@ std::function<int()> add_export(CLI::App& app) {
   cmd->add_option("cache", a->cache, "cache file (.tgc)")->required();
   cmd->add_option("dir", a->dir, "output folder")->required();
   return [a]() -> int {
+    for (const char* f : {"/teamgrasp.mzn", "/teamgrasp.dzn"})
+      if (std::filesystem::exists(a->dir)) formats::check_output_path(a->dir + f, {a->cache});
     const auto reader = formats::CacheReader::open(a->cache);
     const auto csp = planner::Csp::from_cache(reader);
     const auto tuples = export_minizinc(csp, a->dir);

@@ -14,6 +14,7 @@
 #include "formats/cache.hpp"
 #include "formats/atomic_write.hpp"
 #include "formats/error.hpp"
+#include "formats/output_path.hpp"
 #include "formats/plan.hpp"
 #include "planner/csp.hpp"
 #include "planner/plan_file.hpp"
@@ -44,6 +45,11 @@ std::function<int()> add_plan(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "portfolio threads (1 or 2)")->check(CLI::Range(1, 64));
   cmd->add_option("--trace", a->trace, "write every improvement as a JSON line (time, regrasps, transfers)");
   return [a]() -> int {
+    formats::check_output_path(a->output, {a->cache});
+    if (!a->trace.empty()) {
+      formats::check_output_path(a->trace, {a->cache, a->output});
+      if (a->trace == a->output) throw formats::InputError(a->trace, "", "the trace and the plan are the same file");
+    }
     const auto reader = formats::CacheReader::open(a->cache);
     const planner::Csp csp = planner::Csp::from_cache(reader);
     planner::PlanOptions opt;

@@ -10,6 +10,7 @@
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
 #include "formats/cache.hpp"
+#include "formats/output_path.hpp"
 #include "formats/problem.hpp"
 #include "precompute/pairs.hpp"
 #include "precompute/pipeline.hpp"
@@ -298,6 +299,20 @@ std::function<int()> add_precompute(CLI::App& app) {
     formats::LoadOptions lo;
     lo.package_path = a->package_path;
     const formats::Problem pb = formats::load_problem(a->problem, lo);
+    {
+      // The output must be none of the inputs, in a folder that exists: checked before any work.
+      std::vector<std::string> inputs{a->problem, pb.environment.octomap_path};
+      for (const auto& t : pb.types) {
+        inputs.push_back(t.model.urdf_path);
+        for (const auto& l : t.model.links)
+          for (const auto& sh : l.collisions)
+            if (sh.mesh) inputs.push_back(sh.mesh->source);
+      }
+      for (const auto& part : pb.parts)
+        for (const auto& sh : part.shapes)
+          if (sh.mesh) inputs.push_back(sh.mesh->source);
+      formats::check_output_path(a->output, inputs);
+    }
     print_mesh_repairs(pb);
     // An operation the team cannot staff has no solution: say so before any work.
     for (std::size_t o = 0; o < pb.operations.size(); ++o) {

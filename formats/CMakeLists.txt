@@ -15,6 +15,7 @@ add_library(teamgrasp_formats STATIC
   problem.cpp
   plan.cpp
   input_hash.cpp
+  output_path.cpp
 )
 add_library(teamgrasp::formats ALIAS teamgrasp_formats)
 target_include_directories(teamgrasp_formats PUBLIC ${PROJECT_SOURCE_DIR})

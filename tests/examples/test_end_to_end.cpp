@@ -157,6 +157,39 @@ TEST(EndToEnd, PlanErrors) {
   EXPECT_EQ(m.exit_code, 2) << m.output;
 }
 
+// No command writes over one of its inputs, and a missing output folder is
+// refused before any work.
+TEST(EndToEnd, OutputsNeverOverwriteInputs) {
+  const std::string dir = teamgrasp::test::make_temp_dir("inplace");
+  // A copy of the coarse cache, planned onto itself.
+  const std::string cache = dir + "/chair.tgc";
+  fs::copy_file(teamgrasp::test::coarse_chair_cache(), cache);
+  const auto size = fs::file_size(cache);
+  auto r = run_cli("plan " + cache + " -o " + cache);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("is an input of this command"), std::string::npos) << r.output;
+  EXPECT_EQ(fs::file_size(cache), size);
+  r = run_cli("plan " + cache + " -o " + dir + "/p.json --trace " + dir + "/../" + fs::path(dir).filename().string() + "/chair.tgc");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(fs::file_size(cache), size);
+  EXPECT_FALSE(fs::exists(dir + "/p.json"));
+  // A precompute whose output is its problem file (or its robot model).
+  const std::string copy = dir + "/problem.json";
+  auto doc = teamgrasp::test::read_json(problem());
+  doc["robots"]["model"] = teamgrasp::test::source_path("examples/robots/youbot/youbot.urdf");
+  teamgrasp::test::write_text(copy, doc.dump(2));
+  const auto psize = fs::file_size(copy);
+  r = run_cli("precompute " + copy + " -o " + copy + " --resolution coarse");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(fs::file_size(copy), psize);
+  EXPECT_EQ(teamgrasp::test::read_json(copy), doc);
+  // A folder that does not exist: refused at once.
+  r = run_cli("precompute " + copy + " -o " + dir + "/missing/chair.tgc --resolution coarse");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("grasps"), std::string::npos) << "no work before the check:\n" << r.output;
+}
+
 }  // namespace
 
 namespace {
