@@ -46,10 +46,7 @@ std::function<int()> add_plan(CLI::App& app) {
   cmd->add_option("--trace", a->trace, "write every improvement as a JSON line (time, regrasps, transfers)");
   return [a]() -> int {
     formats::check_output_path(a->output, {a->cache});
-    if (!a->trace.empty()) {
-      formats::check_output_path(a->trace, {a->cache, a->output});
-      if (a->trace == a->output) throw formats::InputError(a->trace, "", "the trace and the plan are the same file");
-    }
+    if (!a->trace.empty()) formats::check_output_path(a->trace, {a->cache, a->output});
     const auto reader = formats::CacheReader::open(a->cache);
     const planner::Csp csp = planner::Csp::from_cache(reader);
     planner::PlanOptions opt;

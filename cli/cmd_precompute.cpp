@@ -10,6 +10,7 @@
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
 #include "formats/cache.hpp"
+#include "formats/input_hash.hpp"
 #include "formats/output_path.hpp"
 #include "formats/problem.hpp"
 #include "precompute/pairs.hpp"
@@ -301,16 +302,9 @@ std::function<int()> add_precompute(CLI::App& app) {
     const formats::Problem pb = formats::load_problem(a->problem, lo);
     {
       // The output must be none of the inputs, in a folder that exists: checked before any work.
-      std::vector<std::string> inputs{a->problem, pb.environment.octomap_path};
-      for (const auto& t : pb.types) {
-        inputs.push_back(t.model.urdf_path);
-        for (const auto& l : t.model.links)
-          for (const auto& sh : l.collisions)
-            if (sh.mesh) inputs.push_back(sh.mesh->source);
-      }
-      for (const auto& part : pb.parts)
-        for (const auto& sh : part.shapes)
-          if (sh.mesh) inputs.push_back(sh.mesh->source);
+      const auto files = formats::input_files(pb);
+      std::vector<std::string> inputs(files.begin(), files.end());
+      inputs.push_back(a->problem);
       formats::check_output_path(a->output, inputs);
     }
     print_mesh_repairs(pb);
@@ -352,7 +346,7 @@ std::function<int()> add_precompute(CLI::App& app) {
     params << "resolution=" << a->resolution << ";seed=" << opt.seed << ";cap=" << es.cap_per_variable
            << ";tol=" << opt.position_tolerance << "," << opt.rotation_tolerance << ";pad=" << opt.pad_tolerance
            << ";pair_margin=" << a->pair_margin;
-    const std::uint64_t hash = input_hash(pb, params.str());
+    const std::uint64_t hash = formats::input_hash(pb, params.str());
     write_cache(pb, res, tables, graphs, opt, a->pair_margin, a->output, hash, params.str());
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

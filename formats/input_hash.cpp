@@ -18,11 +18,7 @@ std::string read_all(const std::string& path) {
 }
 }  // namespace
 
-std::uint64_t input_hash(const formats::Problem& pb, const std::string& parameters) {
-  std::string blob = "teamgrasp-inputs-v1\n";
-  // Canonical JSON: parsed and dumped with sorted keys, no whitespace.
-  blob += nlohmann::json::parse(read_all(pb.path)).dump();
-  blob += "\n";
+std::set<std::string> input_files(const Problem& pb) {
   std::set<std::string> files;
   for (const auto& t : pb.types) {
     files.insert(t.model.urdf_path);
@@ -34,7 +30,15 @@ std::uint64_t input_hash(const formats::Problem& pb, const std::string& paramete
     for (const auto& s : p.shapes)
       if (s.mesh) files.insert(s.mesh->source);
   if (!pb.environment.octomap_path.empty()) files.insert(pb.environment.octomap_path);
-  for (const auto& f : files) {
+  return files;
+}
+
+std::uint64_t input_hash(const formats::Problem& pb, const std::string& parameters) {
+  std::string blob = "teamgrasp-inputs-v1\n";
+  // Canonical JSON: parsed and dumped with sorted keys, no whitespace.
+  blob += nlohmann::json::parse(read_all(pb.path)).dump();
+  blob += "\n";
+  for (const auto& f : input_files(pb)) {
     const std::string bytes = read_all(f);
     blob += std::to_string(bytes.size()) + ":" + bytes + "\n";
   }

@@ -4,6 +4,7 @@
 /// type's count and payload), every type's robot description, every mesh and
 /// OctoMap file they use, and a parameter string.
 #include <cstdint>
+#include <set>
 #include <string>
 
 #include "formats/problem.hpp"
@@ -11,6 +12,10 @@
 namespace teamgrasp::formats {
 
 std::uint64_t input_hash(const Problem& pb, const std::string& parameters);
+
+/// The files besides the problem file that the problem reads: every type's
+/// URDF and collision meshes, the part meshes and the OctoMap file.
+std::set<std::string> input_files(const Problem& pb);
 
 /// "0x%016x", the form caches and plans print hashes in.
 std::string hex64(std::uint64_t v);

@@ -368,7 +368,7 @@ void exact_into(const Csp& csp, const PlanOptions& opt, const Budget& budget, Re
     open.pop();
     const auto use = team_usage(csp, n->plan.values, n->plan.transfers);
     // The first overfilled operation and type, and a free kept transfer whose carrier is there.
-    int branch = -1, branch_type = -1;
+    int branch = -1;
     for (int o = 0; o < O && branch < 0; ++o)
       for (int t = 0; t < NT && branch < 0; ++t) {
         if (use[o][t] <= csp.team_type(t).count) continue;
@@ -377,7 +377,6 @@ void exact_into(const Csp& csp, const PlanOptions& opt, const Budget& budget, Re
           if (n->status[x] == kFree && csp.variable(x).producer < o && o < csp.variable(x).operation &&
               static_cast<int>(csp.variable(tr.source).type[n->plan.values[tr.source]]) == t) {
             branch = x;
-            branch_type = t;
             break;
           }
         }
@@ -390,7 +389,6 @@ void exact_into(const Csp& csp, const PlanOptions& opt, const Budget& budget, Re
       res.termination = "optimum proven";
       return;
     }
-    (void)branch_type;
     for (int s = kNone; s < NT; ++s) {
       if (s == kFree) continue;
       auto child = std::make_shared<Node>();

@@ -63,6 +63,9 @@ struct KeyHash {
   }
 };
 
+
+}  // namespace
+
 double cross2(const Vector2d& o, const Vector2d& a, const Vector2d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
@@ -86,8 +89,6 @@ std::vector<Vector2d> hull2(std::vector<Vector2d> p) {
   h.resize(k - 1);
   return h;
 }
-
-}  // namespace
 
 Vector3d centre_of_mass(const formats::Problem& pb, const std::vector<formats::PlacedPart>& parts) {
   Vector3d sum = Vector3d::Zero();

@@ -58,6 +58,12 @@ std::vector<Eigen::Vector3d> hull_input_points(const formats::Problem& pb, const
 /// failure throws std::runtime_error quoting Qhull's message.
 std::vector<HullFace> convex_hull_faces(const std::vector<Eigen::Vector3d>& pts, HullStats* stats = nullptr);
 
+/// The 2-D cross product (a - o) x (b - o).
+double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b);
+/// Counter-clockwise convex hull of 2-D points (Andrew's monotone chain),
+/// collinear points dropped.
+std::vector<Eigen::Vector2d> hull2(std::vector<Eigen::Vector2d> p);
+
 /// Faces of the convex hull of the parts on which the assembly rests with its
 /// centre of mass's projection at least `margin` inside the face; the pose puts
 /// the face on z = 0 with the centre of mass above `station` (x, y). Sorted by

@@ -282,27 +282,7 @@ std::vector<precompute::Placement> brute_force_placements(const formats::Problem
         for (const auto& q : planes) dup = dup || ((q.n - pl.n).norm() < 1e-6 && std::abs(q.d - pl.d) < 1e-6);
         if (!dup) planes.push_back(pl);
       }
-  auto cross2 = [](const Vector2d& o, const Vector2d& a, const Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  auto hull2 = [&](std::vector<Vector2d> p) {
-    std::sort(p.begin(), p.end(), [](const Vector2d& a, const Vector2d& b) {
-      return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
-    });
-    if (p.size() < 3) return p;
-    std::vector<Vector2d> h(2 * p.size());
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
-      h[k++] = p[i];
-    }
-    for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
-      while (k >= t && cross2(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
-      h[k++] = p[i];
-    }
-    h.resize(k - 1);
-    return h;
-  };
+  // The face polygons use the production 2-D hull; the 3-D hull above is the oracle.
   if (face_count) *face_count = planes.size();
   std::vector<precompute::Placement> out;
   for (const auto& pl : planes) {
@@ -310,13 +290,13 @@ std::vector<precompute::Placement> brute_force_placements(const formats::Problem
     std::vector<Vector2d> face;
     for (const auto& p : pts)
       if (std::abs(pl.n.dot(p) - pl.d) < 1e-6) face.emplace_back(u.dot(p), v.dot(p));
-    const auto poly = hull2(face);
+    const auto poly = precompute::hull2(face);
     if (poly.size() < 3) continue;
     const Vector2d c(u.dot(com), v.dot(com));
     double inside = 1e300;
     for (std::size_t e = 0; e < poly.size(); ++e) {
       const Vector2d a = poly[e], b = poly[(e + 1) % poly.size()];
-      inside = std::min(inside, cross2(a, b, c) / (b - a).norm());
+      inside = std::min(inside, precompute::cross2(a, b, c) / (b - a).norm());
     }
     if (inside < margin) continue;
     precompute::Placement P;
