@@ -39,6 +39,8 @@ add_subdirectory(formats)
 add_subdirectory(precompute)
 add_subdirectory(planner)
 add_subdirectory(validate)
+add_subdirectory(render)
+add_subdirectory(viewer)
 add_subdirectory(cli)
 add_subdirectory(examples)
 

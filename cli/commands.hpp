@@ -21,5 +21,7 @@ std::function<int()> add_inspect(CLI::App& app);
 std::function<int()> add_plan(CLI::App& app);
 std::function<int()> add_validate(CLI::App& app);
 std::function<int()> add_export(CLI::App& app);
+std::function<int()> add_render(CLI::App& app);
+std::function<int()> add_view(CLI::App& app);
 
 }  // namespace teamgrasp::cli

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   const auto run_plan = add_plan(app);
   const auto run_validate = add_validate(app);
   const auto run_export = add_export(app);
+  const auto run_render = add_render(app);
+  const auto run_view = add_view(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -30,6 +32,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("plan")) return run_plan();
     if (app.got_subcommand("validate")) return run_validate();
     if (app.got_subcommand("export")) return run_export();
+    if (app.got_subcommand("render")) return run_render();
+    if (app.got_subcommand("view")) return run_view();
   } catch (const teamgrasp::formats::InputError& e) {
     std::cerr << "teamgrasp: error: " << e.what() << "\n";
     return kBadInput;

@@ -16,6 +16,10 @@ struct TriangleMesh {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;
   std::string source;  ///< file it came from, for messages
+  /// Diffuse colour (RGBA, [0, 1]) of the file's first material, when the
+  /// file names one (pictures use it; geometry ignores it).
+  bool has_colour = false;
+  Eigen::Vector4d colour = Eigen::Vector4d::Ones();
 };
 
 /// One primitive or mesh, placed by `pose` in the frame of its owner

@@ -98,6 +98,18 @@ std::shared_ptr<TriangleMesh> read_mesh_file(const std::string& path, const Eige
     }
   }
   if (mesh->triangles.empty()) throw std::runtime_error("the file holds no triangles");
+  // The first mesh's material, unless it is assimp's stand-in for "none".
+  if (scene->mNumMeshes > 0 && scene->mMeshes[0]->mMaterialIndex < scene->mNumMaterials) {
+    const aiMaterial* mat = scene->mMaterials[scene->mMeshes[0]->mMaterialIndex];
+    aiString name;
+    aiColor4D c;
+    const bool stand_in = mat->Get(AI_MATKEY_NAME, name) == AI_SUCCESS && std::string(name.C_Str()) == AI_DEFAULT_MATERIAL_NAME;
+    if (!stand_in && mat->Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS) {
+      auto unit = [](float v) { return std::isfinite(v) ? std::clamp(static_cast<double>(v), 0.0, 1.0) : 1.0; };
+      mesh->has_colour = true;
+      mesh->colour = Eigen::Vector4d(unit(c.r), unit(c.g), unit(c.b), unit(c.a));
+    }
+  }
   return mesh;
 }
 }  // namespace

@@ -291,6 +291,7 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
   // The folder above the URDF's folder, so package://<folder>/... resolves
   // for a URDF that lives inside its own package folder.
   spec.package_path.push_back(fs::path(spec.urdf_path).parent_path().parent_path().string());
+  spec.load_visuals = options.visuals;
   rt.model = load_robot(spec);
   if (auto nm = robots.find("name")) {
     rt.name = nm->as_string();

@@ -118,6 +118,8 @@ struct Problem {
 struct LoadOptions {
   /// Extra directories searched for package:// URIs (before TEAMGRASP_PACKAGE_PATH).
   std::vector<std::string> package_path;
+  /// Load the robots' <visual> geometry too (render, export --gltf, view).
+  bool visuals = false;
 };
 
 /// Loads and validates a problem file; relative paths inside it are relative

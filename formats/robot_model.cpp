@@ -99,6 +99,39 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
+/// A URDF geometry as a Shape placed at `origin` in its link's frame.
+Shape read_shape(const urdf::Geometry& g, const Pose& origin, const std::string& link, const char* what,
+                 const std::string& urdf_file, const std::string& urdf_dir, const RobotSpec& spec) {
+  switch (g.type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(g);
+      return Shape::box({b.dim.x, b.dim.y, b.dim.z}, origin);
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& cy = static_cast<const urdf::Cylinder&>(g);
+      return Shape::cylinder(cy.radius, cy.length, origin);
+    }
+    case urdf::Geometry::SPHERE: return Shape::sphere(static_cast<const urdf::Sphere&>(g).radius, origin);
+    case urdf::Geometry::MESH: break;
+  }
+  const auto& me = static_cast<const urdf::Mesh&>(g);
+  const std::string path = resolve_mesh_uri(me.filename, urdf_dir, spec.package_path);
+  if (path.empty())
+    throw InputError(urdf_file, "",
+                     "link \"" + link + "\": " + what + " mesh \"" + me.filename +
+                         "\" not found (package:// URIs are searched in --package-path "
+                         "and TEAMGRASP_PACKAGE_PATH)");
+  Shape s;
+  s.kind = Shape::Kind::Mesh;
+  s.pose = origin;
+  try {
+    s.mesh = load_mesh(path, {me.scale.x, me.scale.y, me.scale.z});
+  } catch (const std::exception& e) {
+    throw InputError(urdf_file, "", "link \"" + link + "\": cannot load " + what + " mesh \"" + path + "\": " + e.what());
+  }
+  return s;
+}
+
 }  // namespace
 
 RobotModel load_robot(const RobotSpec& spec) {
@@ -136,45 +169,29 @@ RobotModel load_robot(const RobotSpec& spec) {
     link.parent_joint = pj;
     for (const auto& c : ul->collision_array) {
       if (!c || !c->geometry) continue;
-      const Pose origin = to_pose(c->origin);
-      switch (c->geometry->type) {
-        case urdf::Geometry::BOX: {
-          auto* b = static_cast<const urdf::Box*>(c->geometry.get());
-          link.collisions.push_back(Shape::box({b->dim.x, b->dim.y, b->dim.z}, origin));
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          auto* cy = static_cast<const urdf::Cylinder*>(c->geometry.get());
-          link.collisions.push_back(Shape::cylinder(cy->radius, cy->length, origin));
-          break;
-        }
-        case urdf::Geometry::SPHERE: {
-          auto* s = static_cast<const urdf::Sphere*>(c->geometry.get());
-          link.collisions.push_back(Shape::sphere(s->radius, origin));
-          break;
-        }
-        case urdf::Geometry::MESH: {
-          auto* me = static_cast<const urdf::Mesh*>(c->geometry.get());
-          const std::string path = resolve_mesh_uri(me->filename, urdf_dir, spec.package_path);
-          if (path.empty())
-            throw InputError(urdf_file, "",
-                             "link \"" + ul->name + "\": collision mesh \"" + me->filename +
-                                 "\" not found (package:// URIs are searched in --package-path "
-                                 "and TEAMGRASP_PACKAGE_PATH)");
-          Shape s;
-          s.kind = Shape::Kind::Mesh;
-          s.pose = origin;
-          try {
-            s.mesh = load_mesh(path, {me->scale.x, me->scale.y, me->scale.z});
-          } catch (const std::exception& e) {
-            throw InputError(urdf_file, "",
-                             "link \"" + ul->name + "\": cannot load mesh \"" + path + "\": " + e.what());
-          }
-          link.collisions.push_back(std::move(s));
-          break;
-        }
-      }
+      link.collisions.push_back(read_shape(*c->geometry, to_pose(c->origin), ul->name, "collision", urdf_file, urdf_dir, spec));
     }
+    if (spec.load_visuals)
+      for (const auto& v : ul->visual_array) {
+        if (!v || !v->geometry) continue;
+        Visual vis;
+        vis.shape = read_shape(*v->geometry, to_pose(v->origin), ul->name, "visual", urdf_file, urdf_dir, spec);
+        vis.material = v->material_name;
+        if (v->material) {
+          const auto& c = v->material->color;
+          // urdfdom leaves a material without <color> at (0, 0, 0, 0): no colour given.
+          if (c.r != 0 || c.g != 0 || c.b != 0 || c.a != 0) {
+            auto unit = [](double x) { return std::isfinite(x) ? std::clamp(x, 0.0, 1.0) : 1.0; };
+            vis.has_colour = true;
+            vis.rgba = Eigen::Vector4d(unit(c.r), unit(c.g), unit(c.b), unit(c.a));
+          }
+        }
+        if (!vis.has_colour && vis.shape.kind == Shape::Kind::Mesh && vis.shape.mesh->has_colour) {
+          vis.has_colour = true;
+          vis.rgba = vis.shape.mesh->colour;
+        }
+        link.visuals.push_back(std::move(vis));
+      }
     const int li = static_cast<int>(m.links.size());
     m.links.push_back(std::move(link));
     if (pj >= 0) m.joints[pj].child_link = li;
@@ -294,6 +311,7 @@ RobotModel load_robot(const RobotSpec& spec) {
     for (auto& j : m.joints)
       if (j.parent_link == 0) j.origin = lift * j.origin;
     for (auto& s : m.links[0].collisions) s.pose = lift * s.pose;
+    for (auto& v : m.links[0].visuals) v.shape.pose = lift * v.shape.pose;
     m.base_height = spec.base_height;
   }
   return m;

@@ -28,11 +28,23 @@ struct Joint {
   double lower = 0, upper = 0;  ///< limits (rad or m); +-pi for continuous joints
 };
 
-/// A link with its collision shapes, each placed in the link frame.
+/// A `<visual>` of a link: its shape (in the link frame) and colour. The
+/// colour is the URDF material's rgba when it has one, else the mesh file's
+/// own material colour, else none (pictures choose).
+struct Visual {
+  Shape shape;
+  bool has_colour = false;
+  Eigen::Vector4d rgba = Eigen::Vector4d::Ones();
+  std::string material;  ///< URDF material name, may be empty
+};
+
+/// A link with its collision shapes, each placed in the link frame, and its
+/// visuals (loaded only when RobotSpec::load_visuals is set).
 struct Link {
   std::string name;
   int parent_joint = -1;  ///< -1 for the base link
   std::vector<Shape> collisions;
+  std::vector<Visual> visuals;
 };
 
 /// What the problem file says about the robot, with the JSON pointers of
@@ -51,6 +63,9 @@ struct RobotSpec {
   std::vector<std::string> package_path;  ///< directories searched for package:// URIs
   double base_height = 0;                 ///< m: base link frame above the floor (/robots/base/height)
   std::string height_pointer;             ///< pointer of /robots/base/height, or of /robots/base
+  /// Also load every link's <visual> geometry (pictures and the viewer need
+  /// it, planning does not; a visual mesh that cannot be loaded is an error then).
+  bool load_visuals = false;
 };
 
 /// The loaded robot. Links and joints are restricted to the subtree of the
@@ -73,7 +88,7 @@ struct RobotModel {
   double opening_min = 0, opening_max = 0;
   /// Height (m) of the base link frame above the floor (/robots/base/height).
   /// Folded in at load time: every joint whose parent is the base link and
-  /// every collision of the base link are raised by it, so links[0]'s frame
+  /// every collision and visual of the base link are raised by it, so links[0]'s frame
   /// (the one the planar base pose x, y, yaw places, at z = 0) is the floor
   /// point under the base link, and kinematics need not know about it.
   double base_height = 0;

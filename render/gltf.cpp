@@ -1,0 +1,238 @@
+#include "render/gltf.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <nlohmann/json.hpp>
+
+namespace teamgrasp::render {
+
+namespace {
+
+using nlohmann::json;
+
+/// glTF's base colour is linear; the palette is written in sRGB.
+double to_linear(float c) { return std::pow(static_cast<double>(c), 2.2); }
+
+class GlbWriter {
+ public:
+  explicit GlbWriter(const PlanScene& s) : scene_(s) {}
+
+  std::vector<std::uint8_t> write() {
+    json doc;
+    doc["asset"] = {{"version", "2.0"}, {"generator", "teamgrasp 0.1.0"}};
+    doc["scene"] = 0;
+    json roots = json::array();
+    roots.push_back(node(scene_.environment));
+    for (const auto& v : scene_.operations) roots.push_back(node(v.root));
+    if (!scene_.regrasps.empty()) {
+      const int id = static_cast<int>(nodes_.size());
+      nodes_.push_back({{"name", "regrasps"}});
+      json children = json::array();
+      for (const auto& v : scene_.regrasps) children.push_back(node(v.root));
+      nodes_[id]["children"] = children;
+      roots.push_back(id);
+    }
+    doc["scenes"] = json::array({{{"name", scene_.title}, {"nodes", roots}}});
+    doc["nodes"] = nodes_;
+    if (!meshes_.empty()) doc["meshes"] = meshes_;
+    if (!materials_.empty()) doc["materials"] = materials_;
+    if (!accessors_.empty()) doc["accessors"] = accessors_;
+    if (!views_.empty()) doc["bufferViews"] = views_;
+    if (!bin_.empty()) doc["buffers"] = json::array({{{"byteLength", bin_.size()}}});
+
+    std::string text = doc.dump();
+    while (text.size() % 4) text.push_back(' ');
+    while (bin_.size() % 4) bin_.push_back(0);
+    std::vector<std::uint8_t> out;
+    auto u32 = [&](std::uint32_t v) {
+      for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+    };
+    const std::uint32_t total = 12 + 8 + static_cast<std::uint32_t>(text.size()) +
+                                (bin_.empty() ? 0 : 8 + static_cast<std::uint32_t>(bin_.size()));
+    u32(0x46546C67);  // "glTF"
+    u32(2);
+    u32(total);
+    u32(static_cast<std::uint32_t>(text.size()));
+    u32(0x4E4F534A);  // "JSON"
+    out.insert(out.end(), text.begin(), text.end());
+    if (!bin_.empty()) {
+      u32(static_cast<std::uint32_t>(bin_.size()));
+      u32(0x004E4942);  // "BIN\0"
+      out.insert(out.end(), bin_.begin(), bin_.end());
+    }
+    return out;
+  }
+
+ private:
+  struct Accessors {
+    int position = -1, normal = -1, indices = -1;
+  };
+
+  int view(const void* data, std::size_t bytes, int target) {
+    while (bin_.size() % 4) bin_.push_back(0);
+    const std::size_t offset = bin_.size();
+    bin_.resize(offset + bytes);
+    std::memcpy(bin_.data() + offset, data, bytes);
+    views_.push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}, {"target", target}});
+    return static_cast<int>(views_.size()) - 1;
+  }
+
+  const Accessors& accessors(int m) {
+    auto it = mesh_accessors_.find(m);
+    if (it != mesh_accessors_.end()) return it->second;
+    const Mesh& mesh = scene_.meshes[m];
+    Accessors a;
+    std::vector<float> pos, nrm;
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = -lo;
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+      for (int k = 0; k < 3; ++k) pos.push_back(mesh.vertices[v][k]);
+      const Eigen::Vector3f n = mesh.normals[v].normalized();
+      for (int k = 0; k < 3; ++k) nrm.push_back(n[k]);
+      lo = lo.cwiseMin(mesh.vertices[v]);
+      hi = hi.cwiseMax(mesh.vertices[v]);
+    }
+    std::vector<std::uint32_t> idx;
+    for (const auto& t : mesh.triangles) idx.insert(idx.end(), t.begin(), t.end());
+    const auto count = mesh.vertices.size();
+    a.position = static_cast<int>(accessors_.size());
+    accessors_.push_back({{"bufferView", view(pos.data(), pos.size() * 4, 34962)},
+                          {"componentType", 5126},
+                          {"count", count},
+                          {"type", "VEC3"},
+                          {"min", {lo.x(), lo.y(), lo.z()}},
+                          {"max", {hi.x(), hi.y(), hi.z()}}});
+    a.normal = static_cast<int>(accessors_.size());
+    accessors_.push_back({{"bufferView", view(nrm.data(), nrm.size() * 4, 34962)},
+                          {"componentType", 5126},
+                          {"count", count},
+                          {"type", "VEC3"}});
+    a.indices = static_cast<int>(accessors_.size());
+    accessors_.push_back({{"bufferView", view(idx.data(), idx.size() * 4, 34963)},
+                          {"componentType", 5125},
+                          {"count", idx.size()},
+                          {"type", "SCALAR"}});
+    return mesh_accessors_.emplace(m, a).first->second;
+  }
+
+  int material(int m) {
+    auto it = material_ids_.find(m);
+    if (it != material_ids_.end()) return it->second;
+    const Material& mat = scene_.materials[m];
+    materials_.push_back({{"name", mat.name},
+                          {"pbrMetallicRoughness",
+                           {{"baseColorFactor", {to_linear(mat.colour.r), to_linear(mat.colour.g), to_linear(mat.colour.b), 1.0}},
+                            {"metallicFactor", 0.0},
+                            {"roughnessFactor", 0.8}}}});
+    return material_ids_.emplace(m, static_cast<int>(materials_.size()) - 1).first->second;
+  }
+
+  /// One glTF mesh per (mesh, material): the accessors are shared by every material.
+  int mesh(int m, int mat) {
+    const auto key = std::make_pair(m, mat);
+    auto it = mesh_ids_.find(key);
+    if (it != mesh_ids_.end()) return it->second;
+    if (scene_.meshes[m].triangles.empty()) return -1;
+    const Accessors& a = accessors(m);
+    json prim = {{"attributes", {{"POSITION", a.position}, {"NORMAL", a.normal}}}, {"indices", a.indices}, {"mode", 4}};
+    if (mat >= 0) prim["material"] = material(mat);
+    meshes_.push_back({{"name", scene_.meshes[m].name}, {"primitives", json::array({prim})}});
+    return mesh_ids_.emplace(key, static_cast<int>(meshes_.size()) - 1).first->second;
+  }
+
+  int node(const Node& n) {
+    const int id = static_cast<int>(nodes_.size());
+    nodes_.push_back(json::object());
+    json j;
+    if (!n.name.empty()) j["name"] = n.name;
+    const Eigen::Vector3d t = n.pose.translation();
+    if (t.squaredNorm() > 0) j["translation"] = {t.x(), t.y(), t.z()};
+    Eigen::Quaterniond q(n.pose.rotation());
+    q.normalize();
+    if (std::abs(q.w()) < 1 - 1e-15) {
+      if (q.w() < 0) q.coeffs() = -q.coeffs();
+      j["rotation"] = {q.x(), q.y(), q.z(), q.w()};
+    }
+    if (n.scale != Eigen::Vector3d::Ones()) j["scale"] = {n.scale.x(), n.scale.y(), n.scale.z()};
+    if (n.mesh >= 0) {
+      const int gm = mesh(n.mesh, n.material);
+      if (gm >= 0) j["mesh"] = gm;
+    }
+    if (n.robot >= 0 && n.mesh < 0) j["extras"] = {{"robot", n.robot}};
+    json children = json::array();
+    for (const auto& c : n.children) children.push_back(node(c));
+    if (!children.empty()) j["children"] = children;
+    nodes_[id] = std::move(j);
+    return id;
+  }
+
+  const PlanScene& scene_;
+  json nodes_ = json::array(), meshes_ = json::array(), materials_ = json::array(), accessors_ = json::array(),
+       views_ = json::array();
+  std::vector<std::uint8_t> bin_;
+  std::map<int, Accessors> mesh_accessors_;
+  std::map<int, int> material_ids_;
+  std::map<std::pair<int, int>, int> mesh_ids_;
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> export_glb(const PlanScene& scene) { return GlbWriter(scene).write(); }
+
+std::string viewer_metadata(const formats::PlanFile& plan, const PlanScene& scene) {
+  json m;
+  m["title"] = scene.title;
+  m["status"] = plan.status;
+  m["algorithm"] = plan.algorithm;
+  m["regrasp_count"] = plan.regrasps;
+  json robots = json::array();
+  for (const auto& r : scene.robots)
+    robots.push_back({{"robot", r.robot}, {"name", r.name}, {"type", r.type}, {"colour", {r.colour.r, r.colour.g, r.colour.b}}});
+  m["robots"] = robots;
+  json ops = json::array();
+  for (std::size_t k = 0; k < plan.operations.size(); ++k) {
+    const auto& po = plan.operations[k];
+    json inputs = json::array();
+    for (const auto& in : po.inputs) {
+      json joints = json::array();
+      for (const auto& [name, value] : in.joints) joints.push_back({name, value});
+      bool carried_in = false;
+      for (const auto& c : plan.carrying)
+        if (c.robot_name == in.robot_name && c.to_operation == po.name) carried_in = true;
+      inputs.push_back({{"input", in.input},
+                        {"part", in.part},
+                        {"robot", in.robot},
+                        {"robot_name", in.robot_name},
+                        {"robot_type", in.robot_type},
+                        {"base", {in.base[0], in.base[1], in.base[2]}},
+                        {"opening", in.opening},
+                        {"joints", joints},
+                        {"carried_in", carried_in}});
+    }
+    json carrying = json::array();
+    for (const auto& c : plan.carrying)
+      if (c.from_operation == po.name)
+        carrying.push_back({{"robot_name", c.robot_name}, {"assembly", c.assembly}, {"to_operation", c.to_operation}});
+    ops.push_back({{"name", po.name},
+                   {"output", po.output},
+                   {"node", k + 1},
+                   {"title", k < scene.operations.size() ? scene.operations[k].title : po.name},
+                   {"inputs", inputs},
+                   {"carrying", carrying}});
+  }
+  m["operations"] = ops;
+  json regrasps = json::array();
+  for (const auto& info : scene.regrasp_info) {
+    json nodes = json::array();
+    for (int v : info.views) nodes.push_back(scene.regrasps[v].root.name);
+    regrasps.push_back({{"assembly", info.assembly},
+                        {"from_operation", info.from_operation},
+                        {"to_operation", info.to_operation},
+                        {"feasible", info.feasible},
+                        {"nodes", nodes}});
+  }
+  m["regrasps"] = regrasps;
+  return m.dump();
+}
+
+}  // namespace teamgrasp::render

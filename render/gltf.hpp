@@ -1,0 +1,30 @@
+#pragma once
+/// \file The plan as one glTF 2.0 binary file (.glb) and the viewer's metadata.
+///
+/// Scene nodes, in this order: "environment" (floor, boxes, voxels), one node
+/// per operation named after it (children: one node per robot, named after the
+/// plan's robot, with one child per link; one node per input, named after it,
+/// with one child per part shape), then "regrasps" (one child per set-down
+/// frame) when the plan has regrasps. Meshes are stored once and instanced.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "render/scene.hpp"
+
+namespace teamgrasp::render {
+
+/// The scene as .glb bytes (JSON chunk + BIN chunk, little-endian).
+std::vector<std::uint8_t> export_glb(const PlanScene& scene);
+
+/// What the viewer page lists beside the 3-D view, as JSON text:
+/// { "title", "robots": [{robot, name, type, colour: [r,g,b]}],
+///   "operations": [{name, node, inputs: [{input, part, robot, robot_name, robot_type,
+///                   base: [x,y,yaw], opening, joints: [[name, value]...], carried_in}],
+///                   carrying: [{robot_name, assembly, to_operation}]}],
+///   "regrasps": [{assembly, from_operation, to_operation, feasible, nodes: [node names]}],
+///   "regrasp_count", "status" }
+/// `node` is the index of the operation's node among the glTF scene's root nodes.
+std::string viewer_metadata(const formats::PlanFile& plan, const PlanScene& scene);
+
+}  // namespace teamgrasp::render
