@@ -4,6 +4,9 @@
 # Run as root (or with sudo available).
 # Usage: scripts/install-deps.sh [--bench]   (--bench adds minizinc and rsvg-convert
 # for teamgrasp-bench's csp comparison and PNG charts)
+# The viewer page bundles three.js with npm at build time (viewer/README.md):
+# nodejs and npm are installed when the `npm` command is absent (nodejs only
+# when there is no `node` either, so a node from elsewhere is kept).
 set -euo pipefail
 
 packages=(
@@ -13,12 +16,17 @@ packages=(
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   liborocos-kdl-dev libfcl-dev libqhull-dev
+  libpng-dev libfreetype-dev fonts-dejavu-core
 )
 if [ "${1:-}" = "--bench" ]; then
   packages+=(minizinc librsvg2-bin)
 fi
 
 missing=()
+if ! command -v npm >/dev/null 2>&1; then
+  command -v node >/dev/null 2>&1 || missing+=(nodejs)
+  missing+=(npm)
+fi
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
