@@ -76,3 +76,13 @@ add_executable(planner_isolation planner/planner_isolation.cpp)
 target_link_libraries(planner_isolation PRIVATE teamgrasp_planner)
 add_test(NAME planner_links_no_geometry_stack
   COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:planner_isolation> -P ${CMAKE_CURRENT_SOURCE_DIR}/planner/check_isolation.cmake)
+
+# The viewer page and the glTF export (tests/viewer): the page generator, the
+# chair's .glb through the Khronos validator (npm's gltf-validator, installed
+# by the viewer build), and the chair's page in headless Chromium (skipped
+# without it, except under CI=true).
+teamgrasp_test(test_viewer viewer/test_viewer.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_viewer PRIVATE teamgrasp_viewer)
+target_compile_definitions(test_viewer PRIVATE
+  TEAMGRASP_NODE="${TEAMGRASP_NODE}"
+  TEAMGRASP_VIEWER_NODE_MODULES="${TEAMGRASP_VIEWER_NODE_MODULES}")

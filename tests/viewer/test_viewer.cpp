@@ -1,0 +1,377 @@
+// The viewer page and the glTF export, checked from outside:
+//  - viewer::page() inlines the glb, the metadata and the bundle so that no
+//    inlined text can end its <script> early;
+//  - the chair plan's .glb (teamgrasp export --gltf) passes the Khronos glTF
+//    validator (npm's gltf-validator, tests/viewer/validate_glb.mjs) with no
+//    errors, and its node names are the plan's operations, robots and inputs;
+//  - the chair plan's page (teamgrasp view) opened from the file system in
+//    headless Chromium draws its first frame (body data-status="ready") with no
+//    console error, and its screenshot is not blank (tests/viewer/png_stats.mjs).
+//    Without Chromium the browser test skips, except under CI=true, where it fails.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "precompute/chair_cache.hpp"
+#include "testutil.hpp"
+#include "viewer/viewer_page.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using teamgrasp::test::make_temp_dir;
+using teamgrasp::test::read_json;
+using teamgrasp::test::run_cli;
+using teamgrasp::test::source_path;
+using teamgrasp::test::write_text;
+
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+struct Shell {
+  int exit_code = -1;
+  std::string output;
+};
+/// Runs a shell command line, stdout and stderr together.
+Shell shell(const std::string& cmd) {
+  Shell r;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string decode_base64(std::string_view text) {
+  auto digit = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  std::string out;
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (char c : text) {
+    const int d = digit(c);
+    if (d < 0) continue;  // '=' and whitespace
+    acc = acc << 6 | std::uint32_t(d);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += char(acc >> bits & 0xff);
+    }
+  }
+  return out;
+}
+
+/// The text between `<script ... id="ID" ...>` and the next "</script".
+std::string script_text(const std::string& html, const std::string& id) {
+  const std::size_t at = html.find("id=\"" + id + "\"");
+  if (at == std::string::npos) return "<missing>";
+  const std::size_t begin = html.find('>', at) + 1;
+  const std::size_t end = html.find("</script", begin);
+  return html.substr(begin, end - begin);
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool under_ci() {
+  const char* ci = std::getenv("CI");
+  return ci && (lower(ci) == "true" || std::string(ci) == "1");
+}
+
+/// The chair plan: a coarse cache (seed 1, 2 threads), then `plan --seed 1`; made once per test program.
+const std::string& chair_plan() {
+  static const std::string path = [] {
+    const std::string p = make_temp_dir("viewer") + "/plan.json";
+    const auto r = run_cli("plan " + teamgrasp::test::coarse_chair_cache() + " -o " + p + " --seed 1");
+    if (r.exit_code != 0) ADD_FAILURE() << r.output;
+    return p;
+  }();
+  return path;
+}
+const std::string kChair = "examples/chair/problem.json";
+
+/// The JSON chunk of a .glb (checks the header and the chunk layout).
+json glb_json(const std::string& bytes) {
+  auto u32 = [&](std::size_t at) {
+    return std::uint32_t(std::uint8_t(bytes[at])) | std::uint32_t(std::uint8_t(bytes[at + 1])) << 8 |
+           std::uint32_t(std::uint8_t(bytes[at + 2])) << 16 | std::uint32_t(std::uint8_t(bytes[at + 3])) << 24;
+  };
+  if (bytes.size() < 20) throw std::runtime_error("glb shorter than its header");
+  if (u32(0) != 0x46546C67u) throw std::runtime_error("no glTF magic");
+  if (u32(4) != 2) throw std::runtime_error("glTF container version " + std::to_string(u32(4)));
+  if (u32(8) != bytes.size()) throw std::runtime_error("glb length field " + std::to_string(u32(8)) + " != file size");
+  const std::uint32_t len = u32(12);
+  if (u32(16) != 0x4E4F534Au) throw std::runtime_error("first chunk is not JSON");
+  if (20 + std::size_t(len) > bytes.size()) throw std::runtime_error("JSON chunk past the end");
+  return json::parse(bytes.substr(20, len));
+}
+
+}  // namespace
+
+// ------------------------------------------------------------ page generator
+
+TEST(ViewerPage, Base64) {
+  using teamgrasp::viewer::base64;
+  const auto b = [](const std::string& s) { return base64(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()); };
+  EXPECT_EQ(b(""), "");
+  EXPECT_EQ(b("f"), "Zg==");
+  EXPECT_EQ(b("fo"), "Zm8=");
+  EXPECT_EQ(b("foo"), "Zm9v");
+  EXPECT_EQ(b("foob"), "Zm9vYg==");
+  EXPECT_EQ(b("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(b("foobar"), "Zm9vYmFy");
+  std::string all;
+  for (int i = 0; i < 256; ++i) all += char(i);
+  EXPECT_EQ(decode_base64(b(all)), all);
+}
+
+TEST(ViewerPage, EscapesWhatWouldEndAScript) {
+  using teamgrasp::viewer::escape_script_text;
+  EXPECT_EQ(escape_script_text("a</script>b"), "a<\\/script>b");
+  EXPECT_EQ(escape_script_text("x</SCRIPT y</sCrIpT"), "x<\\/SCRIPT y<\\/sCrIpT");
+  EXPECT_EQ(escape_script_text("s = '<!-- <script>'"), "s = '\\x3C!-- <script>'");
+  EXPECT_EQ(escape_script_text("a < b && c </ d"), "a < b && c </ d");
+  EXPECT_EQ(teamgrasp::viewer::escape_json_text(R"({"t":"</script><!--"})"), R"({"t":"\u003c/script>\u003c!--"})");
+  EXPECT_EQ(teamgrasp::viewer::escape_html("a<b>&\"c\""), "a&lt;b&gt;&amp;&quot;c&quot;");
+}
+
+TEST(ViewerPage, InlinesTheSceneTheMetadataAndTheBundle) {
+  std::vector<std::uint8_t> glb;
+  for (int i = 0; i < 1000; ++i) glb.push_back(std::uint8_t(i * 7 + 3));
+  const json meta = {{"title", "chair </script><!-- x"},
+                     {"operations", json::array({{{"name", "op </SCRIPT>"}, {"node", 1}}})}};
+  const std::string html = teamgrasp::viewer::page("chair <b>&</b>", glb, meta.dump());
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_NE(html.find("<title>chair &lt;b&gt;&amp;&lt;/b&gt;</title>"), std::string::npos);
+  // Four script elements (metadata, glb, bundle) plus none opened by the inlined texts.
+  const std::string l = lower(html);
+  EXPECT_EQ(count(l, "</script"), count(l, "<script"));
+  EXPECT_EQ(count(l, "<script"), 3u);
+  EXPECT_EQ(count(html, "<!--"), 0u);
+  EXPECT_EQ(count(html, "@@TEAMGRASP_"), 0u);
+  // The metadata round-trips through the page; the glb decodes to its bytes.
+  EXPECT_EQ(json::parse(script_text(html, "teamgrasp-metadata")), meta);
+  const std::string data = script_text(html, "teamgrasp-glb");
+  EXPECT_EQ(decode_base64(data), std::string(glb.begin(), glb.end()));
+  EXPECT_NE(html.find("type=\"application/octet-stream\""), std::string::npos);
+  // The bundle is in, once.
+  const auto bundle = teamgrasp::viewer::bundle_script();
+  EXPECT_GT(bundle.size(), 100000u);
+  EXPECT_NE(html.find(std::string(bundle.substr(0, 200))), std::string::npos);
+}
+
+TEST(ViewerPage, BundlesThreeJs) {
+  const std::string v(teamgrasp::viewer::three_version());
+  EXPECT_EQ(v.rfind("0.", 0), 0u) << v;
+  const std::string bundle(teamgrasp::viewer::bundle_script());
+  // One IIFE script, no module syntax left, three's revision inside.
+  EXPECT_EQ(bundle.rfind("(()=>{", 0), 0u) << bundle.substr(0, 40);
+  EXPECT_EQ(bundle.find("import.meta"), std::string::npos);
+  EXPECT_NE(bundle.find('"' + v.substr(2, v.find('.', 2) - 2) + '"'), std::string::npos) << "three's REVISION";
+  EXPECT_NE(bundle.find("teamgrasp-glb"), std::string::npos);
+  EXPECT_EQ(count(lower(bundle), "</script"), 0u);
+}
+
+// ------------------------------------------------------------ the chair's .glb
+
+TEST(ChairGltf, PassesTheKhronosValidatorAndNamesThePlan) {
+  const std::string dir = make_temp_dir("gltf");
+  const std::string glb = dir + "/chair.glb";
+  const auto r = run_cli("export --gltf " + source_path(kChair) + " " + chair_plan() + " " + glb);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(glb)) << r.output;
+
+  const auto v = shell(quote(TEAMGRASP_NODE) + " " + quote(source_path("tests/viewer/validate_glb.mjs")) + " " + quote(glb) +
+                       " --modules " + quote(TEAMGRASP_VIEWER_NODE_MODULES) + " --json " + quote(dir + "/report.json"));
+  std::cout << v.output;
+  EXPECT_EQ(v.exit_code, 0) << "the Khronos validator reports errors:\n" << v.output;
+  EXPECT_NE(v.output.find("errors 0,"), std::string::npos) << v.output;
+
+  const json doc = glb_json(read_file(glb));
+  const json plan = read_json(chair_plan());
+  const json& nodes = doc.at("nodes");
+  const json& roots = doc.at("scenes").at(doc.value("scene", 0)).at("nodes");
+  auto name = [&](const json& index) { return nodes.at(index.get<std::size_t>()).value("name", std::string()); };
+  std::vector<std::string> root_names;
+  for (const auto& i : roots) root_names.push_back(name(i));
+  // "environment", then the operations in execution order, then "regrasps" when the plan has any.
+  std::vector<std::string> expected = {"environment", "back_to_left_side", "seat_to_A1", "right_side_to_A2"};
+  ASSERT_EQ(plan.at("operations").size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(plan["operations"][k]["name"], expected[k + 1]);
+  if (plan.value("regrasps", 0) > 0) expected.push_back("regrasps");
+  EXPECT_EQ(root_names, expected);
+
+  std::set<std::string> team;
+  for (const auto& rb : plan.at("robots")) team.insert(rb.at("name").get<std::string>());
+  for (std::size_t k = 0; k < plan["operations"].size() && k + 1 < roots.size(); ++k) {
+    const json& op = plan["operations"][k];
+    const json& node = nodes.at(roots[k + 1].get<std::size_t>());
+    std::set<std::string> children;
+    for (const auto& c : node.value("children", json::array())) children.insert(name(c));
+    std::set<std::string> inputs;
+    for (const auto& in : op.at("inputs")) {
+      const std::string robot = in.at("robot_name"), input = in.at("input");
+      inputs.insert(input);
+      EXPECT_TRUE(children.count(robot)) << op["name"] << ": no robot node " << robot;
+      EXPECT_TRUE(children.count(input)) << op["name"] << ": no input node " << input;
+    }
+    for (const auto& c : children)
+      EXPECT_TRUE(team.count(c) || inputs.count(c)) << op["name"] << ": node " << c << " is neither a robot nor an input";
+  }
+}
+
+// ------------------------------------------------------------ the chair's page
+
+namespace {
+/// Chromium from $TEAMGRASP_CHROMIUM or the PATH ("" when absent).
+std::string find_chromium() {
+  if (const char* c = std::getenv("TEAMGRASP_CHROMIUM"); c && *c) return c;
+  for (const char* name : {"chromium", "chromium-browser"}) {
+    const auto r = shell(std::string("command -v ") + name);
+    if (r.exit_code == 0 && !r.output.empty()) return r.output.substr(0, r.output.find('\n'));
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ChairView, WritesAPageThatHeadlessChromiumDraws) {
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) {
+    if (under_ci()) FAIL() << "chromium is not installed, and CI=true requires the browser test (.ci/run installs it)";
+    GTEST_SKIP() << "chromium is not installed: the viewer's browser test is skipped (apt-get install chromium)";
+  }
+  const std::string dir = make_temp_dir("view");
+  const std::string page = dir + "/chair.html";
+  const auto r = run_cli("view " + source_path(kChair) + " " + chair_plan() + " -o " + page);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("wrote " + page), std::string::npos) << r.output;
+  const std::string html = read_file(page);
+  ASSERT_GT(html.size(), 100000u);
+  // Nothing to fetch: no linked style sheet, no script or image by URL (Chromium below resolves no host either).
+  EXPECT_EQ(count(lower(html), "<link"), 0u);
+  EXPECT_EQ(count(lower(html), "src=\""), 0u);
+
+  // One run: the DOM after the budget on stdout, the screenshot, the console on stderr.
+  const std::string dom = dir + "/dom.html", log = dir + "/chromium.log", shot = dir + "/chair.png";
+  const std::string cmd = "timeout 180 " + quote(chromium) +
+                          " --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
+                          " --window-size=1024,768 --hide-scrollbars --no-first-run --disable-extensions"
+                          " --host-resolver-rules='MAP * ~NOTFOUND'"
+                          " --user-data-dir=" + quote(dir + "/profile") +
+                          " --enable-logging=stderr --v=0 --virtual-time-budget=15000"
+                          " --screenshot=" + quote(shot) + " --dump-dom " + quote("file://" + page) +
+                          " > " + quote(dom) + " 2> " + quote(log);
+  const int rc = std::system(cmd.c_str());
+  const std::string out = read_file(dom), err = read_file(log);
+  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << "chromium failed (" << rc << "):\n" << err;
+
+  // Status: what the page wrote on <body data-status>.
+  const std::size_t body = out.find("<body");
+  ASSERT_NE(body, std::string::npos) << out.substr(0, 500);
+  const std::string tag = out.substr(body, out.find('>', body) - body + 1);
+  std::cout << "page status: " << tag << "\n";
+  EXPECT_NE(tag.find("data-status=\"ready\""), std::string::npos) << tag << "\n" << err;
+  EXPECT_EQ(tag.find("data-errors"), std::string::npos) << tag;
+  EXPECT_NE(out.find("<title>chair</title>"), std::string::npos);
+  // The panel lists the operations and the team.
+  for (const char* op : {"back_to_left_side", "seat_to_A1", "right_side_to_A2"}) EXPECT_NE(out.find(op), std::string::npos) << op;
+  for (const auto& rb : read_json(chair_plan()).at("robots"))
+    EXPECT_NE(out.find(rb.at("name").get<std::string>()), std::string::npos) << rb.at("name");
+
+  // Console: Chromium logs every console message as INFO:CONSOLE; none may be an error.
+  std::istringstream lines(err);
+  int console = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find(":CONSOLE") == std::string::npos) continue;
+    ++console;
+    std::cout << "console: " << line << "\n";
+    const std::string l = lower(line);
+    EXPECT_TRUE(l.find("error") == std::string::npos && l.find("uncaught") == std::string::npos &&
+                l.find("exception") == std::string::npos && l.find("failed") == std::string::npos)
+        << line;
+  }
+  std::cout << "console messages: " << console << "\n";
+
+  // Screenshot: the 3-D view (left of the panel, below the panel button) is not blank.
+  ASSERT_TRUE(fs::exists(shot)) << err;
+  const auto stats = shell(quote(TEAMGRASP_NODE) + " " + quote(source_path("tests/viewer/png_stats.mjs")) + " " + quote(shot) +
+                           " 0 48 600 768");
+  ASSERT_EQ(stats.exit_code, 0) << stats.output;
+  std::cout << "screenshot " << shot << ": " << stats.output;
+  const json s = json::parse(stats.output);
+  EXPECT_EQ(s["width"], 1024);
+  EXPECT_EQ(s["height"], 768);
+  EXPECT_GT(s["variance"].get<double>(), 100.0) << "the 3-D view looks blank";
+  EXPECT_GT(s["colours"].get<int>(), 64) << "the 3-D view has too few colours";
+  EXPECT_GT(s["saturated"].get<double>(), 0.005) << "no coloured robot in view";
+}
+
+TEST(ChairView, RefusesToWriteOverItsInputs) {
+  const std::string plan = chair_plan();
+  const std::string before = read_file(plan);
+  const auto r = run_cli("view " + source_path(kChair) + " " + plan + " -o " + plan);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(read_file(plan), before);
+  const auto m = run_cli("view " + source_path(kChair) + " " + plan + " -o /nonexistent-folder/x.html");
+  EXPECT_EQ(m.exit_code, 2) << m.output;
+}
+
+TEST(ChairView, APlanWithoutAnAssignmentIsNoSolution) {
+  const std::string dir = make_temp_dir("view");
+  json plan = read_json(chair_plan());
+  json none = {{"format", plan["format"]}, {"version", plan["version"]}, {"cache", plan["cache"]},
+               {"problem", plan["problem"]}, {"input_hash", plan["input_hash"]},
+               {"hash_parameters", plan["hash_parameters"]}, {"algorithm", plan["algorithm"]},
+               {"seed", plan["seed"]}, {"status", "infeasible"}, {"reason", "test"}, {"stats", plan["stats"]}};
+  write_text(dir + "/none.json", none.dump(2));
+  const auto r = run_cli("view " + source_path(kChair) + " " + dir + "/none.json -o " + dir + "/x.html");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("no assignment"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/x.html"));
+}
+
+TEST(ChairView, HelpDescribesTheCommand) {
+  const auto r = run_cli("view --help");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  for (const char* s : {"problem", "plan", "-o", "--title", "--package-path", "no network"})
+    EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
+}
