@@ -1,9 +1,110 @@
-// Placeholder while the renderer lands.
+// `teamgrasp render PROBLEM.json PLAN.json -o DIR`: ray-traced pictures of a
+// plan: one PNG per operation, the overview, one per regrasp set-down.
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
 #include "cli/commands.hpp"
+#include "cli/common.hpp"
+#include "formats/atomic_write.hpp"
+#include "formats/error.hpp"
+#include "formats/input_hash.hpp"
+#include "formats/output_path.hpp"
+#include "formats/plan.hpp"
+#include "formats/problem.hpp"
+#include "render/raytrace.hpp"
+
 namespace teamgrasp::cli {
-std::function<int()> add_render(CLI::App& app) {
-  app.add_subcommand("render", "Ray-traced pictures of a plan (not built yet)");
-  return [] { return int(kInternal); };
+
+namespace {
+struct RenderArgs {
+  std::string problem, plan, dir, size = "1280x960", tile, camera;
+  std::vector<std::string> operations, package_path;
+  int threads = 0;
+  bool no_labels = false, no_overview = false;
+};
+
+void parse_size(const std::string& text, const std::string& option, int& w, int& h) {
+  const auto x = text.find('x');
+  try {
+    std::size_t a = 0, b = 0;
+    if (x == std::string::npos) throw std::invalid_argument("");
+    w = std::stoi(text.substr(0, x), &a);
+    h = std::stoi(text.substr(x + 1), &b);
+    if (a != x || b != text.size() - x - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw formats::InputError(option, "", "\"" + text + "\" is not a size WxH (e.g. 1280x960)");
+  }
+  if (w < 16 || h < 16 || w > 16384 || h > 16384)
+    throw formats::InputError(option, "", "\"" + text + "\": each side must be 16..16384 pixels");
 }
+}  // namespace
+
+std::function<int()> add_render(CLI::App& app) {
+  auto a = std::make_shared<RenderArgs>();
+  auto* cmd = app.add_subcommand(
+      "render",
+      "Ray-traced pictures of a plan (Embree, all cores): DIR/<k>_<operation>.png per operation, DIR/overview.png "
+      "(the operations side by side), DIR/regrasp_<assembly>_<operation>_<k>.png per regrasp set-down. Same inputs, "
+      "same bytes at any thread count.");
+  cmd->add_option("problem", a->problem, "problem file (.json)")->required();
+  cmd->add_option("plan", a->plan, "plan file (.json) from `teamgrasp plan`")->required();
+  cmd->add_option("-o,--output", a->dir, "output folder (made when missing)")->required();
+  cmd->add_option("--size", a->size, "picture size WxH")->capture_default_str();
+  cmd->add_option("--operation", a->operations, "only this operation's picture (repeatable); the overview keeps them all");
+  cmd->add_option("--camera", a->camera, "camera ex,ey,ez,tx,ty,tz[,fov_deg] for every picture (default: framed per picture)");
+  cmd->add_option("--tile", a->tile, "overview tile size WxH (default: half of --size)");
+  cmd->add_option("--threads", a->threads, "threads (0: every core)")->check(CLI::Range(0, 1024));
+  cmd->add_flag("--no-labels", a->no_labels, "no labels, title or legend");
+  cmd->add_flag("--no-overview", a->no_overview, "skip the overview picture");
+  cmd->add_option("--package-path", a->package_path, "folder searched for package:// URIs (repeatable)");
+  return [a]() -> int {
+    render::PlanPictures what;
+    parse_size(a->size, "--size", what.options.width, what.options.height);
+    if (!a->tile.empty()) parse_size(a->tile, "--tile", what.tile_width, what.tile_height);
+    if (!a->camera.empty()) what.options.camera = render::parse_camera(a->camera);
+    what.options.threads = a->threads;
+    what.options.labels = !a->no_labels;
+    what.operations = a->operations;
+    what.overview = !a->no_overview;
+
+    formats::LoadOptions lo;
+    lo.package_path = a->package_path;
+    lo.visuals = true;
+    const auto pb = formats::load_problem(a->problem, lo);
+    const auto plan = formats::read_plan(a->plan);
+    std::error_code ec;
+    std::filesystem::create_directories(a->dir, ec);
+    if (!std::filesystem::is_directory(a->dir))
+      throw formats::InputError(a->dir, "", "cannot make the output folder" + (ec ? ": " + ec.message() : std::string()));
+    const auto files = formats::input_files(pb);
+    std::vector<std::string> inputs(files.begin(), files.end());
+    inputs.push_back(a->problem);
+    inputs.push_back(a->plan);
+
+    const auto scene = render::build_scene(pb, plan);
+    if (what.options.labels && render::label_font().empty())
+      std::cerr << "teamgrasp: warning: no TrueType font for labels (install fonts-dejavu-core or set TEAMGRASP_FONT); "
+                   "pictures have no text\n";
+    const bool tty = stderr_is_tty();
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto pictures = render::render_plan(scene, what, [&](const std::string& file) {
+      if (tty) std::cerr << "render: " << file << " ...\n";
+    });
+    for (const auto& p : pictures) {
+      const std::string path = (std::filesystem::path(a->dir) / p.file).string();
+      formats::check_output_path(path, inputs);
+      const auto bytes = render::encode_png(p.image);
+      formats::write_file_atomically(path, std::string(bytes.begin(), bytes.end()));
+      std::cout << "wrote " << path << " (" << p.image.width << "x" << p.image.height << ", " << bytes.size() / 1024
+                << " KiB): " << p.what << "\n";
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << "rendered " << pictures.size() << " pictures in " << s << " s\n";
+    return kOk;
+  };
+}
+
 }  // namespace teamgrasp::cli

@@ -5,6 +5,8 @@ find_package(Freetype REQUIRED)
 add_library(teamgrasp_render STATIC
   scene.cpp
   gltf.cpp
+  raytrace.cpp
+  image.cpp
 )
 add_library(teamgrasp::render ALIAS teamgrasp_render)
 target_include_directories(teamgrasp_render PUBLIC ${PROJECT_SOURCE_DIR})
