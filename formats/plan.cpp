@@ -185,6 +185,32 @@ PlanFile read_plan(const std::string& path) {
     for (std::size_t k = 0; k < th.array_size(); ++k) pc.through.push_back(th.at(k).as_string());
     p.carrying.push_back(std::move(pc));
   }
+  if (auto rs = root.find("regrasp_steps"))
+    for (std::size_t k = 0; k < rs->array_size(); ++k) {
+      const JsonReader jr = rs->at(k);
+      PlanRegrasp r;
+      r.assembly = str(jr, "assembly");
+      r.from_operation = str(jr, "from_operation");
+      r.to_operation = str(jr, "to_operation");
+      r.feasible = jr.at("feasible").as_bool();
+      r.to_grasp = jr.at("to_grasp").as_int();
+      r.robot_after = small_int(jr.at("robot_after"));
+      if (r.feasible) {
+        r.robot_before = small_int(jr.at("robot_before"));
+        r.from_grasp = jr.at("from_grasp").as_int();
+        const JsonReader steps = jr.at("steps");
+        for (std::size_t i = 0; i < steps.array_size(); ++i) {
+          const JsonReader js = steps.at(i);
+          const std::int64_t placement = js.at("placement").as_int();
+          if (placement < 0 || placement > 0xFFFFFFFFll) js.at("placement").fail("a placement index must be 0..2^32-1");
+          r.steps.push_back({static_cast<std::uint32_t>(placement), read_pose_json(js.at("placement_pose")),
+                             js.at("release_grasp").as_int(), js.at("pick_grasp").as_int()});
+        }
+      } else if (auto why = jr.find("reason")) {
+        r.reason = why->as_string();
+      }
+      p.regrasp_steps.push_back(std::move(r));
+    }
   const JsonReader st = root.at("stats");
   p.time_to_first_s = st.at("time_to_first_s").as_number();
   p.time_to_best_s = st.at("time_to_best_s").as_number();

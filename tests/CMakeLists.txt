@@ -70,6 +70,9 @@ target_link_libraries(test_validate PRIVATE teamgrasp_validate)
 teamgrasp_test(test_bitset planner/test_bitset.cpp)
 target_link_libraries(test_bitset PRIVATE teamgrasp_planner)
 
+teamgrasp_test(test_render render/test_render.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_render PRIVATE teamgrasp_render teamgrasp_formats)
+
 # The planner links alone: a program that uses only teamgrasp_planner must not
 # pull in Embree, OctoMap, Ceres or assimp.
 add_executable(planner_isolation planner/planner_isolation.cpp)
