@@ -326,15 +326,19 @@ Image Tracer::render(const RenderOptions& o) const {
     const int w = text_width(l.text, px) + 8, h = px + 6;
     int x = static_cast<int>(std::lround(at->x())) - w / 2, y = static_cast<int>(std::lround(at->y())) - h;
     x = std::clamp(x, 2, std::max(2, o.width - w - 2));
-    for (int tries = 0; tries < 40; ++tries) {
+    // Try the anchor's place, then one row up, one down, two up, ...
+    const int y0 = y;
+    bool placed = false;
+    for (int tries = 0; tries < 41 && !placed; ++tries) {
+      const int step = (tries + 1) / 2 * (tries % 2 ? -1 : 1);
+      y = y0 + step * (h + 2);
+      if (y < 0 || y + h > o.height) continue;
       const Eigen::AlignedBox2i box(Eigen::Vector2i(x, y), Eigen::Vector2i(x + w, y + h));
-      bool clash = false;
+      placed = true;
       for (const auto& t : taken)
-        if (t.intersects(box)) clash = true;
-      if (!clash) break;
-      y -= h + 2;
+        if (t.intersects(box)) placed = false;
     }
-    if (y < 0 || y + h > o.height) continue;
+    if (!placed) continue;
     taken.emplace_back(Eigen::Vector2i(x, y), Eigen::Vector2i(x + w, y + h));
     draw_text(img, x, y, l.text, px, l.colour, true);
   }

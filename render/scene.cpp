@@ -185,7 +185,8 @@ class Builder {
   }
 
   /// A robot posed in the world, its links as children (poses relative to the base).
-  Node robot_node(const formats::PlanInput& in, const std::string& where, Eigen::AlignedBox3d& box) {
+  Node robot_node(const formats::PlanInput& in, const std::string& where, Eigen::AlignedBox3d& box,
+                  Eigen::AlignedBox3d& base_box) {
     const int t = pb_.find_type(in.robot_type);
     if (t < 0) throw InputError(plan_.problem, where + "/robot_type", "robot type \"" + in.robot_type + "\" is not in the problem");
     const formats::RobotModel& m = pb_.types[t].model;
@@ -203,7 +204,7 @@ class Builder {
     robot.role = Role::Group;
     robot.robot = in.robot;
     const Colour base = robot_colour(in.robot);
-    add_links(robot, m, t, T, T[0], base, in.robot, box, -1);
+    add_links(robot, m, t, T, T[0], base, in.robot, box, -1, {}, &base_box);
     return robot;
   }
 
@@ -212,8 +213,9 @@ class Builder {
   /// only links in `keep` when it is not empty.
   void add_links(Node& parent, const formats::RobotModel& m, int type, const std::vector<Pose>& T,
                  const Pose& parent_world, const Colour& base, int robot, Eigen::AlignedBox3d& box, int input,
-                 const std::vector<int>& keep = {}) {
+                 const std::vector<int>& keep = {}, Eigen::AlignedBox3d* base_box = nullptr) {
     const Pose rel = parent_world.inverse();
+    int first_shaped = -1;
     for (std::size_t l = 0; l < m.links.size(); ++l) {
       if (!keep.empty() && std::find(keep.begin(), keep.end(), static_cast<int>(l)) == keep.end()) continue;
       const auto& link = m.links[l];
@@ -237,6 +239,8 @@ class Builder {
         sn.robot = robot;
         sn.input = input;
         extend(box, parent_world * ln.pose * s.pose, out_.meshes[sn.mesh]);
+        if (first_shaped < 0) first_shaped = static_cast<int>(l);  // the base's body: the first link with geometry
+        if (base_box && first_shaped == static_cast<int>(l)) extend(*base_box, parent_world * ln.pose * s.pose, out_.meshes[sn.mesh]);
         ln.children.push_back(std::move(sn));
       };
       if (!link.visuals.empty()) {
@@ -274,8 +278,9 @@ class Builder {
         throw InputError(plan_.problem, iw + "/input", "\"" + in.input + "\" is not an input of operation \"" + op.name + "\"");
       const int a = static_cast<int>(it - op.inputs.begin());
       // The robot.
-      Eigen::AlignedBox3d rbox;
-      Node robot = robot_node(in, iw, rbox);
+      Eigen::AlignedBox3d rbox, base_box;
+      Node robot = robot_node(in, iw, rbox, base_box);
+      if (base_box.isEmpty()) base_box = rbox;
       for (auto& c : robot.children)
         for (auto& s : c.children) s.input = a;
       robot.input = a;
@@ -286,7 +291,7 @@ class Builder {
           label += " - carries " + c.assembly + " on to " + c.to_operation;
         if (c.robot_name == in.robot_name && c.to_operation == po.name) label += " - brought " + c.assembly;
       }
-      v.labels.push_back({label, bounds_top(rbox) + Eigen::Vector3d(0, 0, 0.04), robot_colour(in.robot)});
+      v.labels.push_back({label, bounds_top(base_box) + Eigen::Vector3d(0, 0, 0.02), robot_colour(in.robot)});
       v.root.children.push_back(std::move(robot));
       // The input's parts.
       Node input;
@@ -315,6 +320,8 @@ class Builder {
     for (auto& n : inputs) v.root.children.push_back(std::move(n));
     v.focus = all;
     v.title = std::to_string(k + 1) + "/" + std::to_string(plan_.operations.size()) + "  " + po.name + " -> " + po.output;
+    for (const auto& c : plan_.carrying)
+      if (c.from_operation == po.name) v.title += "; " + c.robot_name + " carries " + c.assembly + " on";
     return v;
   }
 
