@@ -71,7 +71,8 @@ teamgrasp_test(test_bitset planner/test_bitset.cpp)
 target_link_libraries(test_bitset PRIVATE teamgrasp_planner)
 
 teamgrasp_test(test_render render/test_render.cpp precompute/chair_cache.cpp)
-target_link_libraries(test_render PRIVATE teamgrasp_render teamgrasp_formats)
+target_link_libraries(test_render PRIVATE teamgrasp_render teamgrasp_formats ${OCTOMAP_LIBRARIES})
+target_include_directories(test_render PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 
 # The planner links alone: a program that uses only teamgrasp_planner must not
 # pull in Embree, OctoMap, Ceres or assimp.

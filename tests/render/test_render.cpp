@@ -3,6 +3,7 @@
 // objects, identical bytes at 1 and 2 threads, the regrasp set-down frames of
 // the tree example, and the robot loader's visual geometry.
 #include <gtest/gtest.h>
+#include <octomap/OcTree.h>
 
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "formats/plan.hpp"
 #include "formats/problem.hpp"
 #include "precompute/chair_cache.hpp"
+#include "render/gltf.hpp"
 #include "render/raytrace.hpp"
 #include "render/scene.hpp"
 #include "testutil.hpp"
@@ -269,4 +271,60 @@ TEST(RobotVisuals, VisualsColoursAndFramesAreKept) {
   EXPECT_THROW(formats::load_robot(spec), formats::InputError);
   spec.load_visuals = false;
   EXPECT_NO_THROW(formats::load_robot(spec)) << "a missing visual mesh does not matter to planning";
+}
+
+TEST(Render, ObstacleBoxesAndOctoMapVoxelsAreDrawnAndExported) {
+  const std::string dir = test::make_temp_dir("render-env");
+  {
+    octomap::OcTree tree(0.05);
+    for (double z = 0.025; z < 0.5; z += 0.05) tree.updateNode(octomap::point3d(0.025, 1.525, z), true);
+    tree.updateInnerOccupancy();
+    ASSERT_TRUE(tree.writeBinary(dir + "/cell.bt"));
+  }
+  fs::create_directories(dir + "/robots/youbot");
+  fs::create_directories(dir + "/chair");
+  fs::copy_file(test::source_path("examples/robots/youbot/youbot.urdf"), dir + "/robots/youbot/youbot.urdf");
+  auto doc = test::read_json(test::source_path("examples/chair/problem.json"));
+  doc["environment"]["octomap"] = "../cell.bt";
+  doc["environment"]["boxes"] = nlohmann::json::array({{{"size", {0.3, 0.3, 0.4}}, {"pose", {0.0, -1.5, 0.2, 0, 0, 0.3}}}});
+  test::write_text(dir + "/chair/problem.json", doc.dump());
+  formats::LoadOptions lo;
+  lo.visuals = true;
+  const auto pb = formats::load_problem(dir + "/chair/problem.json", lo);
+  const auto plan = formats::read_plan(chair_plan());
+  const auto scene = render::build_scene(pb, plan);
+  int voxels = 0, boxes = 0;
+  for (const auto& pm : render::flatten(scene.environment)) {
+    voxels += pm.node->role == render::Role::Voxel;
+    boxes += pm.node->role == render::Role::Obstacle;
+  }
+  EXPECT_EQ(voxels, 10);
+  EXPECT_EQ(boxes, 1);
+  render::RenderOptions o;
+  o.width = 320;
+  o.height = 240;
+  o.camera = render::parse_camera("4,0,2.5,0,0,0.2");
+  const render::Tracer tracer(scene, scene.operations[0]);
+  auto probe_at = [&](const Eigen::Vector3d& p) {
+    const auto px = tracer.project(o, p);
+    EXPECT_TRUE(px.has_value());
+    return px ? tracer.probe(o, px->x(), px->y()) : render::Probe{};
+  };
+  EXPECT_EQ(probe_at({0.0, -1.5, 0.4}).role, render::Role::Obstacle);   // the box's top face
+  EXPECT_EQ(probe_at({0.025, 1.525, 0.5}).role, render::Role::Voxel);   // the top of the voxel column
+  // The glTF scene holds them: its JSON chunk names the octomap node and ten voxels.
+  const auto glb = render::export_glb(scene);
+  ASSERT_GT(glb.size(), 20u);
+  const std::uint32_t json_len = glb[12] | glb[13] << 8 | glb[14] << 16 | glb[15] << 24;
+  const auto j = nlohmann::json::parse(std::string(glb.begin() + 20, glb.begin() + 20 + json_len));
+  int named_voxels = 0;
+  bool octomap_node = false;
+  for (const auto& n : j["nodes"]) {
+    const std::string name = n.value("name", "");
+    named_voxels += name.rfind("voxel ", 0) == 0;
+    octomap_node = octomap_node || name == "octomap";
+  }
+  EXPECT_TRUE(octomap_node);
+  EXPECT_EQ(named_voxels, 10);
+  EXPECT_EQ(j["scenes"][0]["nodes"].size(), 1u + scene.operations.size());  // environment + operations
 }
