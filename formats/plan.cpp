@@ -123,6 +123,7 @@ PlanFile read_plan(const std::string& path) {
     root.at("version").fail("unsupported plan version " + root.at("version").quoted() +
                             " (this program reads version 2, which names the team; plan again with teamgrasp plan)");
   PlanFile p;
+  p.path = path;
   p.cache = str(root, "cache");
   p.problem = str(root, "problem");
   p.input_hash = str(root, "input_hash");

@@ -72,6 +72,7 @@ struct PlanImprovement {
 };
 
 struct PlanFile {
+  std::string path;  ///< the file it was read from (read_plan), for messages; not written
   std::string cache, problem, input_hash, hash_parameters, algorithm, status, reason;
   std::uint64_t seed = 0;
   bool has_plan = false;  ///< false for infeasible / no_plan: no operations below

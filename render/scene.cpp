@@ -135,6 +135,8 @@ class Builder {
 
  private:
   // The problem file's name: its stem, or its folder's name for "problem.json".
+  const std::string& plan_file() const { return plan_.path.empty() ? plan_.problem : plan_.path; }
+
   std::string filesystem_title() const {
     const std::filesystem::path p(pb_.path);
     const std::string stem = p.stem().string();
@@ -188,13 +190,23 @@ class Builder {
   Node robot_node(const formats::PlanInput& in, const std::string& where, Eigen::AlignedBox3d& box,
                   Eigen::AlignedBox3d& base_box) {
     const int t = pb_.find_type(in.robot_type);
-    if (t < 0) throw InputError(plan_.problem, where + "/robot_type", "robot type \"" + in.robot_type + "\" is not in the problem");
+    if (t < 0) throw InputError(plan_file(), where + "/robot_type", "robot type \"" + in.robot_type + "\" is not in the problem");
     const formats::RobotModel& m = pb_.types[t].model;
+    // Numbers a picture can hold: a base within 10 km, joints within 1000 rad (or m).
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(in.base[k]) || std::abs(in.base[k]) > 1e4)
+        throw InputError(plan_file(), where + "/base/" + std::to_string(k),
+                         "base value " + std::to_string(in.base[k]) + " outside [-1e4, 1e4]");
+    for (const auto& [name, value] : in.joints)
+      if (!std::isfinite(value) || std::abs(value) > 1e3)
+        throw InputError(plan_file(), where + "/joints/" + name, "joint value " + std::to_string(value) + " outside [-1e3, 1e3]");
+    if (!std::isfinite(in.opening) || in.opening > 1e3)
+      throw InputError(plan_file(), where + "/opening", "opening " + std::to_string(in.opening) + " outside [0, 1e3]");
     std::vector<double> q(m.dof(), 0.0);
     for (int d = 0; d < m.dof(); ++d) {
       const std::string& jn = m.joints[m.arm_joints[d]].name;
       auto it = std::find_if(in.joints.begin(), in.joints.end(), [&](const auto& j) { return j.first == jn; });
-      if (it == in.joints.end()) throw InputError(plan_.problem, where + "/joints", "no value for joint \"" + jn + "\"");
+      if (it == in.joints.end()) throw InputError(plan_file(), where + "/joints", "no value for joint \"" + jn + "\"");
       q[d] = it->second;
     }
     const auto T = precompute::link_poses(m, in.base[0], in.base[1], in.base[2], q.data(), in.opening);
@@ -257,7 +269,7 @@ class Builder {
   int find_operation(const std::string& name, const std::string& where) const {
     for (std::size_t o = 0; o < pb_.operations.size(); ++o)
       if (pb_.operations[o].name == name) return static_cast<int>(o);
-    throw InputError(plan_.problem, where, "operation \"" + name + "\" is not in the problem");
+    throw InputError(plan_file(), where, "operation \"" + name + "\" is not in the problem");
   }
 
   View operation_view(std::size_t k) {
@@ -275,7 +287,7 @@ class Builder {
       const std::string iw = where + "/inputs/" + std::to_string(i);
       auto it = std::find(op.inputs.begin(), op.inputs.end(), in.input);
       if (it == op.inputs.end())
-        throw InputError(plan_.problem, iw + "/input", "\"" + in.input + "\" is not an input of operation \"" + op.name + "\"");
+        throw InputError(plan_file(), iw + "/input", "\"" + in.input + "\" is not an input of operation \"" + op.name + "\"");
       const int a = static_cast<int>(it - op.inputs.begin());
       // The robot.
       Eigen::AlignedBox3d rbox, base_box;
@@ -494,7 +506,7 @@ void flatten_into(const Node& n, const Eigen::Affine3d& parent, std::vector<Plac
 
 PlanScene build_scene(const formats::Problem& problem, const formats::PlanFile& plan, const SceneOptions& options) {
   if (!plan.has_plan)
-    throw InputError(plan.problem, "/status", "the plan holds no operations (status \"" + plan.status + "\"): nothing to show");
+    throw InputError(plan.path, "/status", "the plan holds no operations (status \"" + plan.status + "\"): nothing to show");
   return Builder(problem, plan, options).build();
 }
 

@@ -208,6 +208,29 @@ TEST(Render, BadArgumentsAreInputErrors) {
     const auto r = test::run_cli("render " + problem + " " + chair_plan() + " -o " + dir + "/x " + extra);
     EXPECT_EQ(r.exit_code, 2) << extra << "\n" << r.output;
   }
+  // Plans that do not fit the problem, or hold numbers no picture can: exit 2 naming the plan and the pointer.
+  struct Bad {
+    const char* pointer;
+    nlohmann::json value;
+    const char* says;
+  };
+  for (const Bad& b : {Bad{"/operations/0/inputs/0/base/0", 1e300, "/operations/0/inputs/0/base/0"},
+                       Bad{"/operations/1/inputs/2/robot_type", "nope", "robot type \"nope\""},
+                       Bad{"/operations/0/name", "elsewhere", "operation \"elsewhere\""},
+                       Bad{"/operations/2/inputs/0/input", "stool", "\"stool\" is not an input"},
+                       Bad{"/operations/0/inputs/1/joints/arm_joint_2", -1e9, "arm_joint_2"}}) {
+    auto j = test::read_json(chair_plan());
+    j[nlohmann::json::json_pointer(b.pointer)] = b.value;
+    const std::string bad = dir + "/bad_plan.json";
+    test::write_text(bad, j.dump());
+    for (const char* cmd : {"render", "export --gltf", "view"}) {
+      const std::string out = std::string(cmd) == "render" ? " -o " + dir + "/p" : std::string(cmd) == "view" ? " -o " + dir + "/p.html" : " " + dir + "/p.glb";
+      const auto r = test::run_cli(std::string(cmd) + " " + problem + " " + bad + out);
+      EXPECT_EQ(r.exit_code, 2) << cmd << " " << b.pointer << "\n" << r.output;
+      EXPECT_NE(r.output.find(b.says), std::string::npos) << cmd << " " << b.pointer << "\n" << r.output;
+      EXPECT_NE(r.output.find("bad_plan.json"), std::string::npos) << r.output;
+    }
+  }
   // The output folder may not hold an input under an output's name.
   const auto r = test::run_cli("render " + problem + " /nonexistent/plan.json -o " + dir + "/y");
   EXPECT_EQ(r.exit_code, 2) << r.output;
