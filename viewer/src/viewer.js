@@ -36,6 +36,7 @@ function describe(e) {
 }
 
 function recordError(text) {
+  if (errors.includes(text)) return;  // the same failure logged and thrown
   errors.push(text);
   const body = document.body;
   if (body) {
@@ -240,15 +241,22 @@ class Viewer {
       this.selection.frame = frame;
       frameNode = this.frameNodes.get(names[frame]) || null;
     }
+    // A regrasp without set-down frames (infeasible) shows the operation that produced the assembly.
+    let fallback = -1;
+    if (kind === 'regrasp' && !frameNode)
+      fallback = this.operations.findIndex((op) => op.name === this.regrasps[index].from_operation);
+    this.selection.fallback = fallback;
     if (this.environment) this.environment.visible = true;
     this.opNodes.forEach((n, k) => {
-      if (n) n.visible = kind === 'all' || (kind === 'operation' && k === index);
+      if (n) n.visible = kind === 'all' || (kind === 'operation' && k === index) || k === fallback;
     });
     if (this.regraspRoot) {
       this.regraspRoot.visible = kind === 'regrasp';
       for (const c of this.regraspRoot.children) c.visible = c === frameNode;
     }
-    const focus = kind === 'all' ? this.opNodes.filter(Boolean) : kind === 'operation' ? [this.opNodes[index]] : [frameNode];
+    const focus = kind === 'all' ? this.opNodes.filter(Boolean)
+      : kind === 'operation' ? [this.opNodes[index]]
+      : [frameNode || (fallback >= 0 ? this.opNodes[fallback] : null)];
     this.frame(focus.filter(Boolean));
     this.updatePanel();
     this.render();
@@ -265,7 +273,7 @@ class Viewer {
     const vfov = (this.camera.fov * Math.PI) / 180;
     const aspect = this.visibleWidth() / Math.max(1, window.innerHeight);
     const hfov = 2 * Math.atan(Math.tan(vfov / 2) * aspect);
-    const distance = (1.15 * radius) / Math.sin(Math.min(vfov, hfov) / 2);
+    const distance = (1.3 * radius) / Math.sin(Math.min(vfov, hfov) / 2);
     // glTF axes: the plan's x to the right, its z up (+Y), its -y towards the viewer (+Z).
     const direction = new Vector3(0.35, 0.55, 1).normalize();
     this.controls.target.copy(sphere.center);
@@ -394,12 +402,14 @@ class Viewer {
     if (s.kind === 'regrasp') {
       const r = this.regrasps[s.index];
       const names = r.nodes || [];
-      this.frameStepper.hidden = false;
+      this.frameStepper.hidden = names.length === 0;
       this.frameSlider.max = String(Math.max(0, names.length - 1));
       this.frameSlider.value = String(s.frame);
       this.frameLabel.textContent = names.length ? `${s.frame + 1} / ${names.length}: ${names[s.frame]}` : 'no set-down frames';
       d.append(el('h2', { text: `Regrasp of ${r.assembly}` }));
       d.append(el('p', { text: `between ${r.from_operation} and ${r.to_operation}: ${r.feasible ? 'set down and picked up again' : 'infeasible'}` }));
+      if (!names.length)
+        d.append(el('p', { class: 'muted', text: `no set-down frames; shown: ${r.from_operation}, where ${r.assembly} is made` }));
     } else {
       this.frameStepper.hidden = true;
     }
