@@ -271,54 +271,52 @@ std::string find_chromium() {
   }
   return "";
 }
-}  // namespace
 
-TEST(ChairView, WritesAPageThatHeadlessChromiumDraws) {
-  const std::string chromium = find_chromium();
-  if (chromium.empty()) {
-    if (under_ci()) FAIL() << "chromium is not installed, and CI=true requires the browser test (.ci/run installs it)";
-    GTEST_SKIP() << "chromium is not installed: the viewer's browser test is skipped (apt-get install chromium)";
+/// Skips the test without Chromium, or fails it under CI=true.
+#define REQUIRE_CHROMIUM(var)                                                                                  \
+  const std::string var = find_chromium();                                                                    \
+  if (var.empty()) {                                                                                          \
+    if (under_ci()) FAIL() << "chromium is not installed, and CI=true requires the browser test (.ci/run installs it)"; \
+    GTEST_SKIP() << "chromium is not installed: the viewer's browser test is skipped (apt-get install chromium)";     \
   }
-  const std::string dir = make_temp_dir("view");
-  const std::string page = dir + "/chair.html";
-  const auto r = run_cli("view " + source_path(kChair) + " " + chair_plan() + " -o " + page);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("wrote " + page), std::string::npos) << r.output;
-  const std::string html = read_file(page);
-  ASSERT_GT(html.size(), 100000u);
-  // Nothing to fetch: no linked style sheet, no script or image by URL (Chromium below resolves no host either).
-  EXPECT_EQ(count(lower(html), "<link"), 0u);
-  EXPECT_EQ(count(lower(html), "src=\""), 0u);
 
-  // One run: the DOM after the budget on stdout, the screenshot, the console on stderr.
-  const std::string dom = dir + "/dom.html", log = dir + "/chromium.log", shot = dir + "/chair.png";
+struct Browsed {
+  std::string dom, log, screenshot;
+};
+
+/// Opens file://PAGE#FRAGMENT in headless Chromium at 1024x768 (WebGL through ANGLE's SwiftShader, no host
+/// resolves): the DOM after the page settled, Chromium's log (console messages included), a screenshot.
+Browsed browse(const std::string& chromium, const std::string& page, const std::string& fragment, const std::string& dir) {
+  Browsed b;
+  b.screenshot = dir + "/shot" + std::to_string(std::hash<std::string>{}(fragment) % 10000) + ".png";
+  const std::string dom = b.screenshot + ".dom.html", log = b.screenshot + ".log";
   const std::string cmd = "timeout 180 " + quote(chromium) +
                           " --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
                           " --window-size=1024,768 --hide-scrollbars --no-first-run --disable-extensions"
                           " --host-resolver-rules='MAP * ~NOTFOUND'"
-                          " --user-data-dir=" + quote(dir + "/profile") +
+                          " --user-data-dir=" + quote(b.screenshot + ".profile") +
                           " --enable-logging=stderr --v=0 --virtual-time-budget=15000"
-                          " --screenshot=" + quote(shot) + " --dump-dom " + quote("file://" + page) +
+                          " --screenshot=" + quote(b.screenshot) + " --dump-dom " + quote("file://" + page + fragment) +
                           " > " + quote(dom) + " 2> " + quote(log);
   const int rc = std::system(cmd.c_str());
-  const std::string out = read_file(dom), err = read_file(log);
-  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << "chromium failed (" << rc << "):\n" << err;
+  b.dom = read_file(dom);
+  b.log = read_file(log);
+  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << "chromium failed (" << rc << "):\n" << b.log;
+  return b;
+}
 
-  // Status: what the page wrote on <body data-status>.
-  const std::size_t body = out.find("<body");
-  ASSERT_NE(body, std::string::npos) << out.substr(0, 500);
-  const std::string tag = out.substr(body, out.find('>', body) - body + 1);
+/// The page drew its first frame with no error, Chromium logged no console error, and the 3-D view
+/// (left of the panel, below the panel button) of the screenshot is not blank.
+void expect_drawn(const Browsed& b) {
+  const std::size_t body = b.dom.find("<body");
+  ASSERT_NE(body, std::string::npos) << b.dom.substr(0, 500) << "\n" << b.log;
+  const std::string tag = b.dom.substr(body, b.dom.find('>', body) - body + 1);
   std::cout << "page status: " << tag << "\n";
-  EXPECT_NE(tag.find("data-status=\"ready\""), std::string::npos) << tag << "\n" << err;
+  EXPECT_NE(tag.find("data-status=\"ready\""), std::string::npos) << tag << "\n" << b.log;
   EXPECT_EQ(tag.find("data-errors"), std::string::npos) << tag;
-  EXPECT_NE(out.find("<title>chair</title>"), std::string::npos);
-  // The panel lists the operations and the team.
-  for (const char* op : {"back_to_left_side", "seat_to_A1", "right_side_to_A2"}) EXPECT_NE(out.find(op), std::string::npos) << op;
-  for (const auto& rb : read_json(chair_plan()).at("robots"))
-    EXPECT_NE(out.find(rb.at("name").get<std::string>()), std::string::npos) << rb.at("name");
 
-  // Console: Chromium logs every console message as INFO:CONSOLE; none may be an error.
-  std::istringstream lines(err);
+  // Chromium logs every console message as INFO:CONSOLE; none may be an error.
+  std::istringstream lines(b.log);
   int console = 0;
   for (std::string line; std::getline(lines, line);) {
     if (line.find(":CONSOLE") == std::string::npos) continue;
@@ -331,18 +329,83 @@ TEST(ChairView, WritesAPageThatHeadlessChromiumDraws) {
   }
   std::cout << "console messages: " << console << "\n";
 
-  // Screenshot: the 3-D view (left of the panel, below the panel button) is not blank.
-  ASSERT_TRUE(fs::exists(shot)) << err;
-  const auto stats = shell(quote(TEAMGRASP_NODE) + " " + quote(source_path("tests/viewer/png_stats.mjs")) + " " + quote(shot) +
-                           " 0 48 600 768");
+  ASSERT_TRUE(fs::exists(b.screenshot)) << b.log;
+  const auto stats = shell(quote(TEAMGRASP_NODE) + " " + quote(source_path("tests/viewer/png_stats.mjs")) + " " +
+                           quote(b.screenshot) + " 0 48 600 768");
   ASSERT_EQ(stats.exit_code, 0) << stats.output;
-  std::cout << "screenshot " << shot << ": " << stats.output;
+  std::cout << "screenshot " << b.screenshot << ": " << stats.output;
   const json s = json::parse(stats.output);
   EXPECT_EQ(s["width"], 1024);
   EXPECT_EQ(s["height"], 768);
   EXPECT_GT(s["variance"].get<double>(), 100.0) << "the 3-D view looks blank";
   EXPECT_GT(s["colours"].get<int>(), 64) << "the 3-D view has too few colours";
-  EXPECT_GT(s["saturated"].get<double>(), 0.005) << "no coloured robot in view";
+  EXPECT_GT(s["saturated"].get<double>(), 0.005) << "nothing coloured (robot, part) in view";
+}
+}  // namespace
+
+TEST(ChairView, WritesAPageThatHeadlessChromiumDraws) {
+  REQUIRE_CHROMIUM(chromium);
+  const std::string dir = make_temp_dir("view");
+  const std::string page = dir + "/chair.html";
+  const auto r = run_cli("view " + source_path(kChair) + " " + chair_plan() + " -o " + page);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("wrote " + page), std::string::npos) << r.output;
+  const std::string html = read_file(page);
+  ASSERT_GT(html.size(), 100000u);
+  // Nothing to fetch: no linked style sheet, no script or image by URL (Chromium resolves no host either).
+  EXPECT_EQ(count(lower(html), "<link"), 0u);
+  EXPECT_EQ(count(lower(html), "src=\""), 0u);
+
+  const Browsed b = browse(chromium, page, "", dir);
+  expect_drawn(b);
+  EXPECT_NE(b.dom.find("<title>chair</title>"), std::string::npos);
+  // The panel lists the operations, the first one's inputs and the team.
+  for (const char* op : {"back_to_left_side", "seat_to_A1", "right_side_to_A2"}) EXPECT_NE(b.dom.find(op), std::string::npos) << op;
+  for (const auto& in : read_json(chair_plan()).at("operations").at(0).at("inputs"))
+    EXPECT_NE(b.dom.find("data-input=\"" + in.at("input").get<std::string>() + "\""), std::string::npos) << in.at("input");
+  for (const auto& rb : read_json(chair_plan()).at("robots"))
+    EXPECT_NE(b.dom.find(rb.at("name").get<std::string>()), std::string::npos) << rb.at("name");
+
+  // All operations side by side.
+  expect_drawn(browse(chromium, page, "#all", dir));
+}
+
+TEST(ChairView, StepsThroughTheRegraspSetDowns) {
+  REQUIRE_CHROMIUM(chromium);
+  // Every transfer a regrasp: the chair has a feasible one (A2, set down once) at seed 1.
+  const std::string dir = make_temp_dir("view");
+  const std::string plan = dir + "/plan.json", page = dir + "/regrasps.html";
+  const auto p = run_cli("plan " + teamgrasp::test::coarse_chair_cache() + " -o " + plan + " --algorithm all-regrasps --seed 1");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  const auto r = run_cli("view " + source_path(kChair) + " " + plan + " -o " + page);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  // The metadata's set-down frames are children of the embedded glb's "regrasps" node.
+  const std::string html = read_file(page);
+  const json meta = json::parse(script_text(html, "teamgrasp-metadata"));
+  const json doc = glb_json(decode_base64(script_text(html, "teamgrasp-glb")));
+  const json& roots = doc.at("scenes").at(doc.value("scene", 0)).at("nodes");
+  ASSERT_FALSE(roots.empty());
+  const json& last = doc.at("nodes").at(roots.back().get<std::size_t>());
+  ASSERT_EQ(last.value("name", ""), "regrasps");
+  std::set<std::string> frames;
+  for (const auto& c : last.value("children", json::array())) frames.insert(doc["nodes"][c.get<std::size_t>()].value("name", ""));
+  int feasible = -1, listed = 0;
+  for (std::size_t k = 0; k < meta.at("regrasps").size(); ++k) {
+    const json& rg = meta["regrasps"][k];
+    for (const auto& n : rg.at("nodes")) {
+      EXPECT_TRUE(frames.count(n.get<std::string>())) << n;
+      ++listed;
+    }
+    if (rg.at("feasible").get<bool>() && !rg.at("nodes").empty() && feasible < 0) feasible = static_cast<int>(k);
+  }
+  EXPECT_EQ(listed, static_cast<int>(frames.size()));
+  ASSERT_GE(feasible, 0) << "no feasible regrasp with set-down frames in\n" << meta.dump(1);
+
+  const Browsed b = browse(chromium, page, "#regrasp=" + std::to_string(feasible + 1) + "&frame=1", dir);
+  expect_drawn(b);
+  EXPECT_NE(b.dom.find("Regrasp of " + meta["regrasps"][feasible]["assembly"].get<std::string>()), std::string::npos);
+  EXPECT_NE(b.dom.find("1 / " + std::to_string(meta["regrasps"][feasible]["nodes"].size())), std::string::npos);
 }
 
 TEST(ChairView, RefusesToWriteOverItsInputs) {
