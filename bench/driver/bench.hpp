@@ -33,6 +33,13 @@ struct RegraspArgs {
   std::string resolution = "coarse";
 };
 
+struct RenderArgs {
+  std::string out;
+  int repetitions = 15;
+  std::string size = "1280x960";
+  std::vector<int> threads{1, 2};
+};
+
 int run_paper(const PaperArgs& a);
 int run_ik(const BlockArgs& a);
 int run_collision(const BlockArgs& a);
@@ -40,6 +47,7 @@ int run_csp(const BlockArgs& a);
 int run_precompute(const BlockArgs& a);
 int run_scaling(const ScalingArgs& a);
 int run_regrasp(const RegraspArgs& a);
+int run_render(const RenderArgs& a);
 
 /// The chair's cache at `resolution`, made in `out` unless `cache` is given.
 std::string ensure_chair_cache(const std::string& out, const std::string& cache, const std::string& resolution);

@@ -41,10 +41,17 @@ int main(int argc, char** argv) {
   rg->add_option("--repetitions", regrasp.repetitions)->capture_default_str();
   rg->add_option("--resolution", regrasp.resolution, "precompute resolution of the grasps and values")
       ->check(CLI::IsMember({"coarse", "default", "fine"}))->capture_default_str();
+  RenderArgs render;
+  auto* rd = app.add_subcommand("render", "The ray tracer on the chair's plan: tracer (BVH) build, render, encode_png per "
+                                          "operation at 1 and 2 threads; same PNG bytes at every thread count");
+  rd->add_option("--repetitions", render.repetitions)->check(CLI::PositiveNumber)->capture_default_str();
+  rd->add_option("--size", render.size, "picture size WxH")->capture_default_str();
+  rd->add_option("--threads", render.threads, "thread counts (the first is the speed-up's base)")
+      ->check(CLI::Range(1, 1024))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out);
-    paper.out = blocks.out = scaling.out = regrasp.out = out;
+    paper.out = blocks.out = scaling.out = regrasp.out = render.out = out;
     scaling.trees = !chains_only;
     scaling.chains = !trees_only;
     if (app.got_subcommand("paper")) return run_paper(paper);
@@ -54,6 +61,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("precompute")) return run_precompute(blocks);
     if (app.got_subcommand("scaling")) return run_scaling(scaling);
     if (app.got_subcommand("regrasp")) return run_regrasp(regrasp);
+    if (app.got_subcommand("render")) return run_render(render);
   } catch (const std::exception& e) {
     std::cerr << "teamgrasp-bench: error: " << e.what() << "\n";
     return 3;
