@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "cli/commands.hpp"
 #include "formats/cache.hpp"
@@ -33,9 +34,7 @@ struct ExportArgs {
 
 /// Writes the MiniZinc model and data of a CSP; returns the number of allowed tuples.
 std::uint64_t export_minizinc(const planner::Csp& csp, const std::string& dir) {
-  std::filesystem::create_directories(dir);
-  std::ofstream mzn(dir + "/teamgrasp.mzn"), dzn(dir + "/teamgrasp.dzn");
-  if (!mzn || !dzn) throw formats::InputError(dir, "", "cannot write the MiniZinc files");
+  std::ostringstream mzn, dzn;
   const int V = csp.variable_count();
   mzn << "% teamgrasp CSP exported from a cache: one variable per operation input,\n"
          "% values 1..n (cache value index + 1); collision constraints as tables of\n"
@@ -117,7 +116,15 @@ std::uint64_t export_minizinc(const planner::Csp& csp, const std::string& dir) {
   mzn << "var int: regrasps = sum(k in index_set(t))(bool2int(t[k] = 0));\n";
   mzn << "solve minimize regrasps;\n";
   mzn << "output [\"regrasps=\\(regrasps)\\n\", \"x=\\(x)\\n\", \"t=\\(t)\\n\"];\n";
-  if (!mzn || !dzn) throw formats::InputError(dir, "", "write failed");
+  // Both files whole or neither: the data first, then the model; a model that
+  // cannot be written takes the new data file with it.
+  formats::write_file_atomically(dir + "/teamgrasp.dzn", dzn.str());
+  try {
+    formats::write_file_atomically(dir + "/teamgrasp.mzn", mzn.str());
+  } catch (...) {
+    std::remove((dir + "/teamgrasp.dzn").c_str());
+    throw;
+  }
   return tuples;
 }
 
@@ -163,8 +170,12 @@ std::function<int()> add_export(CLI::App& app) {
     if (a->args.size() != 2) throw formats::InputError("export", "", "--minizinc takes CACHE.tgc DIR");
     a->cache = a->args[0];
     a->dir = a->args[1];
-    for (const char* f : {"/teamgrasp.mzn", "/teamgrasp.dzn"})
-      if (std::filesystem::exists(a->dir)) formats::check_output_path(a->dir + f, {a->cache});
+    {
+      std::error_code ec;
+      std::filesystem::create_directories(a->dir, ec);
+      if (ec) throw formats::InputError(a->dir, "", "cannot make the output folder: " + ec.message());
+    }
+    for (const char* f : {"/teamgrasp.mzn", "/teamgrasp.dzn"}) formats::check_output_path(a->dir + f, {a->cache});
     const auto reader = formats::CacheReader::open(a->cache);
     const auto csp = planner::Csp::from_cache(reader);
     const auto tuples = export_minizinc(csp, a->dir);

@@ -1,11 +1,12 @@
 #include "formats/atomic_write.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 
 #include "formats/error.hpp"
 
@@ -13,21 +14,33 @@ namespace teamgrasp::formats {
 
 void write_file_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "", std::string("cannot create file: ") + std::strerror(errno));
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw InputError(path, "", "write failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+  // POSIX calls, so that every failure (a full disk, a read-only folder, an
+  // I/O error, also one that only shows at fsync or close) has its errno.
+  auto fail = [&](const std::string& what, int fd) {
     const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw InputError(path, "", "cannot rename the temporary file into place: " + why);
+    if (fd >= 0) ::close(fd);
+    ::unlink(tmp.c_str());
+    throw InputError(path, "", what + ": " + why);
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const std::string why = std::strerror(errno);
+    throw InputError(path, "", "cannot create the temporary file " + tmp + ": " + why);
   }
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("cannot write", fd);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) fail("cannot flush to disk", fd);
+  if (::close(fd) != 0) fail("cannot close", -1);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename the temporary file into place", -1);
 }
 
 }  // namespace teamgrasp::formats

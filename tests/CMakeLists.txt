@@ -90,3 +90,6 @@ target_link_libraries(test_viewer PRIVATE teamgrasp_viewer)
 target_compile_definitions(test_viewer PRIVATE
   TEAMGRASP_NODE="${TEAMGRASP_NODE}"
   TEAMGRASP_VIEWER_NODE_MODULES="${TEAMGRASP_VIEWER_NODE_MODULES}")
+
+# Faults while writing: full disk and read-only folders (tmpfs mounts; root only).
+teamgrasp_test(test_faults faults/test_faults.cpp precompute/chair_cache.cpp)
