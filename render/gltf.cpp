@@ -14,6 +14,9 @@ using nlohmann::json;
 /// glTF's base colour is linear; the palette is written in sRGB.
 double to_linear(float c) { return std::pow(static_cast<double>(c), 2.2); }
 
+/// -90 degrees about x (x, y, z, w): the plan's +Z up frame in glTF's +Y up one.
+const json kUpright = {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)};
+
 class GlbWriter {
  public:
   explicit GlbWriter(const PlanScene& s) : scene_(s) {}
@@ -22,12 +25,14 @@ class GlbWriter {
     json doc;
     doc["asset"] = {{"version", "2.0"}, {"generator", "teamgrasp 0.1.0"}};
     doc["scene"] = 0;
+    // glTF is +Y up; the plan's frame is +Z up. Every root node turns the
+    // plan's frame upright (x stays, z becomes +Y, y becomes -Z).
     json roots = json::array();
-    roots.push_back(node(scene_.environment));
-    for (const auto& v : scene_.operations) roots.push_back(node(v.root));
+    roots.push_back(node(scene_.environment, true));
+    for (const auto& v : scene_.operations) roots.push_back(node(v.root, true));
     if (!scene_.regrasps.empty()) {
       const int id = static_cast<int>(nodes_.size());
-      nodes_.push_back({{"name", "regrasps"}});
+      nodes_.push_back({{"name", "regrasps"}, {"rotation", kUpright}});
       json children = json::array();
       for (const auto& v : scene_.regrasps) children.push_back(node(v.root));
       nodes_[id]["children"] = children;
@@ -140,14 +145,15 @@ class GlbWriter {
     return mesh_ids_.emplace(key, static_cast<int>(meshes_.size()) - 1).first->second;
   }
 
-  int node(const Node& n) {
+  int node(const Node& n, bool upright = false) {
     const int id = static_cast<int>(nodes_.size());
     nodes_.push_back(json::object());
     json j;
     if (!n.name.empty()) j["name"] = n.name;
-    const Eigen::Vector3d t = n.pose.translation();
+    const Pose pose = upright ? Pose(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX())) * n.pose : n.pose;
+    const Eigen::Vector3d t = pose.translation();
     if (t.squaredNorm() > 0) j["translation"] = {t.x(), t.y(), t.z()};
-    Eigen::Quaterniond q(n.pose.rotation());
+    Eigen::Quaterniond q(pose.rotation());
     q.normalize();
     if (std::abs(q.w()) < 1 - 1e-15) {
       if (q.w() < 0) q.coeffs() = -q.coeffs();
@@ -185,9 +191,13 @@ std::string viewer_metadata(const formats::PlanFile& plan, const PlanScene& scen
   m["status"] = plan.status;
   m["algorithm"] = plan.algorithm;
   m["regrasp_count"] = plan.regrasps;
+  m["up"] = "y";  // export_glb turns the plan's +Z up frame into glTF's +Y up
   json robots = json::array();
   for (const auto& r : scene.robots)
-    robots.push_back({{"robot", r.robot}, {"name", r.name}, {"type", r.type}, {"colour", {r.colour.r, r.colour.g, r.colour.b}}});
+    robots.push_back({{"robot", r.robot},
+                      {"name", r.name},
+                      {"type", r.type},
+                      {"colour", {to_linear(r.colour.r), to_linear(r.colour.g), to_linear(r.colour.b)}}});
   m["robots"] = robots;
   json ops = json::array();
   for (std::size_t k = 0; k < plan.operations.size(); ++k) {

@@ -6,6 +6,9 @@
 /// plan's robot, with one child per link; one node per input, named after it,
 /// with one child per part shape), then "regrasps" (one child per set-down
 /// frame) when the plan has regrasps. Meshes are stored once and instanced.
+/// glTF is +Y up: each root node carries a -90 degree turn about x, so the
+/// plan's +Z up world stands upright in any viewer (node poses below the roots
+/// are in the plan's frame).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -18,7 +21,7 @@ namespace teamgrasp::render {
 std::vector<std::uint8_t> export_glb(const PlanScene& scene);
 
 /// What the viewer page lists beside the 3-D view, as JSON text:
-/// { "title", "robots": [{robot, name, type, colour: [r,g,b]}],
+/// { "title", "up": "y", "robots": [{robot, name, type, colour: [r,g,b] (linear, as the glTF materials)}],
 ///   "operations": [{name, node, inputs: [{input, part, robot, robot_name, robot_type,
 ///                   base: [x,y,yaw], opening, joints: [[name, value]...], carried_in}],
 ///                   carrying: [{robot_name, assembly, to_operation}]}],
