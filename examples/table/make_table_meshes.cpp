@@ -234,8 +234,16 @@ Mesh make_leg() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::cerr << "usage: make_table_meshes OUTPUT_DIR\n";
+  const std::string usage =
+      "usage: make_table_meshes OUTPUT_DIR\n"
+      "Writes the side table's meshes (top.stl: a rounded top with four leg holes; leg.stl: a turned leg)\n"
+      "into OUTPUT_DIR, made when missing.\n";
+  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+    std::cout << usage;
+    return 0;
+  }
+  if (argc != 2 || argv[1][0] == '-') {
+    std::cerr << usage;
     return 2;
   }
   const std::filesystem::path dir = argv[1];
