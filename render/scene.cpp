@@ -138,7 +138,9 @@ class Builder {
   const std::string& plan_file() const { return plan_.path.empty() ? plan_.problem : plan_.path; }
 
   std::string filesystem_title() const {
-    const std::filesystem::path p(pb_.path);
+    std::error_code ec;
+    std::filesystem::path p = std::filesystem::absolute(pb_.path, ec);
+    if (ec) p = pb_.path;
     const std::string stem = p.stem().string();
     if (stem == "problem" && !p.parent_path().filename().empty()) return p.parent_path().filename().string();
     return stem;
