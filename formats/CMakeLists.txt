@@ -16,6 +16,7 @@ add_library(teamgrasp_formats STATIC
   plan.cpp
   input_hash.cpp
   output_path.cpp
+  input_file.cpp
 )
 add_library(teamgrasp::formats ALIAS teamgrasp_formats)
 target_include_directories(teamgrasp_formats PUBLIC ${PROJECT_SOURCE_DIR})

@@ -13,6 +13,7 @@
 
 #include "formats/geometry.hpp"
 #include "formats/mesh.hpp"
+#include "formats/input_file.hpp"
 
 namespace teamgrasp::formats {
 
@@ -77,7 +78,7 @@ void shape_bounds(const Shape& s, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
 
 namespace {
 std::shared_ptr<TriangleMesh> read_mesh_file(const std::string& path, const Eigen::Vector3d& scale, bool join) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("no such file");
+  if (auto why = input_file_problem(path, limits::kMeshFileBytes, "a mesh file")) throw std::runtime_error("the path " + *why);
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_PreTransformVertices | (join ? aiProcess_JoinIdenticalVertices : 0));
@@ -87,13 +88,21 @@ std::shared_ptr<TriangleMesh> read_mesh_file(const std::string& path, const Eige
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* am = scene->mMeshes[m];
     const auto base = static_cast<std::uint32_t>(mesh->vertices.size());
+    if (mesh->triangles.size() + am->mNumFaces > limits::kMeshTriangles)
+      throw std::runtime_error("more than " + std::to_string(limits::kMeshTriangles) + " triangles (the limit per mesh file)");
     for (unsigned v = 0; v < am->mNumVertices; ++v) {
       const aiVector3D& p = am->mVertices[v];
-      mesh->vertices.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+      const Eigen::Vector3d w(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+      if (!w.allFinite()) throw std::runtime_error("vertex " + std::to_string(v) + " is not finite (NaN or infinity)");
+      if (w.cwiseAbs().maxCoeff() > limits::kMaxCoordinate)
+        throw std::runtime_error("vertex " + std::to_string(v) + " lies beyond +-1e4 m (after the scale)");
+      mesh->vertices.emplace_back(w);
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
       if (face.mNumIndices != 3) continue;  // points and lines carry no surface
+      if (face.mIndices[0] >= am->mNumVertices || face.mIndices[1] >= am->mNumVertices || face.mIndices[2] >= am->mNumVertices)
+        throw std::runtime_error("a triangle refers to a vertex that does not exist");
       mesh->triangles.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
     }
   }

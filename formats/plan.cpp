@@ -116,7 +116,8 @@ std::string plan_to_json(const PlanFile& p) {
 void write_plan(const std::string& path, const PlanFile& plan) { write_file_atomically(path, plan_to_json(plan)); }
 
 PlanFile read_plan(const std::string& path) {
-  const json doc = detail::read_json_file(path);
+  const json doc = detail::read_json_file(path, "a plan file", limits::kPlanFileBytes,
+                                          detail::JsonLimits{limits::kJsonDepth, limits::kPlanJsonArray, limits::kJsonObjectKeys});
   const JsonReader root(doc, path, "");
   if (str(root, "format") != "teamgrasp-plan") root.at("format").fail("not a teamgrasp plan: " + root.at("format").quoted());
   if (root.at("version").as_int() != 2)

@@ -1,6 +1,7 @@
 #include "formats/problem.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include "formats/detail/json_reader.hpp"
+#include "formats/input_file.hpp"
 #include "formats/mesh.hpp"
 
 namespace fs = std::filesystem;
@@ -70,13 +72,56 @@ std::string resolve_path(const std::string& problem_dir, const std::string& rel)
   return p.lexically_normal().string();
 }
 
-Pose read_pose(const JsonReader& r) { return pose_from_xyzrpy(r.as_numbers<6>()); }
+std::string fmt_g(double v) {
+  std::ostringstream os;
+  os << std::setprecision(4) << v;
+  return os.str();
+}
 
-Shape read_box(const JsonReader& r) {
+// A number in [lo, hi] (in (lo, hi] with `open_lo`); the message names the
+// quantity, the range and its unit (formats/README.md, "Limits").
+double in_range(const JsonReader& r, const std::string& what, double lo, double hi, bool open_lo,
+                const std::string& unit) {
+  const double v = r.as_number();
+  if ((open_lo ? v > lo : v >= lo) && v <= hi) return v;
+  r.fail(what + " must be " + (open_lo ? "> " : ">= ") + fmt_g(lo) + " and <= " + fmt_g(hi) + (unit.empty() ? "" : " " + unit) +
+         ", got " + r.quoted());
+}
+
+// A pose: positions within +-1e4 m, angles within +-1e3 rad.
+Pose read_pose(const JsonReader& r) {
+  r.array_size(6);
+  std::array<double, 6> v{};
+  for (int k = 0; k < 6; ++k) {
+    const JsonReader e = r.at(static_cast<std::size_t>(k));
+    if (k < 3) v[k] = in_range(e, "a position", -limits::kMaxCoordinate, limits::kMaxCoordinate, false, "m");
+    else v[k] = in_range(e, "an angle", -limits::kMaxAngle, limits::kMaxAngle, false, "rad");
+  }
+  return pose_from_xyzrpy(v);
+}
+
+// A name: a non-empty string of at most kNameBytes bytes (JSON strings are UTF-8).
+std::string read_name(const JsonReader& r, const char* what) {
+  std::string s = r.as_string();
+  if (s.empty()) r.fail(std::string(what) + " must not be empty");
+  if (s.size() > limits::kNameBytes)
+    r.fail(std::string(what) + " is " + std::to_string(s.size()) + " bytes long; names are at most " +
+           std::to_string(limits::kNameBytes) + " bytes");
+  return s;
+}
+
+// Part primitives: 0.1 mm to 10 m; obstacles: up to 1 km.
+double part_size(const JsonReader& r, const char* what, bool obstacle) {
+  if (obstacle) return in_range(r, what, 0, limits::kMaxObstacleSize, true, "m");
+  return in_range(r, what, limits::kMinPartSize, limits::kMaxPartSize, false, "m");
+}
+
+Shape read_box(const JsonReader& r, bool obstacle = false) {
   r.expect_object({"size", "pose"});
-  const auto size = r.at("size").as_numbers<3>();
-  for (int k = 0; k < 3; ++k)
-    if (!(size[k] > 0)) r.at("size").at(k).fail("box size must be > 0, got " + r.at("size").at(k).quoted());
+  const JsonReader sz = r.at("size");
+  sz.array_size(3);
+  std::array<double, 3> size{};
+  for (int k = 0; k < 3; ++k) size[k] = part_size(sz.at(static_cast<std::size_t>(k)), "a box size", obstacle);
   Pose pose = Pose::Identity();
   if (auto p = r.find("pose")) pose = read_pose(*p);
   return Shape::box({size[0], size[1], size[2]}, pose);
@@ -84,8 +129,8 @@ Shape read_box(const JsonReader& r) {
 
 Shape read_cylinder(const JsonReader& r) {
   r.expect_object({"radius", "length", "pose"});
-  const double radius = r.at("radius").as_positive();
-  const double length = r.at("length").as_positive();
+  const double radius = part_size(r.at("radius"), "a cylinder radius", false);
+  const double length = part_size(r.at("length"), "a cylinder length", false);
   Pose pose = Pose::Identity();
   if (auto p = r.find("pose")) pose = read_pose(*p);
   return Shape::cylinder(radius, length, pose);
@@ -93,16 +138,35 @@ Shape read_cylinder(const JsonReader& r) {
 
 Shape read_sphere(const JsonReader& r) {
   r.expect_object({"radius", "pose"});
-  const double radius = r.at("radius").as_positive();
+  const double radius = part_size(r.at("radius"), "a sphere radius", false);
   Pose pose = Pose::Identity();
   if (auto p = r.find("pose")) pose = read_pose(*p);
   return Shape::sphere(radius, pose);
 }
 
-std::string fmt_g(double v) {
-  std::ostringstream os;
-  os << std::setprecision(4) << v;
-  return os.str();
+// Surface area of a shape (m^2), for the estimate of grasp samples.
+double shape_area(const Shape& s) {
+  switch (s.kind) {
+    case Shape::Kind::Box: return 2 * (s.size.x() * s.size.y() + s.size.y() * s.size.z() + s.size.z() * s.size.x());
+    case Shape::Kind::Cylinder: return 2 * M_PI * s.radius * (s.length + s.radius);
+    case Shape::Kind::Sphere: return 4 * M_PI * s.radius * s.radius;
+    case Shape::Kind::Mesh: {
+      double a = 0;
+      for (const auto& t : s.mesh->triangles)
+        a += 0.5 * (s.mesh->vertices[t[1]] - s.mesh->vertices[t[0]]).cross(s.mesh->vertices[t[2]] - s.mesh->vertices[t[0]]).norm();
+      return a;
+    }
+  }
+  return 0;
+}
+
+// "does not exist" becomes "not found (looked for P)"; anything else names what the path is.
+void check_referenced_file(const JsonReader& field, const std::string& what, const std::string& resolved,
+                           std::uint64_t max_bytes, const std::string& kind) {
+  const auto why = input_file_problem(resolved, max_bytes, kind);
+  if (!why) return;
+  if (*why == "does not exist") field.fail(what + " " + field.quoted() + " not found (looked for " + resolved + ")");
+  field.fail(what + " " + field.quoted() + " (" + resolved + ") " + *why);
 }
 
 // A part mesh: loaded, repaired where that is safe (duplicate vertices merged,
@@ -122,12 +186,10 @@ Shape read_mesh(const JsonReader& r, const std::string& dir, std::vector<std::st
     file_field = r.at("file");
     file = file_field.as_string();
     if (auto s = r.find("scale")) {
-      if (s->raw().is_number()) scale = Eigen::Vector3d::Constant(s->as_positive());
+      if (s->raw().is_number()) scale = Eigen::Vector3d::Constant(in_range(*s, "a mesh scale", 0, limits::kMaxScale, true, ""));
       else {
-        const auto v = s->as_numbers<3>();
-        for (int k = 0; k < 3; ++k)
-          if (!(v[k] > 0)) s->at(k).fail("scale must be > 0, got " + s->at(k).quoted());
-        scale = {v[0], v[1], v[2]};
+        s->array_size(3);
+        for (int k = 0; k < 3; ++k) scale[k] = in_range(s->at(static_cast<std::size_t>(k)), "a mesh scale", 0, limits::kMaxScale, true, "");
       }
     }
     if (auto p = r.find("pose")) pose = read_pose(*p);
@@ -137,7 +199,7 @@ Shape read_mesh(const JsonReader& r, const std::string& dir, std::vector<std::st
   Shape s;
   s.kind = Shape::Kind::Mesh;
   s.pose = pose;
-  if (!fs::is_regular_file(path)) file_field.fail("mesh file \"" + file + "\" not found (looked for " + path + ")");
+  check_referenced_file(file_field, "mesh file", path, limits::kMeshFileBytes, "a mesh file");
   std::shared_ptr<const TriangleMesh> raw;
   try {
     raw = load_mesh(path, scale);  // assimp joins vertices identical in every attribute
@@ -230,8 +292,7 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
   {
     const JsonReader model = robots.at("model");
     spec.urdf_path = resolve_path(dir, model.as_string());
-    if (!fs::is_regular_file(spec.urdf_path))
-      model.fail("robot model " + model.quoted() + " not found (looked for " + spec.urdf_path + ")");
+    check_referenced_file(model, "robot model", spec.urdf_path, limits::kUrdfFileBytes, "a robot description");
   }
   {
     const JsonReader count = robots.at("count");
@@ -242,6 +303,7 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
   if (auto p = robots.find("payload")) {
     if (!p->raw().is_number() || !(p->as_number() > 0) || !std::isfinite(p->as_number()))
       p->fail("payload must be a number > 0 (kg), got " + p->quoted());
+    if (p->as_number() > limits::kMaxMass) p->fail("payload must be <= " + fmt_g(limits::kMaxMass) + " kg, got " + p->quoted());
     rt.payload = p->as_number();
   }
   {
@@ -251,7 +313,7 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
     if (type.as_string() != "planar")
       type.fail("unsupported base type " + type.quoted() + " (only \"planar\": x, y, yaw)");
     const JsonReader link = base.at("link");
-    spec.base_link = link.as_string();
+    spec.base_link = read_name(link, "a link name");
     spec.base_pointer = link.pointer();
     spec.height_pointer = base.pointer() + "/height";
     if (auto h = base.find("height")) {
@@ -263,9 +325,9 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
   {
     const JsonReader arm = robots.at("arm");
     arm.expect_object({"root", "tip"});
-    spec.arm_root = arm.at("root").as_string();
+    spec.arm_root = read_name(arm.at("root"), "a link name");
     spec.root_pointer = arm.at("root").pointer();
-    spec.arm_tip = arm.at("tip").as_string();
+    spec.arm_tip = read_name(arm.at("tip"), "a link name");
     spec.tip_pointer = arm.at("tip").pointer();
   }
   {
@@ -276,16 +338,21 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
     const auto o = op.as_numbers<2>();
     if (!(o[0] >= 0) || !(o[1] > o[0]))
       op.fail("opening must be [min, max] with 0 <= min < max (m), got " + op.quoted());
+    if (o[1] > limits::kMaxOpening)
+      op.fail("opening must be at most " + fmt_g(limits::kMaxOpening) + " m, got " + op.quoted());
     spec.opening_min = o[0];
     spec.opening_max = o[1];
     spec.opening_pointer = op.pointer();
     if (auto fj = g.find("finger_joints")) {
       spec.fingers_pointer = fj->pointer();
       const std::size_t n = fj->array_size();
-      for (std::size_t i = 0; i < n; ++i) spec.finger_joints.push_back(fj->at(i).as_string());
+      if (n > limits::kNames) fj->fail("at most " + std::to_string(limits::kNames) + " finger joints, got " + std::to_string(n));
+      for (std::size_t i = 0; i < n; ++i) spec.finger_joints.push_back(read_name(fj->at(i), "a joint name"));
     }
   }
   for (const auto& p : options.package_path) spec.package_path.push_back(p);
+  if (auto pp = robots.find("package_path"); pp && pp->array_size() > limits::kNames)
+    pp->fail("at most " + std::to_string(limits::kNames) + " package_path folders, got " + std::to_string(pp->array_size()));
   read_list(robots, "package_path", [&](const JsonReader& r) { spec.package_path.push_back(resolve_path(dir, r.as_string())); });
   for (const auto& p : split_path_list(std::getenv("TEAMGRASP_PACKAGE_PATH"))) spec.package_path.push_back(p);
   // The folder above the URDF's folder, so package://<folder>/... resolves
@@ -294,8 +361,7 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
   spec.load_visuals = options.visuals;
   rt.model = load_robot(spec);
   if (auto nm = robots.find("name")) {
-    rt.name = nm->as_string();
-    if (rt.name.empty()) nm->fail("a robot type name must not be empty");
+    rt.name = read_name(*nm, "a robot type name");
   } else {
     rt.name = rt.model.name;
   }
@@ -324,6 +390,7 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
     if (robots.raw().is_array()) {
       const std::size_t n = robots.array_size();
       if (n == 0) robots.fail("at least one robot type is required");
+      if (n > 64) robots.fail("at most 64 robot types (a team has at most 64 robots), got " + std::to_string(n));
       for (std::size_t i = 0; i < n; ++i) pb.types.push_back(read_robot_type(robots.at(i), dir, path, options));
     } else {
       pb.types.push_back(read_robot_type(robots, dir, path, options));
@@ -355,13 +422,21 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
     const JsonReader parts = root.at("parts");
     const std::size_t n = parts.array_size();
     if (n == 0) parts.fail("at least one part is required");
+    if (n > limits::kParts) parts.fail("at most " + std::to_string(limits::kParts) + " parts, got " + std::to_string(n));
     for (std::size_t i = 0; i < n; ++i) {
       const JsonReader pr = parts.at(i);
       pr.expect_object({"name", "mesh", "boxes", "cylinders", "spheres", "mass"});
       Part part;
       const JsonReader name = pr.at("name");
-      part.name = name.as_string();
-      if (part.name.empty()) name.fail("a part name must not be empty");
+      part.name = read_name(name, "a part name");
+      {
+        std::size_t shapes = pr.has("mesh") ? 1 : 0;
+        for (const char* k : {"boxes", "cylinders", "spheres"})
+          if (auto l = pr.find(k)) shapes += l->array_size();
+        if (shapes > limits::kShapesPerPart)
+          pr.fail("part \"" + part.name + "\" has " + std::to_string(shapes) + " shapes; a part has at most " +
+                  std::to_string(limits::kShapesPerPart));
+      }
       if (names.count(part.name)) name.fail("duplicate name \"" + part.name + "\" (first defined at " + names[part.name] + ")");
       names[part.name] = name.pointer();
       if (auto m = pr.find("mesh")) part.shapes.push_back(read_mesh(*m, dir, part.repairs, part.convex_hull));
@@ -369,7 +444,7 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
       read_list(pr, "cylinders", [&](const JsonReader& r) { part.shapes.push_back(read_cylinder(r)); });
       read_list(pr, "spheres", [&](const JsonReader& r) { part.shapes.push_back(read_sphere(r)); });
       if (part.shapes.empty()) pr.fail("part \"" + part.name + "\" has no geometry (give \"mesh\", \"boxes\", \"cylinders\" or \"spheres\")");
-      if (auto ms = pr.find("mass")) part.mass = ms->as_positive();
+      if (auto ms = pr.find("mass")) part.mass = in_range(*ms, "a mass", 0, limits::kMaxMass, true, "kg");
       pb.parts.push_back(std::move(part));
     }
     // Payload checks need the mass of every input a type might hold.
@@ -386,6 +461,7 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
     const JsonReader ops = root.at("operations");
     const std::size_t n = ops.array_size();
     if (n == 0) ops.fail("at least one operation is required");
+    if (n > limits::kOperations) ops.fail("at most " + std::to_string(limits::kOperations) + " operations, got " + std::to_string(n));
     // Outputs of every operation, so that a forward reference can be named.
     std::map<std::string, int> output_of;
     for (std::size_t i = 0; i < n; ++i) {
@@ -399,18 +475,18 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
       o.expect_object({"name", "pose", "inputs", "output", "part_poses"});
       Operation op;
       const JsonReader name = o.at("name");
-      op.name = name.as_string();
-      if (op.name.empty()) name.fail("an operation name must not be empty");
+      op.name = read_name(name, "an operation name");
       if (!op_names.insert(op.name).second) name.fail("duplicate operation name \"" + op.name + "\"");
       op.pose = read_pose(o.at("pose"));
       const JsonReader output = o.at("output");
-      op.output = output.as_string();
-      if (op.output.empty()) output.fail("an output name must not be empty");
+      op.output = read_name(output, "an output name");
       if (names.count(op.output))
         output.fail("duplicate name \"" + op.output + "\" (already defined at " + names[op.output] + ")");
       const JsonReader inputs = o.at("inputs");
       const std::size_t ni = inputs.array_size();
       if (ni == 0) inputs.fail("an operation needs at least one input");
+      if (ni > limits::kInputsPerOperation)
+        inputs.fail("at most " + std::to_string(limits::kInputsPerOperation) + " inputs per operation, got " + std::to_string(ni));
       for (std::size_t k = 0; k < ni; ++k) {
         const JsonReader in = inputs.at(k);
         const std::string s = in.as_string();
@@ -461,13 +537,20 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
   if (auto env = root.find("environment")) {
     env->expect_object({"floor", "boxes", "octomap"});
     if (auto f = env->find("floor")) pb.environment.floor = f->as_bool();
-    read_list(*env, "boxes", [&](const JsonReader& r) { pb.environment.boxes.push_back(read_box(r)); });
+    if (auto b = env->find("boxes"); b && b->array_size() > limits::kEnvironmentBoxes)
+      b->fail("at most " + std::to_string(limits::kEnvironmentBoxes) + " obstacle boxes, got " + std::to_string(b->array_size()));
+    read_list(*env, "boxes", [&](const JsonReader& r) { pb.environment.boxes.push_back(read_box(r, true)); });
     if (auto om = env->find("octomap")) {
       const std::string file = om->as_string();
       const std::string p = resolve_path(dir, file);
       const std::string ext = fs::path(p).extension().string();
       if (ext != ".bt" && ext != ".ot") om->fail("octomap file " + om->quoted() + " must end in .bt or .ot");
-      if (!fs::is_regular_file(p)) om->fail("octomap file " + om->quoted() + " not found (looked for " + p + ")");
+      check_referenced_file(*om, "octomap file", p, limits::kOctomapFileBytes, "an OctoMap file");
+      try {
+        check_octomap_file(p);
+      } catch (const InputError& e) {
+        om->fail("octomap file " + om->quoted() + " (" + p + "): " + e.message());
+      }
       pb.environment.octomap_path = p;
     }
   }
@@ -475,11 +558,37 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
   // ---- sampling -----------------------------------------------------------
   if (auto s = root.find("sampling")) {
     s->expect_object({"grasp_spacing", "approach_step_deg", "base_spacing", "base_yaw_step_deg", "friction_coefficient"});
-    if (auto v = s->find("grasp_spacing")) pb.sampling.grasp_spacing = v->as_positive();
-    if (auto v = s->find("approach_step_deg")) pb.sampling.approach_step_deg = v->as_positive();
-    if (auto v = s->find("base_spacing")) pb.sampling.base_spacing = v->as_positive();
-    if (auto v = s->find("base_yaw_step_deg")) pb.sampling.base_yaw_step_deg = v->as_positive();
-    if (auto v = s->find("friction_coefficient")) pb.sampling.friction_coefficient = v->as_nonnegative();
+    if (auto v = s->find("grasp_spacing"))
+      pb.sampling.grasp_spacing = in_range(*v, "grasp_spacing", limits::kMinGraspSpacing, limits::kMaxGraspSpacing, false, "m");
+    if (auto v = s->find("approach_step_deg"))
+      pb.sampling.approach_step_deg = in_range(*v, "approach_step_deg", limits::kMinAngleStepDeg, limits::kMaxAngleStepDeg, false, "deg");
+    if (auto v = s->find("base_spacing"))
+      pb.sampling.base_spacing = in_range(*v, "base_spacing", limits::kMinBaseSpacing, limits::kMaxBaseSpacing, false, "m");
+    if (auto v = s->find("base_yaw_step_deg"))
+      pb.sampling.base_yaw_step_deg = in_range(*v, "base_yaw_step_deg", limits::kMinAngleStepDeg, limits::kMaxAngleStepDeg, false, "deg");
+    if (auto v = s->find("friction_coefficient"))
+      pb.sampling.friction_coefficient = in_range(*v, "friction_coefficient", 0, limits::kMaxFriction, false, "");
+  }
+
+  // ---- the work the sampling implies: grasp samples per part --------------
+  {
+    const double cell = pb.sampling.grasp_spacing * pb.sampling.grasp_spacing;
+    double total = 0;
+    for (std::size_t i = 0; i < pb.parts.size(); ++i) {
+      double area = 0;
+      for (const auto& sh : pb.parts[i].shapes) area += shape_area(sh);
+      const double samples = area / cell;
+      total += samples;
+      if (samples > limits::kSurfaceSamplesPerPart)
+        root.at("parts").at(i).fail("part \"" + pb.parts[i].name + "\" (" + fmt_g(area) + " m^2 of surface) would take about " +
+                                    fmt_g(samples) + " grasp samples at grasp_spacing " + fmt_g(pb.sampling.grasp_spacing) +
+                                    " m; the limit is " + fmt_g(limits::kSurfaceSamplesPerPart) +
+                                    " per part: give a larger /sampling/grasp_spacing");
+    }
+    if (total > limits::kSurfaceSamples)
+      root.at("parts").fail("the parts would take about " + fmt_g(total) + " grasp samples at grasp_spacing " +
+                            fmt_g(pb.sampling.grasp_spacing) + " m; the limit is " + fmt_g(limits::kSurfaceSamples) +
+                            " for all parts: give a larger /sampling/grasp_spacing");
   }
 
   // ---- derived: CSP variables and possible transfers ----------------------

@@ -1,16 +1,21 @@
 #include "formats/robot_model.hpp"
 
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
+#include <set>
 #include <sstream>
 
 #include "formats/error.hpp"
+#include "formats/input_file.hpp"
 
 namespace fs = std::filesystem;
 
@@ -91,17 +96,142 @@ Pose to_pose(const urdf::Pose& p) {
   return out;
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open robot description");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// Before urdfdom (tinyxml2 recurses per element): the text is UTF-8 and its
+// elements are nested at most kXmlDepth deep. A scan of the markup that knows
+// comments, CDATA, processing instructions, declarations and quoted values.
+void check_xml_text(const std::string& xml, const std::string& file) {
+  if (const auto bad = invalid_utf8_offset(xml))
+    throw InputError(file, "", "invalid UTF-8 at " + line_column(xml, *bad) + " (byte " + std::to_string(*bad) +
+                                   "): names and every other text of a URDF must be UTF-8");
+  std::size_t depth = 0;
+  const std::size_t n = xml.size();
+  auto skip_to = [&](std::size_t from, const char* end) {
+    const std::size_t e = xml.find(end, from);
+    return e == std::string::npos ? n : e + std::strlen(end);
+  };
+  for (std::size_t i = 0; i < n;) {
+    if (xml[i] != '<') {
+      ++i;
+      continue;
+    }
+    if (xml.compare(i, 4, "<!--") == 0) i = skip_to(i + 4, "-->");
+    else if (xml.compare(i, 9, "<![CDATA[") == 0) i = skip_to(i + 9, "]]>");
+    else if (xml.compare(i, 2, "<?") == 0) i = skip_to(i + 2, "?>");
+    else if (xml.compare(i, 2, "<!") == 0) i = skip_to(i + 2, ">");
+    else if (xml.compare(i, 2, "</") == 0) {
+      if (depth > 0) --depth;
+      i = skip_to(i + 2, ">");
+    } else {
+      const std::size_t start = i;
+      char quote = 0;
+      std::size_t j = i + 1;
+      for (; j < n; ++j) {
+        if (quote) {
+          if (xml[j] == quote) quote = 0;
+        } else if (xml[j] == '"' || xml[j] == '\'') {
+          quote = xml[j];
+        } else if (xml[j] == '>') {
+          break;
+        }
+      }
+      const bool self_closing = j < n && xml[j - 1] == '/';
+      if (!self_closing && ++depth > limits::kXmlDepth)
+        throw InputError(file, "", "XML elements nested deeper than " + std::to_string(limits::kXmlDepth) + " levels at " +
+                                       line_column(xml, start));
+      i = j < n ? j + 1 : n;
+    }
+  }
+}
+
+// urdfdom reports why it refuses a file through console_bridge: keep the
+// first error (and say nothing on the console), to put it in the message.
+class UrdfErrors : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first.empty()) first = text;
+  }
+  std::string first;
+};
+
+urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, std::string& why) {
+  static std::mutex m;  // console_bridge's handler is global
+  std::lock_guard<std::mutex> lock(m);
+  UrdfErrors errors;
+  console_bridge::useOutputHandler(&errors);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    if (errors.first.empty()) errors.first = e.what();
+    model.reset();
+  }
+  console_bridge::restorePreviousOutputHandler();
+  why = printable(errors.first, 300);
+  return model;
+}
+
+// An origin: finite, the position within +-kMaxCoordinate.
+void check_origin(const urdf::Pose& p, const std::string& file, const std::string& where) {
+  const double v[7] = {p.position.x, p.position.y, p.position.z, p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w};
+  for (double x : v)
+    if (!std::isfinite(x))
+      throw InputError(file, "", where + ": the origin is not finite (xyz or rpy holds NaN or infinity)");
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(v[k]) > limits::kMaxCoordinate)
+      throw InputError(file, "", where + ": the origin's position " + num(v[k]) + " m is beyond +-" +
+                                     num(limits::kMaxCoordinate) + " m");
+}
+
+// A size of a URDF shape: finite, > 0 and at most kMaxRobotShapeSize.
+void check_size(double v, const std::string& file, const std::string& where, const char* field) {
+  if (!(std::isfinite(v) && v > 0 && v <= limits::kMaxRobotShapeSize))
+    throw InputError(file, "", where + ": " + field + " " + num(v) + " must be > 0 and <= " +
+                                   num(limits::kMaxRobotShapeSize) + " m");
+}
+
+/// Checks the numbers of a URDF geometry: sizes, radii, lengths finite, > 0
+/// and at most kMaxRobotShapeSize, mesh scales finite, > 0 and at most kMaxScale.
+void check_geometry(const urdf::Geometry& g, const std::string& where, const std::string& urdf_file) {
+  switch (g.type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(g);
+      check_size(b.dim.x, urdf_file, where + " box", "size x");
+      check_size(b.dim.y, urdf_file, where + " box", "size y");
+      check_size(b.dim.z, urdf_file, where + " box", "size z");
+      return;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& cy = static_cast<const urdf::Cylinder&>(g);
+      check_size(cy.radius, urdf_file, where + " cylinder", "radius");
+      check_size(cy.length, urdf_file, where + " cylinder", "length");
+      return;
+    }
+    case urdf::Geometry::SPHERE:
+      check_size(static_cast<const urdf::Sphere&>(g).radius, urdf_file, where + " sphere", "radius");
+      return;
+    case urdf::Geometry::MESH: {
+      const auto& me = static_cast<const urdf::Mesh&>(g);
+      for (double sc : {me.scale.x, me.scale.y, me.scale.z})
+        if (!(std::isfinite(sc) && sc > 0 && sc <= limits::kMaxScale))
+          throw InputError(urdf_file, "", where + " mesh \"" + printable(me.filename) + "\": scale " + num(sc) +
+                                              " must be > 0 and <= " + num(limits::kMaxScale));
+      return;
+    }
+  }
+  throw InputError(urdf_file, "", where + ": unknown geometry type");
 }
 
 /// A URDF geometry as a Shape placed at `origin` in its link's frame.
 Shape read_shape(const urdf::Geometry& g, const Pose& origin, const std::string& link, const char* what,
                  const std::string& urdf_file, const std::string& urdf_dir, const RobotSpec& spec) {
+  const std::string where = "link \"" + printable(link) + "\": " + what;
+  check_geometry(g, where, urdf_file);
   switch (g.type) {
     case urdf::Geometry::BOX: {
       const auto& b = static_cast<const urdf::Box&>(g);
@@ -112,7 +242,7 @@ Shape read_shape(const urdf::Geometry& g, const Pose& origin, const std::string&
       return Shape::cylinder(cy.radius, cy.length, origin);
     }
     case urdf::Geometry::SPHERE: return Shape::sphere(static_cast<const urdf::Sphere&>(g).radius, origin);
-    case urdf::Geometry::MESH: break;
+    default: break;
   }
   const auto& me = static_cast<const urdf::Mesh&>(g);
   const std::string path = resolve_mesh_uri(me.filename, urdf_dir, spec.package_path);
@@ -136,14 +266,16 @@ Shape read_shape(const urdf::Geometry& g, const Pose& origin, const std::string&
 
 RobotModel load_robot(const RobotSpec& spec) {
   const std::string& urdf_file = spec.urdf_path;
-  const std::string xml = read_text(urdf_file);
+  const std::string xml = read_input_file(urdf_file, "a robot description", limits::kUrdfFileBytes);
   if (xml.find("<robot") == std::string::npos)
     throw InputError(urdf_file, "", "not a URDF file: no <robot> element");
-  urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
+  check_xml_text(xml, urdf_file);
+  std::string why;
+  urdf::ModelInterfaceSharedPtr urdf = parse_urdf(xml, why);
   if (!urdf)
     throw InputError(urdf_file, "",
-                     "malformed URDF: urdfdom could not parse it (check that every link "
-                     "and joint is well formed and that the links form one tree)");
+                     "malformed URDF: urdfdom could not parse it (" + (why.empty() ? std::string("check that every link "
+                     "and joint is well formed and that the links form one tree") : why) + ")");
 
   RobotModel m;
   m.name = urdf->getName();
@@ -160,20 +292,32 @@ RobotModel load_robot(const RobotSpec& spec) {
   // Breadth-first over the subtree of the base link.
   const std::string urdf_dir = fs::path(urdf_file).parent_path().string();
   std::deque<std::pair<urdf::LinkConstSharedPtr, int>> queue;  // link, parent joint index
+  std::set<std::string> seen{base->name};  // a link met twice closes a loop
   queue.emplace_back(base, -1);
   while (!queue.empty()) {
     auto [ul, pj] = queue.front();
     queue.pop_front();
+    if (ul->collision_array.size() + ul->visual_array.size() > limits::kUrdfShapesPerLink)
+      throw InputError(urdf_file, "", "link \"" + printable(ul->name) + "\" has more than " +
+                                          std::to_string(limits::kUrdfShapesPerLink) + " collision and visual elements");
     Link link;
     link.name = ul->name;
     link.parent_joint = pj;
     for (const auto& c : ul->collision_array) {
       if (!c || !c->geometry) continue;
+      check_origin(c->origin, urdf_file, "link \"" + printable(ul->name) + "\": collision origin");
       link.collisions.push_back(read_shape(*c->geometry, to_pose(c->origin), ul->name, "collision", urdf_file, urdf_dir, spec));
     }
+    if (!spec.load_visuals)
+      for (const auto& v : ul->visual_array) {  // not loaded, but checked alike
+        if (!v || !v->geometry) continue;
+        check_origin(v->origin, urdf_file, "link \"" + printable(ul->name) + "\": visual origin");
+        check_geometry(*v->geometry, "link \"" + printable(ul->name) + "\": visual", urdf_file);
+      }
     if (spec.load_visuals)
       for (const auto& v : ul->visual_array) {
         if (!v || !v->geometry) continue;
+        check_origin(v->origin, urdf_file, "link \"" + printable(ul->name) + "\": visual origin");
         Visual vis;
         vis.shape = read_shape(*v->geometry, to_pose(v->origin), ul->name, "visual", urdf_file, urdf_dir, spec);
         vis.material = v->material_name;
@@ -199,8 +343,11 @@ RobotModel load_robot(const RobotSpec& spec) {
       Joint j;
       j.name = uj->name;
       j.parent_link = li;
+      const std::string jw = "joint \"" + printable(uj->name) + "\"";
+      check_origin(uj->parent_to_joint_origin_transform, urdf_file, jw);
       j.origin = to_pose(uj->parent_to_joint_origin_transform);
       Eigen::Vector3d axis(uj->axis.x, uj->axis.y, uj->axis.z);
+      if (!axis.allFinite()) throw InputError(urdf_file, "", jw + ": the axis is not finite");
       switch (uj->type) {
         case urdf::Joint::FIXED: j.type = JointType::Fixed; break;
         case urdf::Joint::REVOLUTE: j.type = JointType::Revolute; break;
@@ -225,6 +372,9 @@ RobotModel load_robot(const RobotSpec& spec) {
                                               ") has no <limit> element");
         j.lower = uj->limits->lower;
         j.upper = uj->limits->upper;
+        if (!(std::abs(j.lower) <= limits::kMaxAngle && std::abs(j.upper) <= limits::kMaxAngle))
+          throw InputError(urdf_file, "", jw + ": limits " + num(j.lower) + ", " + num(j.upper) +
+                                              " must be finite and within +-" + num(limits::kMaxAngle) + " (rad or m)");
         if (!(j.lower <= j.upper))
           throw InputError(urdf_file, "", "joint \"" + j.name + "\" has lower limit " +
                                               std::to_string(j.lower) + " above upper limit " +
@@ -233,7 +383,13 @@ RobotModel load_robot(const RobotSpec& spec) {
       const int ji = static_cast<int>(m.joints.size());
       m.joints.push_back(std::move(j));
       auto child = urdf->getLink(uj->child_link_name);
-      if (!child) throw InputError(urdf_file, "", "joint \"" + uj->name + "\" has no child link");
+      if (!child)
+        throw InputError(urdf_file, "", jw + ": its child link \"" + printable(uj->child_link_name) + "\" is not a link");
+      if (!seen.insert(child->name).second)
+        throw InputError(urdf_file, "", jw + " leads back to link \"" + printable(child->name) +
+                                            "\": the links form a loop (a URDF is a tree)");
+      if (seen.size() > limits::kUrdfLinks)
+        throw InputError(urdf_file, "", "more than " + std::to_string(limits::kUrdfLinks) + " links below the base link");
       queue.emplace_back(child, ji);
     }
   }

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "formats/error.hpp"
+#include "formats/input_file.hpp"
 #include "precompute/kinematics.hpp"
 
 namespace teamgrasp::precompute {
@@ -108,9 +110,36 @@ namespace {
 // itself overlaps or touches: conservative wherever the obstacle lies
 // relative to the grid. The cells are enumerated by index, so a face in the
 // upper half of a cell marks that cell too.
-void fill_aabb(octomap::OcTree& tree, const Vector3d& lo, const Vector3d& hi, double res,
+//
+// Bounded work: the cells are counted first (in double, so that no index can
+// overflow) and taken from `budget` (limits::kEnvironmentVoxels for the whole
+// map); a box, floor or OctoMap voxel that would exceed it, or that is not
+// finite, is an InputError naming `file` and `pointer` (`what` says which).
+struct VoxelBudget {
+  double left = formats::limits::kEnvironmentVoxels;
+};
+
+void fill_aabb(octomap::OcTree& tree, const Vector3d& lo, const Vector3d& hi, double res, VoxelBudget& budget,
+               const std::string& file, const std::string& pointer, const std::string& what,
                const Obb* exact = nullptr) {
   const Obb* box = exact;
+  if (!lo.allFinite() || !hi.allFinite() || !(res > 0))
+    throw formats::InputError(file, pointer, what + ": not finite");
+  double cells = 1;
+  for (int a = 0; a < 3; ++a) cells *= std::floor(hi[a] / res) - std::floor(lo[a] / res) + 1;
+  // octomap's keys reach +-2^15 cells of the resolution from the origin.
+  const double reach = res * 32768.0;
+  if (lo.cwiseAbs().maxCoeff() >= reach || hi.cwiseAbs().maxCoeff() >= reach)
+    throw formats::InputError(file, pointer, what + " reaches beyond the environment map (+-" + std::to_string(reach) +
+                                                 " m at a voxel size of " + std::to_string(res) + " m)");
+  if (!(cells <= budget.left)) {
+    std::ostringstream os;
+    os << what << " covers about " << cells << " voxels of " << res << " m; the environment map holds at most "
+       << formats::limits::kEnvironmentVoxels
+       << " (formats/README.md, \"Limits\"): make it smaller, or use a coarser --resolution";
+    throw formats::InputError(file, pointer, os.str());
+  }
+  budget.left -= cells;
   auto first = [&](double v) { return static_cast<long long>(std::floor(v / res)); };
   const long long x0 = first(lo.x()), x1 = first(hi.x()), y0 = first(lo.y()), y1 = first(hi.y()), z0 = first(lo.z()),
                   z1 = first(hi.z());
@@ -132,30 +161,40 @@ void fill_aabb(octomap::OcTree& tree, const Vector3d& lo, const Vector3d& hi, do
 }  // namespace
 
 std::unique_ptr<octomap::OcTree> read_octomap(const std::string& path) {
+  // The whole tree is checked first (header, every node present, depth at
+  // most 16, the node count), so that OctoMap's recursive reader only ever
+  // sees a well-formed file.
+  formats::check_octomap_file(path);
+  std::unique_ptr<octomap::OcTree> out;
   if (path.size() > 3 && path.substr(path.size() - 3) == ".bt") {
     auto tree = std::make_unique<octomap::OcTree>(0.1);  // the file sets the resolution
     if (!tree->readBinary(path)) throw formats::InputError(path, "", "cannot read OctoMap binary file");
-    return tree;
+    out = std::move(tree);
+  } else {
+    std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(path));
+    auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
+    if (!ot) throw formats::InputError(path, "", "not an OcTree OctoMap file");
+    t.release();
+    out.reset(ot);
   }
-  std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(path));
-  auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
-  if (!ot) throw formats::InputError(path, "", "not an OcTree OctoMap file");
-  t.release();
-  return std::unique_ptr<octomap::OcTree>(ot);
+  if (out->size() == 0) throw formats::InputError(path, "", "the OctoMap file holds no tree");
+  return out;
 }
 
 EnvironmentMap::EnvironmentMap(const formats::Problem& pb, double resolution, const Eigen::Vector2d& lo,
                                const Eigen::Vector2d& hi)
     : tree_(std::make_unique<octomap::OcTree>(resolution)), resolution_(resolution) {
   auto& tree = *tree_;
+  VoxelBudget budget;
   // The floor: the layer of cells just below z = 0 (the half-space z < 0).
   if (pb.environment.floor)
-    fill_aabb(tree, {lo.x(), lo.y(), -0.5 * resolution}, {hi.x(), hi.y(), -0.5 * resolution}, resolution);
-  for (const auto& b : pb.environment.boxes) {
-    const Obb box = obb_of_shape(b);
+    fill_aabb(tree, {lo.x(), lo.y(), -0.5 * resolution}, {hi.x(), hi.y(), -0.5 * resolution}, resolution, budget,
+              pb.path, "/environment/floor", "the floor under the operations (their poses and the robots' reach)");
+  for (std::size_t i = 0; i < pb.environment.boxes.size(); ++i) {
+    const Obb box = obb_of_shape(pb.environment.boxes[i]);
     Vector3d a, c;
     box.aabb(a, c);
-    fill_aabb(tree, a, c, resolution, &box);
+    fill_aabb(tree, a, c, resolution, budget, pb.path, "/environment/boxes/" + std::to_string(i), "the obstacle box", &box);
   }
   if (!pb.environment.octomap_path.empty()) {
     const auto loaded = read_octomap(pb.environment.octomap_path);
@@ -168,7 +207,8 @@ EnvironmentMap::EnvironmentMap(const formats::Problem& pb, double resolution, co
       // anywhere in our cells when the resolutions differ); a face exactly on
       // one of our cell faces does not mark the neighbour.
       const double eps = 1e-9 * std::max(1.0, h / resolution);
-      fill_aabb(tree, ctr - Vector3d::Constant(h - eps), ctr + Vector3d::Constant(h - eps), resolution);
+      fill_aabb(tree, ctr - Vector3d::Constant(h - eps), ctr + Vector3d::Constant(h - eps), resolution, budget,
+                pb.environment.octomap_path, "", "the OctoMap's occupied voxels");
     }
   }
   tree.updateInnerOccupancy();

@@ -12,11 +12,26 @@
 #include <vector>
 
 #include "formats/error.hpp"
+#include "formats/input_file.hpp"
 
 namespace teamgrasp::formats::detail {
 
-/// Reads a whole JSON file; throws InputError on I/O or syntax errors.
-nlohmann::json read_json_file(const std::string& path);
+/// Structural limits checked before a document is built (formats/README.md, "Limits").
+struct JsonLimits {
+  std::size_t max_depth = limits::kJsonDepth;
+  std::size_t max_array = limits::kJsonArray;
+  std::size_t max_object_keys = limits::kJsonObjectKeys;
+};
+
+/// Parses JSON text: UTF-8, nesting depth, array and object sizes and
+/// duplicate keys are checked first by a SAX pass (no recursion, nothing built);
+/// throws InputError naming `path`, the pointer and the line and column.
+nlohmann::json parse_json_text(const std::string& text, const std::string& path, const JsonLimits& limits = {});
+
+/// Reads a whole JSON file (check_input_file's checks, at most max_bytes) and
+/// parses it as above; throws InputError on I/O, limit or syntax errors.
+nlohmann::json read_json_file(const std::string& path, const std::string& what = "a problem file",
+                              std::uint64_t max_bytes = limits::kProblemFileBytes, const JsonLimits& limits = {});
 
 /// A view of one JSON value at a known pointer inside a known file.
 class JsonReader {
