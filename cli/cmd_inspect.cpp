@@ -85,7 +85,7 @@ std::function<int()> add_inspect(CLI::App& app) {
     // Robot types: values per variable per type (GraspType).
     int type_count = 0;
     try {
-      type_count = r.has(Section::Meta) && !r.meta("type_count").empty() ? std::stoi(r.meta("type_count")) : 0;
+      type_count = r.has(Section::Meta) && !r.meta("type_count").empty() ? std::stoi(r.meta("type_count")) : 0;  // may throw: caught
     } catch (const std::exception&) {
       var_error = r.path() + ": metadata \"type_count\" is not a number";
     }
@@ -201,7 +201,7 @@ std::function<int()> add_inspect(CLI::App& app) {
         }
         j["meta"] = m;
       }
-      std::cout << j.dump(2) << "\n";
+      std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";  // names of a bad file may not be UTF-8
     } else {
       std::cout << "cache       " << r.path() << "\n";
       std::cout << "format      version " << h.version << ", " << r.file_size() << " bytes, input hash "
@@ -255,6 +255,15 @@ std::function<int()> add_inspect(CLI::App& app) {
       for (const auto& b : bad) list += (list.empty() ? "" : ", ") + b;
       std::cerr << "teamgrasp: error: " << r.path() << ": checksum mismatch in section(s) " << list
                 << " (the file is corrupt)\n";
+      return kBadInput;
+    }
+    // The contents, as `plan` checks them (indices, offsets, counts, key
+    // order, names): the file is good only when they hold together. Their
+    // message names the section, so it goes before the summary's own.
+    try {
+      r.validate();
+    } catch (const formats::CacheError& e) {
+      std::cerr << "teamgrasp: error: " << e.what() << "\n";
       return kBadInput;
     }
     if (!var_error.empty()) {

@@ -22,8 +22,12 @@ namespace teamgrasp::formats {
 namespace cache {
 
 inline constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
-inline constexpr std::uint32_t kVersion = 3;
+inline constexpr std::uint32_t kVersion = 4;
 inline constexpr std::size_t kAlignment = 64;
+/// Most operations and variables a cache may hold (the planner's tables grow
+/// with their squares); the problem loader's limits are below these.
+inline constexpr std::uint64_t kMaxOperations = 1000;
+inline constexpr std::uint64_t kMaxVariables = 2048;
 
 /// Section kinds. Numbers are part of the format; never reuse one.
 enum class Section : std::uint32_t {
@@ -56,8 +60,11 @@ struct Header {
   std::uint64_t input_hash;      ///< hash of the canonical inputs
   std::uint64_t file_size;
   std::uint64_t table_checksum;  ///< checksum of the section table
-  std::uint8_t reserved[24];
+  std::uint64_t header_checksum; ///< checksum of these 64 bytes with this field zero (version 4)
+  std::uint8_t reserved[16];
 };
+/// The checksum a header must hold in header_checksum.
+std::uint64_t header_checksum(const Header& h);
 struct SectionEntry {
   std::uint32_t kind;
   std::uint32_t flags;  ///< 0
@@ -218,9 +225,25 @@ class CacheReader {
   CacheReader(CacheReader&& o) noexcept;
   CacheReader& operator=(CacheReader&& o) noexcept;
 
-  /// Maps and checks the file: magic, version, sizes, offsets, alignment, the
-  /// section table and (when verify_checksums) every section's checksum.
+  /// Maps and checks the file: magic, version, the header's checksum, sizes,
+  /// offsets, alignment, the section table and, when verify_checksums (the
+  /// default, and what every program but `inspect` uses), every section's
+  /// checksum and then the contents (validate()). With verify_checksums false
+  /// only the container is checked: `inspect` shows what a damaged file holds
+  /// through bounds-checked views and calls validate() itself; everything
+  /// else must read a reader opened with the default.
   static CacheReader open(const std::string& path, bool verify_checksums = true);
+
+  /// Checks every index, offset, count, key order and name of the sections
+  /// present against the sizes they refer to (formats/README.md, "What the
+  /// reader checks"); throws CacheError naming the file and the section.
+  /// Sections that are absent are not required here (a consumer asks for
+  /// what it needs through section()).
+  void validate() const;
+  /// validate() unless open() already ran it.
+  void require_valid() const {
+    if (!validated_) validate();
+  }
 
   const std::string& path() const { return path_; }
   const cache::Header& header() const { return *reinterpret_cast<const cache::Header*>(base_); }
@@ -255,6 +278,7 @@ class CacheReader {
   [[noreturn]] void fail_size(cache::Section kind, std::size_t elem) const;
   [[noreturn]] void fail_range(cache::Section kind, std::uint64_t offset) const;
   std::string path_;
+  bool validated_ = false;
   const std::uint8_t* base_ = nullptr;
   std::size_t size_ = 0;
   std::vector<SectionView> sections_;

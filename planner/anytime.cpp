@@ -14,7 +14,10 @@ bool all_regrasps(const Csp& csp, const PlanOptions& opt, const Budget& budget, 
   out.transfers.clear();
   for (int o = 0; o < csp.operation_count(); ++o) {
     const auto vars = operation_variables(csp, o);
-    const auto s = solve_complete(csp, vars, {}, nullptr, out.values, mix(opt.seed ^ (0x51ull * (o + 1))), budget, &res.stats);
+    // A small search stops before its own clock check: look at it per operation.
+    const auto s = budget.expired() ? SearchStatus::BudgetOut
+                                    : solve_complete(csp, vars, {}, nullptr, out.values, mix(opt.seed ^ (0x51ull * (o + 1))),
+                                                     budget, &res.stats);
     if (s == SearchStatus::Infeasible) {
       explain_infeasible(csp, o, res);
       return false;

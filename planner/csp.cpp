@@ -31,11 +31,27 @@ int Csp::team_size() const {
 }
 
 void Csp::finish() {
+  // Producers, operations and types come from a file or a Spec: an index out
+  // of range is refused here, whatever checked them before.
+  for (std::size_t v = 0; v < vars_.size(); ++v) {
+    const auto& x = vars_[v];
+    if (x.operation < 0 || x.operation >= operation_count() || x.producer < -1 || x.producer >= x.operation)
+      throw std::invalid_argument("Csp: variable " + std::to_string(v) + " has operation " + std::to_string(x.operation) +
+                                  " and producer " + std::to_string(x.producer) + " (a producer must be an earlier operation)");
+    for (std::uint32_t i = 0; i < x.size; ++i)
+      if (x.type[i] >= team_.size()) throw std::invalid_argument("Csp: a value of variable " + std::to_string(v) + " has a type beyond the team");
+  }
+  for (std::size_t o = 0; o < ops_.size(); ++o)
+    if (ops_[o].first_variable < 0 || ops_[o].variable_count < 0 || ops_[o].first_variable > variable_count() ||
+        ops_[o].variable_count > variable_count() - ops_[o].first_variable)
+      throw std::invalid_argument("Csp: operation " + std::to_string(o) + " refers to variables beyond the table");
   targets_.clear();
   for (int v = 0; v < variable_count(); ++v)
     if (vars_[v].producer >= 0) targets_.push_back(v);
   for (auto& op : ops_) op.consumer_variable = -1;
   for (int v : targets_) {
+    if (ops_[vars_[v].producer].consumer_variable >= 0)
+      throw std::invalid_argument("Csp: the output of operation " + std::to_string(vars_[v].producer) + " feeds two variables");
     ops_[vars_[v].producer].consumer = vars_[v].operation;
     ops_[vars_[v].producer].consumer_variable = v;
   }
@@ -93,6 +109,10 @@ std::vector<TeamType> read_team(const formats::CacheReader& r) {
 }
 
 Csp Csp::from_cache(const formats::CacheReader& r) {
+  // Every index, offset and count below was checked against what it refers
+  // to (CacheReader::validate); the checks here stay as a second line, in
+  // arithmetic that cannot wrap around.
+  r.require_valid();
   Csp csp;
   const auto ops = r.array<fc::OperationRecord>(fc::Section::Operations);
   const auto vars = r.array<fc::VariableRecord>(fc::Section::Variables);
@@ -122,13 +142,14 @@ Csp Csp::from_cache(const formats::CacheReader& r) {
     op.first_variable = static_cast<int>(ops[o].first_variable);
     op.variable_count = static_cast<int>(ops[o].variable_count);
     op.name = o < op_names.size() ? op_names[o] : std::to_string(o);
-    if (ops[o].first_variable + ops[o].variable_count > vars.size())
+    if (ops[o].first_variable > vars.size() || ops[o].variable_count > vars.size() - ops[o].first_variable)
       throw CacheError(r.path() + ": operation " + std::to_string(o) + " refers to variables beyond the table");
     csp.ops_.push_back(op);
   }
   for (std::size_t v = 0; v < vars.size(); ++v) {
     const auto& rec = vars[v];
-    if (rec.first_value + rec.value_count > grasp.size() || rec.operation >= ops.size())
+    if (rec.first_value > grasp.size() || rec.value_count > grasp.size() - rec.first_value || rec.operation >= ops.size() ||
+        rec.producer_operation < -1 || (rec.producer_operation >= 0 && static_cast<std::uint32_t>(rec.producer_operation) >= rec.operation))
       throw CacheError(r.path() + ": variable " + std::to_string(v) + " refers to values beyond the arrays");
     CspVariable var;
     var.operation = static_cast<int>(rec.operation);
@@ -147,7 +168,7 @@ Csp Csp::from_cache(const formats::CacheReader& r) {
   const auto h = r.at<fc::PairTablesHeader>(fc::Section::PairTables, 0, 1)[0];
   const auto recs = r.at<fc::PairTableRecord>(fc::Section::PairTables, sizeof(fc::PairTablesHeader), h.table_count);
   for (const auto& t : recs) {
-    if (t.var_a >= V || t.var_b >= V || t.rows != vars[t.var_a].value_count || t.cols != vars[t.var_b].value_count ||
+    if (t.var_a >= V || t.var_b >= V || t.var_a == t.var_b || vars[t.var_a].operation != vars[t.var_b].operation || t.rows != vars[t.var_a].value_count || t.cols != vars[t.var_b].value_count ||
         t.row_words != padded_words(t.cols) || t.col_words != padded_words(t.rows))
       throw CacheError(r.path() + ": pair table " + std::to_string(t.var_a) + " x " + std::to_string(t.var_b) +
                        " does not match its variables");
@@ -160,7 +181,11 @@ Csp Csp::from_cache(const formats::CacheReader& r) {
     for (std::size_t b = 0; b < V; ++b)
       if (csp.linked(static_cast<int>(a), static_cast<int>(b)) && !csp.tables_[a * V + b].base)
         throw CacheError(r.path() + ": no pair table for variables " + std::to_string(a) + " and " + std::to_string(b));
-  csp.finish();
+  try {
+    csp.finish();
+  } catch (const std::invalid_argument& e) {
+    throw CacheError(r.path() + ": " + e.what());
+  }
   return csp;
 }
 

@@ -158,12 +158,21 @@ class TreeDp {
       return solve_complete(csp_, vars, {}, &dom, A, detail::mix(opt_.seed + 31 * ++calls_), budget_, &stats_, &groups);
     };
     std::vector<int> alloc(children.size(), 0);
+    // The loops below may run many small searches that each stop before their
+    // own clock check (every 256 nodes): they look at the budget themselves.
+    std::uint64_t ticks = 0;
+    auto expired = [&] { return (++ticks & 15) == 0 ? budget_.expired() : false; };
     for (int k = 0; k <= kmax; ++k) {
+      if (budget_.expired()) return DpOutcome::BudgetOut;
       // Every allocation of k regrasps to the children (within their caps).
       std::function<void(std::size_t, int)> each;
       bool out_of_budget = false;
       each = [&](std::size_t c, int left) {
         if (out_of_budget) return;
+        if (expired()) {
+          out_of_budget = true;
+          return;
+        }
         if (c == children.size()) {
           if (left != 0) return;
           std::vector<Bitset> dom(csp_.variable_count());
@@ -195,6 +204,10 @@ class TreeDp {
               const auto r = csp_.grasp_range(u, g);
               i = r.second;
               if (!relevant.count(g) || me.key.count(g)) continue;
+              if (budget_.expired()) {
+                out_of_budget = true;
+                return;
+              }
               std::vector<Bitset> d2 = dom;
               if (d2[u].size() == 0) d2[u] = Bitset(var.size, true);
               if (!d2[u].keep_range(r.first, r.second)) continue;

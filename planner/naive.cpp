@@ -21,15 +21,15 @@ PlanResult plan_naive(const Csp& csp, const PlanOptions& opt) {
   for (int n = K; n >= 0; --n) {
     bool done = false;
     for_each_transfer_combination(csp, n, [&](const std::vector<TransferConstraint>& T) {
-      if (transfers_exceed_team(csp, T)) {
-        if (budget.expired()) {
-          res.status = PlanStatus::NoPlan;
-          res.reason = "time limit before the naive search found a plan";
-          res.termination = "time limit";
-          done = true;
-        }
-        return !done;
+      // Small searches stop before their own clock check: look at it here.
+      if (budget.expired()) {
+        res.status = PlanStatus::NoPlan;
+        res.reason = "time limit before the naive search found a plan";
+        res.termination = "time limit";
+        done = true;
+        return false;
       }
+      if (transfers_exceed_team(csp, T)) return true;
       Assignment a;
       const auto s = solve_complete(csp, vars, T, nullptr, a, detail::mix(opt.seed * 104729 + ++round), budget, &res.stats);
       if (s == SearchStatus::BudgetOut) {

@@ -24,13 +24,11 @@ formats::Pose pose12(const double* P) {
 bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanResult& res, const std::string& algorithm,
                     std::uint64_t seed, formats::PlanFile& f, std::string& error) {
   using namespace formats::cache;
-  formats::cache::Names names;
-  try {
-    names = r.names();
-  } catch (const formats::CacheError& e) {
-    error = e.what();
-    return false;
-  }
+  // A cache that does not hold together is bad input (formats::CacheError,
+  // exit 2), never an internal error: the reader validated it, and what it
+  // did not cover is checked here.
+  r.require_valid();
+  const formats::cache::Names names = r.names();
   const auto& parts = names.parts;
   const auto& outputs = names.outputs;
   const auto vars = r.array<VariableRecord>(Section::Variables);
@@ -43,19 +41,14 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
   const auto gwidth = r.array<double>(Section::GraspWidth);
   const std::size_t N = vpart.size();
   std::vector<std::vector<std::string>> joints(csp.type_count());
-  if (names.joints.size() != static_cast<std::size_t>(csp.type_count())) {
-    error = r.path() + ": section names holds the joints of " + std::to_string(names.joints.size()) + " robot types, not " +
-            std::to_string(csp.type_count());
-    return false;
-  }
+  if (names.joints.size() != static_cast<std::size_t>(csp.type_count()))
+    throw formats::CacheError(r.path() + ": section names holds the joints of " + std::to_string(names.joints.size()) +
+                              " robot types, not " + std::to_string(csp.type_count()));
   for (int t = 0; t < csp.type_count(); ++t) joints[t] = names.joints[t];
   std::size_t stride = 0;
   for (const auto& j : joints) stride = std::max(stride, j.size());
-  if (!r.meta("joint_stride").empty()) stride = std::stoul(r.meta("joint_stride"));
-  auto fail = [&](const std::string& what) {
-    error = r.path() + ": " + what;
-    return false;
-  };
+  if (!r.meta("joint_stride").empty()) stride = static_cast<std::size_t>(std::stoul(r.meta("joint_stride")));  // validated: 0..64
+  auto fail = [&](const std::string& what) -> bool { throw formats::CacheError(r.path() + ": " + what); };
   if (base.size() != 3 * N || vjoints.size() != N * stride || vopen.size() != N || gwidth.size() * 12 != gpose.size())
     return fail("value or grasp arrays of inconsistent sizes");
 
@@ -94,6 +87,8 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
     formats::PlanOperation po{op.name, o < static_cast<int>(outputs.size()) ? outputs[o] : "", {}};
     for (int k = 0; k < op.variable_count; ++k) {
       const int v = op.first_variable + k;
+      if (plan.values[v] < 0 || static_cast<std::uint32_t>(plan.values[v]) >= csp.variable(v).size)
+        return fail("value beyond the arrays");
       const std::size_t g = vars[v].first_value + static_cast<std::uint64_t>(plan.values[v]);
       const int type = static_cast<int>(csp.variable(v).type[plan.values[v]]);
       if (g >= N || vpart[g] >= parts.size() || vgrasp[g] >= gwidth.size()) return fail("value beyond the arrays");

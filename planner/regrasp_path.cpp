@@ -8,6 +8,7 @@ namespace teamgrasp::planner {
 namespace fc = formats::cache;
 
 std::optional<RegraspGraphView> RegraspGraphView::find(const formats::CacheReader& r, std::uint32_t producer) {
+  r.require_valid();  // offsets, CSR order, indices (CacheReader::validate)
   if (!r.has(fc::Section::RegraspGraphs)) return std::nullopt;
   const auto h = r.at<fc::RegraspHeader>(fc::Section::RegraspGraphs, 0, 1)[0];
   const auto recs = r.at<fc::RegraspGraphRecord>(fc::Section::RegraspGraphs, sizeof(fc::RegraspHeader), h.graph_count);
@@ -31,6 +32,13 @@ std::optional<std::vector<RegraspStep>> RegraspGraphView::path(std::uint32_t fro
   const auto* ti = std::lower_bound(node_grasp_, end, to);
   if (fi == end || *fi != from || ti == end || *ti != to) return std::nullopt;
   const std::uint32_t src = static_cast<std::uint32_t>(fi - node_grasp_), dst = static_cast<std::uint32_t>(ti - node_grasp_);
+  // The reader checked the CSR (monotone, ending at the incidences) and the
+  // placements; checked again here, cheaply, so that no view can be misread.
+  if (node_first_[0] != 0 || node_first_[rec_.nodes] != rec_.incidences) return std::nullopt;
+  for (std::uint32_t n = 0; n < rec_.nodes; ++n)
+    if (node_first_[n + 1] < node_first_[n]) return std::nullopt;
+  for (std::uint32_t i = 0; i < rec_.incidences; ++i)
+    if (inc_placement_[i] >= rec_.placements) return std::nullopt;
   // Breadth-first over the bipartite graph: grasp -> placement -> grasp.
   std::vector<std::uint32_t> placement_nodes_first(rec_.placements + 1, 0);
   std::vector<std::uint32_t> members;

@@ -93,3 +93,8 @@ target_compile_definitions(test_viewer PRIVATE
 
 # Faults while writing: full disk and read-only folders (tmpfs mounts; root only).
 teamgrasp_test(test_faults faults/test_faults.cpp precompute/chair_cache.cpp)
+
+# Hostile caches (consistent checksums, inconsistent contents; changed within
+# range) and plan files: exit 2 naming the file and the section (issue 12).
+teamgrasp_test(test_cache_catalogue formats/test_cache_catalogue.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_cache_catalogue PRIVATE teamgrasp_cache)

@@ -32,7 +32,7 @@ void spit(const std::string& p, const std::vector<char>& b) {
 TEST(Cache, WriteReadEqual) {
   const std::string dir = teamgrasp::test::make_temp_dir("rt");
   CacheWriter w;
-  std::vector<double> d = {1.5, -2.25, 3e-300, 42};
+  std::vector<double> d = {1.5, -2.25, 3e-300};  // one width per grasp of grasp_part
   std::vector<std::uint32_t> u = {7, 8, 9};
   w.add_text(cache::Section::Meta, "a=1\nb=two\n");
   w.add_array(cache::Section::GraspWidth, d);
@@ -111,10 +111,17 @@ TEST(Cache, TruncatedWrongMagicWrongVersion) {
   // A cache from before robot types (format version 1) asks for a new precompute.
   auto v1 = bytes;
   v1[8] = 1;
-  expect_refused(v1, "cache format version 1 is older than this program's (version 3");
+  expect_refused(v1, "cache format version 1 is older than this program's (version 4");
   auto v2 = bytes;  // before length-prefixed names
   v2[8] = 2;
-  expect_refused(v2, "cache format version 2 is older than this program's (version 3: names length-prefixed)");
+  expect_refused(v2, "cache format version 2 is older than this program's (version 4");
+  auto v3 = bytes;  // before the header checksum
+  v3[8] = 3;
+  expect_refused(v3, "cache format version 3 is older than this program's (version 4: the whole header checksummed");
+  expect_refused(v3, "make a new cache: run teamgrasp precompute again");
+  auto hash = bytes;  // the input hash is covered by the header checksum
+  hash[16] ^= 1;
+  expect_refused(hash, "header checksum mismatch");
   expect_refused(v2, "make a new cache: run teamgrasp precompute again");
   expect_refused(v1, "make a new cache: run teamgrasp precompute again");
   auto table = bytes;
@@ -254,6 +261,7 @@ std::vector<char> patch_u32(const std::vector<char>& bytes, cache::Section kind,
     table[i].checksum = cache::checksum(b.data() + table[i].offset, table[i].size);
   }
   h.table_checksum = cache::checksum(table, h.section_count * sizeof(cache::SectionEntry));
+  h.header_checksum = cache::header_checksum(h);
   std::memcpy(b.data(), &h, sizeof h);
   return b;
 }
@@ -269,7 +277,9 @@ TEST(Cache, HostileNameLengthsAreRefused) {
                                    {4, 0x7FFFFFFFu, "a list of 2147483647 names"},
                                    {0, 4u, "expected at least 5"}}) {
     spit(p, patch_u32(bytes, cache::Section::Names, at, v));
-    const auto r = CacheReader::open(p);  // checksums agree
+    // Checksums agree: open() refuses the contents; the container alone opens.
+    EXPECT_THROW(CacheReader::open(p), CacheError);
+    const auto r = CacheReader::open(p, false);
     try {
       (void)r.names();
       ADD_FAILURE() << "accepted " << why;
