@@ -272,6 +272,10 @@ RobotModel load_robot(const RobotSpec& spec) {
   check_xml_text(xml, urdf_file);
   std::string why;
   urdf::ModelInterfaceSharedPtr urdf = parse_urdf(xml, why);
+  // urdfdom drops some elements it cannot read (a cylinder of length "nan")
+  // with an error on the console but still returns a model: refuse those too.
+  if (urdf && !why.empty())
+    throw InputError(urdf_file, "", "malformed URDF: urdfdom could not read part of it (" + why + ")");
   if (!urdf)
     throw InputError(urdf_file, "",
                      "malformed URDF: urdfdom could not parse it (" + (why.empty() ? std::string("check that every link "
