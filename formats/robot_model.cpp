@@ -63,7 +63,14 @@ bool RobotModel::within_limits(const double* q, double tol) const {
 
 std::string resolve_mesh_uri(const std::string& uri, const std::string& urdf_dir,
                              const std::vector<std::string>& package_path) {
+  // A regular file; a path that exists but is something else (a folder, a
+  // device) is returned too, when nothing better is found, so that loading it
+  // names what it is instead of "not found".
   auto exists = [](const fs::path& p) { return fs::is_regular_file(p); };
+  auto any = [](const fs::path& p) {
+    std::error_code ec;
+    return fs::exists(p, ec);
+  };
   const std::string pkg = "package://", file = "file://";
   if (uri.rfind(pkg, 0) == 0) {
     const std::string rest = uri.substr(pkg.size());
@@ -76,13 +83,17 @@ std::string resolve_mesh_uri(const std::string& uri, const std::string& urdf_dir
       if (fs::path(dir).filename() == name && exists(fs::path(dir) / rel))
         return (fs::path(dir) / rel).string();
     }
+    for (const auto& dir : package_path) {
+      if (any(fs::path(dir) / name / rel)) return (fs::path(dir) / name / rel).string();
+      if (fs::path(dir).filename() == name && any(fs::path(dir) / rel)) return (fs::path(dir) / rel).string();
+    }
     return "";
   }
   std::string p = uri;
   if (p.rfind(file, 0) == 0) p = p.substr(file.size());
   fs::path path(p);
   if (path.is_relative()) path = fs::path(urdf_dir) / path;
-  return exists(path) ? path.string() : "";
+  return exists(path) || any(path) ? path.string() : "";
 }
 
 namespace {

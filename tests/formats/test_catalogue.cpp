@@ -382,7 +382,12 @@ std::vector<Case> catalogue() {
          fs::create_directories(w.root + "/robots/youbot/d.stl");
          urdf_append(w, "<link name=\"m\"><collision><geometry><mesh filename=\"d.stl\"/></geometry></collision></link>"
                         "<joint name=\"mj\" type=\"fixed\"><parent link=\"base_link\"/><child link=\"m\"/></joint>");
-       }, {U, "link \"m\""});
+       }, {U, "link \"m\"", "is a directory"});
+  urdf("mesh_is_dev_zero", [](W& w) {
+         fs::create_symlink("/dev/zero", w.root + "/robots/youbot/z.stl");
+         urdf_append(w, "<link name=\"m\"><collision><geometry><mesh filename=\"z.stl\"/></geometry></collision></link>"
+                        "<joint name=\"mj\" type=\"fixed\"><parent link=\"base_link\"/><child link=\"m\"/></joint>");
+       }, {U, "link \"m\"", "character device"});
   urdf("origin_1e308", [](W& w) { urdf_replace(w, "<origin xyz=\"0 0 0.0815\"", "<origin xyz=\"0 0 1e308\""); }, {U, "joint \"", "origin"});
   urdf("origin_nan", [](W& w) { urdf_replace(w, "<origin xyz=\"0 0 0.0815\"", "<origin xyz=\"0 nan 0\""); }, {U});
   urdf("limit_infinite", [](W& w) {
