@@ -97,7 +97,7 @@ teamgrasp_test(test_faults faults/test_faults.cpp precompute/chair_cache.cpp)
 # Hostile caches (consistent checksums, inconsistent contents; changed within
 # range) and plan files: exit 2 naming the file and the section (issue 12).
 teamgrasp_test(test_cache_catalogue formats/test_cache_catalogue.cpp precompute/chair_cache.cpp)
-target_link_libraries(test_cache_catalogue PRIVATE teamgrasp_cache)
+target_link_libraries(test_cache_catalogue PRIVATE teamgrasp_cache teamgrasp_planner)
 
 # The bad-input catalogue (issue 12): problem files, URDFs, meshes and OctoMap
 # files that must all give exit 2 naming the file; and stale temporaries.

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "formats/cache.hpp"
+#include "planner/solver.hpp"
 #include "precompute/chair_cache.hpp"
 #include "testutil.hpp"
 
@@ -556,10 +557,16 @@ TEST(CacheCatalogue, ChangedWithinRangeNeverCrashesAndValidateCatches) {
     const auto r = run_cli("plan " + path + " -o " + plan + " --time-limit 5");
     EXPECT_LT(seconds_since(t0), 30.0);
     EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
-    if (r.exit_code != 0) continue;
+    if (r.exit_code != 0) {
+      std::cout << "within range: " << k.name << ": plan exit " << r.exit_code << "\n";
+      continue;
+    }
     const auto v = run_cli("validate " + problem + " " + plan);
+    std::cout << "within range: " << k.name << ": plan exit 0, validate exit " << v.exit_code << "\n";
     EXPECT_TRUE(v.exit_code == 0 || v.exit_code == 1) << v.output;
-    if (k.plan_must_be_invalid) EXPECT_EQ(v.exit_code, 1) << "validate accepted a plan from a changed cache: " << v.output;
+    if (k.plan_must_be_invalid) {
+      EXPECT_EQ(v.exit_code, 1) << "validate accepted a plan from a changed cache: " << v.output;
+    }
   }
 }
 
@@ -641,4 +648,35 @@ TEST(CacheCatalogue, BadPlanFilesExitTwo) {
   }
   std::cout << "plan catalogue: " << refused << " of " << cases.size() - invalid
             << " refused with exit 2 by validate and render; " << invalid << " well-formed but wrong, INVALID\n";
+}
+
+// --time-limit holds on any cache: an operation fed by 60 earlier operations,
+// none of whose grasps it can take, makes the exact search walk every split of
+// up to 60 regrasps among the 60 (2^60), each ending before any search (whose
+// clock checks would stop it); the naive search tries every set of transfers.
+// Every search must stop at the time limit.
+TEST(TimeLimit, EverySearchStopsOnAWideInfeasibleOperation) {
+  namespace pl = teamgrasp::planner;
+  pl::Csp::Spec spec;
+  const int kids = 60;
+  for (int i = 0; i < kids; ++i) spec.ops.push_back({{{static_cast<std::uint32_t>(2 * i), static_cast<std::uint32_t>(2 * i + 1)}}, {-1}});
+  pl::Csp::Spec::Op last;
+  for (int i = 0; i < kids; ++i) {
+    // Grasps the producers never hold: every value of a child costs a regrasp,
+    // so every split but one leaves some child without values (no search at all).
+    last.grasps.push_back({static_cast<std::uint32_t>(1000 + 2 * i), static_cast<std::uint32_t>(1001 + 2 * i)});
+    last.producer.push_back(i);
+  }
+  spec.ops.push_back(last);
+  spec.compatible = [](int, int, std::uint32_t, int, std::uint32_t) { return false; };
+  const pl::Csp csp = pl::Csp::from_spec(spec);
+  for (const std::string algorithm : {"exact", "naive", "portfolio", "anytime"}) {
+    SCOPED_TRACE(algorithm);
+    pl::PlanOptions opt;
+    opt.time_limit = 0.5;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto res = pl::plan(csp, algorithm, opt);
+    EXPECT_LT(seconds_since(t0), 5.0) << res.termination;
+    EXPECT_TRUE(res.status == pl::PlanStatus::NoPlan || res.status == pl::PlanStatus::Infeasible) << res.termination;
+  }
 }
