@@ -31,11 +31,13 @@ inline constexpr std::size_t kParts = 1000;
 inline constexpr std::size_t kOperations = 1000;
 inline constexpr std::size_t kInputsPerOperation = 1000;
 inline constexpr std::size_t kShapesPerPart = 1000;
+inline constexpr std::size_t kShapes = 10000;          ///< shapes of all parts together
 inline constexpr std::size_t kEnvironmentBoxes = 10000;
 inline constexpr std::size_t kNames = 64;              ///< finger joints, package_path entries
 inline constexpr std::size_t kNameBytes = 4096;        ///< bytes of one name
 inline constexpr std::size_t kUrdfLinks = 1000;        ///< links (and joints) below the base link
 inline constexpr std::size_t kUrdfShapesPerLink = 1000;
+inline constexpr std::size_t kUrdfShapes = 10000;     ///< collisions and visuals of one robot
 inline constexpr std::size_t kMeshTriangles = 2000000; ///< triangles of one mesh file
 // Numbers.
 inline constexpr double kMaxCoordinate = 1e4;   ///< m: any position (poses, mesh vertices, URDF origins)

@@ -423,6 +423,7 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
     const std::size_t n = parts.array_size();
     if (n == 0) parts.fail("at least one part is required");
     if (n > limits::kParts) parts.fail("at most " + std::to_string(limits::kParts) + " parts, got " + std::to_string(n));
+    std::size_t all_shapes = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const JsonReader pr = parts.at(i);
       pr.expect_object({"name", "mesh", "boxes", "cylinders", "spheres", "mass"});
@@ -436,6 +437,10 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
         if (shapes > limits::kShapesPerPart)
           pr.fail("part \"" + part.name + "\" has " + std::to_string(shapes) + " shapes; a part has at most " +
                   std::to_string(limits::kShapesPerPart));
+        all_shapes += shapes;
+        if (all_shapes > limits::kShapes)
+          pr.fail("the parts up to this one have " + std::to_string(all_shapes) + " shapes; all parts together have at most " +
+                  std::to_string(limits::kShapes));
       }
       if (names.count(part.name)) name.fail("duplicate name \"" + part.name + "\" (first defined at " + names[part.name] + ")");
       names[part.name] = name.pointer();

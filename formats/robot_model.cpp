@@ -308,6 +308,7 @@ RobotModel load_robot(const RobotSpec& spec) {
   const std::string urdf_dir = fs::path(urdf_file).parent_path().string();
   std::deque<std::pair<urdf::LinkConstSharedPtr, int>> queue;  // link, parent joint index
   std::set<std::string> seen{base->name};  // a link met twice closes a loop
+  std::size_t shapes = 0;
   queue.emplace_back(base, -1);
   while (!queue.empty()) {
     auto [ul, pj] = queue.front();
@@ -315,6 +316,10 @@ RobotModel load_robot(const RobotSpec& spec) {
     if (ul->collision_array.size() + ul->visual_array.size() > limits::kUrdfShapesPerLink)
       throw InputError(urdf_file, "", "link \"" + printable(ul->name) + "\" has more than " +
                                           std::to_string(limits::kUrdfShapesPerLink) + " collision and visual elements");
+    shapes += ul->collision_array.size() + ul->visual_array.size();
+    if (shapes > limits::kUrdfShapes)
+      throw InputError(urdf_file, "", "more than " + std::to_string(limits::kUrdfShapes) +
+                                          " collision and visual elements below the base link");
     Link link;
     link.name = ul->name;
     link.parent_joint = pj;

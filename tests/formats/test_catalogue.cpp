@@ -296,6 +296,18 @@ std::vector<Case> catalogue() {
             for (int i = 0; i < 1001; ++i) boxes.push_back({{"size", {0.1, 0.1, 0.1}}});
             w.doc["parts"][3]["boxes"] = boxes;
           }, {P, "/parts/3", "at most 1000"});
+  problem("shapes_10001_in_all", [](W& w) {
+            json boxes = json::array();
+            for (int i = 0; i < 1000; ++i) boxes.push_back({{"size", {0.1, 0.1, 0.1}}});
+            for (int k = 0; k < 8; ++k) {
+              w.doc["parts"][k].erase("cylinders");
+              w.doc["parts"][k]["boxes"] = boxes;
+            }
+            for (int i = 0; i < 3; ++i) w.doc["parts"][7]["boxes"].erase(w.doc["parts"][7]["boxes"].size() - 1);  // 7997 so far
+            w.doc["parts"].push_back({{"name", "extra"}, {"boxes", boxes}});
+            w.doc["parts"].push_back({{"name", "extra2"}, {"boxes", boxes}});
+            w.doc["parts"].push_back({{"name", "extra3"}, {"boxes", boxes}});
+          }, {P, "/parts/10", "at most 10000"});
   problem("operations_1001", [](W& w) {
             for (int i = 0; i < 1001; ++i) w.doc["operations"].push_back(w.doc["operations"][0]);
           }, {P, "/operations", "at most 1000 operations"});
