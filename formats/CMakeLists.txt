@@ -1,7 +1,7 @@
 # The cache reader/writer depends on the standard library only, so that the
 # online planner can link it alone (teamgrasp_cache); the rest of the file
 # formats (problem JSON, URDF, meshes) form teamgrasp_formats.
-add_library(teamgrasp_cache STATIC cache.cpp)
+add_library(teamgrasp_cache STATIC cache.cpp temporaries.cpp)
 add_library(teamgrasp::cache ALIAS teamgrasp_cache)
 target_include_directories(teamgrasp_cache PUBLIC ${PROJECT_SOURCE_DIR})
 
