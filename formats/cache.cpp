@@ -1,4 +1,5 @@
 #include "formats/cache.hpp"
+#include "formats/temporaries.hpp"
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -176,6 +177,7 @@ void CacheWriter::write(const std::string& path, std::uint64_t input_hash) const
   h.table_checksum = checksum(table.data(), table.size() * sizeof(SectionEntry));
   h.header_checksum = header_checksum(h);
 
+  remove_stale_temporaries(path);  // leftovers of killed precomputes
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -467,6 +469,30 @@ class Validator {
     for (std::uint64_t i = 0; i < n; ++i)
       if (!std::isfinite(d[i])) fail(s, what + ": entry " + std::to_string(i) + " is not a finite number");
   }
+  /// n numbers, `stride` apart, finite and within [lo, hi] (the problem's ranges:
+  /// positions within 1e4 m, angles and joints within 1e3, openings 0-10 m).
+  void within(Section s, const double* d, std::uint64_t n, std::uint64_t stride, double lo, double hi,
+              const std::string& what) const {
+    for (std::uint64_t i = 0; i < n; ++i) {
+      const double x = d[i * stride];
+      if (!(x >= lo && x <= hi))  // NaN fails too
+        fail(s, what + " " + std::to_string(i) + " is " + std::to_string(x) + ", outside [" + std::to_string(lo) + ", " +
+                    std::to_string(hi) + "]");
+    }
+  }
+  /// A rotation, row-major, as the plan file's reader takes it: |R^T R - I| <= 1e-6, det >= 0.
+  void rotation(Section s, const double* R, const std::string& what) const {
+    double err = 0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        double dot = 0;
+        for (int k = 0; k < 3; ++k) dot += R[3 * k + i] * R[3 * k + j];
+        const double e = dot - (i == j ? 1.0 : 0.0);
+        err += e * e;
+      }
+    const double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) + R[2] * (R[3] * R[7] - R[4] * R[6]);
+    if (!(std::sqrt(err) <= 1e-6) || !(det >= 0)) fail(s, what + " is not a rotation matrix");
+  }
   /// An integer "key=value" of meta within [lo, hi]; `dflt` when absent.
   std::int64_t meta_int(const std::string& key, std::int64_t lo, std::int64_t hi, std::int64_t dflt) const {
     const auto it = meta_.find(key);
@@ -664,8 +690,13 @@ class Validator {
                                        " (grasp ids are type-major, types < " +
                                        (types_ == kUnknown ? std::string("?") : std::to_string(types_)) + ")");
     }
-    if (find(Section::GraspPose)) finite(Section::GraspPose, data<double>(Section::GraspPose), grasps_ * 12, "grasp pose");
-    if (find(Section::GraspWidth)) finite(Section::GraspWidth, data<double>(Section::GraspWidth), grasps_, "grasp width");
+    if (find(Section::GraspPose)) {
+      const double* p = data<double>(Section::GraspPose);
+      finite(Section::GraspPose, p, grasps_ * 12, "grasp pose");
+      for (std::uint64_t g = 0; g < grasps_; ++g) rotation(Section::GraspPose, p + 12 * g, "the rotation of grasp " + std::to_string(g));
+      for (int k = 9; k < 12; ++k) within(Section::GraspPose, p + k, grasps_, 12, -1e4, 1e4, "the position of grasp");
+    }
+    if (find(Section::GraspWidth)) within(Section::GraspWidth, data<double>(Section::GraspWidth), grasps_, 1, 0, 10, "the width of grasp");
     if (find(Section::GraspQuality)) finite(Section::GraspQuality, data<double>(Section::GraspQuality), grasps_, "grasp quality");
   }
 
@@ -706,9 +737,13 @@ class Validator {
             fail(Section::ValueGrasp, "the values of variable " + std::to_string(x) + " are not sorted by grasp id (value " +
                                           std::to_string(i) + ")");
     }
-    if (find(Section::ValueBase)) finite(Section::ValueBase, data<double>(Section::ValueBase), base, "base pose");
-    if (find(Section::ValueJoints)) finite(Section::ValueJoints, data<double>(Section::ValueJoints), joints, "joint value");
-    if (find(Section::ValueOpening)) finite(Section::ValueOpening, data<double>(Section::ValueOpening), values_, "opening");
+    if (find(Section::ValueBase)) {
+      const double* b = data<double>(Section::ValueBase);
+      within(Section::ValueBase, b, 2 * values_, 1, -1e4, 1e4, "base coordinate");
+      within(Section::ValueBase, b + 2 * values_, values_, 1, -1e3, 1e3, "the base yaw of value");
+    }
+    if (find(Section::ValueJoints)) within(Section::ValueJoints, data<double>(Section::ValueJoints), joints, 1, -1e3, 1e3, "joint value");
+    if (find(Section::ValueOpening)) within(Section::ValueOpening, data<double>(Section::ValueOpening), values_, 1, 0, 10, "the opening of value");
     if (find(Section::ValueQuality)) finite(Section::ValueQuality, data<double>(Section::ValueQuality), values_, "quality");
   }
 
@@ -874,9 +909,14 @@ class Validator {
           fail(k, what + "'s incidence " + std::to_string(j) + " is placement " + std::to_string(ip[j]) + " of " +
                       std::to_string(g.placements));
       if (g.unreachable > g.nodes) fail(k, what + " has " + std::to_string(g.unreachable) + " unreachable of " + std::to_string(g.nodes) + " nodes");
-      finite(k, reinterpret_cast<const double*>(s->data + g.placements_offset), std::uint64_t{g.placements} * 13, what + "'s placements");
-      finite(k, reinterpret_cast<const double*>(s->data + g.inc_witness_offset), std::uint64_t{g.incidences} * (3 + h.dof),
-             what + "'s witnesses");
+      const auto* pl = reinterpret_cast<const double*>(s->data + g.placements_offset);
+      finite(k, pl, std::uint64_t{g.placements} * 13, what + "'s placements");
+      for (std::uint32_t p = 0; p < g.placements; ++p) rotation(k, pl + 13 * p, what + "'s placement " + std::to_string(p));
+      for (int c = 9; c < 12; ++c) within(k, pl + c, g.placements, 13, -1e4, 1e4, what + ": the position of placement");
+      const auto* wi = reinterpret_cast<const double*>(s->data + g.inc_witness_offset);
+      const std::uint64_t ws = 3 + std::uint64_t{h.dof};
+      for (int c = 0; c < 2; ++c) within(k, wi + c, g.incidences, ws, -1e4, 1e4, what + ": the base of witness");
+      for (std::uint64_t c = 2; c < ws; ++c) within(k, wi + c, g.incidences, ws, -1e3, 1e3, what + ": the yaw or a joint of witness");
     }
   }
 

@@ -32,7 +32,7 @@ void spit(const std::string& p, const std::vector<char>& b) {
 TEST(Cache, WriteReadEqual) {
   const std::string dir = teamgrasp::test::make_temp_dir("rt");
   CacheWriter w;
-  std::vector<double> d = {1.5, -2.25, 3e-300};  // one width per grasp of grasp_part
+  std::vector<double> d = {1.5, 2.25, 3e-300};  // one width (0-10 m) per grasp of grasp_part
   std::vector<std::uint32_t> u = {7, 8, 9};
   w.add_text(cache::Section::Meta, "a=1\nb=two\n");
   w.add_array(cache::Section::GraspWidth, d);

@@ -284,6 +284,11 @@ std::vector<Case> cache_cases() {
   c.push_back({"grasp_part_beyond", "section grasp_part", [](Image& im) { im.elem<std::uint32_t>(Section::GraspPart, 5) = 1000; }});
   c.push_back({"grasp_type_beyond", "section grasp_type", [](Image& im) { im.elem<std::uint32_t>(Section::GraspType, 0) = 3; }});
   c.push_back({"grasp_pose_nan", "section grasp_pose", [](Image& im) { im.elem<double>(Section::GraspPose, 7) = std::nan(""); }});
+  c.push_back({"grasp_pose_not_a_rotation", "section grasp_pose", [](Image& im) { im.elem<double>(Section::GraspPose, 12 * 3 + 1) += 0.5; }});
+  c.push_back({"grasp_pose_mirrored", "section grasp_pose", [](Image& im) {
+                 for (int k = 0; k < 3; ++k) im.elem<double>(Section::GraspPose, 12 * 4 + k) *= -1;  // det -1
+               }});
+  c.push_back({"grasp_width_negative", "section grasp_width", [](Image& im) { im.elem<double>(Section::GraspWidth, 2) = -0.01; }});
   c.push_back({"grasp_width_short", "section grasp_width", [](Image& im) {
                  auto s = im.section(Section::GraspWidth);
                  s.resize(s.size() - 8);
@@ -323,6 +328,11 @@ std::vector<Case> cache_cases() {
   c.push_back({"value_opening_infinite", "section value_opening", [](Image& im) {
                  im.elem<double>(Section::ValueOpening, 1) = std::numeric_limits<double>::infinity();
                }});
+  c.push_back({"value_base_far_away", "section value_base", [](Image& im) { im.elem<double>(Section::ValueBase, 5) = 2e4; }});
+  c.push_back({"value_yaw_huge", "section value_base", [](Image& im) {
+                 im.elem<double>(Section::ValueBase, 2 * im.count<std::uint32_t>(Section::ValueGrasp) + 1) = 5e3;
+               }});
+  c.push_back({"value_joint_huge", "section value_joints", [](Image& im) { im.elem<double>(Section::ValueJoints, 3) = -1e300; }});
   c.push_back({"value_joints_nan", "section value_joints", [](Image& im) { im.elem<double>(Section::ValueJoints, 11) = std::nan(""); }});
   c.push_back({"values_one_short", "section value_quality", [](Image& im) {
                  auto s = im.section(Section::ValueQuality);
@@ -412,6 +422,10 @@ std::vector<Case> cache_cases() {
   c.push_back({"regrasp_component_beyond", "section regrasp_graphs", [rg](Image& im) {
                  const RG g = rg(im, 0);
                  im.get<std::uint32_t>(Section::RegraspGraphs, g.component_offset) = g.components + 1;
+               }});
+  c.push_back({"regrasp_placement_not_a_rotation", "section regrasp_graphs", [rg](Image& im) {
+                 const RG g = rg(im, 0);
+                 im.get<double>(Section::RegraspGraphs, g.placements_offset) = 3;
                }});
   c.push_back({"regrasp_placement_nan", "section regrasp_graphs", [rg](Image& im) {
                  const RG g = rg(im, 0);
