@@ -26,20 +26,6 @@ struct RenderArgs {
   bool no_labels = false, no_overview = false;
 };
 
-void parse_size(const std::string& text, const std::string& option, int& w, int& h) {
-  const auto x = text.find('x');
-  try {
-    std::size_t a = 0, b = 0;
-    if (x == std::string::npos) throw std::invalid_argument("");
-    w = std::stoi(text.substr(0, x), &a);
-    h = std::stoi(text.substr(x + 1), &b);
-    if (a != x || b != text.size() - x - 1) throw std::invalid_argument("");
-  } catch (const std::exception&) {
-    throw formats::InputError(option, "", "\"" + text + "\" is not a size WxH (e.g. 1280x960)");
-  }
-  if (w < 16 || h < 16 || w > 16384 || h > 16384)
-    throw formats::InputError(option, "", "\"" + text + "\": each side must be 16..16384 pixels");
-}
 }  // namespace
 
 std::function<int()> add_render(CLI::App& app) {
@@ -62,8 +48,8 @@ std::function<int()> add_render(CLI::App& app) {
   cmd->add_option("--package-path", a->package_path, "folder searched for package:// URIs (repeatable)");
   return [a]() -> int {
     render::PlanPictures what;
-    parse_size(a->size, "--size", what.options.width, what.options.height);
-    if (!a->tile.empty()) parse_size(a->tile, "--tile", what.tile_width, what.tile_height);
+    render::parse_size(a->size, "--size", what.options.width, what.options.height);
+    if (!a->tile.empty()) render::parse_size(a->tile, "--tile", what.tile_width, what.tile_height);
     if (!a->camera.empty()) what.options.camera = render::parse_camera(a->camera);
     what.options.threads = a->threads;
     what.options.labels = !a->no_labels;

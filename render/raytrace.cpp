@@ -30,6 +30,21 @@ const Eigen::Vector3f kSun = Eigen::Vector3f(0.45f, -0.75f, 1.0f).normalized();
 
 }  // namespace
 
+void parse_size(const std::string& text, const std::string& option, int& w, int& h) {
+  const auto x = text.find('x');
+  try {
+    std::size_t a = 0, b = 0;
+    if (x == std::string::npos) throw std::invalid_argument("");
+    w = std::stoi(text.substr(0, x), &a);
+    h = std::stoi(text.substr(x + 1), &b);
+    if (a != x || b != text.size() - x - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw formats::InputError(option, "", "\"" + text + "\" is not a size WxH (e.g. 1280x960)");
+  }
+  if (w < 16 || h < 16 || w > 16384 || h > 16384)
+    throw formats::InputError(option, "", "\"" + text + "\": each side must be 16..16384 pixels");
+}
+
 Camera parse_camera(const std::string& text, const std::string& option) {
   std::vector<double> v;
   std::stringstream ss(text);

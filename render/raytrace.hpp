@@ -38,6 +38,10 @@ struct Camera {
 /// Parses "ex,ey,ez,tx,ty,tz[,fov]" (metres, degrees); throws formats::InputError naming `option`.
 Camera parse_camera(const std::string& text, const std::string& option = "--camera");
 
+/// Parses a picture size "WxH" (16..16384 pixels a side) into w and h; throws
+/// formats::InputError naming `option`.
+void parse_size(const std::string& text, const std::string& option, int& w, int& h);
+
 /// A camera that sees every point, looking from the front-right and above,
 /// at aspect w/h, their projection centred and filling the picture.
 Camera frame_points(const std::vector<Eigen::Vector3d>& points, double aspect);

@@ -39,21 +39,6 @@ double cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-void parse_size(const std::string& text, int& w, int& h) {
-  const auto x = text.find('x');
-  try {
-    std::size_t a = 0, b = 0;
-    if (x == std::string::npos) throw std::invalid_argument("");
-    w = std::stoi(text.substr(0, x), &a);
-    h = std::stoi(text.substr(x + 1), &b);
-    if (a != x || b != text.size() - x - 1) throw std::invalid_argument("");
-  } catch (const std::exception&) {
-    throw std::runtime_error("--size \"" + text + "\" is not WxH (e.g. 1280x960)");
-  }
-  if (w < 16 || h < 16 || w > 16384 || h > 16384)
-    throw std::runtime_error("--size \"" + text + "\": each side must be 16..16384 pixels");
-}
-
 // A fresh folder under the system's temporary folder, removed with its contents at scope exit.
 struct TempDir {
   std::string path;
@@ -84,7 +69,7 @@ int run_render(const RenderArgs& a) {
   for (const int t : a.threads)
     if (t < 1) throw std::runtime_error("--threads: thread counts must be at least 1");
   int width = 0, height = 0;
-  parse_size(a.size, width, height);
+  render::parse_size(a.size, "--size", width, height);
 
   // The chair's plan, through the real CLI.
   TempDir tmp;
