@@ -5,7 +5,7 @@ target_link_libraries(bench_kernels PRIVATE teamgrasp_precompute teamgrasp_plann
 target_compile_definitions(bench_kernels PRIVATE TEAMGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The benchmark driver (teamgrasp-bench): links everything, like the CLI.
-add_executable(teamgrasp-bench driver/main.cpp driver/report.cpp driver/paper.cpp driver/blocks.cpp driver/scaling.cpp
+add_executable(teamgrasp-bench driver/main.cpp driver/report.cpp driver/paper.cpp driver/blocks.cpp driver/csp.cpp driver/scaling.cpp
   driver/regrasp.cpp driver/render.cpp)
 target_link_libraries(teamgrasp-bench PRIVATE teamgrasp_precompute teamgrasp_planner teamgrasp_formats
   teamgrasp_plan_output teamgrasp_validate teamgrasp_render
