@@ -1,5 +1,10 @@
 find_package(benchmark REQUIRED)
 find_package(fcl REQUIRED)
+# The hard instances (bench/instances): the top-level CMakeLists.txt may add
+# them for the tests alone; here only when it has not.
+if(NOT TARGET teamgrasp_hard_instances)
+  add_subdirectory(instances)
+endif()
 add_executable(bench_kernels kernels.cpp)
 target_link_libraries(bench_kernels PRIVATE teamgrasp_precompute teamgrasp_planner teamgrasp_oracles benchmark::benchmark TBB::tbb)
 target_compile_definitions(bench_kernels PRIVATE TEAMGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
