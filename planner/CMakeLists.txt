@@ -12,6 +12,7 @@ add_library(teamgrasp_planner STATIC
   exact.cpp
   portfolio.cpp
   solver.cpp
+  minizinc.cpp
   regrasp_path.cpp
 )
 add_library(teamgrasp::planner ALIAS teamgrasp_planner)

@@ -203,7 +203,8 @@ TEST(Export, MiniZincModelAndData) {
   std::size_t tables = 0;
   for (std::size_t p = model.find("constraint table("); p != std::string::npos; p = model.find("constraint table(", p + 1)) ++tables;
   EXPECT_EQ(tables, 12u);
-  EXPECT_NE(model.find("solve minimize regrasps;"), std::string::npos);
+  EXPECT_NE(model.find("  minimize regrasps;"), std::string::npos);
+  EXPECT_NE(model.find("solve :: seq_search([int_search(keep, input_order, indomain_max)"), std::string::npos) << model;
   EXPECT_NE(data.find("T12 = [|"), std::string::npos);
   EXPECT_NE(data.find("G10 = ["), std::string::npos);
   fs::remove_all(dir);

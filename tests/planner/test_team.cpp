@@ -6,11 +6,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <functional>
 #include <random>
 
 #include "planner/csp.hpp"
+#include "planner/minizinc.hpp"
 #include "planner/solver.hpp"
+#include "testutil.hpp"
 
 using namespace teamgrasp::planner;
 
@@ -425,6 +431,77 @@ TEST(Team, TypesLimitAnOperation) {
   const auto r = plan_exact(Csp::from_spec(spec), PlanOptions{});
   EXPECT_EQ(r.status, PlanStatus::Infeasible);
   EXPECT_NE(r.reason.find("type \"type0\""), std::string::npos) << r.reason;
+}
+
+// The MiniZinc export (planner/minizinc.hpp) solved by Gecode gives the same
+// optimum as plan_exact and the brute-force oracle: on the one-robot-short
+// tree (optimum 1, from the team limit alone) and on random CSPs with teams
+// and types, the infeasible ones included (MiniZinc proves them
+// unsatisfiable). Skipped when minizinc is not installed.
+std::string run_minizinc(const Csp& csp, const std::string& dir) {
+  write_minizinc(csp, dir);
+  const std::string out = dir + "/out.txt";
+  const std::string cmd = "minizinc --solver gecode " + dir + "/teamgrasp.mzn " + dir + "/teamgrasp.dzn > " + out + " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(out);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(Team, MiniZincGecodeOptimumEqualsExact) {
+  if (std::system("command -v minizinc > /dev/null 2>&1") != 0) GTEST_SKIP() << "minizinc is not installed";
+  const std::string dir = teamgrasp::test::make_temp_dir("team-mzn");
+  {
+    Csp::Spec spec;
+    spec.team = {3};
+    spec.ops.resize(3);
+    spec.ops[0].grasps = {{0, 1}, {2, 3}};
+    spec.ops[0].producer = {-1, -1};
+    spec.ops[1].grasps = {{10, 11}, {12}, {13}};
+    spec.ops[1].producer = {-1, -1, -1};
+    spec.ops[2].grasps = {{0, 1, 2}, {10, 11, 12}};
+    spec.ops[2].producer = {0, 1};
+    spec.compatible = [](int, int, std::uint32_t, int, std::uint32_t) { return true; };
+    const Csp csp = Csp::from_spec(spec);
+    const auto text = run_minizinc(csp, dir);
+    const auto got = parse_minizinc_output(text);
+    EXPECT_TRUE(got.optimal) << text;
+    EXPECT_EQ(got.regrasps, 1) << text;
+    EXPECT_EQ(plan_exact(csp, PlanOptions{}).plan.regrasps, 1);
+    // With a fourth robot A's carrier fits: no regrasp.
+    spec.team = {4};
+    const auto four = parse_minizinc_output(run_minizinc(Csp::from_spec(spec), dir));
+    EXPECT_TRUE(four.optimal);
+    EXPECT_EQ(four.regrasps, 0);
+  }
+  int positive = 0, infeasible = 0, typed = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const Instance in = random_instance(seed * 7 + 3, seed % 4 == 0);
+    const Csp csp = to_csp(in);
+    const int optimum = Oracle(in).optimum();
+    PlanOptions opt;
+    opt.seed = seed;
+    opt.time_limit = 10;
+    const auto exact = plan_exact(csp, opt);
+    const auto text = run_minizinc(csp, dir);
+    const auto got = parse_minizinc_output(text);
+    typed += in.team.size() > 1;
+    if (optimum < 0) {
+      ++infeasible;
+      EXPECT_EQ(exact.status, PlanStatus::Infeasible) << "seed " << seed;
+      EXPECT_TRUE(got.unsatisfiable) << "seed " << seed << "\n" << text;
+      continue;
+    }
+    positive += optimum > 0;
+    ASSERT_EQ(exact.status, PlanStatus::Optimal) << "seed " << seed;
+    EXPECT_EQ(exact.plan.regrasps, optimum) << "seed " << seed;
+    EXPECT_TRUE(got.optimal) << "seed " << seed << "\n" << text;
+    EXPECT_EQ(got.regrasps, optimum) << "seed " << seed << "\n" << text;
+  }
+  std::printf("MiniZinc + Gecode on 40 random team CSPs: %d with optimum > 0, %d infeasible, %d with several types\n",
+              positive, infeasible, typed);
+  EXPECT_GT(positive, 5);
+  EXPECT_GT(infeasible, 0);
+  EXPECT_GT(typed, 10);
 }
 
 }  // namespace

@@ -284,15 +284,26 @@ TEST(Export, MiniZincCarriesTheTeam) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(dir + "/teamgrasp.mzn");
   const std::string model((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(model.find("<= team[r]);  % robots at join_B"), std::string::npos);
-  // A's carrier counts at join_B only when A's transfer is kept.
-  EXPECT_NE(model.find("bool2int(t[1] = 1 /\\ Y1[x[1]] = r)"), std::string::npos) << model.substr(0, 2000);
+  // join_B counts its three inputs' types and A's carrier, w[1]: the type of
+  // the source A's transfer keeps (0, counted nowhere, when A is regrasped).
+  EXPECT_NE(model.find("global_cardinality_low_up([y[3], y[4], y[5], w[1]], [r | r in 1..NT], [0 | r in 1..NT], team);  "
+                       "% robots at join_B"),
+            std::string::npos)
+      << model;
+  EXPECT_NE(model.find("constraint w[1] = [0, y[1], y[2]][t[1] + 1];"), std::string::npos) << model;
+  // A transfer is a table over (source value, consumer value, kept).
+  EXPECT_NE(model.find("constraint transfer(x[1], x[6], keep[1], K1);"), std::string::npos) << model;
   if (std::system("command -v minizinc > /dev/null 2>&1") != 0) GTEST_SKIP() << "minizinc is not installed";
   const std::string out = t.dir + "/mzn.out";
   ASSERT_EQ(std::system(("minizinc --solver gecode " + dir + "/teamgrasp.mzn " + dir + "/teamgrasp.dzn > " + out + " 2>&1").c_str()), 0);
   std::ifstream res(out);
   const std::string text((std::istreambuf_iterator<char>(res)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("regrasps=1"), std::string::npos) << text;
+  // The last solution printed before "==========" (the proven optimum).
+  const auto proven = text.find("==========");
+  ASSERT_NE(proven, std::string::npos) << text;
+  const auto last = text.rfind("regrasps=", proven);
+  ASSERT_NE(last, std::string::npos) << text;
+  EXPECT_EQ(text.substr(last, text.find('\n', last) - last), "regrasps=1") << text;
 }
 
 TEST(Chair, SingleTypeOptimumUnchanged) {

@@ -1,0 +1,256 @@
+#include "planner/minizinc.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <type_traits>
+#include <vector>
+
+namespace teamgrasp::planner {
+
+namespace {
+
+// Appends numbers without a stream (the data of a default-resolution cache
+// runs to millions of tuples).
+struct Out {
+  std::string s;
+  Out& operator<<(const std::string& t) {
+    s += t;
+    return *this;
+  }
+  Out& operator<<(const char* t) {
+    s += t;
+    return *this;
+  }
+  Out& operator<<(char c) {
+    s += c;
+    return *this;
+  }
+  template <class I>
+  Out& operator<<(I v)
+    requires std::is_integral_v<I>
+  {
+    char buf[24];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+    return *this;
+  }
+};
+
+// A two- or three-column table literal, [| a, b | c, d |]; an empty one
+// as array2d, so that its index sets stay well formed.
+void table_rows(Out& d, const std::string& name, int cols, const std::vector<std::uint32_t>& flat) {
+  if (flat.empty()) {
+    d << name << " = array2d(1..0, 1.." << cols << ", []);\n";
+    return;
+  }
+  d << name << " = [|";
+  for (std::size_t i = 0; i < flat.size(); ++i) {
+    d << (i == 0 ? " " : i % cols == 0 ? " | " : ", ");
+    d << flat[i];
+  }
+  d << " |];\n";
+}
+
+void write_through_temporary(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f.write(text.data(), static_cast<std::streamsize>(text.size()));
+    f.close();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write " + tmp);
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  }
+}
+
+}  // namespace
+
+MiniZincExport minizinc_export(const Csp& csp) {
+  MiniZincExport ex;
+  Out m, d;
+  const int V = csp.variable_count();
+  const int NT = csp.type_count();
+  const auto& targets = csp.transfer_targets();
+  const int NK = static_cast<int>(targets.size());
+  m << "% teamgrasp CSP exported from a cache (planner/minizinc.hpp describes the model).\n"
+       "% x[v]: the value of variable v, 1..n[v] (cache value index + 1).\n"
+       "% Collision constraints: positive tables of allowed pairs T<k>.\n"
+       "% Transfers: keep[j] = 1 when option j (a source variable of the producing\n"
+       "% operation) keeps its grasp into its consumer variable; the table K<j> of\n"
+       "% (source value, consumer value, keep) holds every pair with keep = 0 and the\n"
+       "% pairs of equal grasp keys with keep = 1. t[k] = the option kept for target k\n"
+       "% (0 = regrasp). Team: per operation and robot type, inputs plus carriers\n"
+       "% within the count (global_cardinality). Minimise the regrasps.\n"
+       "include \"table.mzn\";\ninclude \"global_cardinality_low_up.mzn\";\n";
+  m << "int: V = " << V << ";\narray[1..V] of int: n;\narray[1..V] of var 1..max(n): x;\n";
+  m << "constraint forall(v in 1..V)(x[v] <= n[v]);\n";
+  m << "predicate transfer(var int: a, var int: b, var 0..1: kept, array[int, 1..3] of int: R) = "
+       "table([a, b, kept], R);\n";
+  d << "n = [";
+  for (int v = 0; v < V; ++v) d << (v ? ", " : "") << csp.variable(v).size;
+  d << "];\n";
+  std::vector<std::uint32_t> flat;
+  int table = 0;
+  for (int a = 0; a < V; ++a)
+    for (int b = a + 1; b < V; ++b) {
+      if (!csp.linked(a, b)) continue;
+      ++table;
+      m << "array[int, 1..2] of int: T" << table << ";\nconstraint table([x[" << a + 1 << "], x[" << b + 1 << "]], T"
+        << table << ");  % " << csp.variable(a).name << " x " << csp.variable(b).name << "\n";
+      flat.clear();
+      for (std::uint32_t i = 0; i < csp.variable(a).size; ++i)
+        for (std::uint32_t j = 0; j < csp.variable(b).size; ++j)
+          if (csp.compatible(a, i, b, j)) {
+            flat.push_back(i + 1);
+            flat.push_back(j + 1);
+          }
+      ex.stats.collision_tuples += flat.size() / 2;
+      table_rows(d, "T" + std::to_string(table), 2, flat);
+    }
+  ex.stats.collision_tables = table;
+  for (int v = 0; v < V; ++v) {
+    m << "array[int] of int: G" << v + 1 << ";  % grasp keys of " << csp.variable(v).name << "\n";
+    d << "G" << v + 1 << " = [";
+    for (std::uint32_t i = 0; i < csp.variable(v).size; ++i) d << (i ? "," : "") << csp.variable(v).grasp[i];
+    d << "];\n";
+  }
+  // Transfers: options j = 1..J in target order.
+  std::vector<int> first_option(NK + 1, 0);
+  std::vector<std::vector<TransferConstraint>> options(NK);
+  int max_options = 0;
+  for (int k = 0; k < NK; ++k) {
+    options[k] = csp.transfer_options(targets[k]);
+    first_option[k + 1] = first_option[k] + static_cast<int>(options[k].size());
+    max_options = std::max<int>(max_options, static_cast<int>(options[k].size()));
+  }
+  const int J = first_option[NK];
+  ex.stats.transfer_options = J;
+  m << "int: NK = " << NK << ";  % transfer targets (consumed outputs)\n";
+  m << "array[1..NK] of var 0.." << max_options << ": t;\n";
+  m << "array[1.." << J << "] of var 0..1: keep;\n";
+  for (int k = 0; k < NK; ++k) {
+    const int c = targets[k];
+    const int mk = static_cast<int>(options[k].size());
+    m << "constraint t[" << k + 1 << "] <= " << mk << ";  % into " << csp.variable(c).name << "\n";
+    for (int i = 0; i < mk; ++i) {
+      const int j = first_option[k] + i + 1;
+      const int s = options[k][i].source;
+      m << "constraint keep[" << j << "] = bool2int(t[" << k + 1 << "] = " << i + 1 << ");\n";
+      m << "array[int, 1..3] of int: K" << j << ";\nconstraint transfer(x[" << s + 1 << "], x[" << c + 1 << "], keep[" << j
+        << "], K" << j << ");  % " << csp.variable(s).name << " keeps its grasp into " << csp.variable(c).name << "\n";
+      flat.clear();
+      const auto& vs = csp.variable(s);
+      const auto& vc = csp.variable(c);
+      for (std::uint32_t a = 0; a < vs.size; ++a)
+        for (std::uint32_t b = 0; b < vc.size; ++b) {
+          flat.push_back(a + 1);
+          flat.push_back(b + 1);
+          flat.push_back(0);
+          if (vs.grasp[a] == vc.grasp[b]) {
+            flat.push_back(a + 1);
+            flat.push_back(b + 1);
+            flat.push_back(1);
+          }
+        }
+      ex.stats.transfer_tuples += flat.size() / 3;
+      table_rows(d, "K" + std::to_string(j), 3, flat);
+    }
+  }
+  // The team: the type of every value; at every operation, per type, its
+  // inputs of that type plus the carriers of that type passing through it.
+  m << "% Team: " << NT << " robot type(s); Y<v> = the type (1-based) of each value of variable v.\n";
+  m << "int: NT = " << NT << ";\narray[1..NT] of int: team;\n";
+  d << "team = [";
+  for (int t = 0; t < NT; ++t) d << (t ? ", " : "") << csp.team_type(t).count;
+  d << "];  % ";
+  for (int t = 0; t < NT; ++t) d << (t ? ", " : "") << csp.team_type(t).name;
+  d << "\n";
+  m << "array[1..V] of var 1..NT: y;  % the robot type of x[v]\n";
+  for (int v = 0; v < V; ++v) {
+    m << "array[int] of int: Y" << v + 1 << ";\nconstraint y[" << v + 1 << "] = Y" << v + 1 << "[x[" << v + 1 << "]];\n";
+    d << "Y" << v + 1 << " = [";
+    for (std::uint32_t i = 0; i < csp.variable(v).size; ++i) d << (i ? "," : "") << csp.variable(v).type[i] + 1;
+    d << "];\n";
+  }
+  m << "array[1..NK] of var 0..NT: w;  % the type of the robot that carries target k's input (0: regrasp)\n";
+  for (int k = 0; k < NK; ++k) {
+    m << "constraint w[" << k + 1 << "] = [0";
+    for (const auto& o : options[k]) m << ", y[" << o.source + 1 << "]";
+    m << "][t[" << k + 1 << "] + 1];\n";
+  }
+  std::vector<int> target_index(V, -1);
+  for (int k = 0; k < NK; ++k) target_index[targets[k]] = k;
+  for (int o = 0; o < csp.operation_count(); ++o) {
+    m << "constraint global_cardinality_low_up([";
+    bool first = true;
+    for (int k = 0; k < csp.operation(o).variable_count; ++k) {
+      m << (first ? "" : ", ") << "y[" << csp.operation(o).first_variable + k + 1 << "]";
+      first = false;
+    }
+    for (int c : csp.spanning(o)) {
+      m << (first ? "" : ", ") << "w[" << target_index[c] + 1 << "]";
+      first = false;
+    }
+    m << "], [r | r in 1..NT], [0 | r in 1..NT], team);  % robots at " << csp.operation(o).name << "\n";
+  }
+  m << "var 0..NK: regrasps = NK - sum(keep);\n";
+  m << "solve :: seq_search([int_search(keep, input_order, indomain_max), int_search(x, first_fail, indomain_min)])\n"
+       "  minimize regrasps;\n";
+  m << "output [\"regrasps=\\(regrasps)\\n\", \"x=\\(x)\\n\", \"t=\\(t)\\n\"];\n";
+  ex.model = std::move(m.s);
+  ex.data = std::move(d.s);
+  return ex;
+}
+
+MiniZincStats write_minizinc(const Csp& csp, const std::string& dir) {
+  const auto ex = minizinc_export(csp);
+  const std::string dzn = dir + "/teamgrasp.dzn";
+  write_through_temporary(dzn, ex.data);
+  try {
+    write_through_temporary(dir + "/teamgrasp.mzn", ex.model);
+  } catch (...) {
+    std::remove(dzn.c_str());
+    throw;
+  }
+  return ex.stats;
+}
+
+MiniZincOutcome parse_minizinc_output(const std::string& output) {
+  MiniZincOutcome r;
+  std::size_t pos = 0;
+  int pending = -1;  // regrasps= of the solution being printed
+  while (pos < output.size()) {
+    std::size_t end = output.find('\n', pos);
+    if (end == std::string::npos) end = output.size();
+    std::string line = output.substr(pos, end - pos);
+    pos = end + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.rfind("regrasps=", 0) == 0) {
+      int v = -1;
+      const auto res = std::from_chars(line.data() + 9, line.data() + line.size(), v);
+      pending = res.ec == std::errc() ? v : -1;
+    } else if (line == "----------") {
+      ++r.solutions;
+      r.regrasps = pending;
+    } else if (line == "==========") {
+      r.optimal = r.solutions > 0;
+    } else if (line == "=====UNSATISFIABLE=====") {
+      r.unsatisfiable = true;
+    }
+  }
+  return r;
+}
+
+}  // namespace teamgrasp::planner

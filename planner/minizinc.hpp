@@ -1,0 +1,68 @@
+#pragma once
+/// \file The CSP as a MiniZinc model (teamgrasp.mzn) and its data
+/// (teamgrasp.dzn), for a general solver (Gecode through MiniZinc), and a
+/// reader of the solver's output. Standard library only.
+///
+/// The model, one-based throughout (value i of a variable is cache value i-1):
+///
+///  - x[v] in 1..n[v]: the value of every variable;
+///  - collision constraints: for every pair (a, b) of variables of one
+///    operation, `table([x[a], x[b]], T<k>)` with the allowed pairs (a positive
+///    table: domain consistent in Gecode);
+///  - transfers: for every consumer variable c (k-th target) and every
+///    variable s of its producing operation (option j), a 0/1 flag keep[j]
+///    and `transfer(x[s], x[c], keep[j], K<j>)` = `table([x[s], x[c], keep[j]],
+///    K<j>)` whose tuples are every pair with keep = 0 and the pairs of equal
+///    grasp keys with keep = 1: it removes keep = 1 as soon as no pair of the
+///    domains has equal keys, and prunes both variables to equal keys once
+///    keep = 1. t[k] in 0..m is the option kept (0 = regrasp), keep[j] =
+///    (t[k] = i);
+///  - the team (planner/team.hpp): y[v] = Y<v>[x[v]] the robot type of v's
+///    value; w[k] = the type of the kept source of target k (0 when none);
+///    at every operation o, `global_cardinality` over the types of o's inputs
+///    and the w of the targets carried through o, at most team[r] of type r;
+///  - regrasps = targets - sum(keep), minimised;
+///  - search: the keep flags first, 1 before 0 (transfers before regrasps),
+///    then x by first_fail, indomain_min.
+///
+/// Output lines: `regrasps=N`, `x=[...]`, `t=[...]` per solution; MiniZinc
+/// prints `----------` after each solution and `==========` when the last
+/// one is proven optimal.
+#include <cstdint>
+#include <string>
+
+#include "planner/csp.hpp"
+
+namespace teamgrasp::planner {
+
+struct MiniZincStats {
+  int collision_tables = 0;            ///< linked variable pairs
+  std::uint64_t collision_tuples = 0;  ///< allowed pairs over all collision tables
+  int transfer_options = 0;            ///< keep flags
+  std::uint64_t transfer_tuples = 0;   ///< tuples over all transfer tables
+};
+
+struct MiniZincExport {
+  std::string model;  ///< teamgrasp.mzn
+  std::string data;   ///< teamgrasp.dzn
+  MiniZincStats stats;
+};
+
+/// The model and data of a CSP.
+MiniZincExport minizinc_export(const Csp& csp);
+
+/// Writes DIR/teamgrasp.mzn and DIR/teamgrasp.dzn (each through a temporary
+/// file renamed into place; the data first, removed again when the model
+/// cannot be written). Throws std::runtime_error when a file cannot be written.
+MiniZincStats write_minizinc(const Csp& csp, const std::string& dir);
+
+/// What a MiniZinc run printed.
+struct MiniZincOutcome {
+  int solutions = 0;   ///< `----------` lines
+  int regrasps = -1;   ///< the objective of the LAST solution printed (-1: none)
+  bool optimal = false;       ///< `==========` printed: the last solution is a proven optimum
+  bool unsatisfiable = false; ///< `=====UNSATISFIABLE=====` printed
+};
+MiniZincOutcome parse_minizinc_output(const std::string& output);
+
+}  // namespace teamgrasp::planner
