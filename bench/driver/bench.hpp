@@ -18,6 +18,7 @@ struct BlockArgs {
   std::string out;
   int repetitions = 5;
   std::uint64_t seed = 1;
+  double cap = 60;  ///< csp: seconds per MiniZinc, Gecode and plan_exact run
 };
 struct ScalingArgs {
   std::string out;
@@ -40,7 +41,15 @@ struct RenderArgs {
   std::vector<int> threads{1, 2};
 };
 
+struct HardArgs {
+  std::string out;
+  double cap = 60;         ///< seconds per run of exact, naive and portfolio
+  double anytime_cap = 10; ///< seconds per run of Alg. 1 (anytime: it runs to its cap)
+  int runs = 5;            ///< seeds 1..runs
+};
+
 int run_paper(const PaperArgs& a);
+int run_hard(const HardArgs& a);
 int run_ik(const BlockArgs& a);
 int run_collision(const BlockArgs& a);
 int run_csp(const BlockArgs& a);

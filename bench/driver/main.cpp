@@ -21,7 +21,10 @@ int main(int argc, char** argv) {
   BlockArgs blocks;
   auto* ik = app.add_subcommand("ik", "Our whole-body IK against KDL's LMA on 10,000 reachable poses");
   auto* col = app.add_subcommand("collision", "Our pair test and unary filters against FCL on the chair's configurations");
-  auto* csp = app.add_subcommand("csp", "Our exact optimum against Gecode through MiniZinc on the chair's coarse CSP");
+  auto* csp = app.add_subcommand("csp", "Our exact optimum against MiniZinc + Gecode on the chair's coarse and default "
+                                        "CSPs and the hard instances, with and without loading, process start and flattening");
+  csp->add_option("--cap", blocks.cap, "seconds per MiniZinc, Gecode and plan_exact run")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   auto* pre = app.add_subcommand("precompute", "Grasps/s, IK/s, pair tests/s and totals at 1 and 2 threads");
   for (auto* c : {ik, col, csp, pre}) {
     c->add_option("--repetitions", blocks.repetitions)->capture_default_str();
@@ -48,10 +51,17 @@ int main(int argc, char** argv) {
   rd->add_option("--size", render.size, "picture size WxH")->capture_default_str();
   rd->add_option("--threads", render.threads, "thread counts (the first is the speed-up's base)")
       ->check(CLI::Range(1, 1024))->capture_default_str();
+  HardArgs hard;
+  auto* hd = app.add_subcommand("hard", "Hard synthetic CSPs with known optima > 0 (bench/instances): exact, naive, "
+                                        "Alg. 1, portfolio and the brute-force oracle, the shape of the seed's Table I");
+  hd->add_option("--cap", hard.cap, "seconds per run of exact, naive and portfolio")->check(CLI::PositiveNumber)->capture_default_str();
+  hd->add_option("--anytime-cap", hard.anytime_cap, "seconds per run of Alg. 1 (it runs to its cap)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  hd->add_option("--runs", hard.runs, "runs (seeds 1..runs)")->check(CLI::Range(1, 1000))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out);
-    paper.out = blocks.out = scaling.out = regrasp.out = render.out = out;
+    paper.out = blocks.out = scaling.out = regrasp.out = render.out = hard.out = out;
     scaling.trees = !chains_only;
     scaling.chains = !trees_only;
     if (app.got_subcommand("paper")) return run_paper(paper);
@@ -62,6 +72,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("scaling")) return run_scaling(scaling);
     if (app.got_subcommand("regrasp")) return run_regrasp(regrasp);
     if (app.got_subcommand("render")) return run_render(render);
+    if (app.got_subcommand("hard")) return run_hard(hard);
   } catch (const std::exception& e) {
     std::cerr << "teamgrasp-bench: error: " << e.what() << "\n";
     return 3;

@@ -84,7 +84,9 @@ TEST(HardInstances, EveryAlgorithmAgreesWithTheOracle) {
     opt.local.restarts = 1;
     const auto exact = planner::plan_exact(csp, opt);
     const auto naive = planner::plan_naive(csp, opt);
-    const auto any = planner::plan_anytime(csp, opt);
+    planner::PlanOptions quick = opt;  // Alg. 1 runs to its limit once its sets are tried
+    quick.time_limit = 0.1;
+    const auto any = planner::plan_anytime(csp, quick);
     const auto port = planner::plan_portfolio(csp, opt);
     const auto all = planner::plan_all_regrasps(csp, opt);
     ASSERT_EQ(exact.status, planner::PlanStatus::Optimal) << in.name << ": " << exact.reason;
