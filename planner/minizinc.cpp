@@ -75,6 +75,12 @@ void write_through_temporary(const std::string& path, const std::string& text) {
   }
 }
 
+std::vector<std::uint32_t> distinct(std::vector<std::uint32_t> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
 }  // namespace
 
 MiniZincExport minizinc_export(const Csp& csp) {
@@ -88,16 +94,17 @@ MiniZincExport minizinc_export(const Csp& csp) {
        "% x[v]: the value of variable v, 1..n[v] (cache value index + 1).\n"
        "% Collision constraints: positive tables of allowed pairs T<k>.\n"
        "% Transfers: keep[j] = 1 when option j (a source variable of the producing\n"
-       "% operation) keeps its grasp into its consumer variable; the table K<j> of\n"
-       "% (source value, consumer value, keep) holds every pair with keep = 0 and the\n"
-       "% pairs of equal grasp keys with keep = 1. t[k] = the option kept for target k\n"
+       "% operation) keeps its grasp into its consumer variable; g[v] = the grasp key\n"
+       "% of x[v] (element G<v>); the table K<j> of (source key, consumer key, keep)\n"
+       "% holds every pair with keep = 0 and the shared keys with keep = 1.\n"
+       "% t[k] = the option kept for target k\n"
        "% (0 = regrasp). Team: per operation and robot type, inputs plus carriers\n"
        "% within the count (global_cardinality). Minimise the regrasps.\n"
        "include \"table.mzn\";\ninclude \"global_cardinality_low_up.mzn\";\n";
   m << "int: V = " << V << ";\narray[1..V] of int: n;\narray[1..V] of var 1..max(n): x;\n";
   m << "constraint forall(v in 1..V)(x[v] <= n[v]);\n";
-  m << "predicate transfer(var int: a, var int: b, var 0..1: kept, array[int, 1..3] of int: R) = "
-       "table([a, b, kept], R);\n";
+  m << "predicate transfer(var int: ga, var int: gb, var 0..1: kept, array[int, 1..3] of int: R) = "
+       "table([ga, gb, kept], R);\n";
   d << "n = [";
   for (int v = 0; v < V; ++v) d << (v ? ", " : "") << csp.variable(v).size;
   d << "];\n";
@@ -120,10 +127,24 @@ MiniZincExport minizinc_export(const Csp& csp) {
       table_rows(d, "T" + std::to_string(table), 2, flat);
     }
   ex.stats.collision_tables = table;
+  // Grasp keys renumbered 1..NG in ascending order (cache keys are 32-bit
+  // unsigned, MiniZinc's integers signed).
+  std::vector<std::uint32_t> all_keys;
+  for (int v = 0; v < V; ++v) all_keys.insert(all_keys.end(), csp.variable(v).grasp, csp.variable(v).grasp + csp.variable(v).size);
+  all_keys = distinct(all_keys);
+  std::vector<std::vector<std::uint32_t>> key_of(V);
+  m << "int: NG = " << all_keys.size() << ";  % distinct grasp keys\n";
+  m << "array[1..V] of var 1..max(1, NG): g;  % the grasp key (index) of x[v]\n";
   for (int v = 0; v < V; ++v) {
-    m << "array[int] of int: G" << v + 1 << ";  % grasp keys of " << csp.variable(v).name << "\n";
+    m << "array[int] of int: G" << v + 1 << ";  % grasp key index of each value of " << csp.variable(v).name << "\n";
+    m << "constraint g[" << v + 1 << "] = G" << v + 1 << "[x[" << v + 1 << "]];\n";
     d << "G" << v + 1 << " = [";
-    for (std::uint32_t i = 0; i < csp.variable(v).size; ++i) d << (i ? "," : "") << csp.variable(v).grasp[i];
+    for (std::uint32_t i = 0; i < csp.variable(v).size; ++i) {
+      const auto id = static_cast<std::uint32_t>(
+          std::lower_bound(all_keys.begin(), all_keys.end(), csp.variable(v).grasp[i]) - all_keys.begin() + 1);
+      key_of[v].push_back(id);
+      d << (i ? "," : "") << id;
+    }
     d << "];\n";
   }
   // Transfers: options j = 1..J in target order.
@@ -148,19 +169,23 @@ MiniZincExport minizinc_export(const Csp& csp) {
       const int j = first_option[k] + i + 1;
       const int s = options[k][i].source;
       m << "constraint keep[" << j << "] = bool2int(t[" << k + 1 << "] = " << i + 1 << ");\n";
-      m << "array[int, 1..3] of int: K" << j << ";\nconstraint transfer(x[" << s + 1 << "], x[" << c + 1 << "], keep[" << j
+      m << "array[int, 1..3] of int: K" << j << ";\nconstraint transfer(g[" << s + 1 << "], g[" << c + 1 << "], keep[" << j
         << "], K" << j << ");  % " << csp.variable(s).name << " keeps its grasp into " << csp.variable(c).name << "\n";
+      // Over grasp keys (g = the key index of x's value): every pair of keys
+      // with keep = 0, each key the two variables share with keep = 1. With
+      // the element constraints of g this prunes as the same table over the
+      // values would (the constraints form a tree), at keys x keys tuples
+      // instead of values x values.
       flat.clear();
-      const auto& vs = csp.variable(s);
-      const auto& vc = csp.variable(c);
-      for (std::uint32_t a = 0; a < vs.size; ++a)
-        for (std::uint32_t b = 0; b < vc.size; ++b) {
-          flat.push_back(a + 1);
-          flat.push_back(b + 1);
+      const auto ks = distinct(key_of[s]), kc = distinct(key_of[c]);
+      for (std::uint32_t a : ks)
+        for (std::uint32_t b : kc) {
+          flat.push_back(a);
+          flat.push_back(b);
           flat.push_back(0);
-          if (vs.grasp[a] == vc.grasp[b]) {
-            flat.push_back(a + 1);
-            flat.push_back(b + 1);
+          if (a == b) {
+            flat.push_back(a);
+            flat.push_back(b);
             flat.push_back(1);
           }
         }

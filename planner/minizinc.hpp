@@ -9,14 +9,18 @@
 ///  - collision constraints: for every pair (a, b) of variables of one
 ///    operation, `table([x[a], x[b]], T<k>)` with the allowed pairs (a positive
 ///    table: domain consistent in Gecode);
+///  - grasp keys: g[v] = G<v>[x[v]], the key of v's value (keys renumbered
+///    1..NG in ascending order; element constraints, domain consistent);
 ///  - transfers: for every consumer variable c (k-th target) and every
 ///    variable s of its producing operation (option j), a 0/1 flag keep[j]
-///    and `transfer(x[s], x[c], keep[j], K<j>)` = `table([x[s], x[c], keep[j]],
-///    K<j>)` whose tuples are every pair with keep = 0 and the pairs of equal
-///    grasp keys with keep = 1: it removes keep = 1 as soon as no pair of the
-///    domains has equal keys, and prunes both variables to equal keys once
-///    keep = 1. t[k] in 0..m is the option kept (0 = regrasp), keep[j] =
-///    (t[k] = i);
+///    and `transfer(g[s], g[c], keep[j], K<j>)` = `table([g[s], g[c],
+///    keep[j]], K<j>)` whose tuples are every pair of keys with keep = 0 and
+///    the keys s and c share with keep = 1: it removes keep = 1 as soon as
+///    the two domains share no key, and prunes both to shared keys (hence
+///    values) once keep = 1 (x - g - table - g - x is a tree: the same
+///    pruning as a table over the values, at keys x keys tuples instead of
+///    values x values). t[k] in 0..m is the option kept (0 = regrasp),
+///    keep[j] = (t[k] = i);
 ///  - the team (planner/team.hpp): y[v] = Y<v>[x[v]] the robot type of v's
 ///    value; w[k] = the type of the kept source of target k (0 when none);
 ///    at every operation o, `global_cardinality` over the types of o's inputs
