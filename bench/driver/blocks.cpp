@@ -5,7 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <kdl/chainiksolverpos_lma.hpp>
+#include <fcl/config.h>
 #include <random>
 #include <regex>
 
@@ -38,76 +38,206 @@ const formats::Problem& chair() {
 
 }  // namespace
 
+namespace {
+
+// The real-style youBot of tests/data/realstyle (tilted joint axes, meshes,
+// package:// URIs), loaded as tests/precompute/test_kinematics.cpp loads it.
+formats::RobotModel realstyle_robot() {
+  formats::RobotSpec s;
+  s.problem_file = "bench";
+  s.urdf_path = TEAMGRASP_SOURCE_DIR "/tests/data/realstyle/youbot_description/urdf/youbot.urdf";
+  s.base_link = "base_footprint";
+  s.arm_root = "arm_link_0";
+  s.arm_tip = "gripper_palm_link";
+  s.tool_frame = formats::pose_from_xyzrpy({0.01, -0.02, 0.08, 0.1, 0.2, 0.3});
+  s.package_path = {TEAMGRASP_SOURCE_DIR "/tests/data/realstyle"};
+  return formats::load_robot(s);
+}
+
+double median_of(std::vector<double> v) { return summarize(std::move(v)).median; }
+double mean_of(const std::vector<double>& v) { return summarize(v).mean; }
+
+// One side's results over the repetitions: per repetition the success rate
+// and the mean and median time per solve (over the poses).
+struct IkSide {
+  std::string name, config;
+  std::vector<double> rate, mean_us, median_us, seeds;
+  void add(const std::vector<double>& us, std::size_t ok, double mean_seeds = 0) {
+    rate.push_back(static_cast<double>(ok) / us.size());
+    mean_us.push_back(mean_of(us));
+    median_us.push_back(median_of(us));
+    seeds.push_back(mean_seeds);
+  }
+  nlohmann::json json() const {
+    nlohmann::json j{{"configuration", config},
+                     {"success_rate", to_json(summarize(rate))},
+                     {"mean_us_per_solve", to_json(summarize(mean_us))},
+                     {"median_us_per_solve", to_json(summarize(median_us))}};
+    if (summarize(seeds).max > 0) j["mean_lma_solves_per_pose"] = to_json(summarize(seeds));
+    return j;
+  }
+  void print() const {
+    const Summary r = summarize(rate);
+    std::printf("  %-44s %7.3f %% (%.3f..%.3f)  mean %s  median %s", name.c_str(), 100 * r.median, 100 * r.min,
+                100 * r.max, show(summarize(mean_us), "us").c_str(), show(summarize(median_us), "us").c_str());
+    if (summarize(seeds).max > 0) std::printf("  LMA solves/pose %.2f", summarize(seeds).median);
+    std::printf("\n");
+  }
+};
+
+}  // namespace
+
 int run_ik(const BlockArgs& a) {
-  const auto& pb = chair();
-  const precompute::WholeBodyIk ik(pb.robot);
-  const KDL::Chain chain = oracles::kdl_chain_with_tool(pb.robot);
-  Eigen::Matrix<double, 6, 1> L;
-  L << 1, 1, 1, 0.1, 0.1, 0.1;
-  KDL::ChainIkSolverPos_LMA lma(chain, L, 1e-5, 500, 1e-15);
   const int N = 10000;
-  std::mt19937_64 rng(a.seed);
-  std::vector<Pose> poses;
-  for (int i = 0; i < N; ++i) {
-    precompute::ArmConfig q{};
-    for (int k = 0; k < pb.robot.dof(); ++k) {
-      const auto& j = pb.robot.joints[pb.robot.arm_joints[k]];
-      q[k] = std::uniform_real_distribution<>(j.lower, j.upper)(rng);
-    }
-    poses.push_back(ik.fk().tool_in_base(q.data()));
-  }
-  auto ok = [&](const Pose& t, const double* q) {
-    double pe, re;
-    precompute::WholeBodyIk::pose_error(t, ik.fk().tool_in_base(q), pe, re);
-    return pe <= 1e-4 && re <= 1e-3 && pb.robot.within_limits(q, 1e-12);
+  const double trac_budget = 5e-3;  // TRAC-IK's default time budget per pose
+  struct Model {
+    std::string name, source;
+    formats::RobotModel robot;
   };
-  std::vector<double> ours_us, kdl_us;
-  int ours_ok = 0, kdl_ok = 0, kdl_reach = 0;
-  for (int rep = 0; rep < a.repetitions; ++rep) {
-    ours_ok = kdl_ok = kdl_reach = 0;
-    auto t0 = Clock::now();
-    std::vector<precompute::ArmConfig> sols;
+  std::vector<Model> models;
+  models.push_back({"youbot", "examples/robots/youbot/youbot.urdf, as examples/chair/problem.json loads it (tool 0 0 0.08)",
+                    chair().robot});
+  models.push_back({"realstyle",
+                    "tests/data/realstyle/youbot_description/urdf/youbot.urdf, as test_kinematics loads it "
+                    "(tool 0.01 -0.02 0.08 rpy 0.1 0.2 0.3)",
+                    realstyle_robot()});
+  std::printf("IK, TRAC-IK's evaluation protocol: %d targets per model = KDL FK of uniform random joint values within "
+              "the limits; success = KDL FK (ChainFkSolverPos_recursive) within 1e-4 m and 1e-3 rad of the target and "
+              "every joint within its limits; each pose timed alone; %d repetitions, medians (min..max) over the "
+              "repetitions of each repetition's rate, mean and median over the poses\n",
+              N, a.repetitions);
+  std::printf("  KDL side: %s\n", oracles::KdlRestartIk::describe().c_str());
+  nlohmann::json out{{"bench", "ik"}, {"context", context()}, {"seed", a.seed}, {"poses", N},
+                     {"protocol", "TRAC-IK: targets from FK of uniform random joints within limits; success = within "
+                                  "1e-4 m / 1e-3 rad by KDL FK and within limits; per-pose time budget"},
+                     {"kdl_configuration", oracles::KdlRestartIk::describe()}};
+  for (auto& m : models) {
+    const auto& robot = m.robot;
+    const precompute::WholeBodyIk ik(robot);
+    oracles::KdlRestartIk kdl(robot);
+    oracles::KdlFk kfk(oracles::kdl_chain_with_tool(robot));
+    std::mt19937_64 rng(a.seed);
+    std::vector<Pose> poses;
     for (int i = 0; i < N; ++i) {
-      sols.clear();
-      ik.solve_arm(poses[i], sols, i);
-      bool good = false;
-      for (const auto& s : sols) good = good || ok(poses[i], s.data());
-      ours_ok += good;
-    }
-    ours_us.push_back(1e6 * secs(t0) / N);
-    t0 = Clock::now();
-    for (int i = 0; i < N; ++i) {
-      KDL::JntArray q0(5), qk(5);
-      KDL::Frame F;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) F.M(r, c) = poses[i].linear()(r, c);
-      F.p = KDL::Vector(poses[i].translation().x(), poses[i].translation().y(), poses[i].translation().z());
-      if (lma.CartToJnt(q0, F, qk) >= 0) {
-        double q[5];
-        for (int k = 0; k < 5; ++k) q[k] = qk(k);
-        kdl_ok += ok(poses[i], q);
-        double pe, re;
-        precompute::WholeBodyIk::pose_error(poses[i], ik.fk().tool_in_base(q), pe, re);
-        kdl_reach += pe <= 1e-4 && re <= 1e-3;
+      precompute::ArmConfig q{};
+      for (int k = 0; k < robot.dof(); ++k) {
+        const auto& j = robot.joints[robot.arm_joints[k]];
+        q[k] = std::uniform_real_distribution<>(j.lower, j.upper)(rng);
       }
+      poses.push_back(kfk(q.data()));
     }
-    kdl_us.push_back(1e6 * secs(t0) / N);
+    const auto& o = ik.options();
+    char ours_cfg[400];
+    std::snprintf(ours_cfg, sizeof ours_cfg,
+                  "WholeBodyIk::solve_arm: %s, every solution polished by Ceres (joint limits as bounds, %d "
+                  "iterations, DENSE_QR), tolerances %g m / %g rad, no time budget",
+                  ik.analytic() ? "every analytic branch (up to 4)"
+                                : (std::to_string(o.sampled_seeds) + " seeds uniform within the limits").c_str(),
+                  o.max_iterations, o.position_tolerance, o.rotation_tolerance);
+    IkSide ours{"ours", ours_cfg}, ours5{"ours, success within 5 ms", std::string(ours_cfg) + "; counted only when done within 5 ms"};
+    IkSide same{"KDL LMA restarts within ours' median time", "restarts until valid or ours' median time per solve of "
+                                                              "the same repetition has passed (at least one solve)"};
+    IkSide trac{"KDL LMA restarts within 5 ms (TRAC-IK)", "restarts until valid or 5 ms have passed"};
+    IkSide eight{"KDL LMA up to 8 seeds", "up to 8 solves (zero, then 7 random), no time budget"};
+    IkSide one{"KDL LMA 1 seed (zero)", "one solve from the zero configuration"};
+    std::vector<double> budgets;
+    std::size_t ours_solutions = 0, ours_invalid = 0;
+    for (int rep = 0; rep < a.repetitions; ++rep) {
+      std::vector<double> us(N), us_k(N);
+      std::size_t ok = 0, ok5 = 0;
+      std::vector<precompute::ArmConfig> sols;
+      ours_solutions = ours_invalid = 0;
+      for (int i = 0; i < N; ++i) {
+        sols.clear();
+        const auto t0 = Clock::now();
+        ik.solve_arm(poses[i], sols, static_cast<std::uint64_t>(i));
+        us[i] = 1e6 * secs(t0);
+        bool good = false;
+        for (const auto& s : sols) {
+          const bool v = kdl.valid(poses[i], s.data());
+          good = good || v;
+          ours_invalid += !v;
+        }
+        ours_solutions += sols.size();
+        ok += good;
+        ok5 += good && us[i] <= 1e6 * trac_budget;
+      }
+      ours.add(us, ok);
+      ours5.add(us, ok5);
+      const double budget = 1e-6 * median_of(us);
+      budgets.push_back(1e6 * budget);
+      auto run_kdl = [&](IkSide& side, int max_seeds, double budget_s) {
+        std::size_t good = 0, seeds = 0;
+        for (int i = 0; i < N; ++i) {
+          const auto t0 = Clock::now();
+          const auto r = kdl.solve(poses[i], max_seeds, budget_s, a.seed * 1000003u + static_cast<std::uint64_t>(i));
+          us_k[i] = 1e6 * secs(t0);
+          good += r.success;
+          seeds += r.seeds;
+        }
+        side.add(us_k, good, static_cast<double>(seeds) / N);
+      };
+      run_kdl(same, 0, budget);
+      run_kdl(trac, 0, trac_budget);
+      run_kdl(eight, 8, 0);
+      run_kdl(one, 1, 0);
+    }
+    std::printf("model %s: %s; %d joints; %s\n", m.name.c_str(), m.source.c_str(), robot.dof(),
+                ik.analytic() ? "analytic class" : "not of the analytic class (sampled seeds)");
+    std::printf("  ours: %s\n", ours_cfg);
+    std::printf("  %-44s %-27s  %-36s  %s\n", "", "success % (min..max)", "time per solve", "");
+    for (const IkSide* s : {&ours, &ours5, &same, &trac, &eight, &one}) s->print();
+    const double so = summarize(ours.mean_us).median;
+    std::printf("  budget = ours' median time per solve: %s; ours returned %zu solutions, %zu of them not valid by KDL FK\n",
+                show(summarize(budgets), "us").c_str(), ours_solutions, ours_invalid);
+    std::printf("  ratios of mean time per solve, KDL / ours (medians): same budget %.2f, 5 ms %.2f, 8 seeds %.2f, 1 seed %.2f\n",
+                summarize(same.mean_us).median / so, summarize(trac.mean_us).median / so,
+                summarize(eight.mean_us).median / so, summarize(one.mean_us).median / so);
+    out["models"][m.name] = {{"source", m.source},
+                             {"dof", robot.dof()},
+                             {"analytic", ik.analytic()},
+                             {"budget_us_same", to_json(summarize(budgets))},
+                             {"ours_solutions", ours_solutions},
+                             {"ours_solutions_invalid_by_kdl_fk", ours_invalid},
+                             {"ours", ours.json()},
+                             {"ours_within_5ms", ours5.json()},
+                             {"kdl_lma_same_budget", same.json()},
+                             {"kdl_lma_5ms", trac.json()},
+                             {"kdl_lma_8_seeds", eight.json()},
+                             {"kdl_lma_1_seed", one.json()},
+                             {"ratio_mean_time_kdl_same_budget_over_ours", summarize(same.mean_us).median / so},
+                             {"ratio_mean_time_kdl_8_seeds_over_ours", summarize(eight.mean_us).median / so}};
   }
-  const Summary so = summarize(ours_us), sk = summarize(kdl_us);
-  std::printf("IK on %d reachable poses (FK of random valid configurations), %d repetitions\n", N, a.repetitions);
-  std::printf("  ours (analytic + Ceres): %.2f %% success, %s per solve\n", 100.0 * ours_ok / N, show(so, "us").c_str());
-  std::printf("  KDL LMA from zero:       %.2f %% success within the joint limits (%.2f %% reach the pose ignoring them), %s per solve\n",
-              100.0 * kdl_ok / N, 100.0 * kdl_reach / N, show(sk, "us").c_str());
-  std::printf("  ratio KDL / ours time per solve (medians): %.2f\n", sk.median / so.median);
-  write_json(a.out + "/ik.json", {{"bench", "ik"}, {"context", context()}, {"seed", a.seed}, {"poses", N},
-                                  {"ours", {{"success_rate", 1.0 * ours_ok / N}, {"us_per_solve", to_json(so)}}},
-                                  {"kdl_lma", {{"success_rate", 1.0 * kdl_ok / N}, {"reach_rate_ignoring_limits", 1.0 * kdl_reach / N},
-                                               {"us_per_solve", to_json(sk)}}},
-                                  {"ratio_time_kdl_over_ours", sk.median / so.median}});
+  write_json(a.out + "/ik.json", out);
   return 0;
 }
 
 namespace {
+
+// Verdicts of two sides on the same items: how often each says "colliding",
+// and the disagreements in each direction.
+struct Agreement {
+  std::size_t items = 0, ours = 0, theirs = 0;
+  std::size_t unsafe = 0;        ///< ours free, the reference colliding
+  std::size_t conservative = 0;  ///< ours colliding, the reference free
+  void add(bool o, bool t) {
+    ++items;
+    ours += o;
+    theirs += t;
+    unsafe += !o && t;
+    conservative += o && !t;
+  }
+  nlohmann::json json() const {
+    return {{"items", items}, {"ours_colliding", ours}, {"fcl_colliding", theirs},
+            {"unsafe_ours_free_fcl_colliding", unsafe}, {"conservative_ours_colliding_fcl_free", conservative}};
+  }
+  std::string text() const {
+    char b[200];
+    std::snprintf(b, sizeof b, "colliding ours %zu, FCL %zu; ours free & FCL colliding %zu, ours colliding & FCL free %zu",
+                  ours, theirs, unsafe, conservative);
+    return b;
+  }
+};
 
 }  // namespace
 
@@ -139,35 +269,47 @@ int run_collision(const BlockArgs& a) {
   const auto A = values_of(va), B = values_of(vb);
   const auto shapes = precompute::make_robot_shapes(pb.robot);
   const auto ga = precompute::make_value_geometry(pb.robot, shapes, A, 0), gb = precompute::make_value_geometry(pb.robot, shapes, B, 0);
-  std::vector<oracles::FclRobot> fa, fb;
-  for (std::size_t i = 0; i < A.size(); ++i)
-    fa.push_back(oracles::fcl_robot(pb.robot, precompute::link_poses(pb.robot, A.x[i], A.y[i], A.yaw[i], &A.joints[5 * i], A.opening[i])));
-  for (std::size_t i = 0; i < B.size(); ++i)
-    fb.push_back(oracles::fcl_robot(pb.robot, precompute::link_poses(pb.robot, B.x[i], B.y[i], B.yaw[i], &B.joints[5 * i], B.opening[i])));
+  // FCL: every value's objects made once, outside the timed loops (as ours
+  // are made once by make_value_geometry), one dynamic AABB tree per value;
+  // geometry shared by every value.
+  using oracles::FclShapes;
+  const FclShapes kinds[2] = {FclShapes::OurBoxes, FclShapes::TrueShapes};
+  std::vector<oracles::FclRobot> fa[2], fb[2];
+  for (int k = 0; k < 2; ++k) {
+    const auto geo = oracles::fcl_robot_geometry(pb.robot, shapes, kinds[k]);
+    for (std::size_t i = 0; i < A.size(); ++i)
+      fa[k].push_back(oracles::fcl_robot(geo, precompute::link_poses(pb.robot, A.x[i], A.y[i], A.yaw[i], &A.joints[5 * i], A.opening[i])));
+    for (std::size_t i = 0; i < B.size(); ++i)
+      fb[k].push_back(oracles::fcl_robot(geo, precompute::link_poses(pb.robot, B.x[i], B.y[i], B.yaw[i], &B.joints[5 * i], B.opening[i])));
+  }
   std::mt19937_64 rng(a.seed);
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   for (int k = 0; k < 100000; ++k) pairs.emplace_back(rng() % A.size(), rng() % B.size());
-  std::vector<double> ours_rate, fcl_rate;
-  std::size_t ours_hits = 0, fcl_hits = 0, disagree = 0;
+  std::vector<double> ours_rate, fcl_rate[2];
+  Agreement pair_agree[2];
   for (int rep = 0; rep < a.repetitions; ++rep) {
-    ours_hits = fcl_hits = 0;
     auto t0 = Clock::now();
     std::vector<char> mine(pairs.size());
-    for (std::size_t k = 0; k < pairs.size(); ++k) ours_hits += mine[k] = precompute::values_collide(ga, pairs[k].first, gb, pairs[k].second);
+    for (std::size_t k = 0; k < pairs.size(); ++k) mine[k] = precompute::values_collide(ga, pairs[k].first, gb, pairs[k].second);
     ours_rate.push_back(pairs.size() / secs(t0));
-    t0 = Clock::now();
-    std::vector<char> theirs(pairs.size());
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      fcl_hits += theirs[k] = fa[pairs[k].first].collides(fb[pairs[k].second]);
+    for (int s = 0; s < 2; ++s) {
+      t0 = Clock::now();
+      std::vector<char> theirs(pairs.size());
+      for (std::size_t k = 0; k < pairs.size(); ++k) theirs[k] = fa[s][pairs[k].first].collides(fb[s][pairs[k].second]);
+      fcl_rate[s].push_back(pairs.size() / secs(t0));
+      pair_agree[s] = {};
+      for (std::size_t k = 0; k < pairs.size(); ++k) pair_agree[s].add(mine[k], theirs[k]);
     }
-    fcl_rate.push_back(pairs.size() / secs(t0));
-    disagree = 0;
-    for (std::size_t k = 0; k < pairs.size(); ++k) disagree += mine[k] != theirs[k];
   }
   // Unary filters on random configurations around the operations.
   std::vector<std::unique_ptr<precompute::PartsScene>> scenes;
   for (std::size_t o = 0; o < pb.operations.size(); ++o) scenes.push_back(std::make_unique<precompute::PartsScene>(pb, o));
-  const precompute::EnvironmentMap env(pb, 0.02, {-3, -3}, {6, 3});
+  const double env_res = 0.02, pad = 1e-3;
+  const Eigen::Vector2d lo(-3, -3), hi(6, 3);
+  const precompute::EnvironmentMap env(pb, env_res, lo, hi);
+  oracles::FclUnary fu0(pb, shapes, FclShapes::OurBoxes, pad, env_res, lo, hi);
+  oracles::FclUnary fu1(pb, shapes, FclShapes::TrueShapes, pad, env_res, lo, hi);
+  oracles::FclUnary* fu[2] = {&fu0, &fu1};
   struct Config {
     int op, grasped;
     double x, y, yaw, q[5], opening;
@@ -191,56 +333,93 @@ int run_collision(const BlockArgs& a) {
     c.opening = pb.robot.opening_min + (pb.robot.opening_max - pb.robot.opening_min) * U(rng);
     cfgs.push_back(c);
   }
-  const formats::Shape floor = formats::Shape::box({20, 20, 1}, formats::pose_from_xyzrpy({0, 0, -0.5, 0, 0, 0}));
-  const auto floor_obj = oracles::fcl_object(floor, Pose::Identity());
-  std::vector<double> ours_unary, fcl_unary;
+  std::vector<double> ours_unary, fcl_unary[2];
+  std::size_t ours_free = 0, fcl_free[2] = {0, 0};
   for (int rep = 0; rep < a.repetitions; ++rep) {
     auto t0 = Clock::now();
     std::size_t free = 0;
     std::vector<precompute::Obb> placed;
     for (const auto& c : cfgs) {
       shapes.place(precompute::link_poses(pb.robot, c.x, c.y, c.yaw, c.q, c.opening), placed);
-      free += !shapes.self_collides(placed) && !scenes[c.op]->collides(shapes, placed, c.grasped, 1e-3) &&
+      free += !shapes.self_collides(placed) && !scenes[c.op]->collides(shapes, placed, c.grasped, pad) &&
               !env.collides(shapes, placed);
     }
     ours_unary.push_back(cfgs.size() / secs(t0));
-    t0 = Clock::now();
-    std::size_t free2 = 0;
+    ours_free = free;
+    for (int s = 0; s < 2; ++s) {
+      t0 = Clock::now();
+      std::size_t f = 0;
+      for (const auto& c : cfgs)
+        f += !fu[s]->collides(c.op, c.grasped, precompute::link_poses(pb.robot, c.x, c.y, c.yaw, c.q, c.opening)).any();
+      fcl_unary[s].push_back(cfgs.size() / secs(t0));
+      fcl_free[s] = f;
+    }
+  }
+  // Untimed: every filter on both sides, compared filter by filter.
+  Agreement un[2], un_self[2], un_parts[2], un_floor[2];
+  {
+    std::vector<precompute::Obb> placed;
     for (const auto& c : cfgs) {
       const auto T = precompute::link_poses(pb.robot, c.x, c.y, c.yaw, c.q, c.opening);
-      std::vector<std::unique_ptr<fcl::CollisionObjectd>> objs;
-      std::vector<const formats::Shape*> sh;
-      for (std::size_t l = 0; l < pb.robot.links.size(); ++l)
-        for (const auto& s : pb.robot.links[l].collisions) {
-          objs.push_back(oracles::fcl_object(s, T[l]));
-          sh.push_back(&s);
-        }
-      auto hit = [](const fcl::CollisionObjectd& x, const fcl::CollisionObjectd& y) { return oracles::fcl_collide(x, y); };
-      bool col = false;
-      for (const auto& [p, q] : shapes.self_pairs) col = col || hit(*objs[p], *objs[q]);
-      for (const auto& pp : pb.output_parts(c.op))
-        for (const auto& s : pb.parts[pp.part].shapes) {
-          if (col) break;
-          const auto po = oracles::fcl_object(s, pb.operations[c.op].pose * pp.pose);
-          for (std::size_t k = 0; k < objs.size() && !col; ++k) col = hit(*objs[k], *po);
-        }
-      for (std::size_t k = 0; k < objs.size() && !col; ++k) col = !shapes.on_base[k] && hit(*objs[k], *floor_obj);
-      free2 += !col;
+      shapes.place(T, placed);
+      const bool os = shapes.self_collides(placed), op = scenes[c.op]->collides(shapes, placed, c.grasped, pad),
+                 of = env.collides(shapes, placed);
+      for (int s = 0; s < 2; ++s) {
+        const auto v = fu[s]->collides(c.op, c.grasped, T, true);
+        un[s].add(os || op || of, v.any());
+        un_self[s].add(os, v.self);
+        un_parts[s].add(op, v.parts);
+        un_floor[s].add(of, v.floor);
+      }
     }
-    fcl_unary.push_back(cfgs.size() / secs(t0));
   }
-  const Summary so = summarize(ours_rate), sf = summarize(fcl_rate), uo = summarize(ours_unary), uf = summarize(fcl_unary);
-  std::printf("robot-robot pair tests, 100000 random pairs of the chair's A2 x right_side values, %d repetitions\n", a.repetitions);
-  std::printf("  ours: %s, FCL (dynamic AABB tree + narrow phase): %s; ratio %.1f; colliding: ours %zu, FCL %zu, differ %zu\n",
-              show(so, "pairs/s").c_str(), show(sf, "pairs/s").c_str(), so.median / sf.median, ours_hits, fcl_hits, disagree);
-  std::printf("unary filters (self, parts, floor), 5000 random configurations\n");
-  std::printf("  ours: %s, FCL: %s; ratio %.1f\n", show(uo, "configs/s").c_str(), show(uf, "configs/s").c_str(),
-              uo.median / uf.median);
-  write_json(a.out + "/collision.json",
-             {{"bench", "collision"}, {"context", context()}, {"seed", a.seed}, {"cache", cache},
-              {"pairs", {{"ours_per_s", to_json(so)}, {"fcl_per_s", to_json(sf)}, {"ratio", so.median / sf.median},
-                         {"ours_colliding", ours_hits}, {"fcl_colliding", fcl_hits}, {"disagreements", disagree}}},
-              {"unary", {{"ours_per_s", to_json(uo)}, {"fcl_per_s", to_json(uf)}, {"ratio", uo.median / uf.median}}}});
+  const Summary so = summarize(ours_rate), uo = summarize(ours_unary);
+  std::printf("collision, ours against FCL %s: FCL's objects made once outside the timed loops (per value for the pair "
+              "tests; moved by setTransform + computeAABB for the unary filters), DynamicAABBTreeCollisionManager as the "
+              "broad phase, default CollisionRequest (first contact, libccd GJK for primitives without a special case)\n",
+              FCL_VERSION);
+  std::printf("robot-robot pair tests: 100000 random pairs of the chair's A2 x right_side values (default cache), every "
+              "shape of one robot against every shape of the other, fingers included; %d repetitions\n",
+              a.repetitions);
+  std::printf("  ours (whole-robot, group and box AABBs, then the 15-axis OBB test; cylinders as enclosing boxes): %s\n",
+              show(so, "pairs/s").c_str());
+  for (int s = 0; s < 2; ++s) {
+    const Summary sf = summarize(fcl_rate[s]);
+    std::printf("  FCL on %s: %s; ratio ours / FCL %.1f; %s\n", oracles::to_string(kinds[s]), show(sf, "pairs/s").c_str(),
+                so.median / sf.median, pair_agree[s].text().c_str());
+  }
+  std::printf("unary filters: 5000 random configurations 0.25-0.85 m around the operations; self-collision on our pair "
+              "policy (%zu shape pairs), the operation's parts (finger shapes against the grasped part shrunk by %g m "
+              "on every side, on both sides), the floor as the %g m voxel layer under z = 0 (shapes on the base exempt, "
+              "on both sides); %d repetitions\n",
+              shapes.self_pairs.size(), pad, env_res, a.repetitions);
+  std::printf("  ours (OBBs; parts in Embree as exact triangles of boxes and circumscribed 24-gon prisms of cylinders; "
+              "floor in OctoMap): %s, %zu free\n",
+              show(uo, "configs/s").c_str(), ours_free);
+  for (int s = 0; s < 2; ++s) {
+    const Summary uf = summarize(fcl_unary[s]);
+    std::printf("  FCL on %s%s: %s, %zu free; ratio ours / FCL %.1f\n", oracles::to_string(kinds[s]),
+                s == 0 ? " (robot: our OBBs; parts: boxes, cylinders as FCL convex 24-gon prisms, as ours)" : "",
+                show(uf, "configs/s").c_str(), fcl_free[s], uo.median / uf.median);
+    std::printf("    all filters: %s\n    self: %s\n    parts: %s\n    floor: %s\n", un[s].text().c_str(),
+                un_self[s].text().c_str(), un_parts[s].text().c_str(), un_floor[s].text().c_str());
+  }
+  nlohmann::json j{{"bench", "collision"}, {"context", context()}, {"seed", a.seed}, {"cache", cache},
+                   {"fcl", {{"version", FCL_VERSION},
+                            {"configuration", "objects made once outside the timed loops; DynamicAABBTreeCollisionManager; "
+                                              "default CollisionRequest"}}}};
+  j["pairs"] = {{"items", pairs.size()}, {"ours_per_s", to_json(so)}};
+  j["unary"] = {{"items", cfgs.size()}, {"ours_per_s", to_json(uo)}, {"ours_free", ours_free},
+                {"pad_tolerance_m", pad}, {"floor", "voxel layer of " + std::to_string(env_res) + " m under z = 0 on both sides"}};
+  for (int s = 0; s < 2; ++s) {
+    const std::string key = s == 0 ? "fcl_our_boxes" : "fcl_true_shapes";
+    j["pairs"][key] = {{"per_s", to_json(summarize(fcl_rate[s]))}, {"ratio", so.median / summarize(fcl_rate[s]).median},
+                       {"agreement", pair_agree[s].json()}};
+    j["unary"][key] = {{"per_s", to_json(summarize(fcl_unary[s]))}, {"ratio", uo.median / summarize(fcl_unary[s]).median},
+                       {"free", fcl_free[s]}, {"agreement", un[s].json()}, {"self", un_self[s].json()},
+                       {"parts", un_parts[s].json()}, {"floor", un_floor[s].json()}};
+  }
+  write_json(a.out + "/collision.json", j);
   return 0;
 }
 
