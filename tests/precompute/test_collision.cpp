@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 
+#include <fcl/geometry/bvh/BVH_model.h>
 #include <octomap/OcTree.h>
 
 #include <cstdio>
@@ -20,6 +21,8 @@
 #include "oracles.hpp"
 #include "precompute/collision.hpp"
 #include "precompute/kinematics.hpp"
+#include "precompute/pairs.hpp"
+#include "precompute/pipeline.hpp"
 #include "testutil.hpp"
 
 using namespace teamgrasp;
@@ -123,23 +126,226 @@ TEST(Collision, FiltersAreConservativeAgainstFcl) {
 }
 
 TEST(Collision, ObbTestsAgainstFcl) {
-  // Random box pairs and box-triangle pairs: our separating-axis tests agree with FCL.
+  // Random box pairs: our separating-axis test against FCL's box-box test.
+  // With the contact margin the filters use (kContactMargin), ours may never
+  // call a pair free that FCL finds colliding; the other direction is only
+  // grazing contacts (gaps below the margin, or FCL's own tolerance), bounded.
+  // Margin 0 is reported too.
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<> U(-1, 1);
-  int disagree = 0, hits = 0;
-  for (int i = 0; i < 20000; ++i) {
+  int hits = 0, unsafe = 0, conservative = 0, unsafe0 = 0, conservative0 = 0;
+  const int N = 20000;
+  for (int i = 0; i < N; ++i) {
     formats::Shape a = formats::Shape::box({0.1 + 0.2 * (U(rng) + 1), 0.1 + 0.2 * (U(rng) + 1), 0.05 + 0.1 * (U(rng) + 1)},
                                            formats::pose_from_xyzrpy({0, 0, 0, 3 * U(rng), 3 * U(rng), 3 * U(rng)}));
     formats::Shape b = formats::Shape::box({0.1 + 0.1 * (U(rng) + 1), 0.05 + 0.1 * (U(rng) + 1), 0.1},
                                            formats::pose_from_xyzrpy({0.4 * U(rng), 0.4 * U(rng), 0.4 * U(rng), 3 * U(rng), 3 * U(rng), 3 * U(rng)}));
-    const bool ours = obb_overlap(obb_of_shape(a), obb_of_shape(b), 0.0);
+    const bool ours = obb_overlap(obb_of_shape(a), obb_of_shape(b));  // kContactMargin
+    const bool ours0 = obb_overlap(obb_of_shape(a), obb_of_shape(b), 0.0);
     Obj fa = make(a, Pose::Identity()), fb = make(b, Pose::Identity());
     const bool theirs = collide(fa.get(), fb.get());
     hits += theirs;
-    disagree += ours != theirs;
+    unsafe += !ours && theirs;
+    conservative += ours && !theirs;
+    unsafe0 += !ours0 && theirs;
+    conservative0 += ours0 && !theirs;
   }
+  std::printf("OBB pairs against FCL boxes: %d pairs, %d colliding (FCL); margin %g: ours free & FCL colliding %d, ours "
+              "colliding & FCL free %d; margin 0: %d and %d\n",
+              N, hits, kContactMargin, unsafe, conservative, unsafe0, conservative0);
   EXPECT_GT(hits, 1000);
-  EXPECT_LE(disagree, 5);  // grazing contacts only
+  EXPECT_GT(N - hits, 1000);
+  EXPECT_EQ(unsafe, 0);
+  EXPECT_LE(conservative, 5);  // grazing contacts only
+}
+
+// Random box-triangle pairs: our triangle test against FCL (the triangle as a
+// one-triangle mesh). FCL tests only the triangle, as ours does.
+TEST(Collision, ObbTriangleTestsAgainstFcl) {
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<> U(-1, 1);
+  int hits = 0, unsafe = 0, conservative = 0;
+  const int N = 20000;
+  for (int i = 0; i < N; ++i) {
+    const formats::Shape a = formats::Shape::box(
+        {0.1 + 0.2 * (U(rng) + 1), 0.1 + 0.2 * (U(rng) + 1), 0.05 + 0.1 * (U(rng) + 1)},
+        formats::pose_from_xyzrpy({0.1 * U(rng), 0.1 * U(rng), 0.1 * U(rng), 3 * U(rng), 3 * U(rng), 3 * U(rng)}));
+    const Eigen::Vector3d c(0.5 * U(rng), 0.5 * U(rng), 0.5 * U(rng));
+    Eigen::Vector3d v[3];
+    for (auto& p : v) p = c + 0.3 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+    const bool ours = obb_triangle_overlap(obb_of_shape(a), v[0], v[1], v[2]);
+    auto m = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+    m->beginModel();
+    m->addTriangle(v[0], v[1], v[2]);
+    m->endModel();
+    const fcl::CollisionObjectd ft(m, fcl::Transform3d::Identity());
+    Obj fa = make(a, Pose::Identity());
+    const bool theirs = oracles::fcl_collide(*fa, ft);
+    hits += theirs;
+    unsafe += !ours && theirs;
+    conservative += ours && !theirs;
+  }
+  std::printf("OBB-triangle pairs against FCL: %d pairs, %d colliding (FCL); ours free & FCL colliding %d, ours "
+              "colliding & FCL free %d\n",
+              N, hits, unsafe, conservative);
+  EXPECT_GT(hits, 1000);
+  EXPECT_GT(N - hits, 1000);
+  EXPECT_EQ(unsafe, 0);
+  EXPECT_LE(conservative, 5);  // grazing contacts only
+}
+
+// The robot-robot pair test (values_collide, as the pair tables use it) never
+// calls a pair free that FCL finds colliding, on FCL's boxes (the same shapes:
+// no disagreement in either direction beyond grazing) and on the true shapes
+// (cylinders: ours is conservative). Pairs of the chair's coarse values
+// (every variable pair of every operation, made in process) and of random
+// configurations 0.35-1.0 m apart.
+TEST(Collision, PairTestNeverFreeWhereFclCollides) {
+  const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/chair/problem.json"));
+  const auto& robot = pb.robot;
+  precompute::PrecomputeOptions opt;
+  opt.resolution = precompute::Resolution::Coarse;
+  opt.threads = 2;
+  const auto res = precompute::run_precompute(pb, opt);
+  const RobotShapes shapes = make_robot_shapes(robot);
+  const oracles::FclRobotGeometry geo[2] = {oracles::fcl_robot_geometry(robot, shapes, oracles::FclShapes::OurBoxes),
+                                            oracles::fcl_robot_geometry(robot, shapes, oracles::FclShapes::TrueShapes)};
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<> u(0, 1);
+  std::size_t pairs = 0, colliding[2] = {0, 0}, unsafe[2] = {0, 0}, conservative[2] = {0, 0};
+  auto judge = [&](const ValueGeometry& A, std::size_t i, const std::vector<Pose>& Ta, const ValueGeometry& B, std::size_t j,
+                   const std::vector<Pose>& Tb) {
+    const bool ours = values_collide(A, i, B, j);
+    ++pairs;
+    for (int k = 0; k < 2; ++k) {
+      const bool theirs = oracles::fcl_robot(geo[k], Ta).collides(oracles::fcl_robot(geo[k], Tb));
+      colliding[k] += theirs;
+      if (!ours && theirs && ++unsafe[k] < 4) 
+        ADD_FAILURE() << "pair free for ours, colliding for FCL on "
+                      << oracles::to_string(k ? oracles::FclShapes::TrueShapes : oracles::FclShapes::OurBoxes);
+      conservative[k] += ours && !theirs;
+    }
+  };
+  auto poses_of = [&](const precompute::VariableValues& v, std::size_t i) {
+    return link_poses(robot, v.x[i], v.y[i], v.yaw[i], &v.joints[i * res.dof], v.opening[i]);
+  };
+  std::vector<ValueGeometry> geos;
+  for (const auto& v : res.values) geos.push_back(make_value_geometry(robot, shapes, v, 0));
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    std::vector<int> vs;
+    for (std::size_t v = 0; v < pb.variables.size(); ++v)
+      if (pb.variables[v].operation == static_cast<int>(o)) vs.push_back(static_cast<int>(v));
+    for (std::size_t a = 0; a < vs.size(); ++a)
+      for (std::size_t b = a + 1; b < vs.size(); ++b) {
+        const auto &va = res.values[vs[a]], &vb = res.values[vs[b]];
+        if (va.size() == 0 || vb.size() == 0) continue;
+        for (int n = 0; n < 500; ++n) {
+          const std::size_t i = rng() % va.size(), j = rng() % vb.size();
+          judge(geos[vs[a]], i, poses_of(va, i), geos[vs[b]], j, poses_of(vb, j));
+        }
+      }
+  }
+  const std::size_t from_values = pairs;
+  // Random configurations: robot A at the origin, B 0.35-1.0 m away.
+  precompute::VariableValues rv;
+  for (int n = 0; n < 8000; ++n) {
+    const bool second = n % 2;
+    const double d = 0.35 + 0.65 * u(rng), th = 2 * M_PI * u(rng);
+    rv.x.push_back(second ? d * std::cos(th) : 0);
+    rv.y.push_back(second ? d * std::sin(th) : 0);
+    rv.yaw.push_back(2 * M_PI * u(rng));
+    for (int k = 0; k < robot.dof(); ++k) {
+      const auto& jt = robot.joints[robot.arm_joints[k]];
+      rv.joints.push_back(jt.lower + (jt.upper - jt.lower) * u(rng));
+    }
+    rv.opening.push_back(robot.opening_min + (robot.opening_max - robot.opening_min) * u(rng));
+    rv.part.push_back(0);
+    rv.grasp.push_back(0);
+    rv.quality.push_back(0);
+  }
+  const ValueGeometry rg = make_value_geometry(robot, shapes, rv, 0);
+  for (std::size_t i = 0; i + 1 < rv.size(); i += 2) {
+    auto T = [&](std::size_t k) { return link_poses(robot, rv.x[k], rv.y[k], rv.yaw[k], &rv.joints[k * robot.dof()], rv.opening[k]); };
+    judge(rg, i, T(i), rg, i + 1, T(i + 1));
+  }
+  std::printf("pair test against FCL: %zu pairs (%zu of the chair's coarse values, %zu random); FCL on our boxes: %zu "
+              "colliding, ours free & FCL colliding %zu, ours colliding & FCL free %zu; FCL on the true shapes: %zu "
+              "colliding, %zu and %zu\n",
+              pairs, from_values, pairs - from_values, colliding[0], unsafe[0], conservative[0], colliding[1], unsafe[1],
+              conservative[1]);
+  EXPECT_GE(from_values, 5000u);
+  EXPECT_GT(colliding[1], pairs / 20);       // both outcomes are exercised
+  EXPECT_GT(pairs - colliding[1], pairs / 20);
+  EXPECT_EQ(unsafe[0], 0u);
+  EXPECT_EQ(unsafe[1], 0u);
+  EXPECT_LE(conservative[0], 2u);           // the same boxes: grazing contacts only (our margin 1e-7 m)
+  EXPECT_GE(conservative[1], conservative[0]);  // enclosing boxes of cylinders reject more than the cylinders
+}
+
+// The unary filters against FCL with prebuilt objects and its dynamic AABB
+// tree (oracles::FclUnary), filter by filter, on the same model: the same
+// self pairs, the same finger-pad allowance (1e-3 m), the same floor (the
+// 0.02 m voxel layer). On our boxes self and floor agree exactly; on the
+// parts ours rejects more, because TriangleScene::overlaps also reports a box
+// whose centre its ray-parity test calls inside a part (see bench/README.md);
+// never fewer, on either geometry.
+TEST(Collision, UnaryFiltersAgainstFclBroadPhase) {
+  const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/chair/problem.json"));
+  const auto& robot = pb.robot;
+  const RobotShapes shapes = make_robot_shapes(robot);
+  std::vector<std::unique_ptr<PartsScene>> scenes;
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) scenes.push_back(std::make_unique<PartsScene>(pb, o));
+  const Eigen::Vector2d lo(-3, -3), hi(6, 3);
+  const EnvironmentMap env(pb, 0.02, lo, hi);
+  oracles::FclUnary boxes(pb, shapes, oracles::FclShapes::OurBoxes, 1e-3, 0.02, lo, hi);
+  oracles::FclUnary truth(pb, shapes, oracles::FclShapes::TrueShapes, 1e-3, 0.02, lo, hi);
+  std::mt19937_64 rng(123);
+  std::uniform_real_distribution<> U(0, 1);
+  const int N = 5000;
+  // [geometry][filter: self, parts, floor]
+  std::size_t unsafe[2][3] = {}, conservative[2][3] = {}, fcl_hits[2][3] = {};
+  std::vector<Obb> placed;
+  for (int i = 0; i < N; ++i) {
+    const int o = static_cast<int>(rng() % pb.operations.size());
+    const auto parts = pb.output_parts(o);
+    const int grasped = parts[rng() % parts.size()].part;
+    const Eigen::Vector3d c = pb.operations[o].pose.translation();
+    const double r = 0.25 + 0.6 * U(rng), a = 2 * M_PI * U(rng);
+    std::vector<double> q(robot.dof());
+    for (int k = 0; k < robot.dof(); ++k) {
+      const auto& j = robot.joints[robot.arm_joints[k]];
+      q[k] = j.lower + (j.upper - j.lower) * U(rng);
+    }
+    const double opening = robot.opening_min + (robot.opening_max - robot.opening_min) * U(rng);
+    const auto T = link_poses(robot, c.x() + r * std::cos(a), c.y() + r * std::sin(a), 2 * M_PI * U(rng), q.data(), opening);
+    shapes.place(T, placed);
+    const bool ours[3] = {shapes.self_collides(placed), scenes[o]->collides(shapes, placed, grasped, 1e-3),
+                          env.collides(shapes, placed)};
+    for (int g = 0; g < 2; ++g) {
+      const auto v = (g == 0 ? boxes : truth).collides(o, grasped, T, true);
+      const bool theirs[3] = {v.self, v.parts, v.floor};
+      for (int f = 0; f < 3; ++f) {
+        fcl_hits[g][f] += theirs[f];
+        unsafe[g][f] += !ours[f] && theirs[f];
+        conservative[g][f] += ours[f] && !theirs[f];
+      }
+    }
+  }
+  const char* names[3] = {"self", "parts", "floor"};
+  for (int g = 0; g < 2; ++g)
+    for (int f = 0; f < 3; ++f)
+      std::printf("unary %s against FCL on %s: FCL colliding %zu of %d, ours free & FCL colliding %zu, ours colliding & "
+                  "FCL free %zu\n",
+                  names[f], g ? "the true shapes" : "our boxes", fcl_hits[g][f], N, unsafe[g][f], conservative[g][f]);
+  for (int g = 0; g < 2; ++g)
+    for (int f = 0; f < 3; ++f) {
+      EXPECT_EQ(unsafe[g][f], 0u) << names[f] << (g ? " (true shapes)" : " (our boxes)");
+      EXPECT_GT(fcl_hits[g][f], 20u) << names[f];  // every filter is exercised
+    }
+  EXPECT_LE(conservative[0][0], 2u);  // self: the same boxes, the same pairs
+  EXPECT_LE(conservative[0][2], 2u);  // floor: the same layer
+  // Parts: the parity false positives, a few per cent of the configurations.
+  EXPECT_LE(conservative[0][1], static_cast<std::size_t>(N / 10));
 }
 
 // ---- link meshes: link-frame boxes against tight boxes, on the true meshes ----
