@@ -223,6 +223,34 @@ void BM_UnaryFilters(benchmark::State& state) {
 }
 BENCHMARK(BM_UnaryFilters);
 
+// The same configurations and filters with FCL (oracles::FclUnary): objects
+// made once, moved by setTransform + computeAABB, DynamicAABBTreeCollisionManager
+// against itself (our self pairs) and against the operation's parts and the
+// floor layer; the same finger-pad allowance. Arg 0: our boxes (and the parts
+// as ours tests them), 1: the true shapes.
+void BM_UnaryFiltersFcl(benchmark::State& state) {
+  const auto& pb = chair();
+  const auto shapes = precompute::make_robot_shapes(pb.robot);
+  const auto kind = state.range(0) ? oracles::FclShapes::TrueShapes : oracles::FclShapes::OurBoxes;
+  oracles::FclUnary fcl(pb, shapes, kind, 1e-3, 0.02, {-3, -3}, {6, 3});
+  auto batch = random_batch(pb.robot, 1024);
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    batch.x[i] = 0.5 * batch.x[i] / 2;
+    batch.y[i] = 0.5 * batch.y[i] / 2 + 0.4;
+  }
+  std::size_t i = 0, free = 0;
+  double q[8];
+  for (auto _ : state) {
+    for (int j = 0; j < pb.robot.dof(); ++j) q[j] = batch.joint(j, i);
+    free += !fcl.collides(0, 0, precompute::link_poses(pb.robot, batch.x[i], batch.y[i], batch.yaw[i], q, 0.03)).any();
+    i = (i + 1) % batch.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["free"] = static_cast<double>(free) / static_cast<double>(state.iterations());
+  state.SetLabel(oracles::to_string(kind));
+}
+BENCHMARK(BM_UnaryFiltersFcl)->Arg(0)->Arg(1);
+
 // The chair's values at the default resolution, made once (a few seconds).
 const precompute::PrecomputeResult& chair_values() {
   static const precompute::PrecomputeResult res = [] {
@@ -236,11 +264,12 @@ const precompute::PrecomputeResult& chair_values() {
 struct PairData {
   precompute::ValueGeometry a, b;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-  std::vector<oracles::FclRobot> fa, fb;
+  std::vector<oracles::FclRobot> fa[2], fb[2];  // [0]: our boxes, [1]: the true shapes
 };
 
-oracles::FclRobot fcl_robot(const formats::RobotModel& robot, const precompute::VariableValues& v, std::size_t i) {
-  return oracles::fcl_robot(robot, precompute::link_poses(robot, v.x[i], v.y[i], v.yaw[i], &v.joints[i * robot.dof()], v.opening[i]));
+oracles::FclRobot fcl_robot(const formats::RobotModel& robot, const oracles::FclRobotGeometry& geo,
+                            const precompute::VariableValues& v, std::size_t i) {
+  return oracles::fcl_robot(geo, precompute::link_poses(robot, v.x[i], v.y[i], v.yaw[i], &v.joints[i * robot.dof()], v.opening[i]));
 }
 
 const PairData& pair_data() {
@@ -255,8 +284,11 @@ const PairData& pair_data() {
     std::mt19937_64 rng(11);
     for (int k = 0; k < 100000; ++k)
       p.pairs.emplace_back(static_cast<std::uint32_t>(rng() % p.a.values), static_cast<std::uint32_t>(rng() % p.b.values));
-    for (std::size_t i = 0; i < p.a.values; ++i) p.fa.push_back(fcl_robot(pb.robot, res.values[va], i));
-    for (std::size_t i = 0; i < p.b.values; ++i) p.fb.push_back(fcl_robot(pb.robot, res.values[vb], i));
+    for (int k = 0; k < 2; ++k) {
+      const auto geo = oracles::fcl_robot_geometry(pb.robot, shapes, k ? oracles::FclShapes::TrueShapes : oracles::FclShapes::OurBoxes);
+      for (std::size_t i = 0; i < p.a.values; ++i) p.fa[k].push_back(fcl_robot(pb.robot, geo, res.values[va], i));
+      for (std::size_t i = 0; i < p.b.values; ++i) p.fb[k].push_back(fcl_robot(pb.robot, geo, res.values[vb], i));
+    }
     return p;
   }();
   return d;
@@ -275,20 +307,23 @@ void BM_PairTestOurs(benchmark::State& state) {
 }
 BENCHMARK(BM_PairTestOurs);
 
-// FCL on the same pairs: its dynamic AABB tree per robot (built once, as ours
-// are), then its narrow phase on the true shapes.
+// FCL on the same pairs: its dynamic AABB tree per robot value (objects
+// built once outside the loop, as ours are), then its narrow phase; arg 0:
+// on our boxes (the same shapes as ours), 1: on the true shapes (cylinders).
 void BM_PairTestFcl(benchmark::State& state) {
   const auto& d = pair_data();
+  const int g = static_cast<int>(state.range(0));
   std::size_t k = 0, collide = 0;
   for (auto _ : state) {
     const auto [a, b] = d.pairs[k];
-    collide += d.fa[a].collides(d.fb[b]);
+    collide += d.fa[g][a].collides(d.fb[g][b]);
     k = (k + 1) % d.pairs.size();
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["colliding"] = static_cast<double>(collide) / static_cast<double>(state.iterations());
+  state.SetLabel(g ? "true shapes" : "our boxes");
 }
-BENCHMARK(BM_PairTestFcl);
+BENCHMARK(BM_PairTestFcl)->Arg(0)->Arg(1);
 
 // One 2000 x 2000 table (A2 x right_side), at 1 and 2 threads.
 void BM_PairTableBuild(benchmark::State& state) {
