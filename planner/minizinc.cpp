@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <stdexcept>
 #include <type_traits>
@@ -95,16 +96,17 @@ MiniZincExport minizinc_export(const Csp& csp) {
        "% Collision constraints: positive tables of allowed pairs T<k>.\n"
        "% Transfers: keep[j] = 1 when option j (a source variable of the producing\n"
        "% operation) keeps its grasp into its consumer variable; g[v] = the grasp key\n"
-       "% of x[v] (element G<v>); the table K<j> of (source key, consumer key, keep)\n"
-       "% holds every pair with keep = 0 and the shared keys with keep = 1.\n"
+       "% of x[v] (element G<v>); h[j] = the key kept (0: none); table S<j> over\n"
+       "% (source key, h, keep) holds (k, 0, 0) for every key and (k, k, 1) for the\n"
+       "% shared keys, table C<j> over (consumer key, h) (k, 0) and (k, k).\n"
        "% t[k] = the option kept for target k\n"
        "% (0 = regrasp). Team: per operation and robot type, inputs plus carriers\n"
        "% within the count (global_cardinality). Minimise the regrasps.\n"
        "include \"table.mzn\";\ninclude \"global_cardinality_low_up.mzn\";\n";
   m << "int: V = " << V << ";\narray[1..V] of int: n;\narray[1..V] of var 1..max(n): x;\n";
   m << "constraint forall(v in 1..V)(x[v] <= n[v]);\n";
-  m << "predicate transfer(var int: ga, var int: gb, var 0..1: kept, array[int, 1..3] of int: R) = "
-       "table([ga, gb, kept], R);\n";
+  m << "predicate transfer(var int: gs, var int: gc, var int: h, var 0..1: kept, array[int, 1..3] of int: S,\n"
+       "                     array[int, 1..2] of int: C) = table([gs, h, kept], S) /\\ table([gc, h], C);\n";
   d << "n = [";
   for (int v = 0; v < V; ++v) d << (v ? ", " : "") << csp.variable(v).size;
   d << "];\n";
@@ -161,6 +163,7 @@ MiniZincExport minizinc_export(const Csp& csp) {
   m << "int: NK = " << NK << ";  % transfer targets (consumed outputs)\n";
   m << "array[1..NK] of var 0.." << max_options << ": t;\n";
   m << "array[1.." << J << "] of var 0..1: keep;\n";
+  m << "array[1.." << J << "] of var 0..max(1, NG): h;  % the grasp key option j keeps (0: none)\n";
   for (int k = 0; k < NK; ++k) {
     const int c = targets[k];
     const int mk = static_cast<int>(options[k].size());
@@ -169,28 +172,28 @@ MiniZincExport minizinc_export(const Csp& csp) {
       const int j = first_option[k] + i + 1;
       const int s = options[k][i].source;
       m << "constraint keep[" << j << "] = bool2int(t[" << k + 1 << "] = " << i + 1 << ");\n";
-      m << "array[int, 1..3] of int: K" << j << ";\nconstraint transfer(g[" << s + 1 << "], g[" << c + 1 << "], keep[" << j
-        << "], K" << j << ");  % " << csp.variable(s).name << " keeps its grasp into " << csp.variable(c).name << "\n";
-      // Over grasp keys (g = the key index of x's value): every pair of keys
-      // with keep = 0, each key the two variables share with keep = 1. With
-      // the element constraints of g this prunes as the same table over the
-      // values would (the constraints form a tree), at keys x keys tuples
-      // instead of values x values.
-      flat.clear();
+      m << "array[int, 1..3] of int: S" << j << ";\narray[int, 1..2] of int: C" << j << ";\nconstraint transfer(g[" << s + 1
+        << "], g[" << c + 1 << "], h[" << j << "], keep[" << j << "], S" << j << ", C" << j << ");  % "
+        << csp.variable(s).name << " keeps its grasp into " << csp.variable(c).name << "\n";
+      // h[j] = the key kept (0: none). S<j> over (source key, h, keep):
+      // (k, 0, 0) for every key of the source, (k, k, 1) for every key the
+      // two share; C<j> over (consumer key, h): (k, 0) for every key of the
+      // consumer, (k, k) for every shared key. Linear in the keys, and the
+      // constraints x - g - h - g - x form a tree, so they prune as one table
+      // over (source value, consumer value, keep) would.
       const auto ks = distinct(key_of[s]), kc = distinct(key_of[c]);
-      for (std::uint32_t a : ks)
-        for (std::uint32_t b : kc) {
-          flat.push_back(a);
-          flat.push_back(b);
-          flat.push_back(0);
-          if (a == b) {
-            flat.push_back(a);
-            flat.push_back(b);
-            flat.push_back(1);
-          }
-        }
+      std::vector<std::uint32_t> shared;
+      std::set_intersection(ks.begin(), ks.end(), kc.begin(), kc.end(), std::back_inserter(shared));
+      flat.clear();
+      for (std::uint32_t k : ks) flat.insert(flat.end(), {k, 0u, 0u});
+      for (std::uint32_t k : shared) flat.insert(flat.end(), {k, k, 1u});
       ex.stats.transfer_tuples += flat.size() / 3;
-      table_rows(d, "K" + std::to_string(j), 3, flat);
+      table_rows(d, "S" + std::to_string(j), 3, flat);
+      flat.clear();
+      for (std::uint32_t k : kc) flat.insert(flat.end(), {k, 0u});
+      for (std::uint32_t k : shared) flat.insert(flat.end(), {k, k});
+      ex.stats.transfer_tuples += flat.size() / 2;
+      table_rows(d, "C" + std::to_string(j), 2, flat);
     }
   }
   // The team: the type of every value; at every operation, per type, its

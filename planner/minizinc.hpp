@@ -12,15 +12,18 @@
 ///  - grasp keys: g[v] = G<v>[x[v]], the key of v's value (keys renumbered
 ///    1..NG in ascending order; element constraints, domain consistent);
 ///  - transfers: for every consumer variable c (k-th target) and every
-///    variable s of its producing operation (option j), a 0/1 flag keep[j]
-///    and `transfer(g[s], g[c], keep[j], K<j>)` = `table([g[s], g[c],
-///    keep[j]], K<j>)` whose tuples are every pair of keys with keep = 0 and
-///    the keys s and c share with keep = 1: it removes keep = 1 as soon as
-///    the two domains share no key, and prunes both to shared keys (hence
-///    values) once keep = 1 (x - g - table - g - x is a tree: the same
-///    pruning as a table over the values, at keys x keys tuples instead of
-///    values x values). t[k] in 0..m is the option kept (0 = regrasp),
-///    keep[j] = (t[k] = i);
+///    variable s of its producing operation (option j), a 0/1 flag keep[j],
+///    h[j] in 0..NG the key kept (0: none), and `transfer(g[s], g[c], h[j],
+///    keep[j], S<j>, C<j>)` = `table([g[s], h[j], keep[j]], S<j>) /\
+///    table([g[c], h[j]], C<j>)`: S<j> holds (k, 0, 0) for every key k of s
+///    and (k, k, 1) for every key s and c share, C<j> (k, 0) for every key of
+///    c and (k, k) for the shared keys. keep[j] = 1 is removed as soon as the
+///    two domains share no key, and once keep[j] = 1 both variables are
+///    pruned to shared keys (hence values); x - g - h - g - x is a tree, so
+///    this prunes as one table over (source value, consumer value, keep)
+///    with every keep = 0 pair would, at tuples linear in the keys instead of
+///    values x values (4 M per transfer option on the chair's default cache).
+///    t[k] in 0..m is the option kept (0 = regrasp), keep[j] = (t[k] = i);
 ///  - the team (planner/team.hpp): y[v] = Y<v>[x[v]] the robot type of v's
 ///    value; w[k] = the type of the kept source of target k (0 when none);
 ///    at every operation o, `global_cardinality` over the types of o's inputs

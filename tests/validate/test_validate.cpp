@@ -291,8 +291,8 @@ TEST(Export, MiniZincCarriesTheTeam) {
             std::string::npos)
       << model;
   EXPECT_NE(model.find("constraint w[1] = [0, y[1], y[2]][t[1] + 1];"), std::string::npos) << model;
-  // A transfer is a table over (source key, consumer key, kept).
-  EXPECT_NE(model.find("constraint transfer(g[1], g[6], keep[1], K1);"), std::string::npos) << model;
+  // A transfer: tables over (source key, kept key, kept) and (consumer key, kept key).
+  EXPECT_NE(model.find("constraint transfer(g[1], g[6], h[1], keep[1], S1, C1);"), std::string::npos) << model;
   if (std::system("command -v minizinc > /dev/null 2>&1") != 0) GTEST_SKIP() << "minizinc is not installed";
   const std::string out = t.dir + "/mzn.out";
   ASSERT_EQ(std::system(("minizinc --solver gecode " + dir + "/teamgrasp.mzn " + dir + "/teamgrasp.dzn > " + out + " 2>&1").c_str()), 0);
