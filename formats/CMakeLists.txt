@@ -5,21 +5,33 @@ add_library(teamgrasp_cache STATIC cache.cpp temporaries.cpp)
 add_library(teamgrasp::cache ALIAS teamgrasp_cache)
 target_include_directories(teamgrasp_cache PUBLIC ${PROJECT_SOURCE_DIR})
 
-add_library(teamgrasp_formats STATIC
+# What the online planner writes and checks besides the cache (errors, poses,
+# the plan file, atomic writes, output paths): Eigen and nlohmann-json, both
+# header-only, so that `teamgrasp plan` loads none of the geometry stack.
+add_library(teamgrasp_plan_io STATIC
   error.cpp
   atomic_write.cpp
   pose.cpp
   json_reader.cpp
+  plan.cpp
+  output_path.cpp
+  input_file.cpp
+)
+add_library(teamgrasp::plan_io ALIAS teamgrasp_plan_io)
+target_include_directories(teamgrasp_plan_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(teamgrasp_plan_io PUBLIC Eigen3::Eigen teamgrasp_cache PRIVATE nlohmann_json::nlohmann_json)
+
+# The joint-tree check before urdfdom reads the URDF with tinyxml, the parser
+# urdfdom itself uses (libtinyxml-dev, a dependency of liburdfdom-dev).
+find_library(TINYXML_LIBRARY tinyxml REQUIRED)
+add_library(teamgrasp_formats STATIC
   mesh.cpp
   robot_model.cpp
   problem.cpp
-  plan.cpp
   input_hash.cpp
-  output_path.cpp
-  input_file.cpp
 )
 add_library(teamgrasp::formats ALIAS teamgrasp_formats)
 target_include_directories(teamgrasp_formats PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teamgrasp_formats
-  PUBLIC Eigen3::Eigen teamgrasp_cache
-  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp)
+  PUBLIC Eigen3::Eigen teamgrasp_cache teamgrasp_plan_io
+  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp ${TINYXML_LIBRARY})

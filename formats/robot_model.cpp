@@ -1,6 +1,7 @@
 #include "formats/robot_model.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -160,6 +161,63 @@ void check_xml_text(const std::string& xml, const std::string& file) {
   }
 }
 
+// Before urdfdom: its joints must form a tree (every link the child of at most
+// one joint, no joint its own parent, no loop). urdfdom keeps the links of a
+// loop alive through their shared child pointers when it refuses the file (a
+// leak on every such input), so the loop is found here first, with the
+// parser urdfdom itself uses (tinyxml), and named. Files tinyxml cannot read
+// are left to urdfdom's message.
+void check_joint_tree(const std::string& xml, const std::string& file) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) return;
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return;
+  std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child link -> (joint, parent link)
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const char* jname = j->Attribute("name");
+    const TiXmlElement* pe = j->FirstChildElement("parent");
+    const TiXmlElement* ce = j->FirstChildElement("child");
+    const char* parent = pe ? pe->Attribute("link") : nullptr;
+    const char* child = ce ? ce->Attribute("link") : nullptr;
+    if (!jname || !parent || !child) continue;  // urdfdom says what is missing
+    const std::string name = printable(jname, 80);
+    if (std::strcmp(parent, child) == 0)
+      throw InputError(file, "", "joint '" + name + "' has link '" + printable(child, 80) +
+                                     "' as both its parent and its child: a URDF's joints form a tree");
+    const auto [it, fresh] = parent_of.emplace(child, std::make_pair(std::string(jname), std::string(parent)));
+    if (!fresh)
+      throw InputError(file, "", "link '" + printable(child, 80) + "' is the child of two joints, '" +
+                                     printable(it->second.first, 80) + "' and '" + name +
+                                     "': a URDF's joints form a tree (every link has at most one parent joint)");
+  }
+  // With at most one parent per link, a loop is a walk up the parents that comes back.
+  std::map<std::string, int> state;  // 1: on the current walk, 2: reaches a root
+  for (const auto& start : parent_of) {
+    std::vector<std::string> walk;
+    std::string at = start.first;
+    while (true) {
+      const auto s = state.find(at);
+      if (s != state.end()) {
+        if (s->second == 1) {
+          std::string loop;
+          const auto from = std::find(walk.begin(), walk.end(), at);
+          for (auto w = from; w != walk.end(); ++w) loop.append("'").append(printable(parent_of.at(*w).first, 80)).append("' ");
+          throw InputError(file, "", "the joints " + loop + "form a loop through link '" + printable(at, 80) +
+                                         "': a URDF's joints form a tree");
+        }
+        break;
+      }
+      state[at] = 1;
+      walk.push_back(at);
+      const auto p = parent_of.find(at);
+      if (p == parent_of.end()) break;
+      at = p->second.second;
+    }
+    for (const auto& w : walk) state[w] = 2;
+  }
+}
+
 // urdfdom reports why it refuses a file through console_bridge: keep the
 // first error (and say nothing on the console), to put it in the message.
 class UrdfErrors : public console_bridge::OutputHandler {
@@ -281,6 +339,7 @@ RobotModel load_robot(const RobotSpec& spec) {
   if (xml.find("<robot") == std::string::npos)
     throw InputError(urdf_file, "", "not a URDF file: no <robot> element");
   check_xml_text(xml, urdf_file);
+  check_joint_tree(xml, urdf_file);
   std::string why;
   urdf::ModelInterfaceSharedPtr urdf = parse_urdf(xml, why);
   // urdfdom drops some elements it cannot read (a cylinder of length "nan")

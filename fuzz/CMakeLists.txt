@@ -30,6 +30,7 @@ set(SAN -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-f
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(assimp REQUIRED)
+find_library(TINYXML_LIBRARY tinyxml REQUIRED)  # the parser urdfdom uses (libtinyxml-dev)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -41,7 +42,7 @@ target_include_directories(fuzz_libs PUBLIC ${ROOT})
 target_compile_options(fuzz_libs PUBLIC ${SAN} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_libraries(fuzz_libs
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp)
+  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp ${TINYXML_LIBRARY})
 target_link_options(fuzz_libs PUBLIC ${SAN})
 
 foreach(t fuzz_cache fuzz_problem)

@@ -6,7 +6,10 @@
 # Exits non-zero on any finding; reproducers land in build-fuzz/artifacts/.
 #   fuzz/run.sh [SECONDS]
 # Environment: FUZZ_TARGETS (default "fuzz_cache fuzz_problem"), FUZZ_JOBS
-# (libFuzzer -jobs, default 1: one process, one core).
+# (libFuzzer -jobs, default 1: one process, one core), FUZZ_SEED (libFuzzer's
+# -seed, default 1, so that a run can be repeated; 0 draws one), FUZZ_RUNS
+# (stop after that many executions, whichever of it and SECONDS comes first;
+# default: no count). CI runs a fixed seed and count, the same inputs every time.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 secs="${1:-60}"
@@ -52,7 +55,7 @@ for t in $targets; do
   rm -f fuzz-0.log
   echo "fuzz: $t: fuzzing for $secs s" >&2
   st=0
-  if ! "$bd/bin/$t" "${opts[@]}" -max_len=65536 -max_total_time="$secs" -print_final_stats=1 -jobs="${FUZZ_JOBS:-1}" -workers=1 \
+  if ! "$bd/bin/$t" "${opts[@]}" -max_len=65536 -max_total_time="$secs" -seed="${FUZZ_SEED:-1}" ${FUZZ_RUNS:+-runs="$FUZZ_RUNS"} -print_final_stats=1 -jobs="${FUZZ_JOBS:-1}" -workers=1 \
       -artifact_prefix="$bd/artifacts/$t-" "$bd/work/$kind" "$bd/corpus/$kind" >"$bd/$t.log" 2>&1; then
     st=1
   fi

@@ -12,7 +12,8 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev libembree-dev liboctomap-dev libtbb-dev libceres-dev
-  liburdfdom-dev liburdfdom-headers-dev libassimp-dev
+  liburdfdom-dev liburdfdom-headers-dev libtinyxml-dev libassimp-dev
+  libxxhash-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   liborocos-kdl-dev libfcl-dev libqhull-dev

@@ -418,10 +418,17 @@ std::vector<Case> catalogue() {
        }, {U, "loop"});
   urdf("loop_through_the_root", [](W& w) {
          urdf_append(w, "<joint name=\"back\" type=\"fixed\"><parent link=\"arm_link_5\"/><child link=\"base_footprint\"/></joint>");
-       }, {U, "malformed URDF", "root"});
+       }, {U, "loop", "'back'", "base_footprint"});
   urdf("two_parents", [](W& w) {
          urdf_append(w, "<joint name=\"again\" type=\"fixed\"><parent link=\"arm_link_5\"/><child link=\"arm_link_3\"/></joint>");
-       }, {U, "loop"});
+       }, {U, "child of two joints", "'again'", "arm_link_3"});
+  // A loop inside the arm (found by the fuzzer: urdfdom leaked the links of such a loop).
+  urdf("loop_inside_the_arm", [](W& w) {
+         urdf_replace(w, "<parent link=\"arm_link_0\"/><child link=\"arm_link_1\"/>", "<parent link=\"arm_link_3\"/><child link=\"arm_link_1\"/>");
+       }, {U, "form a loop", "arm_joint_1", "arm_joint_2", "arm_joint_3"});
+  urdf("joint_its_own_parent", [](W& w) {
+         urdf_append(w, "<link name=\"X\"/><joint name=\"self\" type=\"fixed\"><parent link=\"X\"/><child link=\"X\"/></joint>");
+       }, {U, "both its parent and its child", "'self'"});
   urdf("missing_child_link", [](W& w) {
          urdf_append(w, "<joint name=\"x\" type=\"fixed\"><parent link=\"arm_link_5\"/><child link=\"nolink\"/></joint>");
        }, {U, "nolink"});
