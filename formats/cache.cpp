@@ -1,6 +1,9 @@
 #include "formats/cache.hpp"
 #include "formats/temporaries.hpp"
 
+#define XXH_INLINE_ALL
+#include <xxhash.h>
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -43,27 +46,8 @@ const char* to_string(Section s) {
 }
 
 std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed) {
-  // FNV-1a over little-endian 64-bit words (the tail zero-padded), then a
-  // SplitMix64 finaliser; the length is mixed in first.
-  const auto* p = static_cast<const std::uint8_t*>(data);
-  std::uint64_t h = 0xcbf29ce484222325ULL ^ seed ^ (static_cast<std::uint64_t>(size) * 0x9e3779b97f4a7c15ULL);
-  std::size_t i = 0;
-  for (; i + 8 <= size; i += 8) {
-    std::uint64_t w;
-    std::memcpy(&w, p + i, 8);
-    h = (h ^ w) * 0x100000001b3ULL;
-  }
-  if (i < size) {
-    std::uint64_t w = 0;
-    std::memcpy(&w, p + i, size - i);
-    h = (h ^ w) * 0x100000001b3ULL;
-  }
-  h ^= h >> 30;
-  h *= 0xbf58476d1ce4e5b9ULL;
-  h ^= h >> 27;
-  h *= 0x94d049bb133111ebULL;
-  h ^= h >> 31;
-  return h;
+  // XXH3-64 (Debian's libxxhash, header-only here: no library to load).
+  return XXH3_64bits_withSeed(data, size, seed);
 }
 
 std::uint64_t header_checksum(const Header& h) {
@@ -266,7 +250,7 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
   if (h.version < kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) +
                      " is older than this program's (version " + std::to_string(kVersion) +
-                     ": the whole header checksummed, contents checked); make a new cache: run teamgrasp precompute again");
+                     ": XXH3 checksums); make a new cache: run teamgrasp precompute again");
   if (h.version != kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) + ", this program reads version " +
                      std::to_string(kVersion) + "; run teamgrasp precompute again");
@@ -931,5 +915,12 @@ class Validator {
 }  // namespace
 
 void CacheReader::validate() const { Validator(*this).run(); }
+
+std::string hex64(std::uint64_t v) {
+  static const char* d = "0123456789abcdef";
+  std::string s = "0x" + std::string(16, '0');
+  for (int i = 17; i >= 2; --i, v >>= 4) s[i] = d[v & 15];
+  return s;
+}
 
 }  // namespace teamgrasp::formats

@@ -22,7 +22,7 @@ namespace teamgrasp::formats {
 namespace cache {
 
 inline constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
-inline constexpr std::uint32_t kVersion = 4;
+inline constexpr std::uint32_t kVersion = 5;
 inline constexpr std::size_t kAlignment = 64;
 /// Most operations and variables a cache may hold (the planner's tables grow
 /// with their squares); the problem loader's limits are below these.
@@ -283,5 +283,8 @@ class CacheReader {
   std::size_t size_ = 0;
   std::vector<SectionView> sections_;
 };
+
+/// "0x%016x": the form caches, plans and the tools print hashes and checksums in.
+std::string hex64(std::uint64_t v);
 
 }  // namespace teamgrasp::formats

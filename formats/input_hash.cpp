@@ -46,11 +46,4 @@ std::uint64_t input_hash(const formats::Problem& pb, const std::string& paramete
   return formats::cache::checksum(blob.data(), blob.size());
 }
 
-std::string hex64(std::uint64_t v) {
-  static const char* d = "0123456789abcdef";
-  std::string s = "0x" + std::string(16, '0');
-  for (int i = 17; i >= 2; --i, v >>= 4) s[i] = d[v & 15];
-  return s;
-}
-
 }  // namespace teamgrasp::formats

@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 
+#include "formats/cache.hpp"
 #include "formats/problem.hpp"
 
 namespace teamgrasp::formats {
@@ -17,7 +18,6 @@ std::uint64_t input_hash(const Problem& pb, const std::string& parameters);
 /// URDF and collision meshes, the part meshes and the OctoMap file.
 std::set<std::string> input_files(const Problem& pb);
 
-/// "0x%016x", the form caches and plans print hashes in.
-std::string hex64(std::uint64_t v);
+/// hex64 (formats/cache.hpp): the form caches and plans print hashes in.
 
 }  // namespace teamgrasp::formats

@@ -155,9 +155,10 @@ std::vector<Case> cache_cases() {
                  im.header().file_size = im.b.size();
                }});
   c.push_back({"wrong_magic", "wrong magic", [](Image& im) { im.b[0] = 'X'; }});
+  c.push_back({"old_version_4", "make a new cache", [](Image& im) { im.header().version = 4; }});
   c.push_back({"old_version_3", "make a new cache", [](Image& im) { im.header().version = 3; }});
   c.push_back({"old_version_1", "make a new cache", [](Image& im) { im.header().version = 1; }});
-  c.push_back({"future_version", "format version 5", [](Image& im) { im.header().version = 5; }});
+  c.push_back({"future_version", "format version 6", [](Image& im) { im.header().version = 6; }});
   c.push_back({"input_hash_changed_unchecked", "header checksum mismatch", [](Image& im) { im.header().input_hash ^= 1; }, false});
   c.push_back({"reserved_header_byte_unchecked", "header checksum mismatch", [](Image& im) { im.header().reserved[3] = 7; }, false});
   c.push_back({"file_size_field", "truncated or padded", [](Image& im) { im.header().file_size += 64; }});
@@ -626,7 +627,13 @@ TEST(CacheCatalogue, BadPlanFilesExitTwo) {
       {"robot_index_huge", edit([first_input](nlohmann::json& k) { first_input(k)["robot"] = 1e18; })},
       {"robot_index_negative", edit([first_input](nlohmann::json& k) { first_input(k)["robot"] = -7; }), true},
       {"robot_index_beyond_team", edit([first_input](nlohmann::json& k) { first_input(k)["robot"] = 4000000000ll; })},
-      {"grasp_index_huge", edit([first_input](nlohmann::json& k) { first_input(k)["grasp"] = 1ll << 40; }), true},
+      // A grasp id only names a grasp for the transfers, so the one edited is a transfer's source.
+      {"grasp_index_huge", edit([](nlohmann::json& k) {
+         const std::string src = k["transfers"].at(0)["source"];
+         for (auto& op : k["operations"])
+           for (auto& in : op["inputs"])
+             if (in["variable"] == src) in["grasp"] = 1ll << 40;
+       }), true},
       {"grasp_a_bool", edit([first_input](nlohmann::json& k) { first_input(k)["grasp"] = true; })},
       {"base_a_string", edit([first_input](nlohmann::json& k) { first_input(k)["base"] = "here"; })},
       {"base_too_short", edit([first_input](nlohmann::json& k) { first_input(k)["base"] = {1.0}; })},
