@@ -23,6 +23,13 @@ void Bitset::reset_all() {
   for (auto& w : words_) w = 0;
 }
 
+// The MRV choice counts every open domain at every node. Without -mpopcnt
+// (the default x86-64 target) std::popcount is a call into libgcc's table
+// loop; a second clone with the POPCNT instruction is picked at load time
+// on the processors that have it (every x86-64 since about 2008).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("popcnt", "default")))
+#endif
 std::size_t Bitset::count() const {
   std::size_t c = 0;
   for (Word w : words_) c += static_cast<std::size_t>(std::popcount(w));

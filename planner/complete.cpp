@@ -2,11 +2,32 @@
 
 #include <algorithm>
 #include <numeric>
-#include <random>
 
 namespace teamgrasp::planner {
 
 namespace {
+
+// SplitMix64: a seed is its whole state (no seeding cost), and the sequence is
+// the same on every platform (std::shuffle's use of a URBG is not).
+struct SplitMix64 {
+  std::uint64_t s;
+  std::uint64_t next() {
+    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  // Uniform in [0, n) (Lemire's multiply-shift; the bias below 2^-32 for n < 2^32 does not matter for an order).
+  std::uint32_t below(std::uint32_t n) {
+    return static_cast<std::uint32_t>((static_cast<unsigned __int128>(next()) * n) >> 64);
+  }
+};
+
+void draw_order(std::vector<std::uint32_t>& order, std::uint32_t size, SplitMix64& rng) {
+  order.resize(size);
+  std::iota(order.begin(), order.end(), 0u);
+  for (std::uint32_t i = size; i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+}
 
 struct Neighbor {
   int local;  // index in the search's variable list
@@ -16,8 +37,8 @@ struct Neighbor {
 class Complete {
  public:
   Complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
-           const std::vector<Bitset>* domains, std::uint64_t seed, const Budget& budget, SearchStats& stats,
-           const std::vector<CapacityGroup>& groups)
+           const std::vector<Bitset>* domains, std::uint64_t seed, const ValueOrders* orders, const Budget& budget,
+           SearchStats& stats, const std::vector<CapacityGroup>& groups)
       : csp_(csp), vars_(vars), budget_(budget), stats_(stats) {
     const int n = static_cast<int>(vars.size());
     std::vector<int> local(csp.variable_count(), -1);
@@ -34,15 +55,20 @@ class Complete {
     }
     dom_.resize(n);
     order_.resize(n);
-    std::mt19937_64 rng(seed);
+    if (!orders) own_orders_.resize(n);
+    SplitMix64 rng{seed};
     for (int i = 0; i < n; ++i) {
       const auto size = csp.variable(vars[i]).size;
       if (domains && (*domains)[vars[i]].size() != 0) dom_[i] = (*domains)[vars[i]];
       else dom_[i] = Bitset(size, true);
-      order_[i].resize(size);
-      std::iota(order_[i].begin(), order_[i].end(), 0u);
-      std::shuffle(order_[i].begin(), order_[i].end(), rng);
+      if (orders) {
+        order_[i] = &(*orders)[vars[i]];
+      } else {
+        draw_order(own_orders_[i], size, rng);
+        order_[i] = &own_orders_[i];
+      }
     }
+    saved_.resize(n);  // per depth: a copy of the domains, its memory reused by every later node at that depth
     value_.assign(n, -1);
     // Team limits: groups in local indices.
     member_of_.resize(n);
@@ -163,8 +189,9 @@ class Complete {
         x = static_cast<int>(i);
       }
     }
-    const std::vector<Bitset> saved = dom_;
-    for (std::uint32_t i : order_[x]) {
+    std::vector<Bitset>& saved = saved_[depth];
+    saved = dom_;  // same sizes: copies words into the memory held from the last visit
+    for (std::uint32_t i : *order_[x]) {
       if (!saved[x].test(i)) continue;
       if (budget_.out(++stats_.nodes)) return SearchStatus::BudgetOut;
       value_[x] = static_cast<std::int32_t>(i);
@@ -185,8 +212,10 @@ class Complete {
   const Budget& budget_;
   SearchStats& stats_;
   std::vector<std::vector<Neighbor>> nbrs_;
-  std::vector<std::vector<std::uint32_t>> order_;
+  std::vector<const std::vector<std::uint32_t>*> order_;
+  std::vector<std::vector<std::uint32_t>> own_orders_;
   std::vector<Bitset> dom_;
+  std::vector<std::vector<Bitset>> saved_;
   std::vector<std::int32_t> value_;
   std::vector<Group> groups_;
   std::vector<std::vector<int>> member_of_;
@@ -204,7 +233,26 @@ SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const 
   ++st.searches;
   if (out.size() != static_cast<std::size_t>(csp.variable_count())) out.assign(csp.variable_count(), -1);
   const std::vector<CapacityGroup> own = groups ? std::vector<CapacityGroup>{} : capacity_groups(csp, vars, T);
-  Complete search(csp, vars, T, domains, seed, budget, st, groups ? *groups : own);
+  Complete search(csp, vars, T, domains, seed, nullptr, budget, st, groups ? *groups : own);
+  return search.run(out);
+}
+
+ValueOrders draw_value_orders(const Csp& csp, std::uint64_t seed) {
+  ValueOrders orders(csp.variable_count());
+  SplitMix64 rng{seed};
+  for (int v = 0; v < csp.variable_count(); ++v) draw_order(orders[v], csp.variable(v).size, rng);
+  return orders;
+}
+
+SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
+                            const std::vector<Bitset>* domains, Assignment& out, const ValueOrders& orders,
+                            const Budget& budget, SearchStats* stats, const std::vector<CapacityGroup>* groups) {
+  SearchStats local;
+  SearchStats& st = stats ? *stats : local;
+  ++st.searches;
+  if (out.size() != static_cast<std::size_t>(csp.variable_count())) out.assign(csp.variable_count(), -1);
+  const std::vector<CapacityGroup> own = groups ? std::vector<CapacityGroup>{} : capacity_groups(csp, vars, T);
+  Complete search(csp, vars, T, domains, 0, &orders, budget, st, groups ? *groups : own);
   return search.run(out);
 }
 

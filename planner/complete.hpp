@@ -2,6 +2,7 @@
 /// \file Complete backtracking with forward checking: the search behind the
 /// all-regrasps plan, the naive baseline and every subproblem of the exact
 /// search.
+#include <cstdint>
 #include <vector>
 
 #include "planner/bitset.hpp"
@@ -25,6 +26,23 @@ namespace teamgrasp::planner {
 /// unassigned members.
 SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
                             const std::vector<Bitset>* domains, Assignment& out, std::uint64_t seed,
+                            const Budget& budget, SearchStats* stats = nullptr,
+                            const std::vector<CapacityGroup>* groups = nullptr);
+
+/// One value order per variable of a CSP (a permutation of its values),
+/// indexed by variable: drawn once and shared by many searches, so that a
+/// caller running thousands of small searches (the exact search's
+/// subproblems, the naive baseline's rounds) pays for no seeding or shuffle
+/// per search.
+using ValueOrders = std::vector<std::vector<std::uint32_t>>;
+/// Every variable's values in an order drawn from `seed` (SplitMix64 and a
+/// Fisher-Yates shuffle: the same orders for the same seed on every platform).
+ValueOrders draw_value_orders(const Csp& csp, std::uint64_t seed);
+
+/// As above, the value orders taken from `orders` (draw_value_orders of the
+/// same CSP) instead of drawn from a seed.
+SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
+                            const std::vector<Bitset>* domains, Assignment& out, const ValueOrders& orders,
                             const Budget& budget, SearchStats* stats = nullptr,
                             const std::vector<CapacityGroup>* groups = nullptr);
 

@@ -39,7 +39,8 @@ enum class DpOutcome { Solved, Infeasible, BudgetOut };
 class TreeDp {
  public:
   TreeDp(const Csp& csp, const PlanOptions& opt, const Budget& budget, SearchStats& stats)
-      : csp_(csp), opt_(opt), budget_(budget), stats_(stats), memo_(csp.operation_count()) {
+      : csp_(csp), opt_(opt), budget_(budget), stats_(stats), orders_(draw_value_orders(csp, opt.seed)),
+        memo_(csp.operation_count()) {
     const int O = csp.operation_count();
     // Per operation: the operations of its subtree and the consumer variables inside it.
     subtree_ops_.resize(O);
@@ -155,7 +156,7 @@ class TreeDp {
       }
     };
     auto solve = [&](const std::vector<Bitset>& dom, Assignment& A) {
-      return solve_complete(csp_, vars, {}, &dom, A, detail::mix(opt_.seed + 31 * ++calls_), budget_, &stats_, &groups);
+      return solve_complete(csp_, vars, {}, &dom, A, orders_, budget_, &stats_, &groups);
     };
     std::vector<int> alloc(children.size(), 0);
     // The loops below may run many small searches that each stop before their
@@ -275,7 +276,8 @@ class TreeDp {
   const PlanOptions& opt_;
   const Budget& budget_;
   SearchStats& stats_;
-  std::uint64_t calls_ = 0;
+  // Drawn once from the seed: the many small searches share them.
+  const ValueOrders orders_;
   std::vector<std::vector<int>> subtree_ops_, subtree_targets_;
   std::vector<std::map<std::string, std::unique_ptr<OpTable>>> memo_;
 };

@@ -13,7 +13,8 @@ PlanResult plan_naive(const Csp& csp, const PlanOptions& opt) {
   const Budget budget = detail::budget_for(opt, t0, nullptr);
   const int K = static_cast<int>(csp.transfer_targets().size());
   const auto vars = detail::all_variables(csp);
-  std::uint64_t round = 0;
+  // One value order per variable, drawn once: every round's search shares it.
+  const ValueOrders orders = draw_value_orders(csp, detail::mix(opt.seed * 104729));
   auto done_with = [&](PlanResult r) {
     r.threads.push_back({"naive", r.termination, r.stats, detail::since(t0)});
     return detail::finish(std::move(r), t0);
@@ -31,7 +32,7 @@ PlanResult plan_naive(const Csp& csp, const PlanOptions& opt) {
       }
       if (transfers_exceed_team(csp, T)) return true;
       Assignment a;
-      const auto s = solve_complete(csp, vars, T, nullptr, a, detail::mix(opt.seed * 104729 + ++round), budget, &res.stats);
+      const auto s = solve_complete(csp, vars, T, nullptr, a, orders, budget, &res.stats);
       if (s == SearchStatus::BudgetOut) {
         res.status = PlanStatus::NoPlan;
         res.reason = "time limit before the naive search found a plan";
