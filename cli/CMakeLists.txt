@@ -1,5 +1,7 @@
 find_package(fcl REQUIRED)  # validate re-checks plans with FCL
-add_executable(teamgrasp
+# teamgrasp-offline: every subcommand (the offline stages, inspect, validate,
+# export, render, view, and plan too).
+add_executable(teamgrasp-offline
   main.cpp
   common.cpp
   cmd_check.cpp
@@ -11,6 +13,14 @@ add_executable(teamgrasp
   cmd_render.cpp
   cmd_view.cpp
 )
-target_link_libraries(teamgrasp PRIVATE teamgrasp_formats teamgrasp_precompute teamgrasp_planner teamgrasp_plan_output teamgrasp_validate teamgrasp_render teamgrasp_viewer
+target_link_libraries(teamgrasp-offline PRIVATE teamgrasp_formats teamgrasp_precompute teamgrasp_planner teamgrasp_plan_output teamgrasp_validate teamgrasp_render teamgrasp_viewer
   CLI11::CLI11 nlohmann_json::nlohmann_json fcl ${OCTOMAP_LIBRARIES})
-target_include_directories(teamgrasp PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_include_directories(teamgrasp-offline PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+
+# teamgrasp: the entry point. It runs `plan` itself, linking only the planner,
+# the cache reader and the plan writer (checked by the lean_plan test), and
+# hands every other command line to teamgrasp-offline beside it.
+add_executable(teamgrasp front.cpp cmd_plan.cpp)
+target_link_libraries(teamgrasp PRIVATE teamgrasp_planner teamgrasp_plan_output teamgrasp_plan_io
+  CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_dependencies(teamgrasp teamgrasp-offline)

@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "cli/commands.hpp"
-#include "cli/common.hpp"
+#include "cli/terminal.hpp"
 #include "formats/cache.hpp"
 #include "formats/atomic_write.hpp"
 #include "formats/error.hpp"

@@ -90,13 +90,6 @@ std::string team_shortfall(const formats::Problem& pb, int op) {
   return msg;
 }
 
-bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
-
-std::string hex64(std::uint64_t v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
 
 void print_mesh_repairs(const formats::Problem& pb) {
   for (const auto& part : pb.parts)

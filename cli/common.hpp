@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <string>
 
+#include "cli/terminal.hpp"
+#include "formats/cache.hpp"
 #include "formats/problem.hpp"
 
 namespace teamgrasp::cli {
@@ -24,10 +26,6 @@ std::string team_summary(const formats::Problem& pb);
 /// "teamgrasp: warning: PROBLEM: POINTER: ..." line each, on stderr.
 void print_mesh_repairs(const formats::Problem& pb);
 
-/// Whether stderr is a terminal (progress displays only then).
-bool stderr_is_tty();
-
-/// "0x%016x".
-std::string hex64(std::uint64_t v);
+using formats::hex64;  // formats/cache.hpp
 
 }  // namespace teamgrasp::cli

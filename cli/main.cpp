@@ -1,10 +1,11 @@
-// The teamgrasp command-line tool: one subcommand per stage of the pipeline.
+// teamgrasp-offline: every subcommand of the teamgrasp tool, one per stage of
+// the pipeline. `teamgrasp` (cli/front.cpp) runs `plan` itself, without this
+// executable's libraries, and hands every other command line to this one.
 #include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "cli/commands.hpp"
-#include "formats/cache.hpp"
-#include "formats/error.hpp"
+#include "cli/guard.hpp"
 
 int main(int argc, char** argv) {
   using namespace teamgrasp::cli;
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : kBadInput;
   }
-  try {
+  return run_guarded([&]() -> int {
     if (app.got_subcommand("check")) return run_check();
     if (app.got_subcommand("precompute")) return run_precompute();
     if (app.got_subcommand("inspect")) return run_inspect();
@@ -34,15 +35,6 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("export")) return run_export();
     if (app.got_subcommand("render")) return run_render();
     if (app.got_subcommand("view")) return run_view();
-  } catch (const teamgrasp::formats::InputError& e) {
-    std::cerr << "teamgrasp: error: " << e.what() << "\n";
-    return kBadInput;
-  } catch (const teamgrasp::formats::CacheError& e) {
-    std::cerr << "teamgrasp: error: " << e.what() << "\n";
-    return kBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "teamgrasp: internal error: " << e.what() << "\n";
     return kInternal;
-  }
-  return kInternal;
+  });
 }

@@ -23,4 +23,4 @@ target_link_libraries(teamgrasp_planner PUBLIC teamgrasp_cache Threads::Threads)
 # The plan file of a result (robot identities, configurations, regrasp
 # sequences): the planner plus formats' plan writer.
 add_library(teamgrasp_plan_output STATIC plan_file.cpp)
-target_link_libraries(teamgrasp_plan_output PUBLIC teamgrasp_planner teamgrasp_formats)
+target_link_libraries(teamgrasp_plan_output PUBLIC teamgrasp_planner teamgrasp_plan_io)

@@ -3,7 +3,6 @@
 #include <optional>
 #include <sstream>
 
-#include "formats/input_hash.hpp"
 #include "planner/regrasp_path.hpp"
 #include "planner/team.hpp"
 

@@ -80,6 +80,8 @@ add_executable(planner_isolation planner/planner_isolation.cpp)
 target_link_libraries(planner_isolation PRIVATE teamgrasp_planner)
 add_test(NAME planner_links_no_geometry_stack
   COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:planner_isolation> -P ${CMAKE_CURRENT_SOURCE_DIR}/planner/check_isolation.cmake)
+add_test(NAME lean_plan_executable
+  COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:teamgrasp> -P ${CMAKE_CURRENT_SOURCE_DIR}/planner/check_lean_plan.cmake)
 
 # The viewer page and the glTF export (tests/viewer): the page generator, the
 # chair's .glb through the Khronos validator (npm's gltf-validator, installed
