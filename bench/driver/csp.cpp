@@ -1,12 +1,41 @@
-// teamgrasp-bench csp: our exact optimum against MiniZinc + Gecode on the same CSP.
+// teamgrasp-bench csp: our exact optimum against MiniZinc + Gecode on the same
+// CSPs (the model of planner/minizinc.hpp), timed on both sides at the same
+// two levels:
+//
+//  - ours: CacheReader::open + Csp::from_cache + plan_exact ("with loading";
+//    for an in-memory instance, Csp::from_spec + plan_exact), plan_exact
+//    alone, and for a cache the CLI end to end (`teamgrasp plan --algorithm
+//    exact`: process start, load, solve, plan file);
+//  - MiniZinc: `minizinc --solver gecode` end to end (process start,
+//    flattening, Gecode's solve), the flattening alone (`minizinc -c`), then
+//    `fzn-gecode` on the flattened model (process start, FlatZinc parse and
+//    solve) and Gecode's own solveTime from its statistics (the search only).
+//
+// The objective read back is the LAST solution printed before `==========`
+// (the mark of a proven optimum), never the first one. Every MiniZinc and
+// Gecode run is capped at --cap seconds; a run that reaches the cap is
+// reported as such (with the best objective it printed), not timed as a
+// solve. Cases: the chair's coarse and default caches, and every instance of
+// bench/instances/hard.hpp (known optima > 0).
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <optional>
 #include <regex>
 
 #include "bench.hpp"
 #include "formats/cache.hpp"
 #include "planner/csp.hpp"
+#include "planner/minizinc.hpp"
 #include "planner/solver.hpp"
+
+#if __has_include("bench/instances/hard.hpp")
+#include "bench/instances/hard.hpp"
+#define TEAMGRASP_CSP_HARD 1
+#endif
 
 namespace teamgrasp::bench {
 
@@ -14,47 +43,313 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 double secs(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// fzn-gecode prints the output variables of each solution (`t = array1d(1..K,
+// [...]);`), `----------` after each and `==========` once the last is proven
+// optimal: the regrasps of the last solution are the zeros of its t.
+planner::MiniZincOutcome parse_fzn_output(const std::string& out) {
+  planner::MiniZincOutcome r;
+  std::size_t pos = 0;
+  int pending = 0;  // a model without transfers prints no t: no regrasps
+  const std::regex t_line(R"(^t = array1d\([^,]*, \[([^\]]*)\]\);)");
+  while (pos < out.size()) {
+    std::size_t end = out.find('\n', pos);
+    if (end == std::string::npos) end = out.size();
+    const std::string line = out.substr(pos, end - pos);
+    pos = end + 1;
+    std::smatch m;
+    if (std::regex_search(line, m, t_line)) {
+      pending = 0;
+      const std::string list = m[1];
+      std::size_t p = 0;
+      while (p < list.size()) {
+        std::size_t q = list.find(',', p);
+        if (q == std::string::npos) q = list.size();
+        if (std::stoi(list.substr(p, q - p)) == 0) ++pending;
+        p = q + 1;
+      }
+    } else if (line == "----------") {
+      ++r.solutions;
+      r.regrasps = pending;
+    } else if (line == "==========") {
+      r.optimal = r.solutions > 0;
+    } else if (line == "=====UNSATISFIABLE=====") {
+      r.unsatisfiable = true;
+    }
+  }
+  return r;
+}
+
+// Gecode's own statistics line `%%%mzn-stat: solveTime=S` (or -1).
+double stat_seconds(const std::string& out, const std::string& key) {
+  std::smatch m;
+  if (std::regex_search(out, m, std::regex("%%%mzn-stat: " + key + "=([0-9.eE+-]+)"))) return std::stod(m[1]);
+  return -1;
+}
+
+struct Case {
+  std::string name;
+  std::string cache;                      ///< a cache file, or empty for an in-memory CSP
+  std::function<planner::Csp()> make;     ///< the in-memory CSP
+  int known = -1;                         ///< optimum known by construction (-1: none)
+};
+
+struct Side {
+  std::vector<double> times;
+  int optimum = -1;     ///< the objective of the last repetition that finished
+  bool capped = false;  ///< some run reached the cap
+  bool disagree = false;  ///< repetitions found different objectives
+  void add(double t, int opt, bool proven) {
+    if (!proven) {
+      capped = true;
+      if (optimum < 0) optimum = opt;
+      return;
+    }
+    if (optimum >= 0 && optimum != opt && !capped) disagree = true;
+    optimum = opt;
+    times.push_back(t);
+  }
+};
+
+nlohmann::json side_json(const Side& s) {
+  nlohmann::json j{{"runs_proven", s.times.size()}, {"capped", s.capped}, {"objective", s.optimum}};
+  if (!s.times.empty()) j["seconds"] = to_json(summarize(s.times));
+  return j;
+}
+
+std::string show_side(const Side& s, double cap) {
+  char buf[64];
+  std::string t = s.times.empty() ? std::string("-") : show(summarize(s.times));
+  if (s.capped) {
+    std::snprintf(buf, sizeof buf, " [cap %.0f s reached, best %d]", cap, s.optimum);
+    t += buf;
+  }
+  return t;
+}
+
+double median_or(const Side& s, double none) { return s.times.empty() ? none : summarize(s.times).median; }
+
+// Small in-memory CSPs with optima > 0, used when bench/instances is absent.
+std::vector<Case> builtin_cases() {
+  std::vector<Case> out;
+  // The tree one robot short (tests/planner/test_team.cpp): optimum 1.
+  out.push_back({"tree-one-robot-short", "", [] {
+                   planner::Csp::Spec spec;
+                   spec.team = {3};
+                   spec.ops.resize(3);
+                   spec.ops[0].grasps = {{0, 1}, {2, 3}};
+                   spec.ops[0].producer = {-1, -1};
+                   spec.ops[1].grasps = {{10, 11}, {12}, {13}};
+                   spec.ops[1].producer = {-1, -1, -1};
+                   spec.ops[2].grasps = {{0, 1, 2}, {10, 11, 12}};
+                   spec.ops[2].producer = {0, 1};
+                   spec.compatible = [](int, int, std::uint32_t, int, std::uint32_t) { return true; };
+                   return planner::Csp::from_spec(spec);
+                 },
+                 1});
+  // A chain of 12 operations, 3 inputs of 12 values (6 keys), tight hashed tables.
+  out.push_back({"chain-12-tight", "", [] {
+                   planner::Csp::Spec spec;
+                   spec.team = {3};
+                   spec.ops.resize(12);
+                   for (int o = 0; o < 12; ++o)
+                     for (int k = 0; k < 3; ++k) {
+                       std::vector<std::uint32_t> keys;
+                       for (std::uint32_t i = 0; i < 12; ++i) keys.push_back(i / 2);
+                       spec.ops[o].grasps.push_back(keys);
+                       spec.ops[o].producer.push_back(k == 0 && o > 0 ? o - 1 : -1);
+                     }
+                   spec.compatible = [](int o, int a, std::uint32_t i, int b, std::uint32_t j) {
+                     std::uint64_t h = 1469598103934665603ULL;
+                     for (std::uint64_t v : {std::uint64_t(o), std::uint64_t(a), std::uint64_t(i), std::uint64_t(b),
+                                             std::uint64_t(j)})
+                       h = (h ^ v) * 1099511628211ULL, h ^= h >> 29;
+                     return h % 100 < 22;
+                   };
+                   return planner::Csp::from_spec(spec);
+                 },
+                 -1});
+  return out;
+}
+
 }  // namespace
 
 int run_csp(const BlockArgs& a) {
-  if (run_command("command -v minizinc > /dev/null") != 0) {
-    std::fprintf(stderr, "teamgrasp-bench csp: minizinc is not installed (bash scripts/install-deps.sh --bench)\n");
+  if (run_command("command -v minizinc > /dev/null") != 0 || run_command("command -v fzn-gecode > /dev/null") != 0) {
+    std::fprintf(stderr, "teamgrasp-bench csp: minizinc or fzn-gecode is not installed (bash scripts/install-deps.sh --bench)\n");
     return 2;
   }
-  const std::string cache = ensure_chair_cache(a.out, "", "coarse");
-  const std::string dir = a.out + "/minizinc";
-  std::string log;
-  if (run_command(teamgrasp_exe() + " export --minizinc '" + cache + "' '" + dir + "'", &log) != 0)
-    throw std::runtime_error("export failed:\n" + log);
-  const auto reader = formats::CacheReader::open(cache);
-  const auto csp = planner::Csp::from_cache(reader);
-  std::vector<double> ours, gecode;
-  int ours_opt = -1, gecode_opt = -1;
-  for (int rep = 0; rep < a.repetitions; ++rep) {
-    planner::PlanOptions opt;
-    opt.seed = a.seed + rep;
-    auto t0 = Clock::now();
-    const auto r = planner::plan_exact(csp, opt);
-    ours.push_back(secs(t0));
-    ours_opt = r.plan.regrasps;
-    t0 = Clock::now();
-    std::string out;
-    run_command("minizinc --solver gecode '" + dir + "/teamgrasp.mzn' '" + dir + "/teamgrasp.dzn'", &out);
-    gecode.push_back(secs(t0));
-    std::smatch m;
-    if (std::regex_search(out, m, std::regex("regrasps=(\\d+)")) && out.find("==========") != std::string::npos)
-      gecode_opt = std::stoi(m[1]);
+  const double cap = a.cap;
+  std::vector<Case> cases;
+  cases.push_back({"chair-coarse", ensure_chair_cache(a.out, "", "coarse"), {}, 0});
+  cases.push_back({"chair-default", ensure_chair_cache(a.out, "", "default"), {}, -1});
+#ifdef TEAMGRASP_CSP_HARD
+  for (const auto& in : instances::bench_instances()) {
+    auto shared = std::make_shared<instances::Instance>(in);
+    cases.push_back({"hard/" + in.name, "", [shared] { return shared->csp(); }, in.optimum});
   }
-  const Summary so = summarize(ours), sg = summarize(gecode);
-  std::printf("exact optimum on the chair's coarse CSP (%d variables), %d repetitions\n", csp.variable_count(), a.repetitions);
-  std::printf("  ours (tree DP): %s, optimum %d regrasps\n", show(so).c_str(), ours_opt);
-  std::printf("  MiniZinc + Gecode (flattening included): %s, optimum %d regrasps\n", show(sg).c_str(), gecode_opt);
-  std::printf("  ratio Gecode / ours: %.1f; optima %s\n", sg.median / so.median, ours_opt == gecode_opt ? "agree" : "DIFFER");
-  write_json(a.out + "/csp.json", {{"bench", "csp"}, {"context", context()}, {"cache", cache},
-                                   {"ours_s", to_json(so)}, {"gecode_s", to_json(sg)}, {"ours_optimum", ours_opt},
-                                   {"gecode_optimum", gecode_opt}, {"agree", ours_opt == gecode_opt},
-                                   {"ratio_gecode_over_ours", sg.median / so.median}});
-  return ours_opt == gecode_opt ? 0 : 1;
+#else
+  for (auto& c : builtin_cases()) cases.push_back(std::move(c));
+#endif
+  std::string mzn_version;
+  run_command("minizinc --version | head -1", &mzn_version);
+  std::string gecode_version;
+  run_command("minizinc --solvers | grep -m1 'org.gecode.gecode'", &gecode_version);
+  for (auto* s : {&mzn_version, &gecode_version})
+    while (!s->empty() && (s->back() == '\n' || s->back() == ' ')) s->pop_back();
+  const std::string ms = std::to_string(static_cast<long long>(cap * 1000));
+  // A run past the cap by more than a margin is killed.
+  const std::string guard = "timeout -k 5 " + std::to_string(static_cast<int>(cap + 30)) + " ";
+
+  std::printf("exact optimum, ours (plan_exact, 1 thread) against MiniZinc %s + %s (1 thread), %d repetitions, cap %.0f s "
+              "per MiniZinc/Gecode run\n",
+              mzn_version.c_str(), gecode_version.c_str(), a.repetitions, cap);
+  nlohmann::json rows = nlohmann::json::array();
+  bool all_agree = true;
+  for (const auto& c : cases) {
+    const std::string dir = a.out + "/minizinc/" + std::regex_replace(c.name, std::regex("[^A-Za-z0-9_.-]"), "_");
+    std::filesystem::create_directories(dir);
+    // Our side: with and without loading.
+    std::optional<formats::CacheReader> reader;
+    std::optional<planner::Csp> csp;
+    if (!c.cache.empty()) {
+      reader.emplace(formats::CacheReader::open(c.cache));
+      csp.emplace(planner::Csp::from_cache(*reader));
+    } else {
+      csp.emplace(c.make());
+    }
+    Side ours_load, ours_solve, ours_cli;
+    std::string our_status;
+    for (int rep = 0; rep < a.repetitions; ++rep) {
+      planner::PlanOptions opt;
+      opt.seed = a.seed + rep;
+      opt.time_limit = cap;
+      auto t0 = Clock::now();
+      {
+        std::optional<formats::CacheReader> r2;
+        std::optional<planner::Csp> c2;
+        if (!c.cache.empty()) {
+          r2.emplace(formats::CacheReader::open(c.cache));
+          c2.emplace(planner::Csp::from_cache(*r2));
+        } else {
+          c2.emplace(c.make());
+        }
+        const auto r = planner::plan_exact(*c2, opt);
+        ours_load.add(secs(t0), r.plan.regrasps, r.status == planner::PlanStatus::Optimal);
+      }
+      t0 = Clock::now();
+      const auto r = planner::plan_exact(*csp, opt);
+      ours_solve.add(secs(t0), r.plan.regrasps, r.status == planner::PlanStatus::Optimal);
+      our_status = r.termination;
+      if (!c.cache.empty()) {
+        std::string log;
+        t0 = Clock::now();
+        const int rc = run_command(teamgrasp_exe() + " plan " + quote(c.cache) + " -o " + quote(dir + "/plan.json") +
+                                       " --algorithm exact --time-limit " + std::to_string(static_cast<int>(cap)),
+                                   &log);
+        const double t = secs(t0);
+        std::smatch m;
+        const bool ok = rc == 0 && log.find("optimal") != std::string::npos;
+        int rg = -1;
+        if (std::regex_search(log, m, std::regex("(\\d+) regrasps?"))) rg = std::stoi(m[1]);
+        ours_cli.add(t, rg >= 0 ? rg : ours_solve.optimum, ok);
+      }
+    }
+    // MiniZinc's side.
+    auto t0 = Clock::now();
+    const auto stats = planner::write_minizinc(*csp, dir);
+    const double export_s = secs(t0);
+    const std::string model = quote(dir + "/teamgrasp.mzn") + " " + quote(dir + "/teamgrasp.dzn");
+    Side e2e, flatten, fzn, gecode_solve;
+    std::string note;
+    bool fzn_ok = false;
+    for (int rep = 0; rep < a.repetitions; ++rep) {
+      std::string out;
+      t0 = Clock::now();
+      const int rc = run_command(guard + "minizinc --solver gecode --time-limit " + ms + " " + model, &out);
+      const double t = secs(t0);
+      const auto got = planner::parse_minizinc_output(out);
+      e2e.add(t, got.regrasps, rc == 0 && got.optimal);
+      if (!(rc == 0 && got.optimal)) {
+        if (note.empty()) note = "minizinc rc " + std::to_string(rc) + ": " + out.substr(out.size() > 300 ? out.size() - 300 : 0);
+        break;  // a capped run is not repeated
+      }
+    }
+    for (int rep = 0; rep < a.repetitions; ++rep) {
+      std::string out;
+      t0 = Clock::now();
+      const int rc = run_command(guard + "minizinc -c --solver gecode --time-limit " + ms + " " + model + " -o " +
+                                     quote(dir + "/teamgrasp.fzn") + " --output-ozn-to-file " + quote(dir + "/teamgrasp.ozn"),
+                                 &out);
+      const double t = secs(t0);
+      fzn_ok = rc == 0 && std::filesystem::exists(dir + "/teamgrasp.fzn");
+      flatten.add(t, -1, fzn_ok);
+      if (!fzn_ok) {
+        if (note.empty()) note = "flattening rc " + std::to_string(rc) + ": " + out.substr(out.size() > 300 ? out.size() - 300 : 0);
+        break;
+      }
+    }
+    for (int rep = 0; fzn_ok && rep < a.repetitions; ++rep) {
+      std::string out;
+      t0 = Clock::now();
+      const int rc = run_command(guard + "fzn-gecode -s -time " + ms + " " + quote(dir + "/teamgrasp.fzn"), &out);
+      const double t = secs(t0);
+      const auto got = parse_fzn_output(out);
+      const bool proven = rc == 0 && got.optimal;
+      fzn.add(t, got.regrasps, proven);
+      gecode_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
+      if (!proven) break;
+    }
+    const bool known_ok = c.known < 0 || ours_solve.optimum == c.known;
+    const bool agree = (!e2e.capped ? e2e.optimum == ours_solve.optimum : e2e.optimum < 0 || e2e.optimum >= ours_solve.optimum) &&
+                       (!fzn.capped ? !fzn_ok || fzn.optimum == ours_solve.optimum : true) && !ours_solve.capped && known_ok;
+    all_agree = all_agree && agree;
+    std::printf("%s: %d variables, %d operations, %llu allowed pairs, %d transfer options (%llu transfer tuples); "
+                "ours %d regrasps (%s)%s, MiniZinc %d%s%s\n",
+                c.name.c_str(), csp->variable_count(), csp->operation_count(),
+                static_cast<unsigned long long>(stats.collision_tuples), stats.transfer_options,
+                static_cast<unsigned long long>(stats.transfer_tuples), ours_solve.optimum, our_status.c_str(),
+                c.known >= 0 ? (" (known optimum " + std::to_string(c.known) + ")").c_str() : "", e2e.optimum,
+                e2e.capped ? " (capped, not proven)" : " (proven)", agree ? "; optima agree" : "; DIFFER");
+    if (!c.cache.empty()) {
+      std::printf("  ours, teamgrasp plan (process + load + solve + plan file): %s\n", show_side(ours_cli, cap).c_str());
+      std::printf("  ours, load + plan_exact (CacheReader::open + from_cache):  %s\n", show_side(ours_load, cap).c_str());
+    } else {
+      std::printf("  ours, Csp::from_spec + plan_exact:                         %s\n", show_side(ours_load, cap).c_str());
+    }
+    std::printf("  ours, plan_exact alone:                                    %s\n", show_side(ours_solve, cap).c_str());
+    std::printf("  MiniZinc end to end (process + flattening + Gecode):       %s\n", show_side(e2e, cap).c_str());
+    std::printf("  MiniZinc flattening alone (minizinc -c):                   %s\n", show_side(flatten, cap).c_str());
+    std::printf("  fzn-gecode on the .fzn (process + parse + solve):          %s\n", show_side(fzn, cap).c_str());
+    std::printf("  Gecode solveTime (its statistics, search only):            %s\n", show_side(gecode_solve, cap).c_str());
+    const double os = median_or(ours_solve, -1), ol = median_or(ours_load, -1);
+    const double me = median_or(e2e, -1), gs = median_or(gecode_solve, -1);
+    if (os > 0 && ol > 0 && me > 0 && gs > 0)
+      std::printf("  ratios: MiniZinc end to end / ours with loading %.1f; Gecode solveTime / plan_exact alone %.1f\n",
+                  me / ol, gs / os);
+    if (!note.empty()) std::printf("  note: %s\n", std::regex_replace(note, std::regex("\\s+"), " ").c_str());
+    rows.push_back({{"case", c.name}, {"cache", c.cache}, {"variables", csp->variable_count()},
+                    {"operations", csp->operation_count()}, {"known_optimum", c.known},
+                    {"collision_tuples", stats.collision_tuples}, {"transfer_options", stats.transfer_options},
+                    {"transfer_tuples", stats.transfer_tuples}, {"export_s", export_s},
+                    {"ours_cli", side_json(ours_cli)}, {"ours_with_loading", side_json(ours_load)},
+                    {"ours_solve", side_json(ours_solve)}, {"minizinc_end_to_end", side_json(e2e)},
+                    {"minizinc_flatten", side_json(flatten)}, {"fzn_gecode", side_json(fzn)},
+                    {"gecode_solve_time", side_json(gecode_solve)}, {"agree", agree}, {"note", note}});
+    std::fflush(stdout);
+  }
+  write_json(a.out + "/csp.json", {{"bench", "csp"}, {"context", context()}, {"minizinc", mzn_version},
+                                   {"gecode", gecode_version}, {"cap_s", cap}, {"repetitions", a.repetitions},
+                                   {"cases", rows}, {"all_agree", all_agree}});
+  std::printf("%s\n", all_agree ? "all optima agree (or MiniZinc reached its cap with no better objective)" : "optima DIFFER");
+  return all_agree ? 0 : 1;
 }
 
 }  // namespace teamgrasp::bench
