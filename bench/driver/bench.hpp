@@ -46,6 +46,7 @@ struct HardArgs {
   double cap = 60;         ///< seconds per run of exact, naive and portfolio
   double anytime_cap = 10; ///< seconds per run of Alg. 1 (anytime: it runs to its cap)
   int runs = 5;            ///< seeds 1..runs
+  bool geometry = true;    ///< also the cluttered chair (precomputed with teamgrasp)
 };
 
 int run_paper(const PaperArgs& a);

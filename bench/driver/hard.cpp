@@ -6,9 +6,13 @@
 #include <cstdio>
 #include <map>
 
+#include <filesystem>
+
 #include "bench.hpp"
+#include "formats/cache.hpp"
 #include "hard.hpp"
 #include "oracle.hpp"
+#include "planner/csp.hpp"
 #include "planner/solver.hpp"
 
 namespace teamgrasp::bench {
@@ -56,29 +60,38 @@ int run_hard(const HardArgs& a) {
   std::printf("%-30s %4s %3s %3s | %-8s | %-26s | %-26s | %-30s | %-26s | %9s\n", "instance", "vars", "K", "opt", "oracle s",
               "exact: proven s", "naive: proven s", "Alg. 1: final plan s (regr)", "portfolio: proven s", "naive/A1");
   bool all_agree = true;
-  for (const auto& in : list) {
-    const auto csp = in.csp();
-    nlohmann::json row{{"name", in.name},
-                       {"family", in.family},
-                       {"description", in.description},
-                       {"variables", in.variable_count()},
-                       {"transfers", in.transfer_count()},
-                       {"team", in.team},
-                       {"known_optimum", in.optimum},
-                       {"certificates", {{"collision", in.certificates_collision}, {"team", in.certificates_team}}},
-                       {"fully_coupled_infeasible", in.optimum > 0}};
+  // One row: a generated instance (optimum known, plans checked against its
+  // predicates) or a cache (optimum: the exact search's proof, plans checked
+  // by check_plan on the cache's tables).
+  auto run_case = [&](const std::string& name, const std::string& family, const std::string& description,
+                      const planner::Csp& csp, const Instance* inst, nlohmann::json row) {
+    const int variables = csp.variable_count(), K = static_cast<int>(csp.transfer_targets().size());
+    int optimum = inst ? inst->optimum : -1;
+    if (!inst) {
+      planner::PlanOptions opt;
+      opt.time_limit = a.cap;
+      const auto r = planner::plan_exact(csp, opt);
+      if (r.status == planner::PlanStatus::Optimal) optimum = r.plan.regrasps;
+    }
+    row["name"] = name;
+    row["family"] = family;
+    row["description"] = description;
+    row["variables"] = variables;
+    row["transfers"] = K;
+    row["known_optimum"] = optimum;
+    row["optimum_from"] = inst ? "construction" : "the exact search's proof";
+    row["fully_coupled_infeasible"] = optimum > 0;
     std::string oracle_text = "-";
-    int oracle_opt = -2;
-    if (in.small) {
+    if (inst && inst->small) {
+      const auto& in = *inst;
       const auto t0 = Clock::now();
       const auto r = instances::brute_force(in);
       const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-      oracle_opt = r.finished ? r.optimum : -2;
       row["oracle"] = {{"optimum", r.optimum}, {"finished", r.finished}, {"seconds", s}, {"nodes", r.nodes}};
       char buf[32];
       std::snprintf(buf, sizeof buf, "%.3g", s);
       oracle_text = buf;
-      all_agree = all_agree && r.finished && r.optimum == in.optimum;
+      all_agree = all_agree && r.finished && r.optimum == optimum;
     }
     std::map<std::string, Cell> cells;
     for (const std::string alg : {"exact", "naive", "anytime", "portfolio"}) {
@@ -95,7 +108,8 @@ int run_hard(const HardArgs& a) {
         std::string why;
         std::vector<std::pair<int, int>> tr;
         for (const auto& t : r.plan.transfers) tr.emplace_back(t.source, t.consumer);
-        const bool valid = !has || instances::check(in, r.plan.values, tr, r.plan.regrasps, &why);
+        const bool valid = !has || (inst ? instances::check(*inst, r.plan.values, tr, r.plan.regrasps, &why)
+                                         : planner::check_plan(csp, r.plan, &why));
         c.invalid += !valid;
         const bool proven = r.status == planner::PlanStatus::Optimal;
         // Alg. 1 is anytime: its time is when its final plan appeared; the
@@ -103,14 +117,14 @@ int run_hard(const HardArgs& a) {
         double t = alg == "anytime" ? r.time_to_best : r.total;
         double t_opt = -1;
         for (const auto& imp : r.trace)
-          if (imp.regrasps == in.optimum) {
+          if (imp.regrasps == optimum) {
             t_opt = imp.seconds;
             break;
           }
         const bool capped = alg == "anytime" ? !has : !proven;
         c.capped += capped;
         c.optimal += proven;
-        c.reached += regr == in.optimum;
+        c.reached += regr == optimum;
         if (!capped) c.seconds.push_back(t);
         c.regrasps.push_back(regr);
         c.detail.push_back({{"seed", s},
@@ -126,8 +140,8 @@ int run_hard(const HardArgs& a) {
                             {"nodes", r.stats.nodes},
                             {"steps", r.stats.steps},
                             {"searches", r.stats.searches}});
-        if (valid && has && regr < in.optimum) all_agree = false;              // below a proven lower bound
-        if (proven && regr != in.optimum) all_agree = false;                   // a wrong "optimal"
+        if (valid && has && regr < optimum) all_agree = false;              // below a proven lower bound
+        if (proven && regr != optimum) all_agree = false;                   // a wrong "optimal"
         if (!valid) all_agree = false;
         // A naive run that hits the cap would hit it again: skip its other seeds.
         if (alg == "naive" && capped) break;
@@ -158,20 +172,45 @@ int run_hard(const HardArgs& a) {
     }
     if (!ex.seconds.empty() && nv.capped == 0 && !nv.seconds.empty())
       row["ratio_naive_over_exact"] = summarize(nv.seconds).median / std::max(summarize(ex.seconds).median, 1e-7);
-    std::string a1 = cell_text(an, in.optimum);
+    std::string a1 = cell_text(an, optimum);
     {
       std::vector<int> r = an.regrasps;
       std::sort(r.begin(), r.end());
       if (!r.empty()) a1 += " [" + std::to_string(r.front()) + (r.front() != r.back() ? ".." + std::to_string(r.back()) : "") + "]";
     }
-    (void)oracle_opt;
-    std::printf("%-30s %4d %3d %3d | %-8s | %-26s | %-26s | %-30s | %-26s | %9s\n", in.name.c_str(), in.variable_count(),
-                in.transfer_count(), in.optimum, oracle_text.c_str(), cell_text(ex, in.optimum).c_str(),
-                cell_text(nv, in.optimum).c_str(), a1.c_str(), cell_text(cells["portfolio"], in.optimum).c_str(), ratio.c_str());
+    std::printf("%-30s %4d %3d %3d | %-8s | %-26s | %-26s | %-30s | %-26s | %9s\n", name.c_str(), variables, K, optimum, oracle_text.c_str(), cell_text(ex, optimum).c_str(),
+                cell_text(nv, optimum).c_str(), a1.c_str(), cell_text(cells["portfolio"], optimum).c_str(), ratio.c_str());
     std::fflush(stdout);
     j["instances"].push_back(row);
     j["all_agree"] = all_agree;
     write_json(a.out + "/hard.json", j);
+  };
+  for (const auto& in : list) {
+    const auto csp = in.csp();
+    run_case(in.name, in.family, in.description, csp, &in,
+             {{"team", in.team},
+              {"certificates", {{"collision", in.certificates_collision}, {"team", in.certificates_team}}}});
+  }
+  // The geometric instance: the chair with walls (examples/cluttered_chair),
+  // precomputed here at the coarse resolution.
+  if (a.geometry) {
+    const std::string problem = TEAMGRASP_SOURCE_DIR "/examples/cluttered_chair/problem.json";
+    const std::string cache = a.out + "/hard/cluttered_chair.tgc";
+    std::filesystem::create_directories(a.out + "/hard");
+    std::string log;
+    const auto t0 = Clock::now();
+    const int rc = run_command(teamgrasp_exe() + " precompute '" + problem + "' -o '" + cache + "' --resolution coarse --seed 1", &log);
+    const double pre = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (rc != 0) {
+      std::printf("cluttered_chair: precompute failed (exit %d)\n%s\n", rc, log.c_str());
+      all_agree = false;
+    } else {
+      const auto reader = formats::CacheReader::open(cache);
+      const auto csp = planner::Csp::from_cache(reader);
+      run_case("cluttered_chair (geometry)", "geometric",
+               "examples/cluttered_chair: the chair with walls at its first two stations, coarse cache, seed 1", csp, nullptr,
+               {{"problem", problem}, {"cache", cache}, {"precompute_s", pre}});
+    }
   }
   std::printf("agreement with the known optima (oracle, proven optima, no plan below the bound, every plan valid): %s\n",
               all_agree ? "yes" : "NO");

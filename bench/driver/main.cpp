@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
   hd->add_option("--anytime-cap", hard.anytime_cap, "seconds per run of Alg. 1 (it runs to its cap)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   hd->add_option("--runs", hard.runs, "runs (seeds 1..runs)")->check(CLI::Range(1, 1000))->capture_default_str();
+  bool no_geometry = false;
+  hd->add_flag("--no-geometry", no_geometry, "skip the cluttered chair (its precompute)");
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out);
@@ -72,6 +74,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("scaling")) return run_scaling(scaling);
     if (app.got_subcommand("regrasp")) return run_regrasp(regrasp);
     if (app.got_subcommand("render")) return run_render(render);
+    hard.geometry = !no_geometry;
     if (app.got_subcommand("hard")) return run_hard(hard);
   } catch (const std::exception& e) {
     std::cerr << "teamgrasp-bench: error: " << e.what() << "\n";
