@@ -15,7 +15,7 @@
 // (the mark of a proven optimum), never the first one. Every MiniZinc and
 // Gecode run is capped at --cap seconds; a run that reaches the cap is
 // reported as such (with the best objective it printed), not timed as a
-// solve. Cases: the chair's coarse and default caches, and every instance of
+// solve; a run longer than 60 s is not repeated. Cases: the chair's coarse and default caches, and every instance of
 // bench/instances/hard.hpp (known optima > 0).
 #include <chrono>
 #include <cstdio>
@@ -42,6 +42,10 @@ namespace teamgrasp::bench {
 using Clock = std::chrono::steady_clock;
 
 namespace {
+// A MiniZinc or Gecode run longer than this is not repeated (the chair's
+// default cache takes minutes to flatten): its row has fewer runs.
+constexpr double kRepeatBelow = 60;
+
 double secs(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string quote(const std::string& s) { return "'" + s + "'"; }
@@ -188,7 +192,7 @@ int run_csp(const BlockArgs& a) {
   }
   const double cap = a.cap;
   std::vector<Case> cases;
-  cases.push_back({"chair-coarse", ensure_chair_cache(a.out, "", "coarse"), {}, 0});
+  cases.push_back({"chair-coarse", ensure_chair_cache(a.out, "", "coarse"), {}, -1});
   cases.push_back({"chair-default", ensure_chair_cache(a.out, "", "default"), {}, -1});
 #ifdef TEAMGRASP_CSP_HARD
   for (const auto& in : instances::bench_instances()) {
@@ -205,8 +209,9 @@ int run_csp(const BlockArgs& a) {
   for (auto* s : {&mzn_version, &gecode_version})
     while (!s->empty() && (s->back() == '\n' || s->back() == ' ')) s->pop_back();
   const std::string ms = std::to_string(static_cast<long long>(cap * 1000));
-  // A run past the cap by more than a margin is killed.
-  const std::string guard = "timeout -k 5 " + std::to_string(static_cast<int>(cap + 30)) + " ";
+  // A run past the cap by more than a margin is killed,
+  // and none may take more than 12 GB of address space (the machine is shared).
+  const std::string guard = "ulimit -v 12000000; timeout -k 5 " + std::to_string(static_cast<int>(cap + 30)) + " ";
 
   std::printf("exact optimum, ours (plan_exact, 1 thread) against MiniZinc %s + %s (1 thread), %d repetitions, cap %.0f s "
               "per MiniZinc/Gecode run\n",
@@ -281,6 +286,7 @@ int run_csp(const BlockArgs& a) {
         if (note.empty()) note = "minizinc rc " + std::to_string(rc) + ": " + out.substr(out.size() > 300 ? out.size() - 300 : 0);
         break;  // a capped run is not repeated
       }
+      if (t > kRepeatBelow) break;
     }
     for (int rep = 0; rep < a.repetitions; ++rep) {
       std::string out;
@@ -295,6 +301,7 @@ int run_csp(const BlockArgs& a) {
         if (note.empty()) note = "flattening rc " + std::to_string(rc) + ": " + out.substr(out.size() > 300 ? out.size() - 300 : 0);
         break;
       }
+      if (t > kRepeatBelow) break;
     }
     for (int rep = 0; fzn_ok && rep < a.repetitions; ++rep) {
       std::string out;
@@ -305,7 +312,7 @@ int run_csp(const BlockArgs& a) {
       const bool proven = rc == 0 && got.optimal;
       fzn.add(t, got.regrasps, proven);
       gecode_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
-      if (!proven) break;
+      if (!proven || t > kRepeatBelow) break;
     }
     const bool known_ok = c.known < 0 || ours_solve.optimum == c.known;
     const bool agree = (!e2e.capped ? e2e.optimum == ours_solve.optimum : e2e.optimum < 0 || e2e.optimum >= ours_solve.optimum) &&
@@ -329,11 +336,13 @@ int run_csp(const BlockArgs& a) {
     std::printf("  MiniZinc flattening alone (minizinc -c):                   %s\n", show_side(flatten, cap).c_str());
     std::printf("  fzn-gecode on the .fzn (process + parse + solve):          %s\n", show_side(fzn, cap).c_str());
     std::printf("  Gecode solveTime (its statistics, search only):            %s\n", show_side(gecode_solve, cap).c_str());
-    const double os = median_or(ours_solve, -1), ol = median_or(ours_load, -1);
-    const double me = median_or(e2e, -1), gs = median_or(gecode_solve, -1);
-    if (os > 0 && ol > 0 && me > 0 && gs > 0)
-      std::printf("  ratios: MiniZinc end to end / ours with loading %.1f; Gecode solveTime / plan_exact alone %.1f\n",
-                  me / ol, gs / os);
+    const double os = median_or(ours_solve, -1), ol = median_or(ours_load, -1), oc = median_or(ours_cli, -1);
+    const double me = median_or(e2e, -1), gs = median_or(gecode_solve, -1), fg = median_or(fzn, -1);
+    if (os > 0 && ol > 0 && me > 0 && gs > 0 && fg > 0) {
+      std::printf("  ratios: MiniZinc end to end / ours with loading %.0f", me / ol);
+      if (oc > 0) std::printf(", / teamgrasp plan %.1f", me / oc);
+      std::printf("; fzn-gecode / ours with loading %.0f; Gecode solveTime / plan_exact alone %.0f\n", fg / ol, gs / os);
+    }
     if (!note.empty()) std::printf("  note: %s\n", std::regex_replace(note, std::regex("\\s+"), " ").c_str());
     rows.push_back({{"case", c.name}, {"cache", c.cache}, {"variables", csp->variable_count()},
                     {"operations", csp->operation_count()}, {"known_optimum", c.known},
