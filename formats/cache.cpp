@@ -465,7 +465,9 @@ class Validator {
     }
   }
   /// A rotation, row-major, as the plan file's reader takes it: |R^T R - I| <= 1e-6, det >= 0.
-  void rotation(Section s, const double* R, const std::string& what) const {
+  /// `what` names the matrix in the message; it is made only on a failure.
+  template <class What>
+  void rotation(Section s, const double* R, const What& what) const {
     double err = 0;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
@@ -475,7 +477,7 @@ class Validator {
         err += e * e;
       }
     const double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) + R[2] * (R[3] * R[7] - R[4] * R[6]);
-    if (!(std::sqrt(err) <= 1e-6) || !(det >= 0)) fail(s, what + " is not a rotation matrix");
+    if (!(std::sqrt(err) <= 1e-6) || !(det >= 0)) fail(s, what() + " is not a rotation matrix");
   }
   /// An integer "key=value" of meta within [lo, hi]; `dflt` when absent.
   std::int64_t meta_int(const std::string& key, std::int64_t lo, std::int64_t hi, std::int64_t dflt) const {
@@ -677,7 +679,7 @@ class Validator {
     if (find(Section::GraspPose)) {
       const double* p = data<double>(Section::GraspPose);
       finite(Section::GraspPose, p, grasps_ * 12, "grasp pose");
-      for (std::uint64_t g = 0; g < grasps_; ++g) rotation(Section::GraspPose, p + 12 * g, "the rotation of grasp " + std::to_string(g));
+      for (std::uint64_t g = 0; g < grasps_; ++g) rotation(Section::GraspPose, p + 12 * g, [g] { return "the rotation of grasp " + std::to_string(g); });
       for (int k = 9; k < 12; ++k) within(Section::GraspPose, p + k, grasps_, 12, -1e4, 1e4, "the position of grasp");
     }
     if (find(Section::GraspWidth)) within(Section::GraspWidth, data<double>(Section::GraspWidth), grasps_, 1, 0, 10, "the width of grasp");
@@ -895,7 +897,7 @@ class Validator {
       if (g.unreachable > g.nodes) fail(k, what + " has " + std::to_string(g.unreachable) + " unreachable of " + std::to_string(g.nodes) + " nodes");
       const auto* pl = reinterpret_cast<const double*>(s->data + g.placements_offset);
       finite(k, pl, std::uint64_t{g.placements} * 13, what + "'s placements");
-      for (std::uint32_t p = 0; p < g.placements; ++p) rotation(k, pl + 13 * p, what + "'s placement " + std::to_string(p));
+      for (std::uint32_t p = 0; p < g.placements; ++p) rotation(k, pl + 13 * p, [&what, p] { return what + "'s placement " + std::to_string(p); });
       for (int c = 9; c < 12; ++c) within(k, pl + c, g.placements, 13, -1e4, 1e4, what + ": the position of placement");
       const auto* wi = reinterpret_cast<const double*>(s->data + g.inc_witness_offset);
       const std::uint64_t ws = 3 + std::uint64_t{h.dof};

@@ -1,6 +1,7 @@
 #include "planner/complete.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <numeric>
 
 namespace teamgrasp::planner {
@@ -37,9 +38,8 @@ struct Neighbor {
 class Complete {
  public:
   Complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
-           const std::vector<Bitset>* domains, std::uint64_t seed, const ValueOrders* orders, const Budget& budget,
-           SearchStats& stats, const std::vector<CapacityGroup>& groups)
-      : csp_(csp), vars_(vars), budget_(budget), stats_(stats) {
+           std::uint64_t seed, const ValueOrders* orders, const std::vector<CapacityGroup>& groups)
+      : csp_(csp), vars_(vars) {
     const int n = static_cast<int>(vars.size());
     std::vector<int> local(csp.variable_count(), -1);
     for (int i = 0; i < n; ++i) local[vars[i]] = i;
@@ -59,8 +59,7 @@ class Complete {
     SplitMix64 rng{seed};
     for (int i = 0; i < n; ++i) {
       const auto size = csp.variable(vars[i]).size;
-      if (domains && (*domains)[vars[i]].size() != 0) dom_[i] = (*domains)[vars[i]];
-      else dom_[i] = Bitset(size, true);
+      dom_[i] = Bitset(size, true);
       if (orders) {
         order_[i] = &(*orders)[vars[i]];
       } else {
@@ -68,6 +67,12 @@ class Complete {
         order_[i] = &own_orders_[i];
       }
     }
+    rank_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      rank_[i].resize(order_[i]->size());
+      for (std::uint32_t k = 0; k < order_[i]->size(); ++k) rank_[i][(*order_[i])[k]] = k;
+    }
+    left_.resize(n);
     saved_.resize(n);  // per depth: a copy of the domains, its memory reused by every later node at that depth
     value_.assign(n, -1);
     // Team limits: groups in local indices.
@@ -87,14 +92,32 @@ class Complete {
       groups_.push_back(std::move(lg));
     }
     used_.assign(groups_.size() * csp.type_count(), 0);
-    initially_empty_ = false;
-    for (const auto& g : groups_)
-      for (int t = 0; t < csp.type_count(); ++t)
-        if (g.cap[t] <= 0)
-          for (int m : g.members) initially_empty_ = !dom_[m].and_not_with(csp.type_mask(vars_[m], t)) || initially_empty_;
   }
 
-  SearchStatus run(Assignment& out) {
+  /// Starts a search: every variable's domain from `domains` (indexed by
+  /// variable; nullptr or an empty bitset: all values), nothing assigned.
+  /// The memory of the last search is reused.
+  void reset(const std::vector<Bitset>* domains) {
+    for (std::size_t i = 0; i < vars_.size(); ++i) {
+      const Bitset* d = domains && (*domains)[vars_[i]].size() != 0 ? &(*domains)[vars_[i]] : nullptr;
+      if (d) dom_[i] = *d;  // same size: copies words only
+      else dom_[i].set_all();
+    }
+    std::fill(value_.begin(), value_.end(), -1);
+    std::fill(used_.begin(), used_.end(), 0);
+    initially_empty_ = false;
+    for (const auto& g : groups_)
+      for (int t = 0; t < csp_.type_count(); ++t)
+        if (g.cap[t] <= 0)
+          for (int m : g.members) initially_empty_ = !dom_[m].and_not_with(csp_.type_mask(vars_[m], t)) || initially_empty_;
+  }
+
+  /// After reset: keeps only the values [first, last) of vars[i].
+  void keep_range(int i, std::size_t first, std::size_t last) { dom_[i].keep_range(first, last); }
+
+  SearchStatus run(Assignment& out, const Budget& budget, SearchStats& stats) {
+    budget_ = &budget;
+    stats_ = &stats;
     if (initially_empty_ || !pigeonholes_fit()) return SearchStatus::Infeasible;
     for (const auto& d : dom_)
       if (d.none()) return SearchStatus::Infeasible;
@@ -191,31 +214,56 @@ class Complete {
     }
     std::vector<Bitset>& saved = saved_[depth];
     saved = dom_;  // same sizes: copies words into the memory held from the last visit
-    for (std::uint32_t i : *order_[x]) {
-      if (!saved[x].test(i)) continue;
-      if (budget_.out(++stats_.nodes)) return SearchStatus::BudgetOut;
+    auto attempt = [&](std::uint32_t i, SearchStatus& s) {
+      if (budget_->out(++stats_->nodes)) {
+        s = SearchStatus::BudgetOut;
+        return true;
+      }
       value_[x] = static_cast<std::int32_t>(i);
       use(x, i, +1);
       if (filter(x, i)) {
-        const SearchStatus s = dfs(depth + 1);
-        if (s != SearchStatus::Infeasible) return s;
+        s = dfs(depth + 1);
+        if (s != SearchStatus::Infeasible) return true;
       }
       use(x, i, -1);
       dom_ = saved;
       value_[x] = -1;
+      return false;
+    };
+    SearchStatus s = SearchStatus::Infeasible;
+    const auto& order = *order_[x];
+    if (best * 16 < order.size()) {
+      // Few values left: their set bits, sorted by their place in the order
+      // (the same values in the same order as the scan below, without
+      // visiting every value of the domain).
+      auto& left = left_[depth];
+      left.clear();
+      const Bitset& d = saved[x];
+      for (std::size_t i = d.find_first(); i < d.size(); i = d.find_next(i + 1)) left.push_back(static_cast<std::uint32_t>(i));
+      const auto& rank = rank_[x];
+      std::sort(left.begin(), left.end(), [&rank](std::uint32_t a, std::uint32_t b) { return rank[a] < rank[b]; });
+      for (std::uint32_t i : left)
+        if (attempt(i, s)) return s;
+      return SearchStatus::Infeasible;
+    }
+    for (std::uint32_t i : order) {
+      if (!saved[x].test(i)) continue;
+      if (attempt(i, s)) return s;
     }
     return SearchStatus::Infeasible;
   }
 
   const Csp& csp_;
   const std::vector<int>& vars_;
-  const Budget& budget_;
-  SearchStats& stats_;
+  const Budget* budget_ = nullptr;
+  SearchStats* stats_ = nullptr;
   std::vector<std::vector<Neighbor>> nbrs_;
   std::vector<const std::vector<std::uint32_t>*> order_;
   std::vector<std::vector<std::uint32_t>> own_orders_;
   std::vector<Bitset> dom_;
   std::vector<std::vector<Bitset>> saved_;
+  std::vector<std::vector<std::uint32_t>> rank_;  // per variable: value -> place in its order
+  std::vector<std::vector<std::uint32_t>> left_;  // per depth: the values left, in order
   std::vector<std::int32_t> value_;
   std::vector<Group> groups_;
   std::vector<std::vector<int>> member_of_;
@@ -233,8 +281,9 @@ SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const 
   ++st.searches;
   if (out.size() != static_cast<std::size_t>(csp.variable_count())) out.assign(csp.variable_count(), -1);
   const std::vector<CapacityGroup> own = groups ? std::vector<CapacityGroup>{} : capacity_groups(csp, vars, T);
-  Complete search(csp, vars, T, domains, seed, nullptr, budget, st, groups ? *groups : own);
-  return search.run(out);
+  Complete search(csp, vars, T, seed, nullptr, groups ? *groups : own);
+  search.reset(domains);
+  return search.run(out, budget, st);
 }
 
 ValueOrders draw_value_orders(const Csp& csp, std::uint64_t seed) {
@@ -252,8 +301,38 @@ SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const 
   ++st.searches;
   if (out.size() != static_cast<std::size_t>(csp.variable_count())) out.assign(csp.variable_count(), -1);
   const std::vector<CapacityGroup> own = groups ? std::vector<CapacityGroup>{} : capacity_groups(csp, vars, T);
-  Complete search(csp, vars, T, domains, 0, &orders, budget, st, groups ? *groups : own);
-  return search.run(out);
+  Complete search(csp, vars, T, 0, &orders, groups ? *groups : own);
+  search.reset(domains);
+  return search.run(out, budget, st);
+}
+
+struct CompleteSearch::Impl {
+  std::vector<int> vars;
+  std::vector<int> local;  // variable -> index in vars, or -1
+  Complete search;
+  Impl(const Csp& csp, const std::vector<int>& v, const std::vector<TransferConstraint>& T, const ValueOrders& orders,
+       const std::vector<CapacityGroup>& groups)
+      : vars(v), local(csp.variable_count(), -1), search(csp, vars, T, 0, &orders, groups) {
+    for (std::size_t i = 0; i < vars.size(); ++i) local[vars[i]] = static_cast<int>(i);
+  }
+};
+
+CompleteSearch::CompleteSearch(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
+                               const ValueOrders& orders, const std::vector<CapacityGroup>* groups)
+    : impl_(std::make_unique<Impl>(csp, vars, T, orders, groups ? *groups : capacity_groups(csp, vars, T))) {}
+
+CompleteSearch::~CompleteSearch() = default;
+
+SearchStatus CompleteSearch::solve(const std::vector<Bitset>* domains, Assignment& out, const Budget& budget,
+                                   SearchStats* stats, int restrict_variable, std::size_t first, std::size_t last) {
+  SearchStats local;
+  SearchStats& st = stats ? *stats : local;
+  ++st.searches;
+  if (out.size() != impl_->local.size()) out.assign(impl_->local.size(), -1);
+  impl_->search.reset(domains);
+  if (restrict_variable >= 0 && impl_->local[restrict_variable] >= 0)
+    impl_->search.keep_range(impl_->local[restrict_variable], first, last);
+  return impl_->search.run(out, budget, st);
 }
 
 }  // namespace teamgrasp::planner

@@ -3,6 +3,7 @@
 /// all-regrasps plan, the naive baseline and every subproblem of the exact
 /// search.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "planner/bitset.hpp"
@@ -38,6 +39,31 @@ using ValueOrders = std::vector<std::vector<std::uint32_t>>;
 /// Every variable's values in an order drawn from `seed` (SplitMix64 and a
 /// Fisher-Yates shuffle: the same orders for the same seed on every platform).
 ValueOrders draw_value_orders(const Csp& csp, std::uint64_t seed);
+
+/// One set of variables searched many times with different domains (the exact
+/// search's subproblems): the neighbours, value orders, team groups and the
+/// domains' memory are set up once, and each solve() only copies domains in.
+class CompleteSearch {
+ public:
+  /// `vars`, `T` and `groups` as for solve_complete (groups nullptr:
+  /// capacity_groups(csp, vars, T)); `orders` from draw_value_orders(csp, ...)
+  /// must outlive this object.
+  CompleteSearch(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
+                 const ValueOrders& orders, const std::vector<CapacityGroup>* groups = nullptr);
+  ~CompleteSearch();
+  CompleteSearch(const CompleteSearch&) = delete;
+  CompleteSearch& operator=(const CompleteSearch&) = delete;
+  /// One search from `domains` (as for solve_complete); when
+  /// `restrict_variable` is one of the vars, only its values [first, last)
+  /// are kept on top of that.
+  SearchStatus solve(const std::vector<Bitset>* domains, Assignment& out, const Budget& budget,
+                     SearchStats* stats = nullptr, int restrict_variable = -1, std::size_t first = 0,
+                     std::size_t last = 0);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// As above, the value orders taken from `orders` (draw_value_orders of the
 /// same CSP) instead of drawn from a seed.

@@ -155,9 +155,10 @@ class TreeDp {
         me.key_witness[g] = Witness{A, v};
       }
     };
-    auto solve = [&](const std::vector<Bitset>& dom, Assignment& A) {
-      return solve_complete(csp_, vars, {}, &dom, A, orders_, budget_, &stats_, &groups);
-    };
+    // One searcher for this operation's variables: the many searches below
+    // differ only in their domains.
+    CompleteSearch searcher(csp_, vars, {}, orders_, &groups);
+    auto solve = [&](const std::vector<Bitset>& dom, Assignment& A) { return searcher.solve(&dom, A, budget_, &stats_); };
     std::vector<int> alloc(children.size(), 0);
     // The loops below may run many small searches that each stop before their
     // own clock check (every 256 nodes): they look at the budget themselves.
@@ -209,11 +210,9 @@ class TreeDp {
                 out_of_budget = true;
                 return;
               }
-              std::vector<Bitset> d2 = dom;
-              if (d2[u].size() == 0) d2[u] = Bitset(var.size, true);
-              if (!d2[u].keep_range(r.first, r.second)) continue;
+              if (dom[u].size() != 0 && dom[u].find_next(r.first) >= r.second) continue;
               Assignment B;
-              const auto s2 = solve(d2, B);
+              const auto s2 = searcher.solve(&dom, B, budget_, &stats_, u, r.first, r.second);
               if (s2 == SearchStatus::BudgetOut) {
                 out_of_budget = true;
                 return;
