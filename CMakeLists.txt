@@ -53,6 +53,30 @@ foreach(_lib IN LISTS _planner_links)
   endif()
 endforeach()
 
+# Installation: the tool (teamgrasp and teamgrasp-offline, side by side in
+# bin/) and, for programs that plan online from caches, the planner and the
+# cache reader as a CMake package: find_package(teamgrasp) gives
+# teamgrasp::planner and teamgrasp::cache (docs/install.md).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS teamgrasp teamgrasp-offline RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS teamgrasp_planner teamgrasp_cache EXPORT teamgraspTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES formats/cache.hpp formats/temporaries.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teamgrasp/formats)
+install(FILES planner/anytime.hpp planner/bitset.hpp planner/complete.hpp planner/csp.hpp planner/exact.hpp
+              planner/min_conflicts.hpp planner/minizinc.hpp planner/naive.hpp planner/portfolio.hpp
+              planner/regrasp_path.hpp planner/search.hpp planner/solver.hpp planner/team.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teamgrasp/planner)
+install(EXPORT teamgraspTargets NAMESPACE teamgrasp:: FILE teamgraspTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/teamgrasp)
+configure_package_config_file(cmake/teamgraspConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/teamgraspConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/teamgrasp)
+# 0.x: a minor version may change the API, so only the same 0.MINOR matches.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/teamgraspConfigVersion.cmake
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/teamgraspConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/teamgraspConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/teamgrasp)
+
 if(TEAMGRASP_BUILD_TESTS OR TEAMGRASP_BUILD_BENCH)
   add_subdirectory(tests/oracles)  # KDL and FCL references for the tests and benchmarks
 endif()

@@ -3,7 +3,8 @@
 # formats (problem JSON, URDF, meshes) form teamgrasp_formats.
 add_library(teamgrasp_cache STATIC cache.cpp temporaries.cpp)
 add_library(teamgrasp::cache ALIAS teamgrasp_cache)
-target_include_directories(teamgrasp_cache PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(teamgrasp_cache PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/teamgrasp>)
+set_target_properties(teamgrasp_cache PROPERTIES EXPORT_NAME cache)
 
 # What the online planner writes and checks besides the cache (errors, poses,
 # the plan file, atomic writes, output paths): Eigen and nlohmann-json, both

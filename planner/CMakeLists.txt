@@ -16,7 +16,8 @@ add_library(teamgrasp_planner STATIC
   regrasp_path.cpp
 )
 add_library(teamgrasp::planner ALIAS teamgrasp_planner)
-target_include_directories(teamgrasp_planner PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(teamgrasp_planner PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/teamgrasp>)
+set_target_properties(teamgrasp_planner PROPERTIES EXPORT_NAME planner)
 find_package(Threads REQUIRED)
 target_link_libraries(teamgrasp_planner PUBLIC teamgrasp_cache Threads::Threads)
 

@@ -80,6 +80,12 @@ add_executable(planner_isolation planner/planner_isolation.cpp)
 target_link_libraries(planner_isolation PRIVATE teamgrasp_planner)
 add_test(NAME planner_links_no_geometry_stack
   COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:planner_isolation> -P ${CMAKE_CURRENT_SOURCE_DIR}/planner/check_isolation.cmake)
+# The installed CMake package: install into a fresh prefix, build a consumer
+# project against it, plan the chair's coarse cache through the public API.
+add_test(NAME install_consumer_project
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_test -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+set_tests_properties(install_consumer_project PROPERTIES TIMEOUT 600)
 add_test(NAME lean_plan_executable
   COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:teamgrasp> -P ${CMAKE_CURRENT_SOURCE_DIR}/planner/check_lean_plan.cmake)
 
