@@ -240,7 +240,9 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
     ::close(fd);
     throw CacheError(path + ": not a teamgrasp cache (file of " + std::to_string(size) + " bytes is shorter than the header)");
   }
-  void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  // MAP_POPULATE: every page is read at once (the checksums read them all),
+  // one call instead of a page fault per 4 kB.
+  void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
   ::close(fd);
   if (m == MAP_FAILED) throw CacheError(path + ": cannot map cache file: " + std::strerror(errno));
   r.base_ = static_cast<const std::uint8_t*>(m);

@@ -1,0 +1,9 @@
+# bench_online: the online path on a cache (bench/README.md, "online").
+add_executable(bench_online online.cpp ../driver/report.cpp)
+target_include_directories(bench_online PRIVATE ../driver)
+target_link_libraries(bench_online PRIVATE teamgrasp_planner teamgrasp_plan_output teamgrasp_plan_io
+  CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_online PRIVATE
+  TEAMGRASP_BIN="$<TARGET_FILE:teamgrasp>" TEAMGRASP_OFFLINE_BIN="$<TARGET_FILE:teamgrasp-offline>"
+  TEAMGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(bench_online teamgrasp teamgrasp-offline)

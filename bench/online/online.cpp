@@ -1,0 +1,140 @@
+// bench_online --cache C [--runs 10] [--out DIR]: the online path on one cache.
+// In process, each stage of `teamgrasp plan` on its own (CacheReader::open with
+// every checksum and the content checks, Csp::from_cache, the exact search to
+// a proven optimum, the portfolio at 2 threads, the plan file built and
+// written), then `teamgrasp plan` end to end as a process (fork, exec, load,
+// plan, write, exit), and the same command through teamgrasp-offline (the
+// executable with every subcommand's libraries) for the ratio. Medians
+// (min..max) of --runs after one untimed warm-up; DIR/online.json.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "formats/cache.hpp"
+#include "formats/plan.hpp"
+#include "planner/csp.hpp"
+#include "planner/plan_file.hpp"
+#include "planner/solver.hpp"
+#include "report.hpp"
+
+using namespace teamgrasp;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// One process run of argv, its wall time (fork to wait); stdout/stderr to /dev/null.
+double run_process(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const auto t0 = Clock::now();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const double t = since(t0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error(args[0] + " exited with " + std::to_string(WEXITSTATUS(status)));
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_online: the stages of teamgrasp plan on one cache, and the command end to end"};
+  std::string cache, out = "bench-out";
+  int runs = 10;
+  app.add_option("--cache", cache, "cache file (teamgrasp precompute)")->required();
+  app.add_option("--runs", runs, "timed runs per measurement")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--out", out, "folder for online.json")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    std::filesystem::create_directories(out);
+    const std::string plan_path = out + "/online-plan.json";
+    std::vector<double> t_open, t_csp, t_exact, t_portfolio, t_write, t_cli, t_offline;
+    int optimum = -1, portfolio_regrasps = -1;
+    std::uint64_t nodes = 0, searches = 0;
+    for (int r = 0; r <= runs; ++r) {  // run 0 warms the page cache and the allocator
+      auto t0 = Clock::now();
+      const auto reader = formats::CacheReader::open(cache);
+      const double a = since(t0);
+      t0 = Clock::now();
+      const auto csp = planner::Csp::from_cache(reader);
+      const double b = since(t0);
+      planner::PlanOptions opt;
+      opt.seed = 1;
+      opt.threads = 1;
+      t0 = Clock::now();
+      const auto ex = planner::plan_exact(csp, opt);
+      const double c = since(t0);
+      opt.threads = 2;
+      t0 = Clock::now();
+      const auto pf = planner::plan(csp, "portfolio", opt);
+      const double d = since(t0);
+      t0 = Clock::now();
+      formats::PlanFile file;
+      std::string error;
+      if (!planner::make_plan_file(reader, csp, pf, "portfolio", 1, file, error)) throw std::runtime_error(error);
+      formats::write_plan(plan_path, file);
+      const double e = since(t0);
+      if (ex.status != planner::PlanStatus::Optimal) throw std::runtime_error("the exact search proved no optimum");
+      optimum = ex.plan.regrasps;
+      portfolio_regrasps = pf.plan.regrasps;
+      nodes = ex.stats.nodes;
+      searches = ex.stats.searches;
+      if (r == 0) continue;
+      t_open.push_back(a);
+      t_csp.push_back(b);
+      t_exact.push_back(c);
+      t_portfolio.push_back(d);
+      t_write.push_back(e);
+    }
+    const std::vector<std::string> lean = {TEAMGRASP_BIN, "plan", cache, "-o", plan_path};
+    const std::vector<std::string> full = {TEAMGRASP_OFFLINE_BIN, "plan", cache, "-o", plan_path};
+    run_process(lean);
+    run_process(full);
+    for (int r = 0; r < runs; ++r) {  // interleaved, so that drift hits both alike
+      t_cli.push_back(run_process(lean));
+      t_offline.push_back(run_process(full));
+    }
+    using bench::show;
+    using bench::summarize;
+    const auto so = summarize(t_open), sc = summarize(t_csp), se = summarize(t_exact), sp = summarize(t_portfolio),
+               sw = summarize(t_write), sl = summarize(t_cli), sf = summarize(t_offline);
+    std::printf("online path on %s (%d runs, medians (min..max))\n", cache.c_str(), runs);
+    std::printf("  CacheReader::open (checksums, contents) %s\n", show(so, "s").c_str());
+    std::printf("  Csp::from_cache                          %s\n", show(sc, "s").c_str());
+    std::printf("  plan_exact, proven optimum %d regrasps   %s (%llu nodes, %llu searches)\n", optimum,
+                show(se, "s").c_str(), static_cast<unsigned long long>(nodes), static_cast<unsigned long long>(searches));
+    std::printf("  portfolio (2 threads), %d regrasps       %s\n", portfolio_regrasps, show(sp, "s").c_str());
+    std::printf("  make_plan_file + write_plan              %s\n", show(sw, "s").c_str());
+    std::printf("  teamgrasp plan (process, end to end)     %s\n", show(sl, "s").c_str());
+    std::printf("  teamgrasp-offline plan (all libraries)   %s\n", show(sf, "s").c_str());
+    std::printf("  ratio offline / lean (medians)           %.2f\n", sf.median / sl.median);
+    bench::write_json(out + "/online.json",
+                      {{"bench", "online"}, {"context", bench::context()}, {"cache", cache}, {"runs", runs},
+                       {"cache_bytes", std::filesystem::file_size(cache)}, {"optimum", optimum},
+                       {"exact_nodes", nodes}, {"exact_searches", searches},
+                       {"open_s", bench::to_json(so)}, {"from_cache_s", bench::to_json(sc)},
+                       {"exact_s", bench::to_json(se)}, {"portfolio_s", bench::to_json(sp)},
+                       {"write_s", bench::to_json(sw)}, {"teamgrasp_plan_s", bench::to_json(sl)},
+                       {"teamgrasp_offline_plan_s", bench::to_json(sf)}, {"ratio_offline_over_lean", sf.median / sl.median}});
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_online: error: %s\n", e.what());
+    return 3;
+  }
+}
