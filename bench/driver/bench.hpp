@@ -25,6 +25,7 @@ struct ScalingArgs {
   std::vector<int> sizes{3, 5, 10, 20, 50, 100};
   double cap = 60;
   bool trees = true, chains = true;
+  std::string resolution = "coarse";  // of the precompute: coarse (60 values per variable) or default (2,000)
 };
 
 struct RegraspArgs {

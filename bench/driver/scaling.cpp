@@ -2,6 +2,7 @@
 // operations through the same precompute, planned by every algorithm.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "bench.hpp"
@@ -101,7 +102,15 @@ nlohmann::json generate(int n, bool tree) {
 }  // namespace
 
 int run_scaling(const ScalingArgs& a) {
-  nlohmann::json j{{"bench", "scaling"}, {"context", context()}, {"cap_s", a.cap}, {"resolution", "coarse"}, {"values_per_variable", 60}};
+  const int values = a.resolution == "default" ? 2000 : 60;
+  nlohmann::json j{{"bench", "scaling"}, {"context", context()}, {"cap_s", a.cap}, {"resolution", a.resolution},
+                   {"values_per_variable", values}};
+  // Peak memory of a child process through /usr/bin/time (Debian's `time`), when it is installed.
+  const bool have_time = run_command("test -x /usr/bin/time") == 0;
+  auto peak_kb = [](const std::string& log) -> long {
+    const auto at = log.rfind("maxrss_kb=");
+    return at == std::string::npos ? -1 : std::atol(log.c_str() + at + 10);
+  };
   std::map<std::string, Series> series;
   const char* colours[] = {"#1f77b4", "#2ca02c", "#9467bd", "#d62728", "#ff7f0e"};
   std::printf("%-10s %5s %8s %10s | %-34s | %-34s | %-34s | %-34s\n", "shape", "N", "vars", "precomp s", "anytime: all-regrasps / best / regr",
@@ -116,11 +125,14 @@ int run_scaling(const ScalingArgs& a) {
       write_json(dir + "/problem.json", generate(n, tree));
       std::string log;
       const auto t0 = Clock::now();
-      const int rc = run_command(teamgrasp_exe() + " precompute '" + dir + "/problem.json' -o '" + dir +
-                                     "/cache.tgc' --resolution coarse --cap 60 --skip-regrasp",
+      const std::string timed = have_time ? "/usr/bin/time -f maxrss_kb=%M " : "";
+      const int rc = run_command(timed + teamgrasp_exe() + " precompute '" + dir + "/problem.json' -o '" + dir +
+                                     "/cache.tgc' --resolution " + a.resolution + " --cap " + std::to_string(values) +
+                                     " --skip-regrasp",
                                  &log);
       const double pre = std::chrono::duration<double>(Clock::now() - t0).count();
-      nlohmann::json row{{"shape", tree ? "tree" : "chain"}, {"operations", n}, {"precompute_s", pre}, {"precompute_exit", rc}};
+      nlohmann::json row{{"shape", tree ? "tree" : "chain"}, {"operations", n}, {"precompute_s", pre}, {"precompute_exit", rc},
+                         {"precompute_peak_rss_kb", peak_kb(log)}};
       if (rc != 0) {
         row["error"] = log.substr(log.size() > 400 ? log.size() - 400 : 0);
         j["runs"].push_back(row);
@@ -131,6 +143,17 @@ int run_scaling(const ScalingArgs& a) {
       const auto csp = planner::Csp::from_cache(reader);
       const formats::Problem problem = formats::load_problem(dir + "/problem.json");
       row["variables"] = csp.variable_count();
+      row["cache_bytes"] = std::filesystem::file_size(dir + "/cache.tgc");
+      {
+        // The planner's memory: `teamgrasp plan --algorithm exact` as its own process.
+        std::string plog;
+        const auto tp = Clock::now();
+        run_command(timed + teamgrasp_exe() + " plan '" + dir + "/cache.tgc' -o '" + dir + "/plan-cli.json' --algorithm exact --time-limit " +
+                        std::to_string(a.cap),
+                    &plog);
+        row["teamgrasp_plan_exact_s"] = std::chrono::duration<double>(Clock::now() - tp).count();
+        row["teamgrasp_plan_peak_rss_kb"] = peak_kb(plog);
+      }
       row["transfers_possible"] = csp.transfer_targets().size();
       std::string cells[4];
       int c = 0;
@@ -185,8 +208,10 @@ int run_scaling(const ScalingArgs& a) {
           s.y.push_back(alg == "anytime" ? std::max(r.time_to_first, 1e-6) : std::max(r.total, 1e-6));
         }
       }
-      std::printf("%-10s %5d %8d %10.2f | %-34s | %-34s | %-34s | %-34s\n", tree ? "tree" : "chain", n, csp.variable_count(), pre,
-                  cells[0].c_str(), cells[1].c_str(), cells[2].c_str(), cells[3].c_str());
+      std::printf("%-10s %5d %8d %10.2f | %-34s | %-34s | %-34s | %-34s | cache %.1f MB, precompute %.0f MB, plan %.0f MB\n",
+                  tree ? "tree" : "chain", n, csp.variable_count(), pre, cells[0].c_str(), cells[1].c_str(), cells[2].c_str(),
+                  cells[3].c_str(), row["cache_bytes"].get<double>() / 1e6, row["precompute_peak_rss_kb"].get<double>() / 1e3,
+                  row["teamgrasp_plan_peak_rss_kb"].get<double>() / 1e3);
       std::fflush(stdout);
       j["runs"].push_back(row);
       write_json(a.out + "/scaling.json", j);
@@ -195,7 +220,7 @@ int run_scaling(const ScalingArgs& a) {
   std::vector<Series> list;
   for (const char* k : {"anytime", "exact", "portfolio", "naive"})
     if (series.count(k)) list.push_back(series[k]);
-  write_text(a.out + "/scaling.svg", svg_chart("Planning time against the number of operations (chain, coarse caches)",
+  write_text(a.out + "/scaling.svg", svg_chart("Planning time against the number of operations (chain, " + a.resolution + " caches)",
                                                "operations N (log scale)", "seconds (log scale)", list, true, true));
   const bool png = svg_to_png(a.out + "/scaling.svg", a.out + "/scaling.png");
   std::printf("wrote %s/scaling.json, scaling.svg%s\n", a.out.c_str(), png ? ", scaling.png" : "");
