@@ -206,8 +206,11 @@ int run_csp(const BlockArgs& a) {
   run_command("minizinc --version | head -1", &mzn_version);
   std::string gecode_version;
   run_command("minizinc --solvers | grep -m1 'org.gecode.gecode'", &gecode_version);
-  for (auto* s : {&mzn_version, &gecode_version})
-    while (!s->empty() && (s->back() == '\n' || s->back() == ' ')) s->pop_back();
+  {  // "MiniZinc to FlatZinc converter, version 2.6.4" -> "2.6.4"; "  Gecode 6.2.0 (org.gecode..." -> "Gecode 6.2.0"
+    std::smatch m;
+    if (std::regex_search(mzn_version, m, std::regex("version ([0-9.]+)"))) mzn_version = m[1];
+    if (std::regex_search(gecode_version, m, std::regex("Gecode [0-9.]+"))) gecode_version = m[0];
+  }
   const std::string ms = std::to_string(static_cast<long long>(cap * 1000));
   // A run past the cap by more than a margin is killed,
   // and none may take more than 12 GB of address space (the machine is shared).
