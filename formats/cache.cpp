@@ -196,8 +196,14 @@ void CacheWriter::write(const std::string& path, std::uint64_t input_hash) const
   }
 }
 
+namespace {
+// The reader holds the file in anonymous memory of whole 2 MB pages (see open).
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+std::size_t held_length(std::size_t size) { return (size + kHugePage - 1) / kHugePage * kHugePage; }
+}  // namespace
+
 CacheReader::~CacheReader() {
-  if (base_) ::munmap(const_cast<std::uint8_t*>(base_), size_);
+  if (base_) ::munmap(const_cast<std::uint8_t*>(base_), held_length(size_));
 }
 
 CacheReader::CacheReader(CacheReader&& o) noexcept
@@ -208,7 +214,7 @@ CacheReader::CacheReader(CacheReader&& o) noexcept
 
 CacheReader& CacheReader::operator=(CacheReader&& o) noexcept {
   if (this != &o) {
-    if (base_) ::munmap(const_cast<std::uint8_t*>(base_), size_);
+    if (base_) ::munmap(const_cast<std::uint8_t*>(base_), held_length(size_));
     path_ = std::move(o.path_);
     validated_ = o.validated_;
     base_ = o.base_;
@@ -240,11 +246,36 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
     ::close(fd);
     throw CacheError(path + ": not a teamgrasp cache (file of " + std::to_string(size) + " bytes is shorter than the header)");
   }
-  // MAP_POPULATE: every page is read at once (the checksums read them all),
-  // one call instead of a page fault per 4 kB.
-  void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+  // The file is read into anonymous memory on 2 MB pages (transparent huge
+  // pages, where the kernel gives them) instead of being mapped: the
+  // checksums read every byte and the planner's rows lie all over the pair
+  // tables, so what costs is the TLB, one entry (and, on a virtual machine
+  // with shadow page tables, often an exit) per 4 kB page of a mapped file.
+  // On this project's 2-core VM, hashing an 18 MB cache took 30-80 ms mapped
+  // and 1.3 ms after a read into huge pages (bench/README.md, "online").
+  const std::size_t len = held_length(size);
+  void* m = ::mmap(nullptr, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (m == MAP_FAILED) {
+    const int e = errno;
+    ::close(fd);
+    throw CacheError(path + ": cannot allocate " + std::to_string(size) + " bytes to read the cache into: " + std::strerror(e));
+  }
+#ifdef MADV_HUGEPAGE
+  ::madvise(m, len, MADV_HUGEPAGE);
+#endif
+  for (std::size_t got = 0; got < size;) {
+    const ssize_t n = ::read(fd, static_cast<char*>(m) + got, size - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string why = n < 0 ? std::strerror(errno) : "the file shrank while it was read";
+      ::munmap(m, len);
+      ::close(fd);
+      throw CacheError(path + ": cannot read the cache file: " + why);
+    }
+    got += static_cast<std::size_t>(n);
+  }
   ::close(fd);
-  if (m == MAP_FAILED) throw CacheError(path + ": cannot map cache file: " + std::strerror(errno));
+  ::mprotect(m, len, PROT_READ);  // read-only from here on, as a mapping of the file was
   r.base_ = static_cast<const std::uint8_t*>(m);
   r.size_ = size;
   const Header& h = r.header();

@@ -1,8 +1,8 @@
 # Fails when `teamgrasp` (the entry point that runs `plan` itself) loads any
 # library of the offline stages, or when it cannot hand other commands on.
-execute_process(COMMAND ldd ${BIN} OUTPUT_VARIABLE libs RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "ldd failed on ${BIN}")
+execute_process(COMMAND ldd ${BIN} OUTPUT_VARIABLE libs ERROR_VARIABLE err RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0 AND NOT "${libs}${err}" MATCHES "not a dynamic executable")
+  message(FATAL_ERROR "ldd failed on ${BIN}: ${err}")
 endif()
 foreach(bad embree octomap octomath ceres assimp fcl urdfdom tbb png freetype glog gflags ccd tinyxml qhull)
   string(FIND "${libs}" "lib${bad}" pos)
@@ -18,4 +18,4 @@ execute_process(COMMAND ${BIN} --help RESULT_VARIABLE rc OUTPUT_VARIABLE out)
 if(NOT rc EQUAL 0 OR NOT out MATCHES "precompute" OR NOT out MATCHES "validate")
   message(FATAL_ERROR "teamgrasp --help (handed to teamgrasp-offline): exit ${rc}:\n${out}")
 endif()
-message(STATUS "teamgrasp plan loads only the C++ runtime:\n${libs}")
+message(STATUS "teamgrasp plan loads only the C++ runtime (or nothing, linked statically):\n${libs}${err}")
