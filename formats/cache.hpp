@@ -4,8 +4,9 @@
 /// for byte in formats/README.md.
 ///
 /// This header and cache.cpp depend on the standard library only, so that the
-/// online planner can link the reader alone. A CacheReader memory-maps the
-/// file; the views it hands out live as long as the reader. A reader is
+/// online planner can link the reader alone. A CacheReader reads the whole
+/// file into read-only memory on 2 MB pages (transparent huge pages where the
+/// kernel has them); the views it hands out live as long as the reader. A reader is
 /// immutable after open() and safe to share between threads.
 #include <cstddef>
 #include <cstring>
@@ -225,7 +226,7 @@ class CacheReader {
   CacheReader(CacheReader&& o) noexcept;
   CacheReader& operator=(CacheReader&& o) noexcept;
 
-  /// Maps and checks the file: magic, version, the header's checksum, sizes,
+  /// Reads and checks the file: magic, version, the header's checksum, sizes,
   /// offsets, alignment, the section table and, when verify_checksums (the
   /// default, and what every program but `inspect` uses), every section's
   /// checksum and then the contents (validate()). With verify_checksums false
