@@ -36,6 +36,18 @@ std::size_t Bitset::count() const {
   return c;
 }
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("popcnt", "default")))
+#endif
+std::size_t Bitset::count_below(std::size_t limit) const {
+  std::size_t c = 0;
+  for (Word w : words_) {
+    c += static_cast<std::size_t>(std::popcount(w));
+    if (c >= limit) return c;
+  }
+  return c;
+}
+
 bool Bitset::any() const {
   for (Word w : words_)
     if (w) return true;

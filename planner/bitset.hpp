@@ -32,6 +32,9 @@ class Bitset {
 
   /// Number of set bits.
   std::size_t count() const;
+  /// count() when it is below `limit`, else some number >= limit (the
+  /// count stops there: MRV only needs to know a domain is no smaller).
+  std::size_t count_below(std::size_t limit) const;
   bool any() const;
   bool none() const { return !any(); }
   /// Index of the first set bit at or after `from`, or size() when none.

@@ -206,7 +206,7 @@ class Complete {
     std::size_t best = SIZE_MAX;
     for (std::size_t i = 0; i < vars_.size(); ++i) {
       if (value_[i] >= 0) continue;
-      const std::size_t c = dom_[i].count();
+      const std::size_t c = dom_[i].count_below(best);
       if (c < best) {
         best = c;
         x = static_cast<int>(i);

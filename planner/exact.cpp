@@ -128,18 +128,26 @@ class TreeDp {
       kmax += cap[c];
     }
     // Keys that matter: those the consumer's variable can take (of the kept type).
-    std::unordered_map<std::uint32_t, char> relevant;
+    // A flag per grasp id up to the largest these variables hold (every
+    // variable's grasp ids are sorted), looked up at every value below.
     const int cv = csp_.operation(o).consumer_variable;
+    std::uint32_t top = 0;
+    for (int v : vars)
+      if (csp_.variable(v).size) top = std::max(top, csp_.variable(v).grasp[csp_.variable(v).size - 1]);
+    std::vector<char> relevant_flag(static_cast<std::size_t>(top) + 1, 0);
+    auto relevant = [&relevant_flag](std::uint32_t g) { return g < relevant_flag.size() && relevant_flag[g]; };
     if (cv >= 0 && status[cv] != kNone)
       for (std::uint32_t i = 0; i < csp_.variable(cv).size; ++i)
-        if (status[cv] == kFree || static_cast<int>(csp_.variable(cv).type[i]) == status[cv])
-          relevant[csp_.variable(cv).grasp[i]] = 1;
+        if (status[cv] == kFree || static_cast<int>(csp_.variable(cv).type[i]) == status[cv]) {
+          const auto g = csp_.variable(cv).grasp[i];
+          if (g < relevant_flag.size()) relevant_flag[g] = 1;  // a larger id is no key of these variables
+        }
     std::size_t open_keys = 0;
     for (int v : vars) {
       std::uint32_t prev = UINT32_MAX;
       for (std::uint32_t i = 0; i < csp_.variable(v).size; ++i) {
         const auto g = csp_.variable(v).grasp[i];
-        if (g != prev && relevant.count(g)) ++open_keys;
+        if (g != prev && relevant(g)) ++open_keys;
         prev = g;
       }
     }
@@ -150,7 +158,7 @@ class TreeDp {
     auto mark = [&](const Assignment& A, int level) {
       for (int v : vars) {
         const auto g = csp_.variable(v).grasp[A[v]];
-        if (!relevant.count(g) || me.key.count(g)) continue;
+        if (!relevant(g) || me.key.count(g)) continue;
         me.key[g] = level;
         me.key_witness[g] = Witness{A, v};
       }
@@ -197,21 +205,23 @@ class TreeDp {
             me.none_witness = Witness{A, -1};
           }
           mark(A, k);
-          // Keys not yet reached: ask for them one by one.
+          // Keys not yet reached: ask for them one by one (one assignment
+          // reused: a search writes every one of vars when it solves).
+          Assignment B;
           for (int u : vars) {
             const auto& var = csp_.variable(u);
             std::uint32_t i = 0;
             while (i < var.size) {
               const auto g = var.grasp[i];
-              const auto r = csp_.grasp_range(u, g);
-              i = r.second;
-              if (!relevant.count(g) || me.key.count(g)) continue;
+              const std::uint32_t first = i;
+              while (i < var.size && var.grasp[i] == g) ++i;  // the values of grasp g: [first, i)
+              const std::pair<std::uint32_t, std::uint32_t> r{first, i};
+              if (!relevant(g) || me.key.count(g)) continue;
               if (budget_.expired()) {
                 out_of_budget = true;
                 return;
               }
               if (dom[u].size() != 0 && dom[u].find_next(r.first) >= r.second) continue;
-              Assignment B;
               const auto s2 = searcher.solve(&dom, B, budget_, &stats_, u, r.first, r.second);
               if (s2 == SearchStatus::BudgetOut) {
                 out_of_budget = true;
