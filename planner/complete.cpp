@@ -273,17 +273,27 @@ class Complete {
 
 }  // namespace
 
-SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
-                            const std::vector<Bitset>* domains, Assignment& out, std::uint64_t seed,
-                            const Budget& budget, SearchStats* stats, const std::vector<CapacityGroup>* groups) {
+namespace {
+// One search, its value orders drawn from `seed` or taken from `orders`.
+SearchStatus solve_once(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
+                        const std::vector<Bitset>* domains, Assignment& out, std::uint64_t seed,
+                        const ValueOrders* orders, const Budget& budget, SearchStats* stats,
+                        const std::vector<CapacityGroup>* groups) {
   SearchStats local;
   SearchStats& st = stats ? *stats : local;
   ++st.searches;
   if (out.size() != static_cast<std::size_t>(csp.variable_count())) out.assign(csp.variable_count(), -1);
   const std::vector<CapacityGroup> own = groups ? std::vector<CapacityGroup>{} : capacity_groups(csp, vars, T);
-  Complete search(csp, vars, T, seed, nullptr, groups ? *groups : own);
+  Complete search(csp, vars, T, seed, orders, groups ? *groups : own);
   search.reset(domains);
   return search.run(out, budget, st);
+}
+}  // namespace
+
+SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
+                            const std::vector<Bitset>* domains, Assignment& out, std::uint64_t seed,
+                            const Budget& budget, SearchStats* stats, const std::vector<CapacityGroup>* groups) {
+  return solve_once(csp, vars, T, domains, out, seed, nullptr, budget, stats, groups);
 }
 
 ValueOrders draw_value_orders(const Csp& csp, std::uint64_t seed) {
@@ -296,14 +306,7 @@ ValueOrders draw_value_orders(const Csp& csp, std::uint64_t seed) {
 SearchStatus solve_complete(const Csp& csp, const std::vector<int>& vars, const std::vector<TransferConstraint>& T,
                             const std::vector<Bitset>* domains, Assignment& out, const ValueOrders& orders,
                             const Budget& budget, SearchStats* stats, const std::vector<CapacityGroup>* groups) {
-  SearchStats local;
-  SearchStats& st = stats ? *stats : local;
-  ++st.searches;
-  if (out.size() != static_cast<std::size_t>(csp.variable_count())) out.assign(csp.variable_count(), -1);
-  const std::vector<CapacityGroup> own = groups ? std::vector<CapacityGroup>{} : capacity_groups(csp, vars, T);
-  Complete search(csp, vars, T, 0, &orders, groups ? *groups : own);
-  search.reset(domains);
-  return search.run(out, budget, st);
+  return solve_once(csp, vars, T, domains, out, 0, &orders, budget, stats, groups);
 }
 
 struct CompleteSearch::Impl {

@@ -255,30 +255,40 @@ MiniZincStats write_minizinc(const Csp& csp, const std::string& dir) {
   return ex.stats;
 }
 
-MiniZincOutcome parse_minizinc_output(const std::string& output) {
+MiniZincOutcome parse_solutions(const std::string& output,
+                                const std::function<bool(const std::string& line, int& regrasps)>& regrasps_of,
+                                int initial) {
   MiniZincOutcome r;
   std::size_t pos = 0;
-  int pending = -1;  // regrasps= of the solution being printed
+  int pending = initial;  // the objective of the solution being printed
   while (pos < output.size()) {
     std::size_t end = output.find('\n', pos);
     if (end == std::string::npos) end = output.size();
     std::string line = output.substr(pos, end - pos);
     pos = end + 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.rfind("regrasps=", 0) == 0) {
-      int v = -1;
-      const auto res = std::from_chars(line.data() + 9, line.data() + line.size(), v);
-      pending = res.ec == std::errc() ? v : -1;
-    } else if (line == "----------") {
+    if (line == "----------") {
       ++r.solutions;
       r.regrasps = pending;
     } else if (line == "==========") {
       r.optimal = r.solutions > 0;
     } else if (line == "=====UNSATISFIABLE=====") {
       r.unsatisfiable = true;
+    } else {
+      int v = -1;
+      if (regrasps_of(line, v)) pending = v;
     }
   }
   return r;
+}
+
+MiniZincOutcome parse_minizinc_output(const std::string& output) {
+  return parse_solutions(output, [](const std::string& line, int& v) {
+    if (line.rfind("regrasps=", 0) != 0) return false;
+    const auto res = std::from_chars(line.data() + 9, line.data() + line.size(), v);
+    if (res.ec != std::errc()) v = -1;
+    return true;
+  });
 }
 
 }  // namespace teamgrasp::planner

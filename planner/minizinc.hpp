@@ -36,6 +36,7 @@
 /// prints `----------` after each solution and `==========` when the last
 /// one is proven optimal.
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "planner/csp.hpp"
@@ -71,5 +72,14 @@ struct MiniZincOutcome {
   bool unsatisfiable = false; ///< `=====UNSATISFIABLE=====` printed
 };
 MiniZincOutcome parse_minizinc_output(const std::string& output);
+/// The same for any solver's stream of solutions (`----------` after each,
+/// `==========` once the last is proven, `=====UNSATISFIABLE=====`):
+/// `regrasps_of` reads the objective from one of a solution's lines, returning
+/// false for lines that do not hold it (and -1 into `regrasps` when the line
+/// holds it unreadably). `initial` is a solution's objective when none of its
+/// lines hold one.
+MiniZincOutcome parse_solutions(const std::string& output,
+                                const std::function<bool(const std::string& line, int& regrasps)>& regrasps_of,
+                                int initial = -1);
 
 }  // namespace teamgrasp::planner

@@ -32,10 +32,7 @@
 #include "planner/minizinc.hpp"
 #include "planner/solver.hpp"
 
-#if __has_include("bench/instances/hard.hpp")
 #include "bench/instances/hard.hpp"
-#define TEAMGRASP_CSP_HARD 1
-#endif
 
 namespace teamgrasp::bench {
 
@@ -59,36 +56,21 @@ std::string read_text(const std::string& path) {
 // [...]);`), `----------` after each and `==========` once the last is proven
 // optimal: the regrasps of the last solution are the zeros of its t.
 planner::MiniZincOutcome parse_fzn_output(const std::string& out) {
-  planner::MiniZincOutcome r;
-  std::size_t pos = 0;
-  int pending = 0;  // a model without transfers prints no t: no regrasps
   const std::regex t_line(R"(^t = array1d\([^,]*, \[([^\]]*)\]\);)");
-  while (pos < out.size()) {
-    std::size_t end = out.find('\n', pos);
-    if (end == std::string::npos) end = out.size();
-    const std::string line = out.substr(pos, end - pos);
-    pos = end + 1;
+  // A model without transfers prints no t: no regrasps.
+  return planner::parse_solutions(out, [&t_line](const std::string& line, int& zeros) {
     std::smatch m;
-    if (std::regex_search(line, m, t_line)) {
-      pending = 0;
-      const std::string list = m[1];
-      std::size_t p = 0;
-      while (p < list.size()) {
-        std::size_t q = list.find(',', p);
-        if (q == std::string::npos) q = list.size();
-        if (std::stoi(list.substr(p, q - p)) == 0) ++pending;
-        p = q + 1;
-      }
-    } else if (line == "----------") {
-      ++r.solutions;
-      r.regrasps = pending;
-    } else if (line == "==========") {
-      r.optimal = r.solutions > 0;
-    } else if (line == "=====UNSATISFIABLE=====") {
-      r.unsatisfiable = true;
+    if (!std::regex_search(line, m, t_line)) return false;
+    zeros = 0;
+    const std::string list = m[1];
+    for (std::size_t p = 0; p < list.size();) {
+      std::size_t q = list.find(',', p);
+      if (q == std::string::npos) q = list.size();
+      if (std::stoi(list.substr(p, q - p)) == 0) ++zeros;
+      p = q + 1;
     }
-  }
-  return r;
+    return true;
+  }, 0);
 }
 
 // Gecode's own statistics line `%%%mzn-stat: solveTime=S` (or -1).
@@ -140,49 +122,6 @@ std::string show_side(const Side& s, double cap) {
 
 double median_or(const Side& s, double none) { return s.times.empty() ? none : summarize(s.times).median; }
 
-// Small in-memory CSPs with optima > 0, used when bench/instances is absent.
-std::vector<Case> builtin_cases() {
-  std::vector<Case> out;
-  // The tree one robot short (tests/planner/test_team.cpp): optimum 1.
-  out.push_back({"tree-one-robot-short", "", [] {
-                   planner::Csp::Spec spec;
-                   spec.team = {3};
-                   spec.ops.resize(3);
-                   spec.ops[0].grasps = {{0, 1}, {2, 3}};
-                   spec.ops[0].producer = {-1, -1};
-                   spec.ops[1].grasps = {{10, 11}, {12}, {13}};
-                   spec.ops[1].producer = {-1, -1, -1};
-                   spec.ops[2].grasps = {{0, 1, 2}, {10, 11, 12}};
-                   spec.ops[2].producer = {0, 1};
-                   spec.compatible = [](int, int, std::uint32_t, int, std::uint32_t) { return true; };
-                   return planner::Csp::from_spec(spec);
-                 },
-                 1});
-  // A chain of 12 operations, 3 inputs of 12 values (6 keys), tight hashed tables.
-  out.push_back({"chain-12-tight", "", [] {
-                   planner::Csp::Spec spec;
-                   spec.team = {3};
-                   spec.ops.resize(12);
-                   for (int o = 0; o < 12; ++o)
-                     for (int k = 0; k < 3; ++k) {
-                       std::vector<std::uint32_t> keys;
-                       for (std::uint32_t i = 0; i < 12; ++i) keys.push_back(i / 2);
-                       spec.ops[o].grasps.push_back(keys);
-                       spec.ops[o].producer.push_back(k == 0 && o > 0 ? o - 1 : -1);
-                     }
-                   spec.compatible = [](int o, int a, std::uint32_t i, int b, std::uint32_t j) {
-                     std::uint64_t h = 1469598103934665603ULL;
-                     for (std::uint64_t v : {std::uint64_t(o), std::uint64_t(a), std::uint64_t(i), std::uint64_t(b),
-                                             std::uint64_t(j)})
-                       h = (h ^ v) * 1099511628211ULL, h ^= h >> 29;
-                     return h % 100 < 22;
-                   };
-                   return planner::Csp::from_spec(spec);
-                 },
-                 -1});
-  return out;
-}
-
 }  // namespace
 
 int run_csp(const BlockArgs& a) {
@@ -194,14 +133,10 @@ int run_csp(const BlockArgs& a) {
   std::vector<Case> cases;
   cases.push_back({"chair-coarse", ensure_chair_cache(a.out, "", "coarse"), {}, -1});
   cases.push_back({"chair-default", ensure_chair_cache(a.out, "", "default"), {}, -1});
-#ifdef TEAMGRASP_CSP_HARD
   for (const auto& in : instances::bench_instances()) {
     auto shared = std::make_shared<instances::Instance>(in);
     cases.push_back({"hard/" + in.name, "", [shared] { return shared->csp(); }, in.optimum});
   }
-#else
-  for (auto& c : builtin_cases()) cases.push_back(std::move(c));
-#endif
   std::string mzn_version;
   run_command("minizinc --version | head -1", &mzn_version);
   std::string gecode_version;

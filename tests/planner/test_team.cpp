@@ -319,7 +319,7 @@ TEST(Team, ThousandRandomCspsWithTeamsAgreeWithBruteForce) {
 // inputs), operation 1 makes B (3 inputs) while A's robot waits, operation 2
 // joins A and B. With 3 robots, keeping A's grasp through operation 1 needs
 // 4: the optimum is one regrasp.
-TEST(Team, TreeOneRobotShortProvesOneRegrasp) {
+static Csp::Spec one_robot_short_tree() {
   Csp::Spec spec;
   spec.team = {3};
   spec.ops.resize(3);
@@ -330,6 +330,11 @@ TEST(Team, TreeOneRobotShortProvesOneRegrasp) {
   spec.ops[2].grasps = {{0, 1, 2}, {10, 11, 12}};
   spec.ops[2].producer = {0, 1};
   spec.compatible = [](int, int, std::uint32_t, int, std::uint32_t) { return true; };
+  return spec;
+}
+
+TEST(Team, TreeOneRobotShortProvesOneRegrasp) {
+  Csp::Spec spec = one_robot_short_tree();
   const Csp csp = Csp::from_spec(spec);
   ASSERT_EQ(csp.spanning(1).size(), 1u);
   PlanOptions opt;
@@ -451,16 +456,7 @@ TEST(Team, MiniZincGecodeOptimumEqualsExact) {
   if (std::system("command -v minizinc > /dev/null 2>&1") != 0) GTEST_SKIP() << "minizinc is not installed";
   const std::string dir = teamgrasp::test::make_temp_dir("team-mzn");
   {
-    Csp::Spec spec;
-    spec.team = {3};
-    spec.ops.resize(3);
-    spec.ops[0].grasps = {{0, 1}, {2, 3}};
-    spec.ops[0].producer = {-1, -1};
-    spec.ops[1].grasps = {{10, 11}, {12}, {13}};
-    spec.ops[1].producer = {-1, -1, -1};
-    spec.ops[2].grasps = {{0, 1, 2}, {10, 11, 12}};
-    spec.ops[2].producer = {0, 1};
-    spec.compatible = [](int, int, std::uint32_t, int, std::uint32_t) { return true; };
+    Csp::Spec spec = one_robot_short_tree();
     const Csp csp = Csp::from_spec(spec);
     const auto text = run_minizinc(csp, dir);
     const auto got = parse_minizinc_output(text);
