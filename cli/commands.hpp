@@ -17,6 +17,7 @@ enum ExitCode : int { kOk = 0, kNoSolution = 1, kBadInput = 2, kInternal = 3 };
 /// Registers `check` on app; the returned callback runs it.
 std::function<int()> add_check(CLI::App& app);
 std::function<int()> add_precompute(CLI::App& app);
+std::function<int()> add_merge(CLI::App& app);
 std::function<int()> add_inspect(CLI::App& app);
 std::function<int()> add_plan(CLI::App& app);
 std::function<int()> add_validate(CLI::App& app);

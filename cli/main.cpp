@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("teamgrasp 0.1.0"));
   const auto run_check = add_check(app);
   const auto run_precompute = add_precompute(app);
+  const auto run_merge = add_merge(app);
   const auto run_inspect = add_inspect(app);
   const auto run_plan = add_plan(app);
   const auto run_validate = add_validate(app);
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   return run_guarded([&]() -> int {
     if (app.got_subcommand("check")) return run_check();
     if (app.got_subcommand("precompute")) return run_precompute();
+    if (app.got_subcommand("merge")) return run_merge();
     if (app.got_subcommand("inspect")) return run_inspect();
     if (app.got_subcommand("plan")) return run_plan();
     if (app.got_subcommand("validate")) return run_validate();

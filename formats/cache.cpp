@@ -41,6 +41,7 @@ const char* to_string(Section s) {
     case Section::RegraspGraphs: return "regrasp_graphs";
     case Section::GraspType: return "grasp_type";
     case Section::Names: return "names";
+    case Section::Keys: return "keys";
   }
   return "unknown";
 }
@@ -143,57 +144,144 @@ void CacheWriter::add_text(Section kind, const std::string& text) {
   add(kind, std::vector<std::uint8_t>(text.begin(), text.end()));
 }
 
-void CacheWriter::write(const std::string& path, std::uint64_t input_hash) const {
-  std::vector<SectionEntry> table(sections_.size());
-  std::size_t offset = align_up(sizeof(Header) + table.size() * sizeof(SectionEntry));
-  for (std::size_t i = 0; i < sections_.size(); ++i) {
-    const auto& [kind, bytes] = sections_[i];
-    table[i] = SectionEntry{static_cast<std::uint32_t>(kind), 0, offset, bytes.size(),
-                            checksum(bytes.data(), bytes.size())};
-    offset = align_up(offset + bytes.size());
+CacheFileWriter::CacheFileWriter(std::string path, std::uint32_t section_count)
+    : path_(std::move(path)), count_(section_count) {
+  remove_stale_temporaries(path_);  // leftovers of killed precomputes
+  tmp_ = path_ + ".tmp." + std::to_string(::getpid());
+  fd_ = ::open(tmp_.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw CacheError(tmp_ + ": cannot create file: " + std::strerror(errno));
+  at_ = align_up(sizeof(Header) + std::size_t{count_} * sizeof(SectionEntry));
+}
+
+CacheFileWriter::~CacheFileWriter() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!committed_) ::unlink(tmp_.c_str());
+}
+
+void CacheFileWriter::fail(const std::string& what, int err) {
+  const std::string why = std::strerror(err);
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  committed_ = true;  // nothing left to remove
+  throw CacheError(tmp_ + ": " + what + ": " + why);
+}
+
+void CacheFileWriter::write_at(const void* data, std::size_t size, std::uint64_t offset) {
+  if (fd_ < 0) throw CacheError(tmp_ + ": write after a failed write");
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::pwrite(fd_, p, size, static_cast<off_t>(offset));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail("write failed", n < 0 ? errno : ENOSPC);
+    p += n;
+    size -= static_cast<std::size_t>(n);
+    offset += static_cast<std::uint64_t>(n);
   }
+}
+
+void CacheFileWriter::add(Section kind, const void* data, std::size_t size) {
+  if (streaming_) throw CacheError(tmp_ + ": section added while another is streamed");
+  if (table_.size() >= count_) throw CacheError(tmp_ + ": more sections than the table holds");
+  table_.push_back(SectionEntry{static_cast<std::uint32_t>(kind), 0, at_, size, checksum(data, size)});
+  if (size) write_at(data, size, at_);
+  at_ = align_up(at_ + size);
+}
+
+void CacheFileWriter::begin(Section kind) {
+  if (streaming_) throw CacheError(tmp_ + ": section begun while another is streamed");
+  if (table_.size() >= count_) throw CacheError(tmp_ + ": more sections than the table holds");
+  streaming_ = true;
+  section_start_ = at_;
+  section_size_ = 0;
+  table_.push_back(SectionEntry{static_cast<std::uint32_t>(kind), 0, at_, 0, 0});
+}
+
+std::uint64_t CacheFileWriter::append(const void* data, std::size_t size) {
+  if (!streaming_) throw CacheError(tmp_ + ": append outside a streamed section");
+  const std::uint64_t at = align_up(section_size_);
+  if (at > section_size_) {  // the padding, written so that the bytes do not depend on the file system
+    static const char zeros[kAlignment] = {};
+    write_at(zeros, at - section_size_, section_start_ + section_size_);
+  }
+  if (size) write_at(data, size, section_start_ + at);
+  section_size_ = at + size;
+  return at;
+}
+
+void CacheFileWriter::patch(std::uint64_t offset, const void* data, std::size_t size) {
+  if (!streaming_ || offset + size > section_size_) throw CacheError(tmp_ + ": patch beyond the streamed section");
+  write_at(data, size, section_start_ + offset);
+}
+
+void CacheFileWriter::end() {
+  if (!streaming_) throw CacheError(tmp_ + ": end outside a streamed section");
+  // The checksum, reading the section back (from the page cache, as a rule).
+  XXH3_state_t* st = XXH3_createState();
+  XXH3_64bits_reset_withSeed(st, 0);
+  std::vector<char> buf(std::size_t{4} << 20);
+  for (std::uint64_t off = 0; off < section_size_;) {
+    const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(buf.size(), section_size_ - off));
+    std::size_t got = 0;
+    while (got < want) {
+      const ssize_t n = ::pread(fd_, buf.data() + got, want - got, static_cast<off_t>(section_start_ + off + got));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        XXH3_freeState(st);
+        fail("cannot read back", n < 0 ? errno : EIO);
+      }
+      got += static_cast<std::size_t>(n);
+    }
+    XXH3_64bits_update(st, buf.data(), want);
+    off += want;
+  }
+  table_.back().size = section_size_;
+  table_.back().checksum = XXH3_64bits_digest(st);
+  XXH3_freeState(st);
+  at_ = align_up(section_start_ + section_size_);
+  streaming_ = false;
+}
+
+void CacheFileWriter::commit(std::uint64_t input_hash) {
+  if (streaming_) throw CacheError(tmp_ + ": commit while a section is streamed");
+  if (table_.size() != count_)
+    throw CacheError(tmp_ + ": " + std::to_string(table_.size()) + " sections written, " + std::to_string(count_) +
+                     " announced");
   Header h{};
   std::memcpy(h.magic, kMagic, 8);
   h.version = kVersion;
-  h.section_count = static_cast<std::uint32_t>(table.size());
+  h.section_count = count_;
   h.input_hash = input_hash;
-  h.file_size = offset;
-  h.table_checksum = checksum(table.data(), table.size() * sizeof(SectionEntry));
+  h.file_size = at_;
+  h.table_checksum = checksum(table_.data(), table_.size() * sizeof(SectionEntry));
   h.header_checksum = header_checksum(h);
-
-  remove_stale_temporaries(path);  // leftovers of killed precomputes
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw CacheError(tmp + ": cannot create file: " + std::strerror(errno));
-    std::vector<char> zeros(kAlignment, 0);
-    std::size_t at = 0;
-    auto put = [&](const void* p, std::size_t n) {
-      out.write(static_cast<const char*>(p), static_cast<std::streamsize>(n));
-      at += n;
-    };
-    auto pad = [&] {
-      const std::size_t n = align_up(at) - at;
-      put(zeros.data(), n);
-    };
-    put(&h, sizeof h);
-    put(table.data(), table.size() * sizeof(SectionEntry));
-    pad();
-    for (const auto& [kind, bytes] : sections_) {
-      put(bytes.data(), bytes.size());
-      pad();
-    }
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw CacheError(tmp + ": write failed: " + std::strerror(errno));
-    }
+  // The padding after the last section and after the table, as zeros.
+  const std::uint64_t table_end = sizeof(Header) + std::uint64_t{count_} * sizeof(SectionEntry);
+  static const char zeros[kAlignment] = {};
+  const std::uint64_t first = align_up(table_end);
+  if (first > table_end) write_at(zeros, first - table_end, table_end);
+  if (::ftruncate(fd_, static_cast<off_t>(at_)) != 0) fail("cannot size the file", errno);
+  write_at(table_.data(), table_.size() * sizeof(SectionEntry), sizeof(Header));
+  write_at(&h, sizeof h, 0);
+  if (::fsync(fd_) != 0) fail("fsync failed", errno);
+  if (::close(fd_) != 0) {
+    fd_ = -1;
+    fail("close failed", errno);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+  fd_ = -1;
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw CacheError(path + ": cannot rename the temporary file into place: " + why);
+    ::unlink(tmp_.c_str());
+    committed_ = true;
+    throw CacheError(path_ + ": cannot rename the temporary file into place: " + why);
   }
+  committed_ = true;
+}
+
+void CacheWriter::write(const std::string& path, std::uint64_t input_hash) const {
+  CacheFileWriter w(path, static_cast<std::uint32_t>(sections_.size()));
+  for (const auto& [kind, bytes] : sections_) w.add(kind, bytes.data(), bytes.size());
+  w.commit(input_hash);
 }
 
 namespace {
@@ -283,7 +371,7 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
   if (h.version < kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) +
                      " is older than this program's (version " + std::to_string(kVersion) +
-                     ": XXH3 checksums); make a new cache: run teamgrasp precompute again");
+                     ": dependency keys for --reuse); make a new cache: run teamgrasp precompute again");
   if (h.version != kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) + ", this program reads version " +
                      std::to_string(kVersion) + "; run teamgrasp precompute again");
@@ -301,7 +389,7 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
   std::uint64_t seen = 0;  // bit k: kind k
   for (std::uint32_t i = 0; i < h.section_count; ++i) {
     const SectionEntry& e = table[i];
-    if (e.kind < 1 || e.kind > 18)
+    if (e.kind < 1 || e.kind > kLastSection)
       throw CacheError(path + ": section table: entry " + std::to_string(i) + " has unknown kind " + std::to_string(e.kind));
     const std::string name = to_string(static_cast<Section>(e.kind));
     if (seen >> e.kind & 1) throw CacheError(path + ": section " + name + " appears twice in the section table");
@@ -438,6 +526,7 @@ class Validator {
     pair_tables();
     transfer_keys();
     regrasp_graphs();
+    keys();
   }
 
  private:
@@ -937,6 +1026,32 @@ class Validator {
       for (int c = 0; c < 2; ++c) within(k, wi + c, g.incidences, ws, -1e4, 1e4, what + ": the base of witness");
       for (std::uint64_t c = 2; c < ws; ++c) within(k, wi + c, g.incidences, ws, -1e3, 1e3, what + ": the yaw or a joint of witness");
     }
+  }
+
+  void keys() {
+    const SectionView* s = find(Section::Keys);
+    if (!s) return;
+    const Section k = Section::Keys;
+    if (s->size < sizeof(KeysHeader)) fail(k, "shorter than its 64-byte header");
+    KeysHeader h;
+    std::memcpy(&h, s->data, sizeof h);
+    if (vars_ != kUnknown && h.value_keys != vars_)
+      fail(k, std::to_string(h.value_keys) + " value keys for " + std::to_string(vars_) + " variables");
+    auto count_in = [&](Section sec) -> std::uint64_t {
+      const SectionView* v = find(sec);
+      if (!v || v->size < 4) return kUnknown;
+      std::uint32_t n;
+      std::memcpy(&n, v->data, 4);
+      return n;
+    };
+    const std::uint64_t tables = count_in(Section::PairTables), graphs = count_in(Section::RegraspGraphs);
+    if (tables != kUnknown && h.table_keys != tables)
+      fail(k, std::to_string(h.table_keys) + " table keys for " + std::to_string(tables) + " pair tables");
+    if (graphs != kUnknown && h.graph_keys != graphs)
+      fail(k, std::to_string(h.graph_keys) + " graph keys for " + std::to_string(graphs) + " regrasp graphs");
+    span(k, h.values_offset, h.value_keys, 8, "the value keys");
+    span(k, h.tables_offset, h.table_keys, 8, "the table keys");
+    span(k, h.graphs_offset, h.graph_keys, 8, "the graph keys");
   }
 
   const CacheReader& r_;

@@ -23,7 +23,7 @@ namespace teamgrasp::formats {
 namespace cache {
 
 inline constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
-inline constexpr std::uint32_t kVersion = 5;
+inline constexpr std::uint32_t kVersion = 6;
 inline constexpr std::size_t kAlignment = 64;
 /// Most operations and variables a cache may hold (the planner's tables grow
 /// with their squares); the problem loader's limits are below these.
@@ -50,7 +50,10 @@ enum class Section : std::uint32_t {
   RegraspGraphs = 16,///< RegraspHeader, RegraspGraphRecord[], then arrays
   GraspType = 17,    ///< u32[grasps]: robot type index of each grasp
   Names = 18,        ///< length-prefixed UTF-8 name lists (CacheNames)
+  Keys = 19,         ///< KeysHeader, then u64 dependency keys of the values, the pair tables and the regrasp graphs
 };
+/// The largest section kind this version knows.
+inline constexpr std::uint32_t kLastSection = 19;
 const char* to_string(Section s);
 
 #pragma pack(push, 1)
@@ -136,7 +139,18 @@ struct RegraspGraphRecord {
   std::uint64_t component_offset;      ///< u32[nodes]: component id, 0xFFFFFFFF when no placement reaches the node
   std::uint64_t reserved[2];
 };
+/// Section Keys: what `precompute --reuse` compares. Each key is a hash of
+/// exactly the inputs its item depends on (formats/README.md, "Keys").
+struct KeysHeader {
+  std::uint32_t value_keys;   ///< = variables
+  std::uint32_t table_keys;   ///< = pair tables, in their order
+  std::uint32_t graph_keys;   ///< = regrasp graphs, in their order
+  std::uint32_t reserved;
+  std::uint64_t values_offset, tables_offset, graphs_offset;  ///< u64 arrays, bytes from the section start
+  std::uint64_t reserved2[3];
+};
 #pragma pack(pop)
+static_assert(sizeof(KeysHeader) == 64);
 static_assert(sizeof(PairTablesHeader) == 64);
 static_assert(sizeof(PairTableRecord) == 64);
 static_assert(sizeof(TransferKeysHeader) == 64);
@@ -190,6 +204,50 @@ class SectionBuilder {
 
  private:
   std::vector<std::uint8_t> bytes_;
+};
+
+/// Writes a cache file section by section, straight to PATH.tmp.PID, then
+/// renames it over PATH (commit). Sections are written in the order they are
+/// added; a section may be streamed (begin, append/patch, end) so that its
+/// bytes never have to be in memory at once: its checksum is computed by
+/// reading it back from the file. The number of sections is fixed up front
+/// (the section table precedes them). Throws CacheError naming the file and
+/// the reason for every failed call; the destructor removes the temporary file
+/// unless commit() succeeded. Not thread-safe.
+class CacheFileWriter {
+ public:
+  CacheFileWriter(std::string path, std::uint32_t section_count);
+  ~CacheFileWriter();
+  CacheFileWriter(const CacheFileWriter&) = delete;
+  CacheFileWriter& operator=(const CacheFileWriter&) = delete;
+
+  /// One whole section.
+  void add(cache::Section kind, const void* data, std::size_t size);
+  /// A streamed section: bytes appended at 64-byte boundaries (offsets from
+  /// the section's start, as SectionBuilder gives them), patched in place.
+  void begin(cache::Section kind);
+  std::uint64_t append(const void* data, std::size_t size);
+  template <class T>
+  std::uint64_t append(const std::vector<T>& v) {
+    return append(v.data(), v.size() * sizeof(T));
+  }
+  void patch(std::uint64_t offset, const void* data, std::size_t size);
+  void end();
+  /// Writes the section table and the header, syncs and renames into place.
+  void commit(std::uint64_t input_hash);
+  const std::string& temporary() const { return tmp_; }
+
+ private:
+  void write_at(const void* data, std::size_t size, std::uint64_t offset);
+  [[noreturn]] void fail(const std::string& what, int err);
+  std::string path_, tmp_;
+  int fd_ = -1;
+  std::uint32_t count_ = 0;
+  std::vector<cache::SectionEntry> table_;
+  std::uint64_t at_ = 0;             // end of what is written, file offset
+  bool streaming_ = false;
+  std::uint64_t section_start_ = 0, section_size_ = 0;
+  bool committed_ = false;
 };
 
 /// Collects sections and writes them atomically (temporary file + rename).

@@ -20,3 +20,8 @@ target_link_libraries(teamgrasp_precompute
   PUBLIC teamgrasp_formats Eigen3::Eigen
   PRIVATE embree ${OCTOMAP_LIBRARIES} TBB::tbb Ceres::ceres ${QHULL_R_LIBRARY})
 target_include_directories(teamgrasp_precompute PRIVATE ${QHULL_R_INCLUDE_DIR})
+
+# The database as a whole: the cache writer, shards, merge and --reuse
+# (nlohmann-json for the keys' canonical problem text, confined here).
+add_library(teamgrasp_database STATIC database.cpp)
+target_link_libraries(teamgrasp_database PUBLIC teamgrasp_precompute teamgrasp_formats PRIVATE nlohmann_json::nlohmann_json)

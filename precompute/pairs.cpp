@@ -207,25 +207,46 @@ PairTable build_pair_table(const ValueGeometry& A, const ValueGeometry& B, int o
   return t;
 }
 
-std::vector<PairTable> build_pair_tables(const formats::Problem& pb, const PrecomputeResult& res, double margin,
-                                         const std::function<void(const std::string&)>& progress) {
-  std::vector<RobotShapes> shapes;
-  for (const auto& t : pb.types) shapes.push_back(make_robot_shapes(t.model));
-  std::vector<ValueGeometry> geo;
-  for (const auto& v : res.values) geo.push_back(make_value_geometry(pb, shapes, v, res.dof, margin));
-  std::vector<PairTable> tables;
+std::vector<std::array<int, 3>> pair_table_list(const formats::Problem& pb) {
+  std::vector<std::array<int, 3>> list;
   for (std::size_t o = 0; o < pb.operations.size(); ++o) {
     std::vector<int> vars;
     for (std::size_t v = 0; v < pb.variables.size(); ++v)
       if (pb.variables[v].operation == static_cast<int>(o)) vars.push_back(static_cast<int>(v));
     for (std::size_t a = 0; a < vars.size(); ++a)
-      for (std::size_t b = a + 1; b < vars.size(); ++b) {
-        tables.push_back(build_pair_table(geo[vars[a]], geo[vars[b]], static_cast<int>(o), vars[a], vars[b]));
-        if (progress)
-          progress("pairs   " + pb.variables[vars[a]].name + " x " + pb.variables[vars[b]].name + ": " +
-                   std::to_string(tables.back().counters.pairs) + " pairs");
-      }
+      for (std::size_t b = a + 1; b < vars.size(); ++b) list.push_back({static_cast<int>(o), vars[a], vars[b]});
   }
+  return list;
+}
+
+std::vector<PairTable> build_operation_tables(const formats::Problem& pb, const PrecomputeResult& res,
+                                              const std::vector<RobotShapes>& shapes, int operation, double margin,
+                                              const std::function<void(const std::string&)>& progress) {
+  std::vector<PairTable> tables;
+  std::vector<int> vars;
+  for (std::size_t v = 0; v < pb.variables.size(); ++v)
+    if (pb.variables[v].operation == operation) vars.push_back(static_cast<int>(v));
+  if (vars.size() < 2) return tables;
+  std::vector<ValueGeometry> geo;
+  for (const int v : vars) geo.push_back(make_value_geometry(pb, shapes, res.values[v], res.dof, margin));
+  for (std::size_t a = 0; a < vars.size(); ++a)
+    for (std::size_t b = a + 1; b < vars.size(); ++b) {
+      tables.push_back(build_pair_table(geo[a], geo[b], operation, vars[a], vars[b]));
+      if (progress)
+        progress("pairs   " + pb.variables[vars[a]].name + " x " + pb.variables[vars[b]].name + ": " +
+                 std::to_string(tables.back().counters.pairs) + " pairs");
+    }
+  return tables;
+}
+
+std::vector<PairTable> build_pair_tables(const formats::Problem& pb, const PrecomputeResult& res, double margin,
+                                         const std::function<void(const std::string&)>& progress) {
+  std::vector<RobotShapes> shapes;
+  for (const auto& t : pb.types) shapes.push_back(make_robot_shapes(t.model));
+  std::vector<PairTable> tables;
+  for (std::size_t o = 0; o < pb.operations.size(); ++o)
+    for (auto& t : build_operation_tables(pb, res, shapes, static_cast<int>(o), margin, progress))
+      tables.push_back(std::move(t));
   return tables;
 }
 

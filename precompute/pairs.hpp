@@ -8,7 +8,10 @@
 /// shape; narrow phase: the exact separating-axis test on the oriented boxes
 /// (conservative for cylinders and meshes, see obb.hpp). Rows are built in
 /// parallel with TBB; the result does not depend on the thread count.
+#include <array>
 #include <cstdint>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "formats/robot_model.hpp"
@@ -84,5 +87,13 @@ PairTable build_pair_table(const ValueGeometry& A, const ValueGeometry& B, int o
 /// operation order, then (a, b) with a < b.
 std::vector<PairTable> build_pair_tables(const formats::Problem& pb, const PrecomputeResult& res, double margin,
                                          const std::function<void(const std::string&)>& progress = {});
+
+/// The tables build_pair_tables makes, in its order: (operation, var_a, var_b).
+std::vector<std::array<int, 3>> pair_table_list(const formats::Problem& pb);
+/// The tables of one operation (its variables' values in res), in that order;
+/// shapes[t] = make_robot_shapes(pb.types[t].model).
+std::vector<PairTable> build_operation_tables(const formats::Problem& pb, const PrecomputeResult& res,
+                                              const std::vector<RobotShapes>& shapes, int operation, double margin,
+                                              const std::function<void(const std::string&)>& progress = {});
 
 }  // namespace teamgrasp::precompute

@@ -160,7 +160,7 @@ std::vector<std::size_t> share_cap(std::size_t cap, const std::vector<std::size_
 
 }  // namespace
 
-PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOptions& opt) {
+PrecomputeResult run_grasp_stage(const formats::Problem& pb, const PrecomputeOptions& opt) {
   std::unique_ptr<tbb::global_control> limit;
   if (opt.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);
@@ -203,9 +203,31 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
     }
   }
   res.grasp_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::size_t V = pb.variables.size();
+  res.values.assign(V, VariableValues{});
+  res.stats.assign(V, VariableStats{});
+  res.type_stats.assign(V, std::vector<VariableStats>(T));
+  res.type_eligible.assign(V, std::vector<char>(T, 0));
+  return res;
+}
+
+void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, PrecomputeResult& res,
+                     const std::vector<char>& which) {
+  std::unique_ptr<tbb::global_control> limit;
+  if (opt.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);
+  auto say = [&](const std::string& s) {
+    if (opt.progress) opt.progress(s);
+  };
+  const auto& es = res.sampling;
+  const int T = static_cast<int>(pb.types.size());
+  const std::size_t P = pb.parts.size();
+  const int stride = res.dof;
+  std::vector<TypeGeometry> tg(T);
+  for (int t = 0; t < T; ++t) tg[t].gripper = make_gripper_model(pb.types[t].model, opt.pad_tolerance);
 
   // ---- shared geometry -----------------------------------------------------
-  t0 = Clock::now();
+  auto t0 = Clock::now();
   double reach = 0;
   for (int t = 0; t < T; ++t) {
     tg[t].ik = std::make_unique<WholeBodyIk>(pb.types[t].model,
@@ -237,6 +259,7 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
                                                                tg[t].gripper, env, lo, hi, es.base_spacing, yaw_step,
                                                                opt.pad_tolerance}));
   for (std::size_t vi = 0; vi < pb.variables.size(); ++vi) {
+    if (vi >= which.size() || !which[vi]) continue;
     const auto tv = Clock::now();
     const auto& var = pb.variables[vi];
     const auto& op = pb.operations[var.operation];
@@ -251,7 +274,6 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
       else {
         const std::string line = "values  " + var.name + ": type " + pb.types[t].name + " skipped: payload " +
                                  kg(*pb.types[t].payload) + " kg < input mass " + kg(mass) + " kg";
-        res.skipped.push_back(line);
         say(line);
       }
     }
@@ -443,12 +465,29 @@ PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOpti
     }
     vs.kept = vals.size();
     vs.seconds = std::chrono::duration<double>(Clock::now() - tv).count();
-    res.values.push_back(std::move(vals));
-    res.stats.push_back(vs);
-    res.type_stats.push_back(std::move(per_type));
-    res.type_eligible.push_back(std::move(eligible));
+    res.values[vi] = std::move(vals);
+    res.stats[vi] = vs;
+    res.type_stats[vi] = std::move(per_type);
+    res.type_eligible[vi] = std::move(eligible);
   }
-  res.values_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  res.values_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::vector<std::string> payload_skips(const formats::Problem& pb) {
+  std::vector<std::string> lines;
+  for (const auto& var : pb.variables)
+    for (std::size_t t = 0; t < pb.types.size(); ++t)
+      if (!pb.type_can_hold(static_cast<int>(t), var.operation, var.input))
+        lines.push_back("values  " + var.name + ": type " + pb.types[t].name + " skipped: payload " +
+                        kg(*pb.types[t].payload) + " kg < input mass " + kg(pb.input_mass(var.operation, var.input)) +
+                        " kg");
+  return lines;
+}
+
+PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOptions& opt) {
+  PrecomputeResult res = run_grasp_stage(pb, opt);
+  run_value_stage(pb, opt, res, std::vector<char>(pb.variables.size(), 1));
+  res.skipped = payload_skips(pb);
   return res;
 }
 

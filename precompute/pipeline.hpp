@@ -109,4 +109,18 @@ void workspace_bounds(const formats::Problem& pb, double reach, double margin, E
 /// Runs grasps and values for the whole problem.
 PrecomputeResult run_precompute(const formats::Problem& pb, const PrecomputeOptions& opt);
 
+/// The first stage alone: the grasps of every (type, part), and `values`,
+/// `stats`, `type_stats` and `type_eligible` sized to the problem's variables
+/// and empty. Cheap next to the values; every process of a sharded or
+/// distributed precompute runs it (the same grasps, the same ids).
+PrecomputeResult run_grasp_stage(const formats::Problem& pb, const PrecomputeOptions& opt);
+/// The values of the variables v with which[v] != 0, into res (after
+/// run_grasp_stage). A variable's values depend on the seed, the grasps, its
+/// operation and the environment only, never on which other variables are
+/// computed, in which process or at how many threads.
+void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, PrecomputeResult& res,
+                     const std::vector<char>& which);
+/// The "values  op/input: type T skipped: payload ..." lines of the problem.
+std::vector<std::string> payload_skips(const formats::Problem& pb);
+
 }  // namespace teamgrasp::precompute

@@ -327,6 +327,12 @@ std::vector<Placement> stable_placements(const formats::Problem& pb, const std::
 
 std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const PrecomputeResult& res,
                                                const PrecomputeOptions& opt, const RegraspOptions& ropt) {
+  return build_regrasp_graphs(pb, res, opt, std::vector<char>(pb.transfers.size(), 1), ropt);
+}
+
+std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const PrecomputeResult& res,
+                                               const PrecomputeOptions& opt, const std::vector<char>& which,
+                                               const RegraspOptions& ropt) {
   const auto& es = res.sampling;
   const int T = static_cast<int>(pb.types.size());
   // Per type: IK, shapes, gripper and the search context (the environment is
@@ -351,7 +357,12 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
                                                                lo, hi, es.base_spacing,
                                                                es.base_yaw_step_deg * M_PI / 180, opt.pad_tolerance}));
   std::vector<RegraspGraph> graphs;
-  for (const auto& t : pb.transfers) {
+  for (std::size_t ti = 0; ti < pb.transfers.size(); ++ti) {
+    const auto& t = pb.transfers[ti];
+    if (ti >= which.size() || !which[ti]) {
+      graphs.emplace_back();  // not asked for: producer -1
+      continue;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     RegraspGraph g;
     g.producer = t.producer;

@@ -97,5 +97,11 @@ struct RegraspOptions {
 /// model of its grasp's type.
 std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const PrecomputeResult& res,
                                                const PrecomputeOptions& opt, const RegraspOptions& ropt = {});
+/// The graphs of the transfers t with which[t] != 0 (one entry per transfer;
+/// the others are left empty, producer -1). A graph reads the values of its
+/// producer's variables and of its consumer's input only.
+std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const PrecomputeResult& res,
+                                               const PrecomputeOptions& opt, const std::vector<char>& which,
+                                               const RegraspOptions& ropt = {});
 
 }  // namespace teamgrasp::precompute

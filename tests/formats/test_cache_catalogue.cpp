@@ -155,10 +155,11 @@ std::vector<Case> cache_cases() {
                  im.header().file_size = im.b.size();
                }});
   c.push_back({"wrong_magic", "wrong magic", [](Image& im) { im.b[0] = 'X'; }});
+  c.push_back({"old_version_5", "make a new cache", [](Image& im) { im.header().version = 5; }});
   c.push_back({"old_version_4", "make a new cache", [](Image& im) { im.header().version = 4; }});
   c.push_back({"old_version_3", "make a new cache", [](Image& im) { im.header().version = 3; }});
   c.push_back({"old_version_1", "make a new cache", [](Image& im) { im.header().version = 1; }});
-  c.push_back({"future_version", "format version 6", [](Image& im) { im.header().version = 6; }});
+  c.push_back({"future_version", "format version 7", [](Image& im) { im.header().version = 7; }});
   c.push_back({"input_hash_changed_unchecked", "header checksum mismatch", [](Image& im) { im.header().input_hash ^= 1; }, false});
   c.push_back({"reserved_header_byte_unchecked", "header checksum mismatch", [](Image& im) { im.header().reserved[3] = 7; }, false});
   c.push_back({"file_size_field", "truncated or padded", [](Image& im) { im.header().file_size += 64; }});
@@ -389,6 +390,14 @@ std::vector<Case> cache_cases() {
                  const TL l = tl(im, 0);
                  im.get<std::uint32_t>(Section::TransferKeys, l.count_offset) = 0xFFFFFFFFu;
                }});
+  // ---- dependency keys (--reuse) ----
+  using KH = fc::KeysHeader;
+  auto kh = [](Image& im) -> KH& { return im.get<KH>(Section::Keys, 0); };
+  c.push_back({"keys_value_count", "section keys", [kh](Image& im) { kh(im).value_keys += 1; }});
+  c.push_back({"keys_table_count", "section keys", [kh](Image& im) { kh(im).table_keys += 1; }});
+  c.push_back({"keys_graph_count", "section keys", [kh](Image& im) { kh(im).graph_keys = 0x7FFFFFFF; }});
+  c.push_back({"keys_offset_beyond", "section keys", [kh](Image& im) { kh(im).tables_offset = 1ull << 40; }});
+  c.push_back({"keys_offset_misaligned", "section keys", [kh](Image& im) { kh(im).values_offset += 8; }});
   // ---- regrasp graphs ----
   using RG = fc::RegraspGraphRecord;
   auto rg = [](Image& im, std::uint32_t g) -> RG& { return im.get<RG>(Section::RegraspGraphs, 64 + 96ull * g); };

@@ -1,0 +1,39 @@
+#pragma once
+/// \file Internal: the options and the report that `teamgrasp precompute` and
+/// `teamgrasp-precompute-mpi` share.
+#include <string>
+#include <vector>
+
+#include "formats/problem.hpp"
+#include "precompute/database.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace teamgrasp::cli {
+
+struct PrecomputeArgs {
+  std::string problem, output, resolution = "default";
+  int threads = 0;
+  std::uint64_t seed = 1;
+  int cap = -1;
+  double pair_margin = 0;
+  bool skip_regrasp = false;
+  std::vector<std::string> package_path;
+  std::string shard, reuse;  // `precompute` only
+};
+
+/// Registers the options both programs take on `cmd`.
+void add_precompute_options(CLI::App& cmd, PrecomputeArgs& a);
+/// Loads the problem and refuses, before any work, an output that is one of
+/// its inputs or in a folder that is missing or not writable; prints mesh repairs.
+formats::Problem load_for_precompute(const PrecomputeArgs& a, const std::vector<std::string>& also_inputs = {});
+/// "" when the team can staff every operation, else the message (exit 1).
+std::string team_problem(const formats::Problem& pb);
+precompute::DatabaseOptions database_options(const PrecomputeArgs& a);
+/// The stage-by-stage report on stdout.
+void print_precompute_report(const formats::Problem& pb, const PrecomputeArgs& a, const precompute::DatabaseReport& rep,
+                             double total_seconds, const std::string& what);
+
+}  // namespace teamgrasp::cli

@@ -1,0 +1,1175 @@
+#include "precompute/database.hpp"
+
+#define XXH_INLINE_ALL
+#include <xxhash.h>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "formats/cache.hpp"
+#include "formats/input_hash.hpp"
+#include "formats/temporaries.hpp"
+#include "precompute/collision.hpp"
+
+namespace teamgrasp::precompute {
+
+using formats::CacheError;
+using namespace formats::cache;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+template <class T>
+void put_pod(std::vector<std::uint8_t>& out, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+  out.insert(out.end(), p, p + sizeof(T));
+}
+template <class T>
+void put_vec(std::vector<std::uint8_t>& out, const std::vector<T>& v) {
+  put_pod<std::uint64_t>(out, v.size());
+  const auto* p = reinterpret_cast<const std::uint8_t*>(v.data());
+  out.insert(out.end(), p, p + v.size() * sizeof(T));
+}
+void put_str(std::vector<std::uint8_t>& out, const std::string& s) {
+  put_pod<std::uint64_t>(out, s.size());
+  out.insert(out.end(), s.begin(), s.end());
+}
+
+std::string fmt(double v, int prec = 6) {
+  std::ostringstream os;
+  os << std::setprecision(prec) << v;
+  return os.str();
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A key: XXH3 of bytes appended field by field.
+struct KeyBuilder {
+  std::string blob;
+  template <class T>
+  KeyBuilder& pod(const T& v) {
+    blob.append(reinterpret_cast<const char*>(&v), sizeof(T));
+    return *this;
+  }
+  KeyBuilder& str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    blob += s;
+    return *this;
+  }
+  KeyBuilder& pose(const formats::Pose& p) {
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) pod<double>(p.matrix()(r, c));
+    return *this;
+  }
+  std::uint64_t done() const { return checksum(blob.data(), blob.size()); }
+};
+
+// The keys of every value set, pair table and regrasp graph (formats/README.md, "Keys").
+void make_keys(const formats::Problem& pb, const DatabaseOptions& opt, Frame& f) {
+  // What everything depends on: the problem without its operations, every
+  // file it reads, the sampling and tolerances, and the operations' extent
+  // (the workspace and the environment map are laid over it).
+  KeyBuilder common;
+  common.str("teamgrasp-keys-v1").pod<std::uint32_t>(kVersion);
+  auto json = nlohmann::json::parse(read_all(pb.path));
+  if (json.is_object()) json.erase("operations");
+  common.str(json.dump());
+  for (const auto& file : formats::input_files(pb)) common.str(read_all(file));
+  common.str(hash_parameters(pb, opt));
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (const auto& op : pb.operations)
+    for (int k = 0; k < 2; ++k) {
+      lo[k] = std::min(lo[k], op.pose.translation()[k]);
+      hi[k] = std::max(hi[k], op.pose.translation()[k]);
+    }
+  common.pod(lo).pod(hi);
+  const std::uint64_t base = common.done();
+
+  auto op_scene = [&](KeyBuilder& k, int o) {
+    const auto& op = pb.operations[o];
+    k.pod<std::int32_t>(o).pose(op.pose).pod<std::uint64_t>(op.inputs.size());
+    for (std::size_t i = 0; i < op.inputs.size(); ++i) {
+      const auto parts = pb.input_parts(o, static_cast<int>(i));
+      k.pod<std::uint64_t>(parts.size());
+      for (const auto& pp : parts) k.pod<std::int32_t>(pp.part).pose(pp.pose);
+    }
+  };
+  f.value_keys.clear();
+  for (std::size_t v = 0; v < pb.variables.size(); ++v) {
+    KeyBuilder k;
+    k.pod(base).str("values").pod<std::uint64_t>(v).pod<std::int32_t>(pb.variables[v].input);
+    op_scene(k, pb.variables[v].operation);
+    f.value_keys.push_back(k.done());
+  }
+  f.table_keys.clear();
+  for (const auto& t : f.tables) {
+    KeyBuilder k;
+    k.pod(base).str("table").pod(t).pod(f.value_keys[t[1]]).pod(f.value_keys[t[2]]);
+    f.table_keys.push_back(k.done());
+  }
+  f.graph_keys.clear();
+  if (!opt.skip_regrasp)
+    for (const auto& t : pb.transfers) {
+      KeyBuilder k;
+      k.pod(base).str("graph").pod<std::int32_t>(t.producer).pod<std::int32_t>(t.consumer).pod<std::int32_t>(t.consumer_input);
+      k.pose(pb.operations[t.producer].pose);
+      for (const auto& pp : pb.output_parts(t.producer)) k.pod<std::int32_t>(pp.part).pose(pp.pose);
+      for (std::size_t v = 0; v < pb.variables.size(); ++v) {
+        const auto& var = pb.variables[v];
+        if (var.operation == t.producer || (var.operation == t.consumer && var.input == t.consumer_input))
+          k.pod(f.value_keys[v]);
+      }
+      f.graph_keys.push_back(k.done());
+    }
+}
+
+}  // namespace
+
+std::string hash_parameters(const formats::Problem& pb, const DatabaseOptions& opt) {
+  const auto es = effective_sampling(pb, opt.pre);
+  std::ostringstream params;
+  params << "resolution=" << to_string(opt.pre.resolution) << ";seed=" << opt.pre.seed << ";cap=" << es.cap_per_variable
+         << ";tol=" << opt.pre.position_tolerance << "," << opt.pre.rotation_tolerance << ";pad=" << opt.pre.pad_tolerance
+         << ";pair_margin=" << opt.pair_margin;
+  return params.str();
+}
+
+GraphData GraphData::from(const RegraspGraph& g) {
+  GraphData d;
+  d.producer = static_cast<std::uint32_t>(g.producer);
+  d.nodes = static_cast<std::uint32_t>(g.node_grasp.size());
+  d.placements = static_cast<std::uint32_t>(g.placements.size());
+  d.components = g.components;
+  d.unreachable = g.unreachable;
+  d.incidences = static_cast<std::uint32_t>(g.inc_placement.size());
+  d.edges = g.edges;
+  for (const auto& P : g.placements) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) d.placement.push_back(P.pose.linear()(r, c));
+    for (int k = 0; k < 3; ++k) d.placement.push_back(P.pose.translation()[k]);
+    d.placement.push_back(P.stability);
+  }
+  d.node_grasp = g.node_grasp;
+  d.node_first = g.node_first;
+  d.inc_placement = g.inc_placement;
+  d.inc_witness = g.inc_witness;
+  d.component = g.component;
+  return d;
+}
+
+// ---- the frame -----------------------------------------------------------------
+
+Frame make_frame(const formats::Problem& pb, const PrecomputeResult& res, const DatabaseOptions& opt) {
+  Frame f;
+  const std::string params = hash_parameters(pb, opt);
+  f.input_hash = formats::input_hash(pb, params);
+  f.dof = static_cast<std::uint32_t>(res.dof);
+  f.skip_regrasp = opt.skip_regrasp;
+  const auto& es = res.sampling;
+  std::ostringstream meta;
+  meta << "format=teamgrasp-cache\nprogram_version=0.1.0\n";
+  meta << "problem=" << pb.path << "\nunits=" << pb.units << "\nrobot_count=" << pb.robot_count
+       << "\ntype_count=" << pb.types.size() << "\njoint_stride=" << res.dof << "\n";
+  // Names in meta are for people reading the file: percent-escaped ('%', ',',
+  // CR and LF). Programs read them from the length-prefixed Names section.
+  auto esc = [](const std::string& n) {
+    std::string o;
+    for (const char c : n) {
+      if (c == '%') o += "%25";
+      else if (c == ',') o += "%2C";
+      else if (c == '\n') o += "%0A";
+      else if (c == '\r') o += "%0D";
+      else o += c;
+    }
+    return o;
+  };
+  Names names;
+  for (std::size_t t = 0; t < pb.types.size(); ++t) {
+    const auto& rt = pb.types[t];
+    const std::string k = "type." + std::to_string(t) + ".";
+    names.types.push_back(rt.name);
+    names.joints.emplace_back();
+    meta << k << "name=" << esc(rt.name) << "\n" << k << "count=" << rt.count << "\n" << k << "first_index=" << rt.first_index
+         << "\n" << k << "dof=" << rt.model.dof() << "\n" << k << "joint_names=";
+    for (int j = 0; j < rt.model.dof(); ++j) {
+      const std::string& jn = rt.model.joints[rt.model.arm_joints[j]].name;
+      names.joints.back().push_back(jn);
+      meta << (j ? "," : "") << esc(jn);
+    }
+    meta << "\n" << k << "model=" << rt.model.urdf_path << "\n" << k << "payload=";
+    if (rt.payload) meta << fmt(*rt.payload, 17);
+    meta << "\n";
+  }
+  meta << "part_names=";
+  for (std::size_t p = 0; p < pb.parts.size(); ++p) {
+    meta << (p ? "," : "") << esc(pb.parts[p].name);
+    names.parts.push_back(pb.parts[p].name);
+  }
+  meta << "\noperation_names=";
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    meta << (o ? "," : "") << esc(pb.operations[o].name);
+    names.operations.push_back(pb.operations[o].name);
+  }
+  meta << "\noutput_names=";
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    meta << (o ? "," : "") << esc(pb.operations[o].output);
+    names.outputs.push_back(pb.operations[o].output);
+  }
+  meta << "\n";
+  for (std::size_t v = 0; v < pb.variables.size(); ++v) {
+    meta << "variable." << v << "=" << esc(pb.variables[v].name) << "\n";
+    names.variables.push_back(pb.variables[v].name);
+  }
+  meta << "seed=" << opt.pre.seed << "\nresolution=" << to_string(opt.pre.resolution)
+       << "\ngrasp_spacing=" << fmt(es.grasp_spacing, 17) << "\napproach_step_deg=" << fmt(es.approach_step_deg, 17)
+       << "\nbase_spacing=" << fmt(es.base_spacing, 17) << "\nbase_yaw_step_deg=" << fmt(es.base_yaw_step_deg, 17)
+       << "\nfriction_coefficient=" << fmt(es.friction, 17) << "\ncap_per_variable=" << es.cap_per_variable
+       << "\nenv_resolution=" << fmt(es.env_resolution, 17)
+       << "\nposition_tolerance=" << fmt(opt.pre.position_tolerance, 17)
+       << "\nrotation_tolerance=" << fmt(opt.pre.rotation_tolerance, 17)
+       << "\npad_tolerance=" << fmt(opt.pre.pad_tolerance, 17) << "\npair_margin=" << fmt(opt.pair_margin, 17)
+       << "\ninput_hash=" << formats::hex64(f.input_hash) << "\nhash_parameters=" << params << "\n";
+  f.meta = meta.str();
+  f.names = encode_names(names);
+
+  std::uint32_t first_var = 0;
+  for (std::size_t o = 0; o < pb.operations.size(); ++o) {
+    const auto n = static_cast<std::uint32_t>(pb.operations[o].inputs.size());
+    f.ops.push_back({first_var, n, -1, -1});
+    for (std::uint32_t k = 0; k < n; ++k)
+      f.vars.push_back({static_cast<std::uint32_t>(o), k, pb.operations[o].input_operation[k]});
+    first_var += n;
+  }
+  for (const auto& t : pb.transfers) {
+    f.ops[t.producer].consumer_operation = t.consumer;
+    f.ops[t.producer].consumer_input = t.consumer_input;
+    std::uint32_t consumer = 0;
+    for (std::size_t v = 0; v < pb.variables.size(); ++v)
+      if (pb.variables[v].operation == t.consumer && pb.variables[v].input == t.consumer_input)
+        consumer = static_cast<std::uint32_t>(v);
+    for (std::size_t v = 0; v < pb.variables.size(); ++v)
+      if (pb.variables[v].operation == t.producer) f.links.push_back({static_cast<std::uint32_t>(v), consumer});
+  }
+  for (const auto& t : pair_table_list(pb))
+    f.tables.push_back({static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1]), static_cast<std::uint32_t>(t[2])});
+  if (!opt.skip_regrasp)
+    for (const auto& t : pb.transfers) f.graphs.push_back(static_cast<std::uint32_t>(t.producer));
+  for (std::size_t sl = 0; sl < res.grasps.size(); ++sl)
+    for (const auto& g : res.grasps[sl]) {
+      f.grasp_part.push_back(static_cast<std::uint32_t>(sl % res.part_count));
+      f.grasp_type.push_back(static_cast<std::uint32_t>(sl / res.part_count));
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) f.grasp_pose.push_back(g.pose.linear()(r, c));
+      for (int k = 0; k < 3; ++k) f.grasp_pose.push_back(g.pose.translation()[k]);
+      f.grasp_width.push_back(g.width);
+      f.grasp_quality.push_back(g.quality);
+    }
+  make_keys(pb, opt, f);
+  return f;
+}
+
+std::vector<std::uint8_t> encode(const Frame& f) {
+  std::vector<std::uint8_t> out;
+  put_str(out, "teamgrasp-frame");
+  put_pod(out, f.input_hash);
+  put_pod(out, f.dof);
+  put_pod<std::uint8_t>(out, f.skip_regrasp);
+  put_pod(out, f.shard_index);
+  put_pod(out, f.shard_count);
+  put_str(out, f.meta);
+  put_vec(out, f.names);
+  put_vec(out, f.ops);
+  put_vec(out, f.vars);
+  put_vec(out, f.links);
+  put_vec(out, f.tables);
+  put_vec(out, f.graphs);
+  put_vec(out, f.grasp_part);
+  put_vec(out, f.grasp_type);
+  put_vec(out, f.grasp_pose);
+  put_vec(out, f.grasp_width);
+  put_vec(out, f.grasp_quality);
+  put_vec(out, f.value_keys);
+  put_vec(out, f.table_keys);
+  put_vec(out, f.graph_keys);
+  return out;
+}
+
+void UnitReader::fail(const std::string& what) const {
+  throw CacheError(source_ + ": " + what + " at byte " + std::to_string(at_) + " (the file is corrupt or not from this program)");
+}
+
+template <class T>
+T UnitReader::pod() {
+  if (n_ - at_ < sizeof(T)) fail("truncated");
+  T v;
+  std::memcpy(&v, p_ + at_, sizeof(T));
+  at_ += sizeof(T);
+  return v;
+}
+
+template <class T>
+std::vector<T> UnitReader::vec() {
+  const auto n = pod<std::uint64_t>();
+  if (n > (n_ - at_) / sizeof(T)) fail("an array of " + std::to_string(n) + " elements runs past the end");
+  std::vector<T> v(static_cast<std::size_t>(n));
+  if (n) std::memcpy(v.data(), p_ + at_, static_cast<std::size_t>(n) * sizeof(T));
+  at_ += static_cast<std::size_t>(n) * sizeof(T);
+  return v;
+}
+
+std::uint8_t UnitReader::tag() { return pod<std::uint8_t>(); }
+std::uint32_t UnitReader::index() { return pod<std::uint32_t>(); }
+
+Frame decode_frame(const std::uint8_t* data, std::size_t size, const std::string& source) {
+  UnitReader r(data, size, source);
+  const auto magic = r.vec<char>();
+  if (std::string(magic.begin(), magic.end()) != "teamgrasp-frame") throw CacheError(source + ": not a teamgrasp shard frame");
+  Frame f;
+  f.input_hash = r.pod<std::uint64_t>();
+  f.dof = r.pod<std::uint32_t>();
+  f.skip_regrasp = r.pod<std::uint8_t>() != 0;
+  f.shard_index = r.pod<std::uint32_t>();
+  f.shard_count = r.pod<std::uint32_t>();
+  const auto meta = r.vec<char>();
+  f.meta.assign(meta.begin(), meta.end());
+  f.names = r.vec<std::uint8_t>();
+  f.ops = r.vec<OperationRecord>();
+  f.vars = r.vec<Frame::Var>();
+  f.links = r.vec<std::array<std::uint32_t, 2>>();
+  f.tables = r.vec<std::array<std::uint32_t, 3>>();
+  f.graphs = r.vec<std::uint32_t>();
+  f.grasp_part = r.vec<std::uint32_t>();
+  f.grasp_type = r.vec<std::uint32_t>();
+  f.grasp_pose = r.vec<double>();
+  f.grasp_width = r.vec<double>();
+  f.grasp_quality = r.vec<double>();
+  f.value_keys = r.vec<std::uint64_t>();
+  f.table_keys = r.vec<std::uint64_t>();
+  f.graph_keys = r.vec<std::uint64_t>();
+  if (!r.done()) throw CacheError(source + ": bytes follow the frame");
+  // What the writer indexes with: checked here, so that no shard can make it read out of bounds.
+  const std::size_t V = f.vars.size(), O = f.ops.size(), G = f.grasp_part.size();
+  auto bad = [&](const std::string& what) { throw CacheError(source + ": frame: " + what + " (the file is corrupt)"); };
+  if (f.dof > 64) bad("joint stride " + std::to_string(f.dof));
+  if (f.value_keys.size() != V || f.table_keys.size() != f.tables.size() || f.graph_keys.size() != f.graphs.size())
+    bad("key counts differ from the item counts");
+  if (f.grasp_type.size() != G || f.grasp_pose.size() != 12 * G || f.grasp_width.size() != G || f.grasp_quality.size() != G)
+    bad("grasp arrays of different lengths");
+  for (const auto& v : f.vars)
+    if (v.operation >= O) bad("a variable of operation " + std::to_string(v.operation));
+  for (const auto& l : f.links)
+    if (l[0] >= V || l[1] >= V) bad("a transfer link of variable " + std::to_string(std::max(l[0], l[1])));
+  for (const auto& t : f.tables)
+    if (t[0] >= O || t[1] >= V || t[2] >= V) bad("a pair table of variable " + std::to_string(std::max(t[1], t[2])));
+  for (const auto g : f.graphs)
+    if (g >= O) bad("a graph of operation " + std::to_string(g));
+  if (f.shard_count == 0 || f.shard_index >= f.shard_count) bad("shard " + std::to_string(f.shard_index) + " of " + std::to_string(f.shard_count));
+  return f;
+}
+
+void put_tag(std::vector<std::uint8_t>& out, UnitTag tag, std::uint32_t index) {
+  put_pod<std::uint8_t>(out, tag);
+  put_pod(out, index);
+}
+
+void encode(std::vector<std::uint8_t>& out, const ValuesUnit& u) {
+  const auto& v = u.values;
+  put_vec(out, v.part);
+  put_vec(out, v.grasp);
+  put_vec(out, v.type);
+  put_vec(out, v.x);
+  put_vec(out, v.y);
+  put_vec(out, v.yaw);
+  put_vec(out, v.joints);
+  put_vec(out, v.opening);
+  put_vec(out, v.quality);
+  put_pod(out, u.stats);
+  put_vec(out, u.type_stats);
+}
+
+ValuesUnit UnitReader::values(int type_count) {
+  ValuesUnit u;
+  auto& v = u.values;
+  v.part = vec<std::uint32_t>();
+  v.grasp = vec<std::uint32_t>();
+  v.type = vec<std::uint32_t>();
+  v.x = vec<double>();
+  v.y = vec<double>();
+  v.yaw = vec<double>();
+  v.joints = vec<double>();
+  v.opening = vec<double>();
+  v.quality = vec<double>();
+  u.stats = pod<VariableStats>();
+  u.type_stats = vec<VariableStats>();
+  const std::size_t n = v.part.size();
+  if (v.grasp.size() != n || v.type.size() != n || v.x.size() != n || v.y.size() != n || v.yaw.size() != n ||
+      v.opening.size() != n || v.quality.size() != n || (n && v.joints.size() % n != 0))
+    fail("a value set's arrays differ in length");
+  for (const auto t : v.type)
+    if (static_cast<int>(t) >= type_count) fail("a value of robot type " + std::to_string(t));
+  if (static_cast<int>(u.type_stats.size()) != type_count) u.type_stats.resize(static_cast<std::size_t>(type_count));
+  return u;
+}
+
+void encode(std::vector<std::uint8_t>& out, const PairTable& t) {
+  put_pod<std::int32_t>(out, t.operation);
+  put_pod<std::int32_t>(out, t.var_a);
+  put_pod<std::int32_t>(out, t.var_b);
+  put_pod(out, t.rows);
+  put_pod(out, t.cols);
+  put_pod(out, t.row_words);
+  put_pod(out, t.col_words);
+  put_pod(out, t.compatible);
+  put_pod(out, t.counters);
+  put_vec(out, t.ab);
+  put_vec(out, t.ba);
+}
+
+PairTable UnitReader::table() {
+  PairTable t;
+  t.operation = pod<std::int32_t>();
+  t.var_a = pod<std::int32_t>();
+  t.var_b = pod<std::int32_t>();
+  t.rows = pod<std::uint32_t>();
+  t.cols = pod<std::uint32_t>();
+  t.row_words = pod<std::uint32_t>();
+  t.col_words = pod<std::uint32_t>();
+  t.compatible = pod<std::uint64_t>();
+  t.counters = pod<PairCounters>();
+  t.ab = vec<std::uint64_t>();
+  t.ba = vec<std::uint64_t>();
+  if (t.ab.size() != std::uint64_t{t.rows} * t.row_words || t.ba.size() != std::uint64_t{t.cols} * t.col_words)
+    fail("a pair table's bits do not match its size");
+  return t;
+}
+
+void encode(std::vector<std::uint8_t>& out, const GraphData& g) {
+  put_pod(out, g.producer);
+  put_pod(out, g.nodes);
+  put_pod(out, g.placements);
+  put_pod(out, g.components);
+  put_pod(out, g.unreachable);
+  put_pod(out, g.incidences);
+  put_pod(out, g.edges);
+  put_vec(out, g.placement);
+  put_vec(out, g.node_grasp);
+  put_vec(out, g.node_first);
+  put_vec(out, g.inc_placement);
+  put_vec(out, g.component);
+  put_vec(out, g.inc_witness);
+}
+
+GraphData UnitReader::graph() {
+  GraphData g;
+  g.producer = pod<std::uint32_t>();
+  g.nodes = pod<std::uint32_t>();
+  g.placements = pod<std::uint32_t>();
+  g.components = pod<std::uint32_t>();
+  g.unreachable = pod<std::uint32_t>();
+  g.incidences = pod<std::uint32_t>();
+  g.edges = pod<std::uint64_t>();
+  g.placement = vec<double>();
+  g.node_grasp = vec<std::uint32_t>();
+  g.node_first = vec<std::uint32_t>();
+  g.inc_placement = vec<std::uint32_t>();
+  g.component = vec<std::uint32_t>();
+  g.inc_witness = vec<double>();
+  if (g.placement.size() != 13ull * g.placements || g.node_grasp.size() != g.nodes || g.node_first.size() != g.nodes + 1ull ||
+      g.inc_placement.size() != g.incidences || g.component.size() != g.nodes)
+    fail("a regrasp graph's arrays do not match its counts");
+  return g;
+}
+
+// ---- the cache file --------------------------------------------------------------
+
+std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& values,
+                             const std::function<PairTable(std::size_t)>& table, const std::vector<GraphData>& graphs,
+                             const std::string& path) {
+  if (values.size() != f.vars.size()) throw std::logic_error("write_database: one value set per variable");
+  formats::CacheFileWriter w(path, 19);
+  w.add(Section::Meta, f.meta.data(), f.meta.size());
+  w.add(Section::Names, f.names.data(), f.names.size());
+  w.add(Section::Operations, f.ops.data(), f.ops.size() * sizeof(OperationRecord));
+  std::vector<VariableRecord> vars;
+  std::uint64_t first = 0;
+  for (std::size_t v = 0; v < f.vars.size(); ++v) {
+    const auto n = values[v].size();
+    vars.push_back({f.vars[v].operation, f.vars[v].input, first, n, f.vars[v].producer_operation, 0});
+    first += n;
+  }
+  w.add(Section::Variables, vars.data(), vars.size() * sizeof(VariableRecord));
+  auto add = [&](Section k, const auto& vec) { w.add(k, vec.data(), vec.size() * sizeof(vec[0])); };
+  add(Section::GraspPart, f.grasp_part);
+  add(Section::GraspPose, f.grasp_pose);
+  add(Section::GraspWidth, f.grasp_width);
+  add(Section::GraspQuality, f.grasp_quality);
+  add(Section::GraspType, f.grasp_type);
+  {
+    std::vector<std::uint32_t> vpart, vgrasp;
+    std::vector<double> base, vjoints, vopen, vqual;
+    for (const auto& v : values) {
+      vpart.insert(vpart.end(), v.part.begin(), v.part.end());
+      vgrasp.insert(vgrasp.end(), v.grasp.begin(), v.grasp.end());
+    }
+    add(Section::ValuePart, vpart);
+    add(Section::ValueGrasp, vgrasp);
+    for (const auto& v : values) base.insert(base.end(), v.x.begin(), v.x.end());
+    for (const auto& v : values) base.insert(base.end(), v.y.begin(), v.y.end());
+    for (const auto& v : values) base.insert(base.end(), v.yaw.begin(), v.yaw.end());
+    add(Section::ValueBase, base);
+    for (const auto& v : values) {
+      if (v.joints.size() != v.size() * f.dof) throw std::logic_error("write_database: joints of another stride");
+      vjoints.insert(vjoints.end(), v.joints.begin(), v.joints.end());
+      vopen.insert(vopen.end(), v.opening.begin(), v.opening.end());
+      vqual.insert(vqual.end(), v.quality.begin(), v.quality.end());
+    }
+    add(Section::ValueJoints, vjoints);
+    add(Section::ValueOpening, vopen);
+    add(Section::ValueQuality, vqual);
+  }
+  // Transfer keys: per variable, its distinct grasp ids and their value
+  // ranges; per transfer and producer variable, each value's matching range
+  // in the consumer variable.
+  {
+    formats::SectionBuilder sb;
+    std::vector<TransferLinkRecord> links;
+    for (const auto& l : f.links) links.push_back({l[0], l[1], 0, 0, 0});
+    TransferKeysHeader h{};
+    h.variable_count = static_cast<std::uint32_t>(f.vars.size());
+    h.link_count = static_cast<std::uint32_t>(links.size());
+    sb.append(&h, sizeof h);
+    std::vector<KeyIndexRecord> idx(f.vars.size());
+    const auto idx_at = sb.append(idx);
+    const auto links_at = sb.append(links);
+    for (std::size_t v = 0; v < f.vars.size(); ++v) {
+      const auto& g = values[v].grasp;  // sorted by grasp id
+      std::vector<std::uint32_t> keys, ranges;
+      for (std::size_t i = 0; i < g.size(); ++i)
+        if (i == 0 || g[i] != g[i - 1]) {
+          keys.push_back(g[i]);
+          ranges.push_back(static_cast<std::uint32_t>(i));
+        }
+      ranges.push_back(static_cast<std::uint32_t>(g.size()));
+      idx[v] = {sb.append(keys), sb.append(ranges), static_cast<std::uint32_t>(keys.size()), 0, 0};
+    }
+    for (auto& l : links) {
+      const auto& pg = values[l.producer_variable].grasp;
+      const auto& cg = values[l.consumer_variable].grasp;
+      std::vector<std::uint32_t> firsts(pg.size()), counts(pg.size());
+      for (std::size_t i = 0; i < pg.size(); ++i) {
+        const auto range = std::equal_range(cg.begin(), cg.end(), pg[i]);
+        firsts[i] = static_cast<std::uint32_t>(range.first - cg.begin());
+        counts[i] = static_cast<std::uint32_t>(range.second - range.first);
+      }
+      l.first_offset = sb.append(firsts);
+      l.count_offset = sb.append(counts);
+    }
+    sb.patch(idx_at, idx.data(), idx.size() * sizeof(KeyIndexRecord));
+    sb.patch(links_at, links.data(), links.size() * sizeof(TransferLinkRecord));
+    const auto bytes = sb.take();
+    w.add(Section::TransferKeys, bytes.data(), bytes.size());
+  }
+  {
+    formats::SectionBuilder sb;
+    KeysHeader h{};
+    h.value_keys = static_cast<std::uint32_t>(f.value_keys.size());
+    h.table_keys = static_cast<std::uint32_t>(f.table_keys.size());
+    h.graph_keys = static_cast<std::uint32_t>(f.graph_keys.size());
+    const auto h_at = sb.append(&h, sizeof h);
+    h.values_offset = sb.append(f.value_keys);
+    h.tables_offset = sb.append(f.table_keys);
+    h.graphs_offset = sb.append(f.graph_keys);
+    sb.patch(h_at, &h, sizeof h);
+    const auto bytes = sb.take();
+    w.add(Section::Keys, bytes.data(), bytes.size());
+  }
+  // Pair tables, streamed: one table in memory at a time.
+  {
+    w.begin(Section::PairTables);
+    PairTablesHeader h{};
+    h.table_count = static_cast<std::uint32_t>(f.tables.size());
+    w.append(&h, sizeof h);
+    std::vector<PairTableRecord> recs(f.tables.size());
+    const auto rec_at = w.append(recs);
+    for (std::size_t i = 0; i < f.tables.size(); ++i) {
+      const PairTable t = table(i);
+      if (t.operation != static_cast<int>(f.tables[i][0]) || t.var_a != static_cast<int>(f.tables[i][1]) ||
+          t.var_b != static_cast<int>(f.tables[i][2]) || t.rows != values[t.var_a].size() || t.cols != values[t.var_b].size())
+        throw CacheError(path + ": pair table " + std::to_string(i) + " does not belong where it is written");
+      recs[i] = PairTableRecord{static_cast<std::uint32_t>(t.operation), static_cast<std::uint32_t>(t.var_a),
+                                static_cast<std::uint32_t>(t.var_b), t.rows, t.cols, t.row_words, t.col_words, 0,
+                                w.append(t.ab), w.append(t.ba), t.compatible, 0};
+    }
+    w.patch(rec_at, recs.data(), recs.size() * sizeof(PairTableRecord));
+    w.end();
+  }
+  {
+    if (graphs.size() != f.graphs.size()) throw std::logic_error("write_database: one graph per transfer");
+    w.begin(Section::RegraspGraphs);
+    RegraspHeader h{};
+    h.graph_count = static_cast<std::uint32_t>(graphs.size());
+    h.dof = f.dof;
+    w.append(&h, sizeof h);
+    std::vector<RegraspGraphRecord> recs(graphs.size());
+    const auto rec_at = w.append(recs);
+    for (std::size_t i = 0; i < graphs.size(); ++i) {
+      const auto& g = graphs[i];
+      RegraspGraphRecord& r = recs[i];
+      r.producer_operation = g.producer;
+      r.nodes = g.nodes;
+      r.placements = g.placements;
+      r.components = g.components;
+      r.unreachable = g.unreachable;
+      r.incidences = g.incidences;
+      r.edges = g.edges;
+      r.placements_offset = w.append(g.placement);
+      r.node_grasp_offset = w.append(g.node_grasp);
+      r.node_first_offset = w.append(g.node_first);
+      r.inc_placement_offset = w.append(g.inc_placement);
+      r.inc_witness_offset = w.append(g.inc_witness);
+      r.component_offset = w.append(g.component);
+    }
+    w.patch(rec_at, recs.data(), recs.size() * sizeof(RegraspGraphRecord));
+    w.end();
+  }
+  w.commit(f.input_hash);
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
+}
+
+// ---- reuse -----------------------------------------------------------------------
+
+namespace {
+
+// What an older cache holds, by key.
+struct ReuseSource {
+  formats::CacheReader r;
+  std::map<std::uint64_t, std::uint32_t> values, tables, graphs;  // key -> index in the old cache
+  std::uint32_t dof = 0;
+
+  static std::optional<ReuseSource> open(const std::string& path, std::uint32_t dof, std::string& why) {
+    ReuseSource s;
+    try {
+      s.r = formats::CacheReader::open(path);
+      if (!s.r.has(Section::Keys)) {
+        why = "it has no keys section";
+        return std::nullopt;
+      }
+      const auto& sec = s.r.section(Section::Keys);
+      KeysHeader h;
+      std::memcpy(&h, sec.data, sizeof h);
+      const auto vk = s.r.at<std::uint64_t>(Section::Keys, h.values_offset, h.value_keys);
+      const auto tk = s.r.at<std::uint64_t>(Section::Keys, h.tables_offset, h.table_keys);
+      const auto gk = s.r.at<std::uint64_t>(Section::Keys, h.graphs_offset, h.graph_keys);
+      for (std::uint32_t i = 0; i < vk.size(); ++i) s.values.emplace(vk[i], i);
+      for (std::uint32_t i = 0; i < tk.size(); ++i) s.tables.emplace(tk[i], i);
+      for (std::uint32_t i = 0; i < gk.size(); ++i) s.graphs.emplace(gk[i], i);
+      s.dof = static_cast<std::uint32_t>(std::stoul(s.r.meta("joint_stride")));
+      if (s.dof != dof) {
+        why = "its joint stride differs";
+        return std::nullopt;
+      }
+    } catch (const std::exception& e) {
+      why = e.what();
+      return std::nullopt;
+    }
+    return s;
+  }
+
+  VariableValues values_of(std::uint32_t ov) const {
+    const auto vars = r.array<VariableRecord>(Section::Variables);
+    const auto& rec = vars[ov];
+    const auto total = r.array<std::uint32_t>(Section::ValuePart).size();
+    const auto gtype = r.array<std::uint32_t>(Section::GraspType);
+    VariableValues v;
+    const auto n = rec.value_count, f = rec.first_value;
+    auto slice = [&](auto span, std::uint64_t at, auto& out) { out.assign(span.begin() + at, span.begin() + at + n); };
+    slice(r.array<std::uint32_t>(Section::ValuePart), f, v.part);
+    slice(r.array<std::uint32_t>(Section::ValueGrasp), f, v.grasp);
+    const auto base = r.array<double>(Section::ValueBase);
+    slice(base, f, v.x);
+    slice(base, total + f, v.y);
+    slice(base, 2 * total + f, v.yaw);
+    const auto joints = r.array<double>(Section::ValueJoints);
+    v.joints.assign(joints.begin() + f * dof, joints.begin() + (f + n) * dof);
+    slice(r.array<double>(Section::ValueOpening), f, v.opening);
+    slice(r.array<double>(Section::ValueQuality), f, v.quality);
+    for (const auto g : v.grasp) v.type.push_back(g < gtype.size() ? gtype[g] : 0);
+    return v;
+  }
+
+  PairTable table_of(std::uint32_t oi) const {
+    const auto& rec = r.at<PairTableRecord>(Section::PairTables, sizeof(PairTablesHeader), oi + 1ull)[oi];
+    PairTable t;
+    t.operation = static_cast<int>(rec.operation);
+    t.var_a = static_cast<int>(rec.var_a);
+    t.var_b = static_cast<int>(rec.var_b);
+    t.rows = rec.rows;
+    t.cols = rec.cols;
+    t.row_words = rec.row_words;
+    t.col_words = rec.col_words;
+    t.compatible = rec.compatible;
+    const auto ab = r.at<std::uint64_t>(Section::PairTables, rec.ab_offset, std::uint64_t{rec.rows} * rec.row_words);
+    const auto ba = r.at<std::uint64_t>(Section::PairTables, rec.ba_offset, std::uint64_t{rec.cols} * rec.col_words);
+    t.ab.assign(ab.begin(), ab.end());
+    t.ba.assign(ba.begin(), ba.end());
+    return t;
+  }
+
+  GraphData graph_of(std::uint32_t oi) const {
+    const auto& g = r.at<RegraspGraphRecord>(Section::RegraspGraphs, sizeof(RegraspHeader), oi + 1ull)[oi];
+    GraphData d;
+    d.producer = g.producer_operation;
+    d.nodes = g.nodes;
+    d.placements = g.placements;
+    d.components = g.components;
+    d.unreachable = g.unreachable;
+    d.incidences = g.incidences;
+    d.edges = g.edges;
+    auto copy = [&](auto& out, std::uint64_t off, std::uint64_t count) {
+      using T = typename std::decay_t<decltype(out)>::value_type;
+      const auto s = r.at<T>(Section::RegraspGraphs, off, count);
+      out.assign(s.begin(), s.end());
+    };
+    copy(d.placement, g.placements_offset, 13ull * g.placements);
+    copy(d.node_grasp, g.node_grasp_offset, g.nodes);
+    copy(d.node_first, g.node_first_offset, g.nodes + 1ull);
+    copy(d.inc_placement, g.inc_placement_offset, g.incidences);
+    copy(d.inc_witness, g.inc_witness_offset, std::uint64_t{g.incidences} * (3 + dof));
+    copy(d.component, g.component_offset, g.nodes);
+    return d;
+  }
+};
+
+TableSummary summary_of(const PairTable& t, bool reused) {
+  return {t.operation, t.var_a, t.var_b, t.rows, t.cols, t.compatible, t.counters, reused};
+}
+GraphSummary summary_of(const GraphData& g, bool reused) {
+  return {static_cast<int>(g.producer), g.placements, g.nodes, g.components, g.unreachable, g.edges, reused};
+}
+
+// Tables of one operation at a time, computed when the first is asked for.
+struct TableFeed {
+  const formats::Problem& pb;
+  const PrecomputeResult& res;
+  const Frame& f;
+  const DatabaseOptions& opt;
+  std::vector<RobotShapes> shapes;
+  int op = -1;
+  std::vector<PairTable> batch;
+  TableFeed(const formats::Problem& p, const PrecomputeResult& r, const Frame& fr, const DatabaseOptions& o)
+      : pb(p), res(r), f(fr), opt(o) {
+    for (const auto& t : pb.types) shapes.push_back(make_robot_shapes(t.model));
+  }
+  PairTable next(std::size_t i) {
+    const int o = static_cast<int>(f.tables[i][0]);
+    if (o != op) {
+      batch = build_operation_tables(pb, res, shapes, o, opt.pair_margin, opt.pre.progress);
+      op = o;
+    }
+    for (auto& t : batch)
+      if (t.var_a == static_cast<int>(f.tables[i][1]) && t.var_b == static_cast<int>(f.tables[i][2])) return std::move(t);
+    throw std::logic_error("TableFeed: table not in its operation's batch");
+  }
+};
+
+}  // namespace
+
+DatabaseReport precompute_database(const formats::Problem& pb, const DatabaseOptions& opt, const std::string& path,
+                                   const std::string& reuse) {
+  DatabaseReport rep;
+  rep.parameters = hash_parameters(pb, opt);
+  rep.res = run_grasp_stage(pb, opt.pre);
+  const Frame f = make_frame(pb, rep.res, opt);
+  rep.input_hash = f.input_hash;
+  const std::size_t V = f.vars.size();
+  rep.value_reused.assign(V, 0);
+  std::optional<ReuseSource> old;
+  if (!reuse.empty()) {
+    std::string why;
+    old = ReuseSource::open(reuse, f.dof, why);
+    if (!old) throw CacheError(reuse + ": cannot reuse this cache: " + why);
+    rep.reused_from = reuse;
+  }
+  std::vector<char> which(V, 1);
+  if (old)
+    for (std::size_t v = 0; v < V; ++v) {
+      const auto it = old->values.find(f.value_keys[v]);
+      if (it == old->values.end()) continue;
+      rep.res.values[v] = old->values_of(it->second);
+      rep.value_reused[v] = 1;
+      which[v] = 0;
+      ++rep.values_reused;
+    }
+  run_value_stage(pb, opt.pre, rep.res, which);
+  rep.res.skipped = payload_skips(pb);
+
+  // Graphs first (they are small): reused or built, all at once.
+  const auto tr = Clock::now();
+  std::vector<GraphData> graphs(f.graphs.size());
+  {
+    std::vector<char> build(pb.transfers.size(), 0);
+    bool any = false;
+    for (std::size_t t = 0; t < f.graphs.size(); ++t) {
+      if (old && old->graphs.count(f.graph_keys[t])) {
+        graphs[t] = old->graph_of(old->graphs.at(f.graph_keys[t]));
+        ++rep.graphs_reused;
+      } else {
+        build[t] = 1;
+        any = true;
+      }
+    }
+    if (any) {
+      if (opt.pre.progress) opt.pre.progress("regrasp graphs");
+      const auto built = build_regrasp_graphs(pb, rep.res, opt.pre, build);
+      for (std::size_t t = 0; t < f.graphs.size(); ++t)
+        if (build[t]) graphs[t] = GraphData::from(built[t]);
+    }
+    for (std::size_t t = 0; t < f.graphs.size(); ++t) rep.graphs.push_back(summary_of(graphs[t], !build[t]));
+  }
+  rep.regrasp_seconds = since(tr);
+
+  const auto tp = Clock::now();
+  TableFeed feed(pb, rep.res, f, opt);
+  auto table = [&](std::size_t i) {
+    if (old) {
+      const auto it = old->tables.find(f.table_keys[i]);
+      if (it != old->tables.end()) {
+        PairTable t = old->table_of(it->second);
+        ++rep.tables_reused;
+        rep.tables.push_back(summary_of(t, true));
+        return t;
+      }
+    }
+    PairTable t = feed.next(i);
+    rep.tables.push_back(summary_of(t, false));
+    return t;
+  };
+  rep.file_size = write_database(f, rep.res.values, table, graphs, path);
+  rep.pair_seconds = since(tp);
+  return rep;
+}
+
+// ---- shards ----------------------------------------------------------------------
+
+namespace {
+
+constexpr char kShardMagic[8] = {'T', 'G', 'S', 'H', 'A', 'R', 'D', '\0'};
+
+#pragma pack(push, 1)
+struct ShardHeader {
+  char magic[8];
+  std::uint32_t version;  // = the cache format version
+  std::uint32_t index, count;
+  std::uint32_t reserved;
+  std::uint64_t input_hash;
+  std::uint64_t frame_bytes, units_bytes;
+  std::uint64_t checksum;  // XXH3 of everything after the header
+  std::uint64_t header_checksum;
+};
+#pragma pack(pop)
+static_assert(sizeof(ShardHeader) == 64);
+
+std::uint64_t shard_header_checksum(ShardHeader h) {
+  h.header_checksum = 0;
+  return checksum(&h, sizeof h);
+}
+
+// Appends bytes to a shard file as they come, hashing them in order.
+class ShardWriter {
+ public:
+  ShardWriter(const std::string& path) : path_(path) {
+    formats::remove_stale_temporaries(path);
+    tmp_ = path + ".tmp." + std::to_string(::getpid());
+    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw CacheError(tmp_ + ": cannot create file: " + std::strerror(errno));
+    st_ = XXH3_createState();
+    XXH3_64bits_reset_withSeed(st_, 0);
+    ShardHeader h{};
+    put(&h, sizeof h, false);
+  }
+  ~ShardWriter() {
+    if (st_) XXH3_freeState(st_);
+    if (fd_ >= 0) ::close(fd_);
+    if (!done_) ::unlink(tmp_.c_str());
+  }
+  void put(const void* p, std::size_t n, bool hashed = true) {
+    if (hashed) XXH3_64bits_update(st_, p, n);
+    const char* c = static_cast<const char*>(p);
+    while (n > 0) {
+      const ssize_t k = ::write(fd_, c, n);
+      if (k < 0 && errno == EINTR) continue;
+      if (k <= 0) {
+        const std::string why = std::strerror(k < 0 ? errno : ENOSPC);
+        throw CacheError(tmp_ + ": write failed: " + why);
+      }
+      c += k;
+      n -= static_cast<std::size_t>(k);
+    }
+  }
+  void finish(ShardHeader h) {
+    h.checksum = XXH3_64bits_digest(st_);
+    h.header_checksum = shard_header_checksum(h);
+    if (::pwrite(fd_, &h, sizeof h, 0) != static_cast<ssize_t>(sizeof h))
+      throw CacheError(tmp_ + ": write failed: " + std::strerror(errno));
+    if (::fsync(fd_) != 0) throw CacheError(tmp_ + ": fsync failed: " + std::strerror(errno));
+    ::close(fd_);
+    fd_ = -1;
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+      throw CacheError(path_ + ": cannot rename the temporary file into place: " + std::strerror(errno));
+    done_ = true;
+  }
+
+ private:
+  std::string path_, tmp_;
+  int fd_ = -1;
+  XXH3_state_t* st_ = nullptr;
+  bool done_ = false;
+};
+
+struct ShardFile {
+  ShardHeader h;
+  std::vector<std::uint8_t> bytes;  // frame, then units
+  Frame frame;
+};
+
+ShardFile read_shard(const std::string& path) {
+  ShardFile s;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CacheError(path + ": cannot open shard file: " + std::strerror(errno));
+  in.read(reinterpret_cast<char*>(&s.h), sizeof s.h);
+  if (in.gcount() != sizeof s.h || std::memcmp(s.h.magic, kShardMagic, 8) != 0)
+    throw CacheError(path + ": not a teamgrasp shard (wrong magic or shorter than the header); shards come from teamgrasp precompute --shard I/K");
+  if (shard_header_checksum(s.h) != s.h.header_checksum) throw CacheError(path + ": shard header checksum mismatch (the file is corrupt)");
+  if (s.h.version != kVersion)
+    throw CacheError(path + ": shard of cache format version " + std::to_string(s.h.version) + ", this program writes version " +
+                     std::to_string(kVersion) + "; make the shards again with this program");
+  if (s.h.frame_bytes > (std::uint64_t{1} << 40) || s.h.units_bytes > (std::uint64_t{1} << 40))
+    throw CacheError(path + ": shard sizes out of range");
+  s.bytes.resize(static_cast<std::size_t>(s.h.frame_bytes + s.h.units_bytes));
+  in.read(reinterpret_cast<char*>(s.bytes.data()), static_cast<std::streamsize>(s.bytes.size()));
+  if (static_cast<std::size_t>(in.gcount()) != s.bytes.size() || in.peek() != EOF)
+    throw CacheError(path + ": truncated or padded shard (the header says " + std::to_string(sizeof s.h + s.bytes.size()) + " bytes)");
+  if (checksum(s.bytes.data(), s.bytes.size()) != s.h.checksum) throw CacheError(path + ": shard checksum mismatch (the file is corrupt)");
+  s.frame = decode_frame(s.bytes.data(), static_cast<std::size_t>(s.h.frame_bytes), path);
+  return s;
+}
+
+}  // namespace
+
+std::pair<int, int> shard_operations(int operations, int index, int count) {
+  const auto b = static_cast<int>(static_cast<long long>(operations) * index / count);
+  const auto e = static_cast<int>(static_cast<long long>(operations) * (index + 1) / count);
+  return {b, e};
+}
+
+DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOptions& opt, int index, int count,
+                                const std::string& path) {
+  if (count < 1 || index < 0 || index >= count)
+    throw std::invalid_argument("shard " + std::to_string(index) + "/" + std::to_string(count) + ": need 0 <= I < K");
+  DatabaseReport rep;
+  rep.parameters = hash_parameters(pb, opt);
+  rep.res = run_grasp_stage(pb, opt.pre);
+  Frame f = make_frame(pb, rep.res, opt);
+  f.shard_index = static_cast<std::uint32_t>(index);
+  f.shard_count = static_cast<std::uint32_t>(count);
+  rep.input_hash = f.input_hash;
+  const auto [ob, oe] = shard_operations(static_cast<int>(pb.operations.size()), index, count);
+  auto mine = [&, ob = ob, oe = oe](int o) { return o >= ob && o < oe; };
+  const std::size_t V = f.vars.size();
+  std::vector<char> own(V, 0), need(V, 0), graphs(pb.transfers.size(), 0);
+  for (std::size_t v = 0; v < V; ++v) own[v] = need[v] = mine(static_cast<int>(f.vars[v].operation));
+  if (!opt.skip_regrasp)
+    for (std::size_t t = 0; t < pb.transfers.size(); ++t) {
+      const auto& tr = pb.transfers[t];
+      if (!mine(tr.producer)) continue;
+      graphs[t] = 1;
+      for (std::size_t v = 0; v < V; ++v)  // the consumer's input, in another shard perhaps: computed here too
+        if (pb.variables[v].operation == tr.consumer && pb.variables[v].input == tr.consumer_input) need[v] = 1;
+    }
+  rep.value_reused.assign(V, 0);
+  run_value_stage(pb, opt.pre, rep.res, need);
+  rep.res.skipped = payload_skips(pb);
+
+  ShardWriter w(path);
+  const auto frame = encode(f);
+  w.put(frame.data(), frame.size());
+  std::uint64_t units = 0;
+  auto put_unit = [&](const std::vector<std::uint8_t>& u) {
+    w.put(u.data(), u.size());
+    units += u.size();
+  };
+  for (std::size_t v = 0; v < V; ++v)
+    if (own[v]) {
+      std::vector<std::uint8_t> u;
+      put_tag(u, kValuesUnit, static_cast<std::uint32_t>(v));
+      encode(u, ValuesUnit{rep.res.values[v], rep.res.stats[v], rep.res.type_stats[v], false});
+      put_unit(u);
+    }
+  const auto tp = Clock::now();
+  TableFeed feed(pb, rep.res, f, opt);
+  for (std::size_t i = 0; i < f.tables.size(); ++i)
+    if (mine(static_cast<int>(f.tables[i][0]))) {
+      const PairTable t = feed.next(i);
+      rep.tables.push_back(summary_of(t, false));
+      std::vector<std::uint8_t> u;
+      put_tag(u, kTableUnit, static_cast<std::uint32_t>(i));
+      encode(u, t);
+      put_unit(u);
+    }
+  rep.pair_seconds = since(tp);
+  const auto tr = Clock::now();
+  if (std::find(graphs.begin(), graphs.end(), 1) != graphs.end()) {
+    if (opt.pre.progress) opt.pre.progress("regrasp graphs");
+    const auto built = build_regrasp_graphs(pb, rep.res, opt.pre, graphs);
+    for (std::size_t t = 0; t < pb.transfers.size(); ++t)
+      if (graphs[t]) {
+        const GraphData g = GraphData::from(built[t]);
+        rep.graphs.push_back(summary_of(g, false));
+        std::vector<std::uint8_t> u;
+        put_tag(u, kGraphUnit, static_cast<std::uint32_t>(t));
+        encode(u, g);
+        put_unit(u);
+      }
+  }
+  rep.regrasp_seconds = since(tr);
+  // Values computed only for a graph belong to the next shard: not reported as this one's.
+  for (std::size_t v = 0; v < V; ++v)
+    if (!own[v]) {
+      rep.res.values[v] = VariableValues{};
+      rep.res.stats[v] = VariableStats{};
+    }
+  ShardHeader h{};
+  std::memcpy(h.magic, kShardMagic, 8);
+  h.version = kVersion;
+  h.index = static_cast<std::uint32_t>(index);
+  h.count = static_cast<std::uint32_t>(count);
+  h.input_hash = f.input_hash;
+  h.frame_bytes = frame.size();
+  h.units_bytes = units;
+  w.finish(h);
+  rep.file_size = sizeof h + frame.size() + units;
+  return rep;
+}
+
+MergeReport merge_shards(const std::vector<std::string>& paths, const std::string& path) {
+  if (paths.empty()) throw std::invalid_argument("merge: no shard given");
+  std::vector<ShardFile> shards;
+  for (const auto& p : paths) shards.push_back(read_shard(p));
+  const ShardFile& s0 = shards[0];
+  const std::uint32_t K = s0.h.count;
+  std::vector<int> seen(K, -1);
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const auto& s = shards[i];
+    if (s.h.count != K)
+      throw CacheError(paths[i] + ": shard " + std::to_string(s.h.index) + " of " + std::to_string(s.h.count) + ", but " +
+                       paths[0] + " is shard " + std::to_string(s0.h.index) + " of " + std::to_string(K) +
+                       ": shards of one cache have one count");
+    if (s.h.input_hash != s0.h.input_hash)
+      throw CacheError(paths[i] + ": made from other inputs, seed or parameters than " + paths[0] + " (input hash " +
+                       formats::hex64(s.h.input_hash) + " against " + formats::hex64(s0.h.input_hash) + ")");
+    if (s.h.index >= K) throw CacheError(paths[i] + ": shard index " + std::to_string(s.h.index) + " of " + std::to_string(K));
+    if (seen[s.h.index] >= 0)
+      throw CacheError(paths[i] + ": shard " + std::to_string(s.h.index) + " of " + std::to_string(K) + " given twice (also " +
+                       paths[seen[s.h.index]] + ")");
+    seen[s.h.index] = static_cast<int>(i);
+    // Everything but the shard's number must be the same bytes.
+    Frame a = s.frame, b = s0.frame;
+    a.shard_index = b.shard_index = 0;
+    if (encode(a) != encode(b))
+      throw CacheError(paths[i] + ": its frame differs from " + paths[0] + "'s with the same input hash (another program version?)");
+  }
+  for (std::uint32_t k = 0; k < K; ++k)
+    if (seen[k] < 0)
+      throw CacheError(path + ": shard " + std::to_string(k) + " of " + std::to_string(K) +
+                       " is missing (give every shard made with --shard I/" + std::to_string(K) + ")");
+  const Frame& f = s0.frame;
+  const std::size_t V = f.vars.size();
+  std::vector<VariableValues> values(V);
+  std::vector<char> have_value(V, 0), have_graph(f.graphs.size(), 0);
+  std::vector<std::pair<std::size_t, std::size_t>> table_at(f.tables.size(), {SIZE_MAX, 0});  // shard, byte offset
+  std::vector<GraphData> graphs(f.graphs.size());
+  const auto type_count = static_cast<int>(decode_names(f.names.data(), f.names.size(), paths[0]).types.size());
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const auto& s = shards[i];
+    const std::uint8_t* units = s.bytes.data() + s.h.frame_bytes;
+    UnitReader r(units, static_cast<std::size_t>(s.h.units_bytes), paths[i]);
+    while (!r.done()) {
+      const std::uint8_t tag = r.tag();
+      const std::uint32_t idx = r.index();
+      if (tag == kValuesUnit) {
+        if (idx >= V || have_value[idx]) throw CacheError(paths[i] + ": values of variable " + std::to_string(idx) + " out of range or repeated");
+        values[idx] = r.values(type_count).values;
+        if (values[idx].size() && values[idx].joints.size() != values[idx].size() * f.dof)
+          throw CacheError(paths[i] + ": values of variable " + std::to_string(idx) + " of another joint stride");
+        have_value[idx] = 1;
+      } else if (tag == kTableUnit) {
+        if (idx >= f.tables.size() || table_at[idx].first != SIZE_MAX)
+          throw CacheError(paths[i] + ": pair table " + std::to_string(idx) + " out of range or repeated");
+        table_at[idx] = {i, 0};
+        r.table();  // checked now, read again when it is written (one table in memory at a time)
+      } else if (tag == kGraphUnit) {
+        if (idx >= f.graphs.size() || have_graph[idx]) throw CacheError(paths[i] + ": regrasp graph " + std::to_string(idx) + " out of range or repeated");
+        graphs[idx] = r.graph();
+        have_graph[idx] = 1;
+      } else {
+        throw CacheError(paths[i] + ": unknown unit tag " + std::to_string(tag));
+      }
+    }
+  }
+  for (std::size_t v = 0; v < V; ++v)
+    if (!have_value[v]) throw CacheError(path + ": no shard holds the values of variable " + std::to_string(v));
+  for (std::size_t t = 0; t < f.tables.size(); ++t)
+    if (table_at[t].first == SIZE_MAX) throw CacheError(path + ": no shard holds pair table " + std::to_string(t));
+  for (std::size_t g = 0; g < f.graphs.size(); ++g)
+    if (!have_graph[g]) throw CacheError(path + ": no shard holds regrasp graph " + std::to_string(g));
+  // Tables in order, read again from their shards one at a time.
+  std::vector<std::unique_ptr<UnitReader>> readers;
+  for (std::size_t i = 0; i < shards.size(); ++i)
+    readers.push_back(std::make_unique<UnitReader>(shards[i].bytes.data() + shards[i].h.frame_bytes,
+                                                   static_cast<std::size_t>(shards[i].h.units_bytes), paths[i]));
+  auto table = [&](std::size_t want) -> PairTable {
+    UnitReader& r = *readers[table_at[want].first];
+    for (;;) {
+      const std::uint8_t tag = r.tag();
+      const std::uint32_t idx = r.index();
+      if (tag == kValuesUnit) r.values(type_count);
+      else if (tag == kGraphUnit) r.graph();
+      else {
+        PairTable t = r.table();
+        if (idx == want) return t;
+        throw CacheError(paths[table_at[want].first] + ": pair tables out of order");
+      }
+    }
+  };
+  MergeReport rep;
+  rep.input_hash = f.input_hash;
+  rep.shards = shards.size();
+  rep.values = V;
+  rep.tables = f.tables.size();
+  rep.graphs = f.graphs.size();
+  rep.file_size = write_database(f, values, table, graphs, path);
+  return rep;
+}
+
+}  // namespace teamgrasp::precompute
