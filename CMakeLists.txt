@@ -33,6 +33,20 @@ find_package(assimp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# MPI (Open MPI from Debian, scripts/install-deps.sh --mpi) is optional: with
+# it, teamgrasp-precompute-mpi is built (and tested); teamgrasp and
+# teamgrasp-offline never link it.
+option(TEAMGRASP_MPI "Build teamgrasp-precompute-mpi when MPI is found" ON)
+if(TEAMGRASP_MPI)
+  set(MPI_CXX_SKIP_MPICXX TRUE)  # the C API only, from C++ (no deprecated C++ bindings)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(MPI_CXX_FOUND)
+  message(STATUS "teamgrasp: MPI found (${MPI_CXX_VERSION}): building teamgrasp-precompute-mpi")
+else()
+  message(STATUS "teamgrasp: MPI not found: teamgrasp-precompute-mpi is not built (scripts/install-deps.sh --mpi)")
+endif()
+
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(formats)
@@ -60,6 +74,9 @@ endforeach()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS teamgrasp teamgrasp-offline RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(MPI_CXX_FOUND)
+  install(TARGETS teamgrasp-precompute-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 install(TARGETS teamgrasp_planner teamgrasp_cache EXPORT teamgraspTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES formats/cache.hpp formats/temporaries.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teamgrasp/formats)

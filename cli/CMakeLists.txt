@@ -31,3 +31,10 @@ option(TEAMGRASP_STATIC_PLAN "Link the teamgrasp entry point (which runs plan) s
 if(TEAMGRASP_STATIC_PLAN)
   target_link_options(teamgrasp PRIVATE -static)
 endif()
+
+# teamgrasp-precompute-mpi: the offline stage on MPI ranks (only with MPI).
+if(MPI_CXX_FOUND)
+  add_executable(teamgrasp-precompute-mpi precompute_mpi.cpp cmd_precompute.cpp common.cpp)
+  target_link_libraries(teamgrasp-precompute-mpi PRIVATE teamgrasp_distributed teamgrasp_database teamgrasp_precompute
+    teamgrasp_formats CLI11::CLI11 nlohmann_json::nlohmann_json)
+endif()

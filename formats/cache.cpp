@@ -367,6 +367,9 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
   r.base_ = static_cast<const std::uint8_t*>(m);
   r.size_ = size;
   const Header& h = r.header();
+  if (std::memcmp(h.magic, "TGSHARD", 8) == 0)
+    throw CacheError(path + ": a shard of a cache (teamgrasp precompute --shard I/K), not a cache: merge the shards with "
+                            "teamgrasp merge first");
   if (std::memcmp(h.magic, kMagic, 8) != 0) throw CacheError(path + ": not a teamgrasp cache (wrong magic)");
   if (h.version < kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) +

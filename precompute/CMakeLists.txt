@@ -25,3 +25,9 @@ target_include_directories(teamgrasp_precompute PRIVATE ${QHULL_R_INCLUDE_DIR})
 # (nlohmann-json for the keys' canonical problem text, confined here).
 add_library(teamgrasp_database STATIC database.cpp)
 target_link_libraries(teamgrasp_database PUBLIC teamgrasp_precompute teamgrasp_formats PRIVATE nlohmann_json::nlohmann_json)
+
+# The offline stage on MPI ranks (only with MPI; see the top-level CMakeLists).
+if(MPI_CXX_FOUND)
+  add_library(teamgrasp_distributed STATIC distributed.cpp)
+  target_link_libraries(teamgrasp_distributed PUBLIC teamgrasp_database MPI::MPI_CXX)
+endif()

@@ -2,8 +2,9 @@
 # Installs the Debian packages teamgrasp builds against. Idempotent: when every
 # package is already present it changes nothing and makes no network request.
 # Run as root (or with sudo available).
-# Usage: scripts/install-deps.sh [--bench]   (--bench adds minizinc and rsvg-convert
-# for teamgrasp-bench's csp comparison and PNG charts)
+# Usage: scripts/install-deps.sh [--bench] [--mpi]   (--bench adds minizinc and
+# rsvg-convert for teamgrasp-bench's csp comparison and PNG charts; --mpi adds
+# Open MPI, for teamgrasp-precompute-mpi, which the build makes when MPI is found)
 # The viewer page bundles three.js with npm at build time (viewer/README.md):
 # nodejs and npm are installed when the `npm` command is absent (nodejs only
 # when there is no `node` either, so a node from elsewhere is kept).
@@ -19,9 +20,13 @@ packages=(
   liborocos-kdl-dev libfcl-dev libqhull-dev
   libpng-dev libfreetype-dev fonts-dejavu-core
 )
-if [ "${1:-}" = "--bench" ]; then
-  packages+=(minizinc librsvg2-bin)
-fi
+for arg in "$@"; do
+  case "$arg" in
+    --bench) packages+=(minizinc librsvg2-bin) ;;
+    --mpi) packages+=(libopenmpi-dev openmpi-bin) ;;
+    *) echo "install-deps: unknown option $arg (use --bench, --mpi)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 if ! command -v npm >/dev/null 2>&1; then

@@ -42,6 +42,17 @@ target_link_libraries(test_cache PRIVATE teamgrasp_cache)
 teamgrasp_test(test_pairs precompute/test_pairs.cpp precompute/chair_cache.cpp)
 target_link_libraries(test_pairs PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
+teamgrasp_test(test_database precompute/test_database.cpp)
+add_dependencies(test_database teamgrasp-offline)
+
+# teamgrasp-precompute-mpi against the single-process precompute (only with MPI).
+if(MPI_CXX_FOUND)
+  add_test(NAME precompute_mpi
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/precompute/check_mpi.sh $<TARGET_FILE:teamgrasp>
+                   $<TARGET_FILE:teamgrasp-precompute-mpi> ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(precompute_mpi PROPERTIES TIMEOUT 600)
+endif()
+
 teamgrasp_test(test_regrasp precompute/test_regrasp.cpp)
 target_link_libraries(test_regrasp PRIVATE teamgrasp_precompute teamgrasp_oracles)
 

@@ -1,0 +1,90 @@
+// teamgrasp-precompute-mpi: `mpirun -n K teamgrasp-precompute-mpi PROBLEM.json -o CACHE.tgc`,
+// the offline stage on MPI ranks (precompute/distributed.hpp). The cache is
+// byte-identical to `teamgrasp precompute` with the same options. Rank 0
+// writes the cache and prints the report; a failing rank fails the whole run
+// with its rank's error and no cache is left under the output name.
+#include <CLI/CLI.hpp>
+#include <mpi.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "cli/guard.hpp"
+#include "cli/precompute_cli.hpp"
+#include "precompute/distributed.hpp"
+
+namespace {
+
+// Rank 0's temporary file, removed when mpirun stops the job with a signal
+// (as it does when another rank dies).
+char g_temporary[4096];
+extern "C" void on_signal(int sig) {
+  if (g_temporary[0]) ::unlink(g_temporary);
+  ::_exit(128 + sig);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace teamgrasp;
+  using namespace teamgrasp::cli;
+  MPI_Init(&argc, &argv);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  CLI::App app{"teamgrasp-precompute-mpi: the offline stage of teamgrasp on MPI ranks "
+               "(mpirun -n K teamgrasp-precompute-mpi PROBLEM.json -o CACHE.tgc); the cache is byte-identical to "
+               "teamgrasp precompute's"};
+  PrecomputeArgs a;
+  add_precompute_options(app, a);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = rank == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 1);
+    MPI_Finalize();
+    return rc == 0 ? 0 : kBadInput;
+  }
+  bool collective_failure = true;  // errors before the exchange are the same on every rank
+  const int code = run_guarded([&]() -> int {
+    const formats::Problem pb = load_for_precompute(a);
+    const std::string why = team_problem(pb);
+    if (!why.empty()) {
+      if (rank == 0) std::cerr << why << "\n";
+      return kNoSolution;
+    }
+    auto opt = database_options(a);
+    if (rank != 0) opt.pre.progress = nullptr;
+    if (rank == 0) {
+      const std::string tmp = a.output + ".tmp." + std::to_string(::getpid());
+      std::strncpy(g_temporary, tmp.c_str(), sizeof g_temporary - 1);
+      for (const int sig : {SIGTERM, SIGINT, SIGHUP}) std::signal(sig, on_signal);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      const auto rep = precompute::precompute_distributed(pb, opt, a.output, MPI_COMM_WORLD);
+      if (opt.pre.progress) std::cerr << "\r\033[K";
+      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (rank == 0) print_precompute_report(pb, a, rep, total, "precompute on " + std::to_string(size) + " MPI ranks");
+      return kOk;
+    } catch (const precompute::RankError& e) {
+      if (opt.pre.progress) std::cerr << "\r\033[K";
+      collective_failure = e.collective;
+      if (rank == 0 || !e.collective) std::cerr << "teamgrasp-precompute-mpi: " << e.what() << "\n";
+      return e.code();
+    } catch (...) {
+      collective_failure = false;  // a fault of this rank alone, after the ranks parted
+      throw;
+    }
+  });
+  g_temporary[0] = '\0';
+  if (code != kOk && !collective_failure) {
+    // Other ranks may wait for this one: stop the job (rank 0's temporary file is gone already).
+    MPI_Abort(MPI_COMM_WORLD, code);
+  }
+  MPI_Finalize();
+  return code;
+}

@@ -1,0 +1,243 @@
+#include "precompute/distributed.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+
+#include "formats/cache.hpp"
+#include "formats/error.hpp"
+#include "precompute/collision.hpp"
+
+namespace teamgrasp::precompute {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Bytes = std::vector<std::uint8_t>;
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// A blob between ranks: a status byte (0: ok, else the exit code of the
+// error), then either the error's text or the units.
+Bytes ok_blob() { return Bytes{0}; }
+Bytes error_blob(int code, const std::string& what) {
+  Bytes b(1 + what.size());
+  b[0] = static_cast<std::uint8_t>(code);
+  if (!what.empty()) std::memcpy(b.data() + 1, what.data(), what.size());
+  return b;
+}
+// Runs f, turning its exception into an error blob.
+template <class F>
+Bytes guarded(F&& f) {
+  try {
+    return f();
+  } catch (const NoValuesError& e) {
+    return error_blob(1, std::string("no solution: ") + e.what());
+  } catch (const formats::InputError& e) {
+    return error_blob(2, e.what());
+  } catch (const formats::CacheError& e) {
+    return error_blob(2, e.what());
+  } catch (const std::exception& e) {
+    return error_blob(3, std::string("internal error: ") + e.what());
+  }
+}
+void check_blob(const Bytes& b, int rank, bool collective) {
+  if (b.empty()) {
+    RankError e(rank, 3, "internal error: an empty message");
+    e.collective = collective;
+    throw e;
+  }
+  if (b[0] != 0) {
+    RankError e(rank, b[0], std::string(b.begin() + 1, b.end()));
+    e.collective = collective;
+    throw e;
+  }
+}
+
+// Every rank's blob to every rank (rank order).
+std::vector<Bytes> all_gather(const Bytes& mine, MPI_Comm comm) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  std::vector<Bytes> all(size);
+  constexpr std::size_t kChunk = std::size_t{1} << 30;
+  for (int r = 0; r < size; ++r) {
+    unsigned long long n = r == rank ? mine.size() : 0;
+    MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, r, comm);
+    Bytes& b = all[r];
+    if (r == rank) b = mine;
+    else b.resize(static_cast<std::size_t>(n));
+    for (std::size_t at = 0; at < b.size(); at += kChunk) {
+      const int len = static_cast<int>(std::min(kChunk, b.size() - at));
+      MPI_Bcast(b.data() + at, len, MPI_BYTE, r, comm);
+    }
+  }
+  return all;
+}
+
+}  // namespace
+
+DatabaseReport precompute_distributed(const formats::Problem& pb, const DatabaseOptions& opt, const std::string& path,
+                                      MPI_Comm comm) {
+  int rank = 0, K = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &K);
+  DatabaseReport rep;
+  rep.parameters = hash_parameters(pb, opt);
+  rep.res = run_grasp_stage(pb, opt.pre);
+  const Frame f = make_frame(pb, rep.res, opt);
+  rep.input_hash = f.input_hash;
+  const std::size_t V = f.vars.size();
+  const int T = static_cast<int>(pb.types.size());
+  rep.value_reused.assign(V, 0);
+
+  // The same inputs everywhere: a rank that read other files fails the run.
+  {
+    std::vector<unsigned long long> hashes(K);
+    unsigned long long h = f.input_hash;
+    MPI_Allgather(&h, 1, MPI_UNSIGNED_LONG_LONG, hashes.data(), 1, MPI_UNSIGNED_LONG_LONG, comm);
+    for (int r = 0; r < K; ++r)
+      if (hashes[r] != hashes[0]) {
+        RankError e(r, 2, "read other inputs than rank 0 (input hash " + formats::hex64(hashes[r]) + " against " +
+                              formats::hex64(hashes[0]) + "): every rank must see the same problem, robot and mesh files");
+        e.collective = true;
+        throw e;
+      }
+  }
+
+  // ---- values: variable v on rank v mod K, then to every rank ------------------
+  {
+    std::vector<char> mine(V, 0);
+    for (std::size_t v = 0; v < V; ++v) mine[v] = static_cast<int>(v % K) == rank;
+    const Bytes blob = guarded([&] {
+      run_value_stage(pb, opt.pre, rep.res, mine);
+      Bytes b = ok_blob();
+      for (std::size_t v = 0; v < V; ++v)
+        if (mine[v]) {
+          put_tag(b, kValuesUnit, static_cast<std::uint32_t>(v));
+          encode(b, ValuesUnit{rep.res.values[v], rep.res.stats[v], rep.res.type_stats[v], false});
+        }
+      return b;
+    });
+    const auto all = all_gather(blob, comm);
+    for (int r = 0; r < K; ++r) check_blob(all[r], r, true);
+    for (int r = 0; r < K; ++r) {
+      if (r == rank) continue;
+      UnitReader u(all[r].data() + 1, all[r].size() - 1, "rank " + std::to_string(r));
+      while (!u.done()) {
+        u.tag();
+        const auto v = u.index();
+        if (v >= V) throw std::runtime_error("rank " + std::to_string(r) + " sent values of variable " + std::to_string(v));
+        ValuesUnit vu = u.values(T);
+        rep.res.values[v] = std::move(vu.values);
+        rep.res.stats[v] = vu.stats;
+        rep.res.type_stats[v] = std::move(vu.type_stats);
+      }
+    }
+    for (std::size_t v = 0; v < V; ++v)
+      for (int t = 0; t < T; ++t) rep.res.type_eligible[v][t] = pb.type_can_hold(t, f.vars[v].operation, f.vars[v].input);
+    rep.res.skipped = payload_skips(pb);
+  }
+
+  // ---- regrasp graphs: transfer t on rank t mod K, then to every rank -----------
+  std::vector<GraphData> graphs(f.graphs.size());
+  {
+    const auto tr = Clock::now();
+    std::vector<char> mine(pb.transfers.size(), 0);
+    for (std::size_t t = 0; t < f.graphs.size(); ++t) mine[t] = static_cast<int>(t % K) == rank;
+    const Bytes blob = guarded([&] {
+      Bytes b = ok_blob();
+      if (std::find(mine.begin(), mine.end(), 1) == mine.end()) return b;
+      const auto built = build_regrasp_graphs(pb, rep.res, opt.pre, mine);
+      for (std::size_t t = 0; t < f.graphs.size(); ++t)
+        if (mine[t]) {
+          put_tag(b, kGraphUnit, static_cast<std::uint32_t>(t));
+          encode(b, GraphData::from(built[t]));
+        }
+      return b;
+    });
+    const auto all = all_gather(blob, comm);
+    for (int r = 0; r < K; ++r) check_blob(all[r], r, true);
+    for (int r = 0; r < K; ++r) {
+      UnitReader u(all[r].data() + 1, all[r].size() - 1, "rank " + std::to_string(r));
+      while (!u.done()) {
+        u.tag();
+        const auto t = u.index();
+        if (t >= graphs.size()) throw std::runtime_error("rank " + std::to_string(r) + " sent graph " + std::to_string(t));
+        graphs[t] = u.graph();
+      }
+    }
+    for (const auto& g : graphs)
+      rep.graphs.push_back({static_cast<int>(g.producer), g.placements, g.nodes, g.components, g.unreachable, g.edges, false});
+    rep.regrasp_seconds = since(tr);
+  }
+
+  // ---- pair tables: operation o on rank o mod K, streamed to rank 0 in order -----
+  const auto tp = Clock::now();
+  std::vector<RobotShapes> shapes;
+  for (const auto& t : pb.types) shapes.push_back(make_robot_shapes(t.model));
+  std::vector<int> ops_with_tables;
+  for (const auto& t : f.tables)
+    if (ops_with_tables.empty() || ops_with_tables.back() != static_cast<int>(t[0])) ops_with_tables.push_back(static_cast<int>(t[0]));
+  auto summary = [](const PairTable& t) {
+    return TableSummary{t.operation, t.var_a, t.var_b, t.rows, t.cols, t.compatible, t.counters, false};
+  };
+  if (rank != 0) {
+    for (const int o : ops_with_tables) {
+      if (o % K != rank) continue;
+      const Bytes blob = guarded([&] {
+        Bytes b = ok_blob();
+        for (const auto& t : build_operation_tables(pb, rep.res, shapes, o, opt.pair_margin)) {
+          rep.tables.push_back(summary(t));
+          put_tag(b, kTableUnit, static_cast<std::uint32_t>(o));
+          encode(b, t);
+        }
+        return b;
+      });
+      // Blocks until rank 0 takes it: a rank holds one operation's tables at a time.
+      MPI_Send(blob.data(), static_cast<int>(blob.size()), MPI_BYTE, 0, o, comm);
+      if (blob[0] != 0) break;  // rank 0 stops the job
+    }
+    rep.pair_seconds = since(tp);
+    return rep;
+  }
+  int batch_op = -1;
+  std::vector<PairTable> batch;
+  auto table = [&](std::size_t i) -> PairTable {
+    const int o = static_cast<int>(f.tables[i][0]);
+    if (o != batch_op) {
+      batch.clear();
+      batch_op = o;
+      if (o % K == 0) {
+        batch = build_operation_tables(pb, rep.res, shapes, o, opt.pair_margin, opt.pre.progress);
+      } else {
+        const int from = o % K;
+        MPI_Status st;
+        MPI_Probe(from, o, comm, &st);
+        int n = 0;
+        MPI_Get_count(&st, MPI_BYTE, &n);
+        Bytes b(static_cast<std::size_t>(n));
+        MPI_Recv(b.data(), n, MPI_BYTE, from, o, comm, MPI_STATUS_IGNORE);
+        check_blob(b, from, false);
+        UnitReader u(b.data() + 1, b.size() - 1, "rank " + std::to_string(from));
+        while (!u.done()) {
+          u.tag();
+          u.index();
+          batch.push_back(u.table());
+        }
+        if (opt.pre.progress) opt.pre.progress("pairs   operation " + pb.operations[o].name + " from rank " + std::to_string(from));
+      }
+    }
+    for (auto& t : batch)
+      if (t.var_a == static_cast<int>(f.tables[i][1]) && t.var_b == static_cast<int>(f.tables[i][2])) {
+        rep.tables.push_back(summary(t));
+        return std::move(t);
+      }
+    throw std::runtime_error("pair table " + std::to_string(i) + " missing from operation " + std::to_string(o) + "'s batch");
+  };
+  rep.file_size = write_database(f, rep.res.values, table, graphs, path);
+  rep.pair_seconds = since(tp);
+  return rep;
+}
+
+}  // namespace teamgrasp::precompute
