@@ -2,6 +2,7 @@
 // --reuse OLD.tgc) and `teamgrasp merge`: the offline stage. The work is in
 // precompute/database.hpp; this file parses and prints.
 #include <CLI/CLI.hpp>
+#include <sys/resource.h>
 #include <chrono>
 #include <cstdio>
 #include <iomanip>
@@ -54,6 +55,12 @@ std::string team_problem(const formats::Problem& pb) {
     if (!why.empty()) return "teamgrasp: no solution: " + pb.path + ": " + why;
   }
   return "";
+}
+
+long peak_resident_mb() {
+  struct rusage ru;
+  ::getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss / 1024;  // kB on Linux
 }
 
 precompute::DatabaseOptions database_options(const PrecomputeArgs& a) {
@@ -147,6 +154,7 @@ void print_precompute_report(const formats::Problem& pb, const PrecomputeArgs& a
                 << " value sets, " << rep.tables_reused << " of " << rep.tables.size() << " pair tables, "
                 << rep.graphs_reused << " of " << rep.graphs.size() << " regrasp graphs\n";
     std::cout << (a.shard.empty() ? "cache      " : "shard      ") << a.output << ", input hash " << hex64(rep.input_hash) << ", " << rep.file_size << " bytes\n";
+    std::cout << "memory     peak resident " << peak_resident_mb() << " MB\n";
     std::cout << "total      " << std::fixed << std::setprecision(2) << total_seconds << " s\n";
 }
 

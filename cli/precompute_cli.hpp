@@ -32,6 +32,8 @@ formats::Problem load_for_precompute(const PrecomputeArgs& a, const std::vector<
 /// "" when the team can staff every operation, else the message (exit 1).
 std::string team_problem(const formats::Problem& pb);
 precompute::DatabaseOptions database_options(const PrecomputeArgs& a);
+/// This process's peak resident memory (MB).
+long peak_resident_mb();
 /// The stage-by-stage report on stdout.
 void print_precompute_report(const formats::Problem& pb, const PrecomputeArgs& a, const precompute::DatabaseReport& rep,
                              double total_seconds, const std::string& what);

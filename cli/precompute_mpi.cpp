@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstring>
 #include <iostream>
+#include <vector>
 
 #include "cli/commands.hpp"
 #include "cli/guard.hpp"
@@ -68,7 +69,19 @@ int main(int argc, char** argv) {
       const auto rep = precompute::precompute_distributed(pb, opt, a.output, MPI_COMM_WORLD);
       if (opt.pre.progress) std::cerr << "\r\033[K";
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (rank == 0) print_precompute_report(pb, a, rep, total, "precompute on " + std::to_string(size) + " MPI ranks");
+      long mine = peak_resident_mb();
+      std::vector<long> peaks(size);
+      MPI_Gather(&mine, 1, MPI_LONG, peaks.data(), 1, MPI_LONG, 0, MPI_COMM_WORLD);
+      if (rank == 0) {
+        print_precompute_report(pb, a, rep, total, "precompute on " + std::to_string(size) + " MPI ranks");
+        long sum = 0;
+        std::cout << "ranks      peak resident per rank:";
+        for (int r = 0; r < size; ++r) {
+          std::cout << (r ? ", " : " ") << r << ": " << peaks[r] << " MB";
+          sum += peaks[r];
+        }
+        std::cout << " (" << sum << " MB together)\n";
+      }
       return kOk;
     } catch (const precompute::RankError& e) {
       if (opt.pre.progress) std::cerr << "\r\033[K";
