@@ -123,12 +123,14 @@ void print_precompute_report(const formats::Problem& pb, const PrecomputeArgs& a
     {
       std::uint64_t pairs = 0, culled = 0, compatible = 0, narrow = 0;
       for (const auto& t : rep.tables) {
+        if (t.reused) continue;  // only the tables computed here
         pairs += t.counters.pairs;
         culled += t.counters.culled_robot;
         compatible += t.compatible;
         narrow += t.counters.narrow_tests;
       }
-      std::cout << "pairs      " << rep.tables.size() << " tables, " << pairs << " pairs tested, "
+      std::cout << "pairs      " << rep.tables.size() << " tables (" << rep.tables_reused << " reused), " << pairs
+                << " pairs tested, "
                 << std::fixed << std::setprecision(1) << (pairs ? 100.0 * culled / pairs : 0.0)
                 << " % culled by the broad phase, " << narrow << " box tests, "
                 << (pairs ? 100.0 * compatible / pairs : 0.0) << " % compatible, " << std::setprecision(2)

@@ -11,11 +11,13 @@
 #include <csignal>
 #include <cstring>
 #include <iostream>
+#include <optional>
 #include <vector>
 
 #include "cli/commands.hpp"
 #include "cli/guard.hpp"
 #include "cli/precompute_cli.hpp"
+#include "formats/error.hpp"
 #include "precompute/distributed.hpp"
 
 namespace {
@@ -49,9 +51,29 @@ int main(int argc, char** argv) {
     MPI_Finalize();
     return rc == 0 ? 0 : kBadInput;
   }
-  bool collective_failure = true;  // errors before the exchange are the same on every rank
+  bool collective_failure = true;  // set false for a failure that other ranks may not know of
   const int code = run_guarded([&]() -> int {
-    const formats::Problem pb = load_for_precompute(a);
+    // Loading can fail on one rank alone (a file missing on its node): every
+    // rank learns of it before any waits for another.
+    std::optional<formats::Problem> loaded;
+    int load_code = kOk;
+    std::string load_error;
+    try {
+      loaded.emplace(load_for_precompute(a));
+    } catch (const formats::InputError& e) {
+      load_code = kBadInput, load_error = e.what();
+    } catch (const formats::CacheError& e) {
+      load_code = kBadInput, load_error = e.what();
+    } catch (const std::exception& e) {
+      load_code = kInternal, load_error = std::string("internal error: ") + e.what();
+    }
+    int worst = load_code;
+    MPI_Allreduce(&load_code, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (worst != kOk) {
+      if (load_code != kOk) std::cerr << "teamgrasp-precompute-mpi: rank " << rank << ": error: " << load_error << "\n";
+      return worst;
+    }
+    const formats::Problem& pb = *loaded;
     const std::string why = team_problem(pb);
     if (!why.empty()) {
       if (rank == 0) std::cerr << why << "\n";

@@ -242,7 +242,7 @@ void CacheFileWriter::end() {
   streaming_ = false;
 }
 
-void CacheFileWriter::commit(std::uint64_t input_hash) {
+void CacheFileWriter::commit(std::uint64_t input_hash, const std::function<void(const std::string&)>& check) {
   if (streaming_) throw CacheError(tmp_ + ": commit while a section is streamed");
   if (table_.size() != count_)
     throw CacheError(tmp_ + ": " + std::to_string(table_.size()) + " sections written, " + std::to_string(count_) +
@@ -269,6 +269,7 @@ void CacheFileWriter::commit(std::uint64_t input_hash) {
     fail("close failed", errno);
   }
   fd_ = -1;
+  if (check) check(tmp_);  // throws to refuse it; the destructor removes the file
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     ::unlink(tmp_.c_str());

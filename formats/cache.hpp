@@ -10,6 +10,7 @@
 /// immutable after open() and safe to share between threads.
 #include <cstddef>
 #include <cstring>
+#include <functional>
 #include <stdexcept>
 #include <cstdint>
 #include <span>
@@ -233,8 +234,10 @@ class CacheFileWriter {
   }
   void patch(std::uint64_t offset, const void* data, std::size_t size);
   void end();
-  /// Writes the section table and the header, syncs and renames into place.
-  void commit(std::uint64_t input_hash);
+  /// Writes the section table and the header, syncs, calls `check` on the
+  /// finished temporary file (when given: it throws to refuse it, and the
+  /// file is removed) and renames it into place.
+  void commit(std::uint64_t input_hash, const std::function<void(const std::string&)>& check = {});
   const std::string& temporary() const { return tmp_; }
 
  private:

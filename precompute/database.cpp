@@ -63,6 +63,12 @@ std::string read_all(const std::string& path) {
   return ss.str();
 }
 
+// What the results of this program's offline stage are: bump it with every
+// change that changes a value set, a pair table or a regrasp graph for the
+// same inputs (sampling, IK, filters, collision tests), so that --reuse never
+// copies an older program's results. Part of every key.
+constexpr const char* kAlgorithmVersion = "teamgrasp-0.1.0-precompute-1";
+
 // A key: XXH3 of bytes appended field by field.
 struct KeyBuilder {
   std::string blob;
@@ -90,7 +96,9 @@ void make_keys(const formats::Problem& pb, const DatabaseOptions& opt, Frame& f)
   // file it reads, the sampling and tolerances, and the operations' extent
   // (the workspace and the environment map are laid over it).
   KeyBuilder common;
-  common.str("teamgrasp-keys-v1").pod<std::uint32_t>(kVersion);
+  common.str("teamgrasp-keys-v1").pod<std::uint32_t>(kVersion).str(kAlgorithmVersion);
+  // Settings a library caller may change (not on the command line): in the key too.
+  common.pod(opt.pre.env_resolution).pod(opt.pre.workspace_margin);
   auto json = nlohmann::json::parse(read_all(pb.path));
   if (json.is_object()) json.erase("operations");
   common.str(json.dump());
@@ -148,6 +156,7 @@ void make_keys(const formats::Problem& pb, const DatabaseOptions& opt, Frame& f)
 std::string hash_parameters(const formats::Problem& pb, const DatabaseOptions& opt) {
   const auto es = effective_sampling(pb, opt.pre);
   std::ostringstream params;
+  params << std::setprecision(17);  // every digit: 0.05 and 0.05000001 are different inputs
   params << "resolution=" << to_string(opt.pre.resolution) << ";seed=" << opt.pre.seed << ";cap=" << es.cap_per_variable
          << ";tol=" << opt.pre.position_tolerance << "," << opt.pre.rotation_tolerance << ";pad=" << opt.pre.pad_tolerance
          << ";pair_margin=" << opt.pair_margin;
@@ -426,7 +435,8 @@ ValuesUnit UnitReader::values(int type_count) {
       v.opening.size() != n || v.quality.size() != n || (n && v.joints.size() % n != 0))
     fail("a value set's arrays differ in length");
   for (const auto t : v.type)
-    if (static_cast<int>(t) >= type_count) fail("a value of robot type " + std::to_string(t));
+    if (t >= static_cast<std::uint32_t>(type_count)) fail("a value of robot type " + std::to_string(t));
+  if (n == 0 && !v.joints.empty()) fail("joints of a value set without values");
   if (static_cast<int>(u.type_stats.size()) != type_count) u.type_stats.resize(static_cast<std::size_t>(type_count));
   return u;
 }
@@ -495,7 +505,8 @@ GraphData UnitReader::graph() {
   g.component = vec<std::uint32_t>();
   g.inc_witness = vec<double>();
   if (g.placement.size() != 13ull * g.placements || g.node_grasp.size() != g.nodes || g.node_first.size() != g.nodes + 1ull ||
-      g.inc_placement.size() != g.incidences || g.component.size() != g.nodes)
+      g.inc_placement.size() != g.incidences || g.component.size() != g.nodes ||
+      (g.incidences ? g.inc_witness.size() % g.incidences != 0 || g.inc_witness.size() / g.incidences < 3 : !g.inc_witness.empty()))
     fail("a regrasp graph's arrays do not match its counts");
   return g;
 }
@@ -504,7 +515,7 @@ GraphData UnitReader::graph() {
 
 std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& values,
                              const std::function<PairTable(std::size_t)>& table, const std::vector<GraphData>& graphs,
-                             const std::string& path) {
+                             const std::string& path, bool verify) {
   if (values.size() != f.vars.size()) throw std::logic_error("write_database: one value set per variable");
   formats::CacheFileWriter w(path, 19);
   w.add(Section::Meta, f.meta.data(), f.meta.size());
@@ -538,7 +549,7 @@ std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& 
     for (const auto& v : values) base.insert(base.end(), v.yaw.begin(), v.yaw.end());
     add(Section::ValueBase, base);
     for (const auto& v : values) {
-      if (v.joints.size() != v.size() * f.dof) throw std::logic_error("write_database: joints of another stride");
+      if (v.joints.size() != v.size() * f.dof) throw CacheError(path + ": a value set of another joint stride");
       vjoints.insert(vjoints.end(), v.joints.begin(), v.joints.end());
       vopen.insert(vopen.end(), v.opening.begin(), v.opening.end());
       vqual.insert(vqual.end(), v.quality.begin(), v.quality.end());
@@ -634,6 +645,7 @@ std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& 
     const auto rec_at = w.append(recs);
     for (std::size_t i = 0; i < graphs.size(); ++i) {
       const auto& g = graphs[i];
+      if (g.producer != f.graphs[i]) throw CacheError(path + ": regrasp graph " + std::to_string(i) + " is of another operation");
       RegraspGraphRecord& r = recs[i];
       r.producer_operation = g.producer;
       r.nodes = g.nodes;
@@ -652,7 +664,8 @@ std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& 
     w.patch(rec_at, recs.data(), recs.size() * sizeof(RegraspGraphRecord));
     w.end();
   }
-  w.commit(f.input_hash);
+  if (verify) w.commit(f.input_hash, [](const std::string& tmp) { formats::CacheReader::open(tmp); });
+  else w.commit(f.input_hash);
   struct stat st;
   return ::stat(path.c_str(), &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
 }
@@ -684,7 +697,19 @@ struct ReuseSource {
       for (std::uint32_t i = 0; i < vk.size(); ++i) s.values.emplace(vk[i], i);
       for (std::uint32_t i = 0; i < tk.size(); ++i) s.tables.emplace(tk[i], i);
       for (std::uint32_t i = 0; i < gk.size(); ++i) s.graphs.emplace(gk[i], i);
-      s.dof = static_cast<std::uint32_t>(std::stoul(s.r.meta("joint_stride")));
+      for (const Section k : {Section::Variables, Section::ValuePart, Section::ValueGrasp, Section::ValueBase,
+                              Section::ValueJoints, Section::ValueOpening, Section::ValueQuality, Section::GraspType,
+                              Section::PairTables, Section::RegraspGraphs})
+        if (!s.r.has(k)) {
+          why = std::string("it has no ") + to_string(k) + " section";
+          return std::nullopt;
+        }
+      const std::string stride = s.r.meta("joint_stride");
+      if (stride.empty() || stride.find_first_not_of("0123456789") != std::string::npos || stride.size() > 2) {
+        why = "its meta has no joint_stride";
+        return std::nullopt;
+      }
+      s.dof = static_cast<std::uint32_t>(std::stoul(stride));
       if (s.dof != dof) {
         why = "its joint stride differs";
         return std::nullopt;
@@ -831,8 +856,8 @@ DatabaseReport precompute_database(const formats::Problem& pb, const DatabaseOpt
     std::vector<char> build(pb.transfers.size(), 0);
     bool any = false;
     for (std::size_t t = 0; t < f.graphs.size(); ++t) {
-      if (old && old->graphs.count(f.graph_keys[t])) {
-        graphs[t] = old->graph_of(old->graphs.at(f.graph_keys[t]));
+      if (old && old->graphs.count(f.graph_keys[t]) &&
+          (graphs[t] = old->graph_of(old->graphs.at(f.graph_keys[t]))).producer == f.graphs[t]) {
         ++rep.graphs_reused;
       } else {
         build[t] = 1;
@@ -906,7 +931,14 @@ class ShardWriter {
     st_ = XXH3_createState();
     XXH3_64bits_reset_withSeed(st_, 0);
     ShardHeader h{};
-    put(&h, sizeof h, false);
+    try {
+      put(&h, sizeof h, false);
+    } catch (...) {
+      XXH3_freeState(st_);
+      ::close(fd_);
+      ::unlink(tmp_.c_str());
+      throw;
+    }
   }
   ~ShardWriter() {
     if (st_) XXH3_freeState(st_);
@@ -955,6 +987,11 @@ struct ShardFile {
 
 ShardFile read_shard(const std::string& path) {
   ShardFile s;
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw CacheError(path + ": cannot open shard file: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    throw CacheError(path + ": not a regular file (" + (S_ISDIR(st.st_mode) ? "a directory" : "a device, pipe or socket") +
+                     "); expected a shard file from teamgrasp precompute --shard I/K");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CacheError(path + ": cannot open shard file: " + std::strerror(errno));
   in.read(reinterpret_cast<char*>(&s.h), sizeof s.h);
@@ -964,14 +1001,22 @@ ShardFile read_shard(const std::string& path) {
   if (s.h.version != kVersion)
     throw CacheError(path + ": shard of cache format version " + std::to_string(s.h.version) + ", this program writes version " +
                      std::to_string(kVersion) + "; make the shards again with this program");
-  if (s.h.frame_bytes > (std::uint64_t{1} << 40) || s.h.units_bytes > (std::uint64_t{1} << 40))
-    throw CacheError(path + ": shard sizes out of range");
+  const auto file_size = static_cast<std::uint64_t>(st.st_size);
+  if (s.h.frame_bytes > file_size || s.h.units_bytes > file_size - s.h.frame_bytes ||
+      sizeof s.h + s.h.frame_bytes + s.h.units_bytes != file_size)
+    throw CacheError(path + ": truncated or padded shard (the header says " + std::to_string(s.h.frame_bytes) + " + " +
+                     std::to_string(s.h.units_bytes) + " bytes after it, the file has " + std::to_string(file_size) + ")");
+  if (s.h.count == 0 || s.h.count > 4096 || s.h.index >= s.h.count)
+    throw CacheError(path + ": shard " + std::to_string(s.h.index) + " of " + std::to_string(s.h.count) +
+                     " (need index < count <= 4096)");
   s.bytes.resize(static_cast<std::size_t>(s.h.frame_bytes + s.h.units_bytes));
   in.read(reinterpret_cast<char*>(s.bytes.data()), static_cast<std::streamsize>(s.bytes.size()));
   if (static_cast<std::size_t>(in.gcount()) != s.bytes.size() || in.peek() != EOF)
     throw CacheError(path + ": truncated or padded shard (the header says " + std::to_string(sizeof s.h + s.bytes.size()) + " bytes)");
   if (checksum(s.bytes.data(), s.bytes.size()) != s.h.checksum) throw CacheError(path + ": shard checksum mismatch (the file is corrupt)");
   s.frame = decode_frame(s.bytes.data(), static_cast<std::size_t>(s.h.frame_bytes), path);
+  if (s.frame.shard_index != s.h.index || s.frame.shard_count != s.h.count || s.frame.input_hash != s.h.input_hash)
+    throw CacheError(path + ": the shard's header and its frame disagree (the file is corrupt)");
   return s;
 }
 
@@ -1004,7 +1049,7 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
       const auto& tr = pb.transfers[t];
       if (!mine(tr.producer)) continue;
       graphs[t] = 1;
-      for (std::size_t v = 0; v < V; ++v)  // the consumer's input, in another shard perhaps: computed here too
+      for (std::size_t v = 0; v < V; ++v)  // the consumer's input, perhaps in a later shard: computed here too
         if (pb.variables[v].operation == tr.consumer && pb.variables[v].input == tr.consumer_input) need[v] = 1;
     }
   rep.value_reused.assign(V, 0);
@@ -1053,7 +1098,7 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
       }
   }
   rep.regrasp_seconds = since(tr);
-  // Values computed only for a graph belong to the next shard: not reported as this one's.
+  // Values computed only for a graph belong to a later shard: not reported as this one's.
   for (std::size_t v = 0; v < V; ++v)
     if (!own[v]) {
       rep.res.values[v] = VariableValues{};
@@ -1097,7 +1142,8 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
     Frame a = s.frame, b = s0.frame;
     a.shard_index = b.shard_index = 0;
     if (encode(a) != encode(b))
-      throw CacheError(paths[i] + ": its frame differs from " + paths[0] + "'s with the same input hash (another program version?)");
+      throw CacheError(paths[i] + ": its frame differs from " + paths[0] + "'s with the same input hash (a problem path spelt "
+                       "otherwise, --skip-regrasp on one and not the other, or another program version)");
   }
   for (std::uint32_t k = 0; k < K; ++k)
     if (seen[k] < 0)
@@ -1120,7 +1166,7 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
       if (tag == kValuesUnit) {
         if (idx >= V || have_value[idx]) throw CacheError(paths[i] + ": values of variable " + std::to_string(idx) + " out of range or repeated");
         values[idx] = r.values(type_count).values;
-        if (values[idx].size() && values[idx].joints.size() != values[idx].size() * f.dof)
+        if (values[idx].joints.size() != values[idx].size() * f.dof)
           throw CacheError(paths[i] + ": values of variable " + std::to_string(idx) + " of another joint stride");
         have_value[idx] = 1;
       } else if (tag == kTableUnit) {
@@ -1131,6 +1177,9 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
       } else if (tag == kGraphUnit) {
         if (idx >= f.graphs.size() || have_graph[idx]) throw CacheError(paths[i] + ": regrasp graph " + std::to_string(idx) + " out of range or repeated");
         graphs[idx] = r.graph();
+        if (graphs[idx].producer != f.graphs[idx] ||
+            (graphs[idx].incidences && graphs[idx].inc_witness.size() != std::uint64_t{graphs[idx].incidences} * (3 + f.dof)))
+          throw CacheError(paths[i] + ": regrasp graph " + std::to_string(idx) + " is not the frame's (producer or joint stride)");
         have_graph[idx] = 1;
       } else {
         throw CacheError(paths[i] + ": unknown unit tag " + std::to_string(tag));
@@ -1157,7 +1206,11 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
       else if (tag == kGraphUnit) r.graph();
       else {
         PairTable t = r.table();
-        if (idx == want) return t;
+        if (idx == want && t.operation == static_cast<int>(f.tables[want][0]) && t.var_a == static_cast<int>(f.tables[want][1]) &&
+            t.var_b == static_cast<int>(f.tables[want][2]) && t.rows == values[t.var_a].size() && t.cols == values[t.var_b].size() &&
+            t.row_words == padded_words(t.cols) && t.col_words == padded_words(t.rows))
+          return t;
+        if (idx == want) throw CacheError(paths[table_at[want].first] + ": pair table " + std::to_string(want) + " is not the frame's (variables or sizes)");
         throw CacheError(paths[table_at[want].first] + ": pair tables out of order");
       }
     }
@@ -1168,7 +1221,8 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   rep.values = V;
   rep.tables = f.tables.size();
   rep.graphs = f.graphs.size();
-  rep.file_size = write_database(f, values, table, graphs, path);
+  // Nothing in the shards is trusted: the cache is read back and checked (as plan would) before it takes the name.
+  rep.file_size = write_database(f, values, table, graphs, path, true);
   return rep;
 }
 

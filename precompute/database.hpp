@@ -144,9 +144,11 @@ struct DatabaseReport {
 /// pair tables in the frame's order (table(i) is called once per table, in
 /// order, and its result written and freed before the next) and the graphs.
 /// Returns the file's size.
+/// With `verify`, the finished file is read back and checked as `plan` would
+/// (CacheReader::open) before it is renamed into place (merge: shards are inputs).
 std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& values,
                              const std::function<PairTable(std::size_t)>& table, const std::vector<GraphData>& graphs,
-                             const std::string& path);
+                             const std::string& path, bool verify = false);
 
 /// The whole offline stage in this process: `teamgrasp precompute`. With
 /// `reuse` (a cache file, "" for none), values, tables and graphs whose keys

@@ -54,13 +54,30 @@ void check_blob(const Bytes& b, int rank, bool collective) {
   }
 }
 
+constexpr std::size_t kChunk = std::size_t{1} << 30;  // MPI counts are int: at most 1 GiB a call
+
+// A blob of any size to one rank: its length (64 bits), then chunks.
+void send_blob(const Bytes& b, int to, int tag, MPI_Comm comm) {
+  unsigned long long n = b.size();
+  MPI_Send(&n, 1, MPI_UNSIGNED_LONG_LONG, to, tag, comm);
+  for (std::size_t at = 0; at < b.size(); at += kChunk)
+    MPI_Send(b.data() + at, static_cast<int>(std::min(kChunk, b.size() - at)), MPI_BYTE, to, tag, comm);
+}
+Bytes receive_blob(int from, int tag, MPI_Comm comm) {
+  unsigned long long n = 0;
+  MPI_Recv(&n, 1, MPI_UNSIGNED_LONG_LONG, from, tag, comm, MPI_STATUS_IGNORE);
+  Bytes b(static_cast<std::size_t>(n));
+  for (std::size_t at = 0; at < b.size(); at += kChunk)
+    MPI_Recv(b.data() + at, static_cast<int>(std::min(kChunk, b.size() - at)), MPI_BYTE, from, tag, comm, MPI_STATUS_IGNORE);
+  return b;
+}
+
 // Every rank's blob to every rank (rank order).
 std::vector<Bytes> all_gather(const Bytes& mine, MPI_Comm comm) {
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &size);
   std::vector<Bytes> all(size);
-  constexpr std::size_t kChunk = std::size_t{1} << 30;
   for (int r = 0; r < size; ++r) {
     unsigned long long n = r == rank ? mine.size() : 0;
     MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, r, comm);
@@ -91,18 +108,27 @@ DatabaseReport precompute_distributed(const formats::Problem& pb, const Database
   const int T = static_cast<int>(pb.types.size());
   rep.value_reused.assign(V, 0);
 
-  // The same inputs everywhere: a rank that read other files fails the run.
+  // The same inputs and the same grasps everywhere: a rank that read other
+  // files, or whose build made other grasps from them, fails the run.
   {
-    std::vector<unsigned long long> hashes(K);
-    unsigned long long h = f.input_hash;
-    MPI_Allgather(&h, 1, MPI_UNSIGNED_LONG_LONG, hashes.data(), 1, MPI_UNSIGNED_LONG_LONG, comm);
-    for (int r = 0; r < K; ++r)
-      if (hashes[r] != hashes[0]) {
-        RankError e(r, 2, "read other inputs than rank 0 (input hash " + formats::hex64(hashes[r]) + " against " +
-                              formats::hex64(hashes[0]) + "): every rank must see the same problem, robot and mesh files");
+    const Bytes frame = encode(f);
+    std::vector<unsigned long long> mine = {f.input_hash, formats::cache::checksum(frame.data(), frame.size())};
+    std::vector<unsigned long long> all(2 * static_cast<std::size_t>(K));
+    MPI_Allgather(mine.data(), 2, MPI_UNSIGNED_LONG_LONG, all.data(), 2, MPI_UNSIGNED_LONG_LONG, comm);
+    for (int r = 0; r < K; ++r) {
+      std::string why;
+      if (all[2 * r] != all[0])
+        why = "read other inputs than rank 0 (input hash " + formats::hex64(all[2 * r]) + " against " +
+              formats::hex64(all[0]) + "): every rank must see the same problem, robot and mesh files";
+      else if (all[2 * r + 1] != all[1])
+        why = "made other grasps or names than rank 0 from the same inputs (another build of teamgrasp?): every rank "
+              "must run the same program";
+      if (!why.empty()) {
+        RankError e(r, 2, why);
         e.collective = true;
         throw e;
       }
+    }
   }
 
   // ---- values: variable v on rank v mod K, then to every rank ------------------
@@ -195,7 +221,7 @@ DatabaseReport precompute_distributed(const formats::Problem& pb, const Database
         return b;
       });
       // Blocks until rank 0 takes it: a rank holds one operation's tables at a time.
-      MPI_Send(blob.data(), static_cast<int>(blob.size()), MPI_BYTE, 0, o, comm);
+      send_blob(blob, 0, o, comm);
       if (blob[0] != 0) break;  // rank 0 stops the job
     }
     rep.pair_seconds = since(tp);
@@ -212,12 +238,7 @@ DatabaseReport precompute_distributed(const formats::Problem& pb, const Database
         batch = build_operation_tables(pb, rep.res, shapes, o, opt.pair_margin, opt.pre.progress);
       } else {
         const int from = o % K;
-        MPI_Status st;
-        MPI_Probe(from, o, comm, &st);
-        int n = 0;
-        MPI_Get_count(&st, MPI_BYTE, &n);
-        Bytes b(static_cast<std::size_t>(n));
-        MPI_Recv(b.data(), n, MPI_BYTE, from, o, comm, MPI_STATUS_IGNORE);
+        const Bytes b = receive_blob(from, o, comm);
         check_blob(b, from, false);
         UnitReader u(b.data() + 1, b.size() - 1, "rank " + std::to_string(from));
         while (!u.done()) {

@@ -8,6 +8,8 @@
 #include <regex>
 #include <set>
 
+#include <sys/stat.h>
+
 #include "testutil.hpp"
 
 namespace fs = std::filesystem;
@@ -104,6 +106,13 @@ TEST(Shards, MergeRefusesMissingRepeatedForeignAndCorruptShards) {
   teamgrasp::test::write_text(bad, bytes);
   refused(s0 + " " + bad + " " + s2, "shard checksum mismatch");
   refused(s0 + " " + c.problem + " " + s2, "not a teamgrasp shard");
+  const std::string cut = c.dir + "/cut";
+  teamgrasp::test::write_text(cut, slurp(s1).substr(0, slurp(s1).size() - 100));
+  refused(s0 + " " + cut + " " + s2, "truncated or padded shard");
+  const std::string fifo = c.dir + "/fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  refused(s0 + " " + fifo + " " + s2, "not a regular file");
+  fs::remove(fifo);
   // A cache is not a shard, a shard is not a cache.
   const auto p = run_cli("plan " + s0 + " -o " + c.dir + "/p.json");
   EXPECT_EQ(p.exit_code, 2) << p.output;
