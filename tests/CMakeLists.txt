@@ -43,6 +43,7 @@ teamgrasp_test(test_pairs precompute/test_pairs.cpp precompute/chair_cache.cpp)
 target_link_libraries(test_pairs PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
 teamgrasp_test(test_database precompute/test_database.cpp)
+target_link_libraries(test_database PRIVATE teamgrasp_cache)
 add_dependencies(test_database teamgrasp-offline)
 
 # teamgrasp-precompute-mpi against the single-process precompute (only with MPI).

@@ -2,14 +2,17 @@
 // Every cache made another way must be byte-identical to a plain precompute.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <regex>
 #include <set>
 
 #include <sys/stat.h>
 
+#include "formats/cache.hpp"
 #include "testutil.hpp"
 
 namespace fs = std::filesystem;
@@ -121,6 +124,54 @@ TEST(Shards, MergeRefusesMissingRepeatedForeignAndCorruptShards) {
     const auto r = c.precompute(c.dir + "/x", "--shard " + s);
     EXPECT_EQ(r.exit_code, 2) << s << "\n" << r.output;
   }
+}
+
+// Shards are files users copy between machines too: a shard whose checksums
+// are consistent and whose contents are not must give exit 2 (or, when the
+// change stays in range, a cache that plan reads), never a crash or exit 3.
+TEST(Shards, ConsistentChecksumsInconsistentContents) {
+  ChairCopy c("shardfuzz");
+  const std::string s0 = c.dir + "/s0", s1 = c.dir + "/s1", out = c.dir + "/out.tgc";
+  ASSERT_EQ(c.precompute(s0, "--shard 0/2").exit_code, 0);
+  ASSERT_EQ(c.precompute(s1, "--shard 1/2").exit_code, 0);
+  const std::string good = slurp(s1);
+  std::uint64_t frame_bytes = 0;
+  std::memcpy(&frame_bytes, good.data() + 32, 8);
+  std::mt19937_64 rng(7);
+  int refused = 0, merged = 0;
+  for (int k = 0; k < 120; ++k) {
+    std::string b = good;
+    // Mostly the units (values, tables, graphs), some the frame: 1 to 4 bytes each.
+    const std::size_t lo = k % 4 == 0 ? 64 : 64 + frame_bytes;
+    const int flips = 1 + static_cast<int>(rng() % 4);
+    for (int f = 0; f < flips; ++f) {
+      const std::size_t at = lo + rng() % (b.size() - lo);
+      b[at] = static_cast<char>(k % 3 == 0 ? 0xFF : (rng() & 0xFF));
+    }
+    // Consistent checksums: the payload's, then the header's.
+    const std::uint64_t sum = teamgrasp::formats::cache::checksum(b.data() + 64, b.size() - 64);
+    std::memcpy(&b[48], &sum, 8);
+    std::memset(&b[56], 0, 8);
+    const std::uint64_t hsum = teamgrasp::formats::cache::checksum(b.data(), 64);
+    std::memcpy(&b[56], &hsum, 8);
+    const std::string bad = c.dir + "/bad";
+    teamgrasp::test::write_text(bad, b);
+    const auto r = run_cli("merge " + s0 + " " + bad + " -o " + out);
+    ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 2) << "mutation " << k << ": exit " << r.exit_code << "\n" << r.output;
+    if (r.exit_code == 2) {
+      ++refused;
+      EXPECT_FALSE(fs::exists(out)) << k;
+      EXPECT_NE(r.output.find(c.dir), std::string::npos) << "names the file: " << r.output;
+    } else {
+      ++merged;
+      const auto p = run_cli("plan " + out + " -o " + c.dir + "/p.json --time-limit 5");
+      EXPECT_TRUE(p.exit_code == 0 || p.exit_code == 1) << "mutation " << k << ": plan exit " << p.exit_code << "\n" << p.output;
+      fs::remove(out);
+    }
+    EXPECT_TRUE(no_temporaries(c.dir)) << k;
+  }
+  std::printf("shard mutations: %d refused (exit 2), %d merged into a cache that plan reads\n", refused, merged);
+  EXPECT_GT(refused, 0);
 }
 
 TEST(Reuse, OneChangedOperationRecomputesOnlyItsSections) {
