@@ -58,7 +58,13 @@ std::function<int()> add_plan(CLI::App& app) {
         std::cerr << "  " << std::fixed << std::setprecision(4) << imp.seconds << " s  " << imp.regrasps
                   << " regrasps, " << imp.transfers << " transfers (" << imp.algorithm << ")\n";
       };
-    const auto res = planner::plan(csp, a->algorithm, opt);
+    const auto res = [&] {
+      try {
+        return planner::plan(csp, a->algorithm, opt);
+      } catch (const formats::CacheError& e) {
+        throw formats::CacheError(a->cache + ": " + e.what());  // a fault of this file: name it
+      }
+    }();
     std::string error;
     formats::PlanFile file;
     if (!planner::make_plan_file(reader, csp, res, a->algorithm, a->seed, file, error)) {
