@@ -786,12 +786,6 @@ struct ReuseSource {
   }
 };
 
-TableSummary summary_of(const PairTable& t, bool reused) {
-  return {t.operation, t.var_a, t.var_b, t.rows, t.cols, t.compatible, t.counters, reused};
-}
-GraphSummary summary_of(const GraphData& g, bool reused) {
-  return {static_cast<int>(g.producer), g.placements, g.nodes, g.components, g.unreachable, g.edges, reused};
-}
 
 // Tables of one operation at a time, computed when the first is asked for.
 struct TableFeed {
@@ -820,15 +814,26 @@ struct TableFeed {
 
 }  // namespace
 
+TableSummary TableSummary::of(const PairTable& t, bool reused) {
+  return {t.operation, t.var_a, t.var_b, t.rows, t.cols, t.compatible, t.counters, reused};
+}
+GraphSummary GraphSummary::of(const GraphData& g, bool reused) {
+  return {static_cast<int>(g.producer), g.placements, g.nodes, g.components, g.unreachable, g.edges, reused};
+}
+
+Frame begin_database(const formats::Problem& pb, const DatabaseOptions& opt, DatabaseReport& rep) {
+  rep.res = run_grasp_stage(pb, opt.pre);
+  Frame f = make_frame(pb, rep.res, opt);
+  rep.input_hash = f.input_hash;
+  rep.value_reused.assign(f.vars.size(), 0);
+  return f;
+}
+
 DatabaseReport precompute_database(const formats::Problem& pb, const DatabaseOptions& opt, const std::string& path,
                                    const std::string& reuse) {
   DatabaseReport rep;
-  rep.parameters = hash_parameters(pb, opt);
-  rep.res = run_grasp_stage(pb, opt.pre);
-  const Frame f = make_frame(pb, rep.res, opt);
-  rep.input_hash = f.input_hash;
+  const Frame f = begin_database(pb, opt, rep);
   const std::size_t V = f.vars.size();
-  rep.value_reused.assign(V, 0);
   std::optional<ReuseSource> old;
   if (!reuse.empty()) {
     std::string why;
@@ -870,7 +875,7 @@ DatabaseReport precompute_database(const formats::Problem& pb, const DatabaseOpt
       for (std::size_t t = 0; t < f.graphs.size(); ++t)
         if (build[t]) graphs[t] = GraphData::from(built[t]);
     }
-    for (std::size_t t = 0; t < f.graphs.size(); ++t) rep.graphs.push_back(summary_of(graphs[t], !build[t]));
+    for (std::size_t t = 0; t < f.graphs.size(); ++t) rep.graphs.push_back(GraphSummary::of(graphs[t], !build[t]));
   }
   rep.regrasp_seconds = since(tr);
 
@@ -882,12 +887,12 @@ DatabaseReport precompute_database(const formats::Problem& pb, const DatabaseOpt
       if (it != old->tables.end()) {
         PairTable t = old->table_of(it->second);
         ++rep.tables_reused;
-        rep.tables.push_back(summary_of(t, true));
+        rep.tables.push_back(TableSummary::of(t, true));
         return t;
       }
     }
     PairTable t = feed.next(i);
-    rep.tables.push_back(summary_of(t, false));
+    rep.tables.push_back(TableSummary::of(t, false));
     return t;
   };
   rep.file_size = write_database(f, rep.res.values, table, graphs, path);
@@ -1033,12 +1038,9 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
   if (count < 1 || index < 0 || index >= count)
     throw std::invalid_argument("shard " + std::to_string(index) + "/" + std::to_string(count) + ": need 0 <= I < K");
   DatabaseReport rep;
-  rep.parameters = hash_parameters(pb, opt);
-  rep.res = run_grasp_stage(pb, opt.pre);
-  Frame f = make_frame(pb, rep.res, opt);
+  Frame f = begin_database(pb, opt, rep);
   f.shard_index = static_cast<std::uint32_t>(index);
   f.shard_count = static_cast<std::uint32_t>(count);
-  rep.input_hash = f.input_hash;
   const auto [ob, oe] = shard_operations(static_cast<int>(pb.operations.size()), index, count);
   auto mine = [&, ob = ob, oe = oe](int o) { return o >= ob && o < oe; };
   const std::size_t V = f.vars.size();
@@ -1052,7 +1054,6 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
       for (std::size_t v = 0; v < V; ++v)  // the consumer's input, perhaps in a later shard: computed here too
         if (pb.variables[v].operation == tr.consumer && pb.variables[v].input == tr.consumer_input) need[v] = 1;
     }
-  rep.value_reused.assign(V, 0);
   run_value_stage(pb, opt.pre, rep.res, need);
   rep.res.skipped = payload_skips(pb);
 
@@ -1076,7 +1077,7 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
   for (std::size_t i = 0; i < f.tables.size(); ++i)
     if (mine(static_cast<int>(f.tables[i][0]))) {
       const PairTable t = feed.next(i);
-      rep.tables.push_back(summary_of(t, false));
+      rep.tables.push_back(TableSummary::of(t, false));
       std::vector<std::uint8_t> u;
       put_tag(u, kTableUnit, static_cast<std::uint32_t>(i));
       encode(u, t);
@@ -1090,7 +1091,7 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
     for (std::size_t t = 0; t < pb.transfers.size(); ++t)
       if (graphs[t]) {
         const GraphData g = GraphData::from(built[t]);
-        rep.graphs.push_back(summary_of(g, false));
+        rep.graphs.push_back(GraphSummary::of(g, false));
         std::vector<std::uint8_t> u;
         put_tag(u, kGraphUnit, static_cast<std::uint32_t>(t));
         encode(u, g);

@@ -120,16 +120,17 @@ struct TableSummary {
   std::uint64_t compatible = 0;
   PairCounters counters;
   bool reused = false;
+  static TableSummary of(const PairTable& t, bool reused);
 };
 struct GraphSummary {
   int producer = -1;
   std::uint32_t placements = 0, nodes = 0, components = 0, unreachable = 0;
   std::uint64_t edges = 0;
   bool reused = false;
+  static GraphSummary of(const GraphData& g, bool reused);
 };
 struct DatabaseReport {
   std::uint64_t input_hash = 0;
-  std::string parameters;
   PrecomputeResult res;  ///< grasps, values and their counts (values of shards: only theirs)
   std::vector<char> value_reused;  ///< per variable
   std::vector<TableSummary> tables;
@@ -139,6 +140,10 @@ struct DatabaseReport {
   std::size_t values_reused = 0, tables_reused = 0, graphs_reused = 0;
   std::uint64_t file_size = 0;
 };
+
+/// The start every way of precomputing shares: the grasp stage into rep.res,
+/// the frame, rep.input_hash, and rep.value_reused sized to the variables.
+Frame begin_database(const formats::Problem& pb, const DatabaseOptions& opt, DatabaseReport& rep);
 
 /// Writes a cache from its frame, every variable's values (values[v]), the
 /// pair tables in the frame's order (table(i) is called once per table, in

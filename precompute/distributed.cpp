@@ -100,13 +100,9 @@ DatabaseReport precompute_distributed(const formats::Problem& pb, const Database
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &K);
   DatabaseReport rep;
-  rep.parameters = hash_parameters(pb, opt);
-  rep.res = run_grasp_stage(pb, opt.pre);
-  const Frame f = make_frame(pb, rep.res, opt);
-  rep.input_hash = f.input_hash;
+  const Frame f = begin_database(pb, opt, rep);
   const std::size_t V = f.vars.size();
   const int T = static_cast<int>(pb.types.size());
-  rep.value_reused.assign(V, 0);
 
   // The same inputs and the same grasps everywhere: a rank that read other
   // files, or whose build made other grasps from them, fails the run.
@@ -193,8 +189,7 @@ DatabaseReport precompute_distributed(const formats::Problem& pb, const Database
         graphs[t] = u.graph();
       }
     }
-    for (const auto& g : graphs)
-      rep.graphs.push_back({static_cast<int>(g.producer), g.placements, g.nodes, g.components, g.unreachable, g.edges, false});
+    for (const auto& g : graphs) rep.graphs.push_back(GraphSummary::of(g, false));
     rep.regrasp_seconds = since(tr);
   }
 
@@ -205,16 +200,13 @@ DatabaseReport precompute_distributed(const formats::Problem& pb, const Database
   std::vector<int> ops_with_tables;
   for (const auto& t : f.tables)
     if (ops_with_tables.empty() || ops_with_tables.back() != static_cast<int>(t[0])) ops_with_tables.push_back(static_cast<int>(t[0]));
-  auto summary = [](const PairTable& t) {
-    return TableSummary{t.operation, t.var_a, t.var_b, t.rows, t.cols, t.compatible, t.counters, false};
-  };
   if (rank != 0) {
     for (const int o : ops_with_tables) {
       if (o % K != rank) continue;
       const Bytes blob = guarded([&] {
         Bytes b = ok_blob();
         for (const auto& t : build_operation_tables(pb, rep.res, shapes, o, opt.pair_margin)) {
-          rep.tables.push_back(summary(t));
+          rep.tables.push_back(TableSummary::of(t, false));
           put_tag(b, kTableUnit, static_cast<std::uint32_t>(o));
           encode(b, t);
         }
@@ -251,7 +243,7 @@ DatabaseReport precompute_distributed(const formats::Problem& pb, const Database
     }
     for (auto& t : batch)
       if (t.var_a == static_cast<int>(f.tables[i][1]) && t.var_b == static_cast<int>(f.tables[i][2])) {
-        rep.tables.push_back(summary(t));
+        rep.tables.push_back(TableSummary::of(t, false));
         return std::move(t);
       }
     throw std::runtime_error("pair table " + std::to_string(i) + " missing from operation " + std::to_string(o) + "'s batch");
