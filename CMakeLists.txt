@@ -81,7 +81,7 @@ if(MPI_CXX_FOUND)
 endif()
 install(TARGETS teamgrasp_planner teamgrasp_cache EXPORT teamgraspTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES formats/cache.hpp formats/temporaries.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teamgrasp/formats)
+install(FILES formats/cache.hpp formats/temporaries.hpp formats/huge_pages.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teamgrasp/formats)
 install(FILES planner/anytime.hpp planner/bitset.hpp planner/complete.hpp planner/csp.hpp planner/exact.hpp
               planner/min_conflicts.hpp planner/minizinc.hpp planner/naive.hpp planner/portfolio.hpp
               planner/regrasp_path.hpp planner/search.hpp planner/solver.hpp planner/team.hpp

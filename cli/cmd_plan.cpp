@@ -1,5 +1,6 @@
 // `teamgrasp plan CACHE.tgc -o PLAN.json`: the online planner.
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -29,7 +30,12 @@ struct PlanArgs {
   double time_limit = 60;
   std::uint64_t seed = 1;
   int threads = 2;
+  bool sync = false, timings = false;
 };
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
 
 }  // namespace
 
@@ -44,11 +50,19 @@ std::function<int()> add_plan(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "random seed (value orders, local search)");
   cmd->add_option("--threads", a->threads, "portfolio threads (1 or 2)")->check(CLI::Range(1, 64));
   cmd->add_option("--trace", a->trace, "write every improvement as a JSON line (time, regrasps, transfers)");
+  cmd->add_flag("--sync", a->sync,
+                "flush the plan (and trace) file to disk before renaming it into place (fsync); without it the write "
+                "is still atomic (temporary file, then rename), but a power loss right after may lose the new file");
+  cmd->add_flag("--timings", a->timings, "print the wall time of each stage (load, tables, search, plan, write)");
   return [a]() -> int {
+    using Clock = std::chrono::steady_clock;
+    const auto t_start = Clock::now();
     formats::check_output_path(a->output, {a->cache});
     if (!a->trace.empty()) formats::check_output_path(a->trace, {a->cache, a->output});
     const auto reader = formats::CacheReader::open(a->cache);
+    const double t_load = ms_since(t_start);
     const planner::Csp csp = planner::Csp::from_cache(reader);
+    const double t_tables = ms_since(t_start);
     planner::PlanOptions opt;
     opt.seed = a->seed;
     opt.time_limit = a->time_limit;
@@ -65,13 +79,16 @@ std::function<int()> add_plan(CLI::App& app) {
         throw formats::CacheError(a->cache + ": " + e.what());  // a fault of this file: name it
       }
     }();
+    const double t_search = ms_since(t_start);
     std::string error;
     formats::PlanFile file;
     if (!planner::make_plan_file(reader, csp, res, a->algorithm, a->seed, file, error)) {
       std::cerr << "teamgrasp: internal error: " << error << "\n";
       return kInternal;
     }
-    formats::write_plan(a->output, file);
+    const double t_file = ms_since(t_start);
+    const auto flush = a->sync ? formats::Flush::ToDisk : formats::Flush::Rename;
+    formats::write_plan(a->output, file, flush);
     if (!a->trace.empty()) {
       std::string lines;
       for (const auto& imp : res.trace)
@@ -79,8 +96,9 @@ std::function<int()> add_plan(CLI::App& app) {
                                 {"algorithm", imp.algorithm}}
                      .dump() +
                  "\n";
-      formats::write_file_atomically(a->trace, lines);
+      formats::write_file_atomically(a->trace, lines, flush);
     }
+    const double t_write = ms_since(t_start);
     std::cout << "plan       " << a->cache << " (" << a->algorithm << ", seed " << a->seed << ")\n";
     std::cout << "status     " << planner::to_string(res.status) << (res.reason.empty() ? "" : ": " + res.reason) << "\n";
     std::cout << "team       ";
@@ -105,7 +123,11 @@ std::function<int()> add_plan(CLI::App& app) {
         std::cout << "\n";
       }
     }
-    std::cout << "wrote      " << a->output << "\n";
+    std::cout << "wrote      " << a->output << (a->sync ? " (flushed to disk)" : "") << "\n";
+    if (a->timings)
+      std::cout << std::fixed << std::setprecision(2) << "timings    load " << t_load << " ms, tables "
+                << t_tables - t_load << " ms, search " << t_search - t_tables << " ms, plan file " << t_file - t_search
+                << " ms, write " << t_write - t_file << " ms (" << t_write << " ms from the start of the command)\n";
     if (res.status == planner::PlanStatus::Infeasible || res.status == planner::PlanStatus::NoPlan) {
       std::cerr << "teamgrasp: no solution: " << res.reason << "\n";
       return kNoSolution;

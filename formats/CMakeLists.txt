@@ -1,7 +1,13 @@
 # The cache reader/writer depends on the standard library only, so that the
 # online planner can link it alone (teamgrasp_cache); the rest of the file
 # formats (problem JSON, URDF, meshes) form teamgrasp_formats.
-add_library(teamgrasp_cache STATIC cache.cpp temporaries.cpp)
+add_library(teamgrasp_cache STATIC cache.cpp temporaries.cpp huge_pages.cpp)
+# The checksum's AVX2 build, picked at run time on processors that have it.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_sources(teamgrasp_cache PRIVATE checksum_avx2.cpp)
+  set_source_files_properties(checksum_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  target_compile_definitions(teamgrasp_cache PRIVATE TEAMGRASP_CHECKSUM_AVX2)
+endif()
 add_library(teamgrasp::cache ALIAS teamgrasp_cache)
 target_include_directories(teamgrasp_cache PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/teamgrasp>)
 set_target_properties(teamgrasp_cache PROPERTIES EXPORT_NAME cache)

@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 namespace teamgrasp::formats {
 
 
-void write_file_atomically(const std::string& path, const std::string& text) {
+void write_file_atomically(const std::string& path, const std::string& text, Flush flush) {
   remove_stale_temporaries(path);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   // POSIX calls, so that every failure (a full disk, a read-only folder, an
@@ -44,7 +44,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     p += n;
     left -= static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) fail("cannot flush to disk", fd);
+  if (flush == Flush::ToDisk && ::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) fail("cannot flush to disk", fd);
   if (::close(fd) != 0) fail("cannot close", -1);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename the temporary file into place", -1);
 }

@@ -7,9 +7,16 @@
 
 namespace teamgrasp::formats {
 
+/// How far a finished file is pushed before the rename: a crash of the
+/// program never leaves a half-written file either way (the rename is
+/// atomic); `ToDisk` also flushes the temporary file to the disk first
+/// (fsync), so that a crash of the whole machine (power loss) cannot leave an
+/// empty file under the final name on a file system that reorders the two.
+enum class Flush { ToDisk, Rename };
+
 /// Throws InputError naming `path` when the file cannot be written or renamed.
 /// Removes stale temporaries of `path` first (remove_stale_temporaries).
-void write_file_atomically(const std::string& path, const std::string& text);
+void write_file_atomically(const std::string& path, const std::string& text, Flush flush = Flush::ToDisk);
 
 
 }  // namespace teamgrasp::formats

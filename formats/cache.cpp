@@ -46,9 +46,26 @@ const char* to_string(Section s) {
   return "unknown";
 }
 
-std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed) {
-  // XXH3-64 (Debian's libxxhash, header-only here: no library to load).
+#if defined(TEAMGRASP_CHECKSUM_AVX2)
+namespace detail {
+std::uint64_t checksum_avx2(const void* data, std::size_t size, std::uint64_t seed);  // checksum_avx2.cpp
+}
+#endif
+
+std::uint64_t checksum_portable(const void* data, std::size_t size, std::uint64_t seed) {
+  // XXH3-64 (Debian's libxxhash, header-only here: no library to load), with
+  // the instructions of the build's target (SSE2 on x86-64).
   return XXH3_64bits_withSeed(data, size, seed);
+}
+
+std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed) {
+#if defined(TEAMGRASP_CHECKSUM_AVX2)
+  // The same XXH3-64 with AVX2 where the processor has it (about twice as
+  // fast on a cache's megabytes); short inputs are not worth the branch.
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && size >= 1024) return detail::checksum_avx2(data, size, seed);
+#endif
+  return checksum_portable(data, size, seed);
 }
 
 std::uint64_t header_checksum(const Header& h) {

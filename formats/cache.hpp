@@ -179,8 +179,12 @@ std::vector<std::uint8_t> encode_names(const Names& n);
 /// (one joint list per type) or bytes are left over.
 Names decode_names(const std::uint8_t* data, std::size_t size, const std::string& path);
 
-/// The format's 64-bit checksum (documented in formats/README.md).
+/// The format's 64-bit checksum (documented in formats/README.md): XXH3-64,
+/// computed with AVX2 where the build and the processor have it.
 std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed = 0);
+/// The same value computed with the build target's instructions only (tests
+/// compare the two).
+std::uint64_t checksum_portable(const void* data, std::size_t size, std::uint64_t seed = 0);
 
 }  // namespace cache
 

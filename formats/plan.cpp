@@ -113,7 +113,9 @@ std::string plan_to_json(const PlanFile& p) {
   return j.dump(2) + "\n";
 }
 
-void write_plan(const std::string& path, const PlanFile& plan) { write_file_atomically(path, plan_to_json(plan)); }
+void write_plan(const std::string& path, const PlanFile& plan, Flush flush) {
+  write_file_atomically(path, plan_to_json(plan), flush);
+}
 
 PlanFile read_plan(const std::string& path) {
   const json doc = detail::read_json_file(path, "a plan file", limits::kPlanFileBytes,

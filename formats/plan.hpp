@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/atomic_write.hpp"
 #include "formats/pose.hpp"
 
 namespace teamgrasp::formats {
@@ -95,7 +96,7 @@ struct PlanFile {
 };
 
 /// Writes the plan (temporary file, then rename). Throws InputError.
-void write_plan(const std::string& path, const PlanFile& plan);
+void write_plan(const std::string& path, const PlanFile& plan, Flush flush = Flush::ToDisk);
 /// The plan as JSON text.
 std::string plan_to_json(const PlanFile& plan);
 /// Reads and checks a plan file; every error names the file and the JSON pointer (InputError).

@@ -39,6 +39,12 @@ target_include_directories(test_collision PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 teamgrasp_test(test_cache formats/test_cache.cpp precompute/chair_cache.cpp)
 target_link_libraries(test_cache PRIVATE teamgrasp_cache)
 
+# The online path's speed-ups against independent builds: Debian's libxxhash
+# (the oracle for the AVX2 checksum), the C library's heap, the plan command.
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+teamgrasp_test(test_online_path formats/test_online_path.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_online_path PRIVATE teamgrasp_cache ${XXHASH_LIBRARY})
+
 teamgrasp_test(test_pairs precompute/test_pairs.cpp precompute/chair_cache.cpp)
 target_link_libraries(test_pairs PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
