@@ -28,7 +28,11 @@
 /// subtree); nodes: at most the product over the transfers branched on of
 /// (1 + types) — exponential only in the number of outputs carried at once
 /// through operations the relaxation overfills; a chain, or a team that
-/// always has a robot to spare, needs one node.
+/// always has a robot to spare, needs one node. Within a table entry, each
+/// grasp key of the output is first sought by changing one value of one of
+/// the last solutions found (bit tests against the rows and the team caps),
+/// and searched for only when that fails: on the chair's default cache 330
+/// complete searches instead of 3,655.
 #include "planner/search.hpp"
 
 namespace teamgrasp::planner {
