@@ -186,6 +186,25 @@ void CacheFileWriter::fail(const std::string& what, int err) {
 
 void CacheFileWriter::write_at(const void* data, std::size_t size, std::uint64_t offset) {
   if (fd_ < 0) throw CacheError(tmp_ + ": write after a failed write");
+  // Each 4 MB window of the file is first written whole, as zeros. The page
+  // cache sizes its folios by the first write into a range; this writer's
+  // small writes (rows, padding, headers) would leave an 18 MB cache in 4 kB
+  // folios, which every reader then copies out at half the speed (a plan
+  // read the chair's default cache in 4.3 ms instead of 1.9 ms on the
+  // project's VM, bench/README.md "online"). The bytes do not change: the
+  // zeros past the end are cut off by commit's ftruncate.
+  constexpr std::uint64_t kWindow = std::uint64_t{4} << 20;
+  if (offset + size > zeroed_) {
+    static const std::vector<char> zeros(kWindow, 0);
+    const std::uint64_t to = (offset + size + kWindow - 1) / kWindow * kWindow;
+    while (zeroed_ < to) {
+      const std::uint64_t n = std::min<std::uint64_t>(kWindow - zeroed_ % kWindow, to - zeroed_);
+      const ssize_t w = ::pwrite(fd_, zeros.data(), static_cast<std::size_t>(n), static_cast<off_t>(zeroed_));
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) fail("write failed", w < 0 ? errno : ENOSPC);
+      zeroed_ += static_cast<std::uint64_t>(w);
+    }
+  }
   const char* p = static_cast<const char*>(data);
   while (size > 0) {
     const ssize_t n = ::pwrite(fd_, p, size, static_cast<off_t>(offset));

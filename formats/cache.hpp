@@ -252,6 +252,7 @@ class CacheFileWriter {
   std::uint32_t count_ = 0;
   std::vector<cache::SectionEntry> table_;
   std::uint64_t at_ = 0;             // end of what is written, file offset
+  std::uint64_t zeroed_ = 0;         // end of the 4 MB windows written as zeros first (write_at)
   bool streaming_ = false;
   std::uint64_t section_start_ = 0, section_size_ = 0;
   bool committed_ = false;
