@@ -129,19 +129,34 @@ class TreeDp {
     }
     // Keys that matter: those the consumer's variable can take (of the kept type).
     // A flag per grasp id up to the largest these variables hold (every
-    // variable's grasp ids are sorted), looked up at every value below.
+    // variable's grasp ids are sorted), looked up at every value below, when
+    // the ids are dense, as a cache's are (type-major, from 0); a sorted list
+    // when they are not (a Csp::Spec may use any 32-bit keys: the hard
+    // instances put the type in the top bits, and a flag array of 16 MB per
+    // table entry cost them milliseconds).
     const int cv = csp_.operation(o).consumer_variable;
     std::uint32_t top = 0;
-    for (int v : vars)
+    std::size_t values = 0;
+    for (int v : vars) {
+      values += csp_.variable(v).size;
       if (csp_.variable(v).size) top = std::max(top, csp_.variable(v).grasp[csp_.variable(v).size - 1]);
-    std::vector<char> relevant_flag(static_cast<std::size_t>(top) + 1, 0);
-    auto relevant = [&relevant_flag](std::uint32_t g) { return g < relevant_flag.size() && relevant_flag[g]; };
+    }
+    const bool dense = top <= 16 * values + 4096;
+    std::vector<char> relevant_flag(dense ? static_cast<std::size_t>(top) + 1 : 0, 0);
+    std::vector<std::uint32_t> relevant_list;
+    auto relevant = [&](std::uint32_t g) {
+      return dense ? g < relevant_flag.size() && relevant_flag[g]
+                   : std::binary_search(relevant_list.begin(), relevant_list.end(), g);
+    };
     if (cv >= 0 && status[cv] != kNone)
       for (std::uint32_t i = 0; i < csp_.variable(cv).size; ++i)
         if (status[cv] == kFree || static_cast<int>(csp_.variable(cv).type[i]) == status[cv]) {
           const auto g = csp_.variable(cv).grasp[i];
-          if (g < relevant_flag.size()) relevant_flag[g] = 1;  // a larger id is no key of these variables
+          if (!dense) relevant_list.push_back(g);
+          else if (g < relevant_flag.size()) relevant_flag[g] = 1;  // a larger id is no key of these variables
         }
+    std::sort(relevant_list.begin(), relevant_list.end());
+    relevant_list.erase(std::unique(relevant_list.begin(), relevant_list.end()), relevant_list.end());
     std::size_t open_keys = 0;
     for (int v : vars) {
       std::uint32_t prev = UINT32_MAX;
