@@ -51,8 +51,9 @@ std::function<int()> add_plan(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "portfolio threads (1 or 2)")->check(CLI::Range(1, 64));
   cmd->add_option("--trace", a->trace, "write every improvement as a JSON line (time, regrasps, transfers)");
   cmd->add_flag("--sync", a->sync,
-                "flush the plan (and trace) file to disk before renaming it into place (fsync); without it the write "
-                "is still atomic (temporary file, then rename), but a power loss right after may lose the new file");
+                "flush the plan (and trace) file to disk before renaming it into place, and its folder after (fsync); "
+                "without it the write is still atomic for a crash of the program (temporary file, then rename), but "
+                "a power loss right after may leave the old plan or an empty file");
   cmd->add_flag("--timings", a->timings, "print the wall time of each stage (load, tables, search, plan, write)");
   return [a]() -> int {
     using Clock = std::chrono::steady_clock;
@@ -123,7 +124,7 @@ std::function<int()> add_plan(CLI::App& app) {
         std::cout << "\n";
       }
     }
-    std::cout << "wrote      " << a->output << (a->sync ? " (flushed to disk)" : "") << "\n";
+    std::cout << "wrote      " << a->output << (a->sync ? " (flushed to disk, and its folder)" : "") << "\n";
     if (a->timings)
       std::cout << std::fixed << std::setprecision(2) << "timings    load " << t_load << " ms, tables "
                 << t_tables - t_load << " ms, search " << t_search - t_tables << " ms, plan file " << t_file - t_search

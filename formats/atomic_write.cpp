@@ -47,6 +47,21 @@ void write_file_atomically(const std::string& path, const std::string& text, Flu
   if (flush == Flush::ToDisk && ::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) fail("cannot flush to disk", fd);
   if (::close(fd) != 0) fail("cannot close", -1);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename the temporary file into place", -1);
+  if (flush == Flush::ToDisk) {
+    // The rename itself reaches the disk with the folder's own flush.
+    fs::path dir = fs::path(path).parent_path();
+    if (dir.empty()) dir = ".";
+    const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+      const int rc = ::fsync(dfd);
+      const int e = errno;
+      ::close(dfd);
+      if (rc != 0 && e != EINVAL && e != EROFS) {
+        errno = e;
+        throw InputError(path, "", std::string("cannot flush its folder to disk: ") + std::strerror(e));
+      }
+    }
+  }
 }
 
 }  // namespace teamgrasp::formats

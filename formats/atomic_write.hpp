@@ -10,8 +10,10 @@ namespace teamgrasp::formats {
 /// How far a finished file is pushed before the rename: a crash of the
 /// program never leaves a half-written file either way (the rename is
 /// atomic); `ToDisk` also flushes the temporary file to the disk first
-/// (fsync), so that a crash of the whole machine (power loss) cannot leave an
-/// empty file under the final name on a file system that reorders the two.
+/// (fsync) and the folder after the rename, so that a crash of the whole
+/// machine (power loss) leaves the old file or the new one, whole. Without
+/// it, a power loss right after the write may leave the old file, an empty
+/// one or the new one, depending on the file system.
 enum class Flush { ToDisk, Rename };
 
 /// Throws InputError naming `path` when the file cannot be written or renamed.

@@ -186,13 +186,15 @@ void CacheFileWriter::fail(const std::string& what, int err) {
 
 void CacheFileWriter::write_at(const void* data, std::size_t size, std::uint64_t offset) {
   if (fd_ < 0) throw CacheError(tmp_ + ": write after a failed write");
-  // Each 4 MB window of the file is first written whole, as zeros. The page
-  // cache sizes its folios by the first write into a range; this writer's
-  // small writes (rows, padding, headers) would leave an 18 MB cache in 4 kB
-  // folios, which every reader then copies out at half the speed (a plan
-  // read the chair's default cache in 4.3 ms instead of 1.9 ms on the
-  // project's VM, bench/README.md "online"). The bytes do not change: the
-  // zeros past the end are cut off by commit's ftruncate.
+  // Each 4 MB window of the file is first written whole, as zeros. On the
+  // project's VM (Linux 6.18, ext4) the page cache sizes its folios by the
+  // first write into a range, and this writer's small writes (rows,
+  // padding, headers) left an 18 MB cache in 4 kB folios, which every reader
+  // then copied out at half the speed (the chair's default cache read in
+  // 3.4-3.7 ms instead of 1.2-1.4 ms, bench/README.md "online"). The bytes do
+  // not change: the zeros past the end are cut off by commit's ftruncate,
+  // which comes after the last write. The cost: up to 4 MB more disk space
+  // until the commit, and the zeros written once more.
   constexpr std::uint64_t kWindow = std::uint64_t{4} << 20;
   if (offset + size > zeroed_) {
     static const std::vector<char> zeros(kWindow, 0);
@@ -296,9 +298,10 @@ void CacheFileWriter::commit(std::uint64_t input_hash, const std::function<void(
   static const char zeros[kAlignment] = {};
   const std::uint64_t first = align_up(table_end);
   if (first > table_end) write_at(zeros, first - table_end, table_end);
-  if (::ftruncate(fd_, static_cast<off_t>(at_)) != 0) fail("cannot size the file", errno);
   write_at(table_.data(), table_.size() * sizeof(SectionEntry), sizeof(Header));
   write_at(&h, sizeof h, 0);
+  // Last, so that no write (nor the zeros of its window) runs past the end.
+  if (::ftruncate(fd_, static_cast<off_t>(at_)) != 0) fail("cannot size the file", errno);
   if (::fsync(fd_) != 0) fail("fsync failed", errno);
   if (::close(fd_) != 0) {
     fd_ = -1;

@@ -38,14 +38,26 @@ bool heap_on_huge_pages(std::size_t reserve) {
   if (!from_brk) return false;
   // Fill the top up to the next 2 MB boundary with a block that stays
   // allocated (its pages are never touched: no memory is used), so that the
-  // next allocation starts on the boundary.
+  // next allocation's chunk starts just below the boundary. A free chunk of
+  // the filler's size elsewhere in the heap would serve the request instead
+  // of the top: such blocks are held (so that the next try cannot get them)
+  // and freed at the end, up to 64 tries.
   const std::uintptr_t top = big_at - kChunkHeader;
   const std::uintptr_t aligned = (top + 4 * kChunkHeader + kHuge - 1) & ~(kHuge - 1);
-  void* filler = std::malloc(aligned - top - 3 * kChunkHeader);
-  if (reinterpret_cast<std::uintptr_t>(filler) != big_at) {  // not carved from the top as expected: leave the heap as it is
-    std::free(filler);
-    return false;
+  void* held[64];
+  int n_held = 0;
+  bool placed = false;
+  while (n_held < 64) {
+    void* filler = std::malloc(aligned - top - 3 * kChunkHeader);
+    if (!filler) break;
+    if (reinterpret_cast<std::uintptr_t>(filler) == big_at) {
+      placed = true;
+      break;
+    }
+    held[n_held++] = filler;
   }
+  for (int i = 0; i < n_held; ++i) std::free(held[i]);
+  if (!placed) return false;
   // The reserve past the boundary, less its last 2 MB (the top chunk's
   // header there has been written).
   const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(brk_after)) & ~(kHuge - 1);

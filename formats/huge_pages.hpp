@@ -21,9 +21,11 @@ namespace teamgrasp::formats {
 /// For the start of main() of a process that lives for milliseconds to
 /// seconds; its effect on a long-lived one is memory kept, never a fault.
 /// `reserve`: 4 to 24 MB (the blocks glibc takes from the heap). Returns
-/// false, changing nothing but the malloc settings, where the C
-/// library is not glibc, the heap is not grown by brk, or the kernel refuses
-/// (transparent huge pages off makes the madvise a no-op: no error).
+/// false where the C library is not glibc, the heap is not grown by brk, the
+/// boundary cannot be reached or the kernel refuses; the malloc settings then
+/// stay changed, and the heap may stay grown by the reserve (untouched, so no
+/// memory is used). Transparent huge pages off makes the madvise a no-op (no
+/// error): the heap stays on 4 kB pages.
 bool heap_on_huge_pages(std::size_t reserve = std::size_t{16} << 20);
 
 }  // namespace teamgrasp::formats

@@ -59,6 +59,33 @@ TEST(Cache, WriteReadEqual) {
   fs::remove_all(dir);
 }
 
+// The writer zero-fills each 4 MB window before its first write (large page
+// cache folios); nothing may run past the end: caches whose last write is the
+// header, the section table or a section ending on a window's edge have
+// exactly the size the header says, and read back.
+TEST(Cache, ZeroFilledWindowsNeverPadTheFile) {
+  const std::string dir = teamgrasp::test::make_temp_dir("windows");
+  struct Case {
+    std::size_t sections, bytes;  // empty sections, or one section of `bytes`
+  };
+  for (const Case c : {Case{0, 0}, Case{2, 0}, Case{1, 0}, Case{1, (std::size_t{4} << 20) - 128},
+                       Case{1, (std::size_t{4} << 20) - 64}, Case{1, (std::size_t{4} << 20) + 1}}) {
+    CacheWriter w;
+    if (c.bytes) w.add(cache::Section::ValueQuality, std::vector<std::uint8_t>(c.bytes, 0x5a));
+    else if (c.sections >= 1) w.add(cache::Section::ValueQuality, {});
+    if (c.sections == 2) w.add(cache::Section::ValueOpening, {});
+    const std::string path = dir + "/w.tgc";
+    w.write(path, 7);
+    const auto want_sections = c.bytes ? 1 : c.sections;
+    std::uint64_t end = 64 + 32 * want_sections;
+    end = (end + 63) / 64 * 64;
+    if (c.bytes) end = (end + c.bytes + 63) / 64 * 64;
+    EXPECT_EQ(fs::file_size(path), end) << c.sections << " sections, " << c.bytes << " bytes";
+    EXPECT_NO_THROW(CacheReader::open(path, false)) << c.sections << " sections, " << c.bytes << " bytes";
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cache, CorruptionOfEverySectionIsNamed) {
   const std::string& good = teamgrasp::test::coarse_chair_cache();
   ASSERT_TRUE(fs::exists(good));

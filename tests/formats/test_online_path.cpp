@@ -141,7 +141,7 @@ TEST(PlanCommand, WithoutSyncTheSameFileAndTimingsForEveryStage) {
   ASSERT_EQ(plain.exit_code, 0) << plain.output;
   const auto synced = run_cli("plan " + cache + " -o " + dir + "/synced.json --algorithm exact --sync");
   ASSERT_EQ(synced.exit_code, 0) << synced.output;
-  EXPECT_NE(synced.output.find("(flushed to disk)"), std::string::npos) << synced.output;
+  EXPECT_NE(synced.output.find("(flushed to disk, and its folder)"), std::string::npos) << synced.output;
   std::string a = slurp(dir + "/plain.json"), b = slurp(dir + "/synced.json");
   ASSERT_FALSE(a.empty());
   // The files differ only in their measured times.
