@@ -56,10 +56,8 @@ void write_file_atomically(const std::string& path, const std::string& text, Flu
       const int rc = ::fsync(dfd);
       const int e = errno;
       ::close(dfd);
-      if (rc != 0 && e != EINVAL && e != EROFS) {
-        errno = e;
+      if (rc != 0 && e != EINVAL && e != EROFS)
         throw InputError(path, "", std::string("cannot flush its folder to disk: ") + std::strerror(e));
-      }
     }
   }
 }
