@@ -228,6 +228,43 @@ std::function<int()> add_check(CLI::App& app) {
                 << "; if it is not at the wheel contact, give its height above the floor: \"height\": " << h.str()
                 << " in " << (rt.pointer == "/" ? std::string("/robots") : rt.pointer) << "/base\n";
     }
+    // The gripper as the URDF models it, against the declaration.
+    for (const auto& rt : pb.types) {
+      const auto g = formats::measure_gripper(rt.model);
+      if (!g.measured) {
+        if (!args->json) std::cout << "gripper     " << rt.name << ": not measured (" << g.why << ")\n";
+        continue;
+      }
+      if (!args->json) {
+        std::ostringstream os;
+        os << std::fixed << std::setprecision(1) << "gripper     " << rt.name << ": pads " << g.gap_lower * 1000
+           << " mm apart at the finger joints' lower limits, " << g.gap_upper * 1000 << " mm at their upper limits"
+           << " (declared opening " << rt.model.opening_min * 1000 << " .. " << rt.model.opening_max * 1000
+           << " mm); pads span " << g.pad_z_lo * 1000 << " .. " << g.pad_z_hi * 1000
+           << " mm along the approach about the tool point\n";
+        std::cout << os.str();
+      }
+      for (const auto& w : g.warnings)
+        std::cerr << "teamgrasp: warning: " << pb.path << ": robot type \"" << rt.name << "\": gripper: " << w << "\n";
+    }
+    // Visual against collision geometry, per link (a mesh turned on its side).
+    try {
+      formats::LoadOptions vopt = opt;
+      vopt.visuals = true;
+      const formats::Problem pv = formats::load_problem(args->problem, vopt);
+      for (const auto& rt : pv.types)
+        for (const auto& m : formats::visual_collision_mismatches(rt.model)) {
+          std::ostringstream os;
+          os << std::setprecision(2) << m.iou;
+          std::cerr << "teamgrasp: warning: " << pb.path << ": robot type \"" << rt.name << "\": link \"" << m.link
+                    << "\": its visual geometry (" << m.visual << ") and its collision geometry (" << m.collision
+                    << ") overlap little (intersection over union " << os.str()
+                    << " of their link-frame boxes): is one of them turned, scaled or placed wrongly?\n";
+        }
+    } catch (const std::exception& e) {
+      std::cerr << "teamgrasp: warning: " << pb.path << ": the robots' visual geometry could not be loaded (" << e.what()
+                << "); render, export and view need it\n";
+    }
     int rc = kOk;
     for (std::size_t o = 0; o < pb.operations.size(); ++o) {
       const std::string why = team_shortfall(pb, static_cast<int>(o));

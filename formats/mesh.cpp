@@ -1,3 +1,4 @@
+#include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -80,6 +81,13 @@ namespace {
 std::shared_ptr<TriangleMesh> read_mesh_file(const std::string& path, const Eigen::Vector3d& scale, bool join) {
   if (auto why = input_file_problem(path, limits::kMeshFileBytes, "a mesh file")) throw std::runtime_error("the path " + *why);
   Assimp::Importer importer;
+  // A mesh is read in its file's own coordinates, as RViz and MoveIt read it
+  // (formats/README.md, "Mesh files"): assimp would turn a Z_UP (or X_UP)
+  // COLLADA file into its own y-up convention at the root node, and
+  // aiProcess_PreTransformVertices would bake that rotation in. The file's
+  // <unit> is still applied (its scale to metres), and so are the node
+  // transforms inside the file.
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_PreTransformVertices | (join ? aiProcess_JoinIdenticalVertices : 0));
   if (!scene || !scene->mRootNode) throw std::runtime_error(importer.GetErrorString());

@@ -10,6 +10,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <mutex>
 #include <set>
@@ -540,6 +541,7 @@ RobotModel load_robot(const RobotSpec& spec) {
     }
     m.finger_joints.push_back(ji);
   }
+  m.package_path = spec.package_path;
   if (spec.base_height != 0) {
     Pose lift = Pose::Identity();
     lift.translation() = Eigen::Vector3d(0, 0, spec.base_height);
@@ -604,6 +606,166 @@ std::vector<BelowFloor> base_shapes_below_floor(const RobotModel& m, double tol)
     double lo = 1e300;
     for (const auto& s : m.links[l].collisions) lo = std::min(lo, lowest_z(s, T[l]));
     if (lo < -tol) out.push_back({m.links[l].name, -lo});
+  }
+  return out;
+}
+
+// ---- what `check` measures on the model ---------------------------------------
+
+namespace {
+
+// Link poses with every joint at 0 clamped into its limits, the arm at its
+// rest values and each finger joint at `finger` (a value per finger joint).
+std::vector<Pose> poses_with_fingers(const RobotModel& m, const std::vector<double>& finger) {
+  std::vector<double> q(m.dof(), 0.0);
+  for (int k = 0; k < m.dof(); ++k) q[k] = std::clamp(0.0, m.joints[m.arm_joints[k]].lower, m.joints[m.arm_joints[k]].upper);
+  std::vector<double> v = m.joint_values(q.data(), m.opening_min);
+  for (std::size_t k = 0; k < m.finger_joints.size(); ++k) v[m.finger_joints[k]] = finger[k];
+  std::vector<Pose> T(m.links.size(), Pose::Identity());
+  for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
+    const Joint& j = m.joints[ji];
+    Pose motion = Pose::Identity();
+    if (j.type == JointType::Prismatic) motion.translation() = j.axis * v[ji];
+    else if (j.type != JointType::Fixed) motion.linear() = Eigen::AngleAxisd(v[ji], j.axis).toRotationMatrix();
+    T[j.child_link] = T[j.parent_link] * j.origin * motion;
+  }
+  return T;
+}
+
+// Points that span a shape (box corners, a cylinder's rims at 64 points, a
+// sphere's 6 poles and 8 diagonals, a mesh's vertices), in the owner's frame.
+std::vector<Eigen::Vector3d> shape_points(const Shape& s) {
+  std::vector<Eigen::Vector3d> p;
+  switch (s.kind) {
+    case Shape::Kind::Box:
+      for (int i = 0; i < 8; ++i)
+        p.emplace_back(0.5 * s.size.x() * ((i & 1) ? 1 : -1), 0.5 * s.size.y() * ((i & 2) ? 1 : -1), 0.5 * s.size.z() * ((i & 4) ? 1 : -1));
+      break;
+    case Shape::Kind::Cylinder:
+      for (int k = 0; k < 64; ++k)
+        for (double z : {-0.5 * s.length, 0.5 * s.length})
+          p.emplace_back(s.radius * std::cos(k * M_PI / 32), s.radius * std::sin(k * M_PI / 32), z);
+      break;
+    case Shape::Kind::Sphere:
+      for (int a = 0; a < 3; ++a)
+        for (double sg : {-1.0, 1.0}) p.push_back(sg * s.radius * Eigen::Vector3d::Unit(a));
+      break;
+    case Shape::Kind::Mesh: p = s.mesh->vertices; break;
+  }
+  for (auto& x : p) x = s.pose * x;
+  return p;
+}
+
+std::string mm(double v) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(1) << v * 1000 << " mm";
+  return os.str();
+}
+
+}  // namespace
+
+GripperMeasure measure_gripper(const RobotModel& m) {
+  GripperMeasure g;
+  if (m.finger_joints.size() != 2) {
+    g.why = std::to_string(m.finger_joints.size()) + " finger joints (measured for two)";
+    return g;
+  }
+  // The links each finger joint carries.
+  std::vector<int> finger_of(m.links.size(), -1);
+  for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
+    const Joint& j = m.joints[ji];
+    for (std::size_t k = 0; k < 2; ++k)
+      if (m.finger_joints[k] == static_cast<int>(ji)) finger_of[j.child_link] = static_cast<int>(k);
+    if (finger_of[j.child_link] < 0) finger_of[j.child_link] = finger_of[j.parent_link];
+  }
+  struct Side {
+    double inner = 0, z_lo = 0, z_hi = 0;
+  };
+  auto measure = [&](bool upper, Side side[2]) {
+    std::vector<double> v;
+    for (int f : m.finger_joints) v.push_back(upper ? m.joints[f].upper : m.joints[f].lower);
+    const auto T = poses_with_fingers(m, v);
+    const Pose inv = (T[m.tip_link] * m.tool_frame).inverse();
+    std::vector<Eigen::Vector3d> pts[2];
+    for (std::size_t l = 0; l < m.links.size(); ++l) {
+      if (finger_of[l] < 0) continue;
+      for (const auto& s : m.links[l].collisions)
+        for (const auto& p : shape_points(s)) pts[finger_of[l]].push_back(inv * (T[l] * p));
+    }
+    if (pts[0].empty() || pts[1].empty()) return false;
+    double mean[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      for (const auto& p : pts[k]) mean[k] += p.y();
+      mean[k] /= static_cast<double>(pts[k].size());
+    }
+    for (int k = 0; k < 2; ++k) {
+      const bool plus = mean[k] > mean[1 - k];  // this finger sits on the +y side
+      double inner = plus ? 1e300 : -1e300;
+      for (const auto& p : pts[k]) inner = plus ? std::min(inner, p.y()) : std::max(inner, p.y());
+      // The inner face's extent along the approach: points within 1 mm of it.
+      double lo = 1e300, hi = -1e300;
+      for (const auto& p : pts[k])
+        if (std::abs(p.y() - inner) <= 1e-3) lo = std::min(lo, p.z()), hi = std::max(hi, p.z());
+      side[k] = {inner, lo, hi};
+    }
+    if (mean[0] < mean[1]) std::swap(side[0], side[1]);  // side[0]: the +y finger
+    return true;
+  };
+  Side lo[2], hi[2];
+  if (!measure(false, lo) || !measure(true, hi)) {
+    g.why = "a finger has no collision geometry";
+    return g;
+  }
+  g.measured = true;
+  g.gap_lower = lo[0].inner - lo[1].inner;
+  g.gap_upper = hi[0].inner - hi[1].inner;
+  g.pad_z_lo = std::max(lo[0].z_lo, lo[1].z_lo);
+  g.pad_z_hi = std::min(lo[0].z_hi, lo[1].z_hi);
+  g.centre_y = 0.5 * (lo[0].inner + lo[1].inner);
+  const double slack = 5e-4;
+  if (std::abs(g.gap_lower - m.opening_min) > slack)
+    g.warnings.push_back("the declared opening minimum is " + mm(m.opening_min) + ", but the finger pads are " +
+                         mm(g.gap_lower) + " apart at the finger joints' lower limits: declare \"opening\": [" +
+                         std::to_string(std::max(0.0, g.gap_lower)) + ", ...]");
+  if (g.gap_upper < m.opening_max - slack)
+    g.warnings.push_back("the declared opening maximum is " + mm(m.opening_max) + ", but the finger pads open to " +
+                         mm(g.gap_upper) + " at the finger joints' upper limits");
+  if (g.gap_lower < -slack)
+    g.warnings.push_back("the finger pads overlap by " + mm(-g.gap_lower) + " at the lower limits");
+  if (std::abs(g.centre_y) > slack)
+    g.warnings.push_back("the tool point lies " + mm(g.centre_y) + " off the middle of the pads along the jaw axis (tool y)");
+  if (g.pad_z_lo > g.pad_z_hi)
+    g.warnings.push_back("the two fingers' inner faces do not face each other along the approach axis (tool z)");
+  else if (0 < g.pad_z_lo - slack || 0 > g.pad_z_hi + slack)
+    g.warnings.push_back("the tool point lies outside the pads along the approach axis (they span " + mm(g.pad_z_lo) +
+                         " .. " + mm(g.pad_z_hi) + " about it): move the tool frame by " +
+                         mm(0.5 * (g.pad_z_lo + g.pad_z_hi)) + " along z to put it at the pads' centre");
+  return g;
+}
+
+std::vector<VisualMismatch> visual_collision_mismatches(const RobotModel& m, double threshold) {
+  std::vector<VisualMismatch> out;
+  auto bounds = [](const Shape& s, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+    Eigen::Vector3d a, b;
+    shape_bounds(s, a, b);
+    lo = lo.cwiseMin(a);
+    hi = hi.cwiseMax(b);
+  };
+  auto name = [](const Shape& s) { return s.kind == Shape::Kind::Mesh ? s.mesh->source : std::string(to_string(s.kind)); };
+  for (const auto& l : m.links) {
+    if (l.visuals.empty() || l.collisions.empty()) continue;
+    Eigen::Vector3d vl = Eigen::Vector3d::Constant(1e300), vh = -vl, cl = vl, ch = -vl;
+    std::string vn, cn;
+    for (const auto& v : l.visuals) bounds(v.shape, vl, vh), vn += (vn.empty() ? "" : ", ") + name(v.shape);
+    for (const auto& c : l.collisions) bounds(c, cl, ch), cn += (cn.empty() ? "" : ", ") + name(c);
+    // Boxes thinner than 1 mm count as 1 mm thick, so that a flat visual is not 0.
+    auto vol = [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+      return (hi - lo).cwiseMax(1e-3).prod();
+    };
+    const Eigen::Vector3d il = vl.cwiseMax(cl), ih = vh.cwiseMin(ch);
+    const double inter = (ih - il).minCoeff() < -1e-3 ? 0.0 : vol(il, ih.cwiseMax(il));
+    const double iou = inter / (vol(vl, vh) + vol(cl, ch) - inter);
+    if (iou < threshold) out.push_back({l.name, vn, cn, iou});
   }
   return out;
 }

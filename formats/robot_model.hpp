@@ -92,6 +92,9 @@ struct RobotModel {
   /// (the one the planar base pose x, y, yaw places, at z = 0) is the floor
   /// point under the base link, and kinematics need not know about it.
   double base_height = 0;
+  /// Directories searched for package:// URIs (RobotSpec::package_path), so
+  /// that another reader of the same URDF resolves its meshes alike.
+  std::vector<std::string> package_path;
 
   int dof() const { return static_cast<int>(arm_joints.size()); }
   /// Index of the link or joint with that name, -1 when absent.
@@ -121,6 +124,31 @@ double lowest_z(const Shape& s, const Pose& owner);
 /// Links fixed to the base whose collision shapes reach more than `tol` below
 /// the floor at the base pose, with the deepest point of each, in link order.
 std::vector<BelowFloor> base_shapes_below_floor(const RobotModel& m, double tol = 1e-6);
+
+/// The gripper as its URDF models it (what `check` reports): the finger
+/// collision geometry in the tool frame with both finger joints at their
+/// lower and at their upper limits. Measured for two fingers that close along
+/// the tool frame's y axis; `measured` is false otherwise (`why` says why).
+struct GripperMeasure {
+  bool measured = false;
+  std::string why;
+  double gap_lower = 0, gap_upper = 0;  ///< m between the inner faces at the joints' lower / upper limits
+  double pad_z_lo = 0, pad_z_hi = 0;    ///< m: the inner faces' extent along the approach axis (tool z)
+  double centre_y = 0;                  ///< m: midway between the inner faces along tool y (0 when centred)
+  /// Where the declaration disagrees with the model: each names the values and what would fit.
+  std::vector<std::string> warnings;
+};
+GripperMeasure measure_gripper(const RobotModel& m);
+
+/// A link whose visual geometry and collision geometry hardly overlap: the
+/// intersection over union of their link-frame bounding boxes is below the
+/// threshold (a mesh turned on its side, a wrong scale or origin).
+struct VisualMismatch {
+  std::string link, visual, collision;  ///< link name; the files (or shape kinds) of each
+  double iou = 0;
+};
+/// Links with both visuals and collisions (visuals loaded) whose boxes overlap little.
+std::vector<VisualMismatch> visual_collision_mismatches(const RobotModel& m, double threshold = 0.25);
 
 /// Loads and checks a robot. Throws InputError naming the URDF for a file
 /// that cannot be read or parsed, or a mesh that cannot be resolved; naming

@@ -28,8 +28,29 @@ bool RobotShapes::self_collides(const std::vector<Obb>& placed) const {
   return false;
 }
 
+std::vector<Vector3d> finger_closing(const formats::RobotModel& robot) {
+  std::vector<Vector3d> out(robot.links.size(), Vector3d::Zero());
+  const auto T = formats::rest_link_poses(robot);
+  for (std::size_t ji = 0; ji < robot.joints.size(); ++ji) {
+    const auto& j = robot.joints[ji];
+    const bool is_f = std::find(robot.finger_joints.begin(), robot.finger_joints.end(), static_cast<int>(ji)) !=
+                      robot.finger_joints.end();
+    if (is_f) {
+      // The opening axis in the world at rest, then in the child link's frame.
+      const Vector3d open_world = T[j.parent_link].linear() * (j.origin.linear() * j.axis);
+      out[j.child_link] = -(T[j.child_link].linear().transpose() * open_world).normalized();
+    } else if (out[j.parent_link].squaredNorm() > 0) {
+      // Carried rigidly (or by another joint) below a finger link: the finger's direction in this frame.
+      const Vector3d d_world = T[j.parent_link].linear() * out[j.parent_link];
+      out[j.child_link] = T[j.child_link].linear().transpose() * d_world;
+    }
+  }
+  return out;
+}
+
 RobotShapes make_robot_shapes(const formats::RobotModel& robot, MeshBound bound) {
   RobotShapes rs;
+  const auto closing = finger_closing(robot);
   const std::size_t L = robot.links.size();
   // Rigid body of each link: the last arm or finger joint on its path from the base.
   std::vector<int> body(L, -1);
@@ -49,7 +70,7 @@ RobotShapes make_robot_shapes(const formats::RobotModel& robot, MeshBound bound)
   auto parent_body = [&](int b) { return b < 0 ? -2 : body[robot.joints[b].parent_link]; };
   for (std::size_t l = 0; l < L; ++l)
     for (const auto& s : robot.links[l].collisions) {
-      rs.boxes.push_back(obb_of_shape(s, bound));
+      rs.boxes.push_back(finger[l] && closing[l].squaredNorm() > 0 ? finger_box(s, closing[l], bound) : obb_of_shape(s, bound));
       rs.link_of.push_back(static_cast<int>(l));
       rs.is_finger.push_back(finger[l]);
       rs.on_base.push_back(body[l] < 0);
@@ -95,7 +116,11 @@ bool PartsScene::collides(const RobotShapes& robot, const std::vector<Obb>& plac
   for (std::size_t i = 0; i < placed.size(); ++i) {
     if (robot.is_finger[i]) {
       if (scene_->overlaps(placed[i], grasped_part)) return true;
-      if (scene_->overlaps(placed[i].inflated(-pad_tolerance), -1, grasped_part)) return true;
+      Obb forbidden;
+      // A finger's box has the closing direction as its first axis (finger_box).
+      if (pad_forbidden(placed[i], placed[i].R.col(0), pad_tolerance, forbidden) &&
+          scene_->overlaps(forbidden, -1, grasped_part))
+        return true;
     } else if (scene_->overlaps(placed[i])) {
       return true;
     }

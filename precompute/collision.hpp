@@ -20,7 +20,14 @@ class OcTree;
 
 namespace teamgrasp::precompute {
 
+/// Per link, the unit direction in the link frame in which the link moves
+/// when the jaw closes (towards the other finger): minus the opening axis of
+/// the finger joint that carries it; zero for links no finger joint carries.
+std::vector<Eigen::Vector3d> finger_closing(const formats::RobotModel& robot);
+
 /// The robot's collision boxes, one per collision shape, in link frames.
+/// A finger's box is its finger_box (axis 0 = the closing direction), so the
+/// pad rule (pad_forbidden) applies to it after any placement.
 struct RobotShapes {
   std::vector<Obb> boxes;          ///< in the frame of link_of[i]
   std::vector<int> link_of;
@@ -46,7 +53,8 @@ class PartsScene {
   PartsScene(const formats::Problem& problem, const std::vector<formats::PlacedPart>& parts, const formats::Pose& world);
   /// Whether the robot, grasping `grasped_part` (problem part index), touches
   /// any part beyond the finger pads: every box against every part, except
-  /// finger boxes against the grasped part, which are shrunk by pad_tolerance first.
+  /// finger boxes against the grasped part, where only the part of the box
+  /// beyond pad_tolerance behind the inner face counts (pad_forbidden).
   bool collides(const RobotShapes& robot, const std::vector<Obb>& placed, int grasped_part,
                 double pad_tolerance) const;
   const TriangleScene& scene() const { return *scene_; }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "precompute/collision.hpp"
 #include "precompute/kinematics.hpp"
 #include "precompute/raycast.hpp"
 
@@ -26,6 +27,7 @@ GripperModel make_gripper_model(const formats::RobotModel& robot, double pad_tol
   g.pad_tolerance = pad_tolerance;
   std::vector<double> q(robot.dof(), 0.0);
   const auto T = link_poses(robot, 0, 0, 0, q.data(), robot.opening_min);
+  const auto closing = finger_closing(robot);
   const Pose tool = T[robot.tip_link] * robot.tool_frame;
   const Pose inv = tool.inverse();
   // Links below the tip: rigid (fixed joints only) or carried by a finger joint.
@@ -44,10 +46,10 @@ GripperModel make_gripper_model(const formats::RobotModel& robot, double pad_tol
   for (std::size_t l = 0; l < robot.links.size(); ++l) {
     if (!in_gripper[l]) continue;
     for (const auto& s : robot.links[l].collisions) {
-      const Obb box = obb_of_shape(s).transformed(inv * T[l]);
       if (finger_of[l] < 0) {
-        g.palm.push_back(box);
+        g.palm.push_back(obb_of_shape(s).transformed(inv * T[l]));
       } else {
+        const Obb box = finger_box(s, closing[l]).transformed(inv * T[l]);
         const auto& j = robot.joints[finger_of[l]];
         const Vector3d axis = (inv * T[j.parent_link]).linear() * (j.origin.linear() * j.axis);
         g.fingers.push_back(box);
@@ -281,7 +283,11 @@ std::vector<Grasp> find_grasps(const formats::Part& part, const GripperModel& gr
         const Pose T = tool_frame(mid, d, 2 * M_PI * k / n_approach);
         bool hit = false;
         for (const auto& b : gripper.palm) hit = hit || scene.overlaps(b.transformed(T));
-        for (const auto& b : fingers) hit = hit || scene.overlaps(b.inflated(-gripper.pad_tolerance).transformed(T));
+        for (std::size_t f = 0; f < fingers.size(); ++f) {
+          Obb forbidden;
+          hit = hit || (pad_forbidden(fingers[f], -gripper.finger_axis[f], gripper.pad_tolerance, forbidden) &&
+                        scene.overlaps(forbidden.transformed(T)));
+        }
         if (hit) {
           ++res.stats.penetration_rejected;
           continue;

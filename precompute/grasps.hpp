@@ -21,10 +21,10 @@ struct Grasp {
 /// The gripper's collision boxes in the tool frame at a given opening.
 struct GripperModel {
   std::vector<Obb> palm;     ///< every gripper link that is not a finger (tool frame)
-  std::vector<Obb> fingers;  ///< finger boxes at opening `opening_ref` (tool frame)
+  std::vector<Obb> fingers;  ///< finger boxes (finger_box: axis 0 = closing) at opening `opening_ref` (tool frame)
   std::vector<Eigen::Vector3d> finger_axis;  ///< unit direction each finger moves as the opening grows (tool frame)
   double opening_ref = 0;
-  double pad_tolerance = 1e-3;   ///< finger boxes shrink by this on every side against the grasped part
+  double pad_tolerance = 1e-3;   ///< m of each finger box behind its inner face that may touch the grasped part (pad_forbidden)
 
   /// Finger boxes at `opening` (tool frame).
   std::vector<Obb> fingers_at(double opening) const;

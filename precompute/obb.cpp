@@ -104,6 +104,76 @@ Obb obb_of_shape(const formats::Shape& s, MeshBound bound) {
   return o.transformed(s.pose);
 }
 
+Obb finger_box(const formats::Shape& s, const Vector3d& closing, MeshBound bound) {
+  // The shape's own axes in the owner's frame.
+  const Obb own = obb_of_shape(s, bound);
+  const Vector3d d = closing.normalized();
+  int par = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(own.R.col(a).dot(d)) > std::abs(own.R.col(par).dot(d))) par = a;
+  // The next axis, made orthogonal to d (the one least parallel to it).
+  int other = (par + 1) % 3;
+  if (std::abs(own.R.col((par + 2) % 3).dot(d)) < std::abs(own.R.col(other).dot(d))) other = (par + 2) % 3;
+  Vector3d u = own.R.col(other) - own.R.col(other).dot(d) * d;
+  if (u.norm() < 1e-9) u = d.unitOrthogonal();
+  u.normalize();
+  Matrix3d R;
+  R.col(0) = d;
+  R.col(1) = u;
+  R.col(2) = d.cross(u);
+  // The shape's extent along each axis: its support function.
+  Vector3d lo, hi;
+  const Matrix3d Rs = s.pose.linear();
+  const Vector3d ts = s.pose.translation();
+  for (int a = 0; a < 3; ++a) {
+    const Vector3d w = R.col(a);
+    double centre = w.dot(ts), half = 0;
+    switch (s.kind) {
+      case formats::Shape::Kind::Box:
+        half = 0.5 * (s.size.array() * (Rs.transpose() * w).array().abs()).sum();
+        break;
+      case formats::Shape::Kind::Cylinder: {
+        const double c = std::abs(Rs.col(2).dot(w));
+        half = 0.5 * s.length * c + s.radius * std::sqrt(std::max(0.0, 1 - c * c));
+        break;
+      }
+      case formats::Shape::Kind::Sphere: half = s.radius; break;
+      case formats::Shape::Kind::Mesh: {
+        double mn = 1e300, mx = -1e300;
+        for (const auto& v : s.mesh->vertices) {
+          const double x = w.dot(s.pose * v);
+          mn = std::min(mn, x);
+          mx = std::max(mx, x);
+        }
+        centre = 0.5 * (mn + mx);
+        half = 0.5 * (mx - mn);
+        break;
+      }
+    }
+    lo[a] = centre - half;
+    hi[a] = centre + half;
+  }
+  Obb o;
+  o.R = R;
+  o.c = R * (0.5 * (lo + hi));
+  o.h = 0.5 * (hi - lo);
+  return o;
+}
+
+bool pad_forbidden(const Obb& finger, const Vector3d& closing, double pad_tolerance, Obb& out) {
+  out = finger;
+  int a = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::abs(finger.R.col(k).dot(closing)) > std::abs(finger.R.col(a).dot(closing))) a = k;
+  const double along = finger.R.col(a).dot(closing);
+  if (std::abs(along) < 1 - 1e-9) return true;
+  const double t = std::max(0.0, pad_tolerance);
+  if (2 * finger.h[a] <= t) return false;
+  out.h[a] = finger.h[a] - 0.5 * t;
+  out.c = finger.c - (along > 0 ? 0.5 : -0.5) * t * finger.R.col(a);
+  return true;
+}
+
 bool obb_overlap(const Obb& a, const Obb& b, double margin) {
   // Gottschalk's separating axis test in a's frame; the rows of R = a^T b are
   // made one at a time so that a separation along one of a's axes exits early.

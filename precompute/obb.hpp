@@ -36,6 +36,24 @@ enum class MeshBound { LinkFrameBox, TightBox };
 /// obb_of_shape with the mesh bound chosen (obb_of_shape uses TightBox).
 Obb obb_of_shape(const formats::Shape& s, MeshBound bound);
 
+/// The enclosing box of a finger shape (in its owner's frame) whose first axis
+/// is `closing` (a unit vector: the direction in which the finger moves when
+/// the jaw closes, towards the other finger). The box's face on the +closing
+/// side lies on the finger's inner face, the shape's farthest extent along
+/// `closing` (exact for every kind: boxes, cylinders and spheres by their
+/// support, meshes by their vertices). The two other axes are the shape's own
+/// (a box's or cylinder's axes, a mesh's tight box) made orthogonal to `closing`,
+/// so a box finger whose face is normal to `closing` gets its own box back.
+Obb finger_box(const formats::Shape& s, const Eigen::Vector3d& closing, MeshBound bound = MeshBound::TightBox);
+
+/// The pad rule (formats/README.md, "Finger pads"): of a finger's box, the
+/// part that may not touch the grasped part: the box with its face towards
+/// `closing` (a unit vector, the inner face) pushed back by `pad_tolerance`.
+/// A box with no axis along `closing` (to 1e-9) is forbidden whole
+/// (conservative); finger_box makes axis 0 the closing direction. False when
+/// the box is no thicker than the tolerance along it (every point may touch).
+bool pad_forbidden(const Obb& finger, const Eigen::Vector3d& closing, double pad_tolerance, Obb& out);
+
 /// A tight oriented box enclosing the points (conservative: every point is
 /// inside or on it): the smallest by volume among the frame's axes, the
 /// principal axes of the points, and rotations of the best so far about each

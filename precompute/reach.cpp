@@ -13,10 +13,13 @@ bool gripper_blocked(const ReachContext& ctx, const PartsScene& scene, int grasp
                      const Pose& tool_world) {
   for (const auto& b : ctx.gripper.palm)
     if (scene.scene().overlaps(b.transformed(tool_world))) return true;
-  for (const auto& b : ctx.gripper.fingers_at(width)) {
-    const Obb w = b.transformed(tool_world);
+  const auto fingers = ctx.gripper.fingers_at(width);
+  for (std::size_t f = 0; f < fingers.size(); ++f) {
+    const Obb w = fingers[f].transformed(tool_world);
+    const Eigen::Vector3d closing = -(tool_world.linear() * ctx.gripper.finger_axis[f]);
+    Obb forbidden;
     if (scene.scene().overlaps(w, grasped_part) ||
-        scene.scene().overlaps(w.inflated(-ctx.pad_tolerance), -1, grasped_part))
+        (pad_forbidden(w, closing, ctx.pad_tolerance, forbidden) && scene.scene().overlaps(forbidden, -1, grasped_part)))
       return true;
   }
   return false;

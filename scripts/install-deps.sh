@@ -17,7 +17,7 @@ packages=(
   libxxhash-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  liborocos-kdl-dev libfcl-dev libqhull-dev
+  liborocos-kdl-dev libkdl-parser-dev libfcl-dev libqhull-dev
   libpng-dev libfreetype-dev fonts-dejavu-core
 )
 for arg in "$@"; do

@@ -129,3 +129,9 @@ target_link_libraries(test_cache_catalogue PRIVATE teamgrasp_cache teamgrasp_pla
 # files that must all give exit 2 naming the file; and stale temporaries.
 teamgrasp_test(test_catalogue formats/test_catalogue.cpp)
 target_link_libraries(test_catalogue PRIVATE teamgrasp_formats)
+
+# Robots as published (examples/robots/youbot_mesh, examples/mesh_team): mesh
+# coordinates, validate's KDL kinematics against the precompute's, the pad
+# rule in both stages, the mixed team planned and validated.
+teamgrasp_test(test_mesh_robot examples/test_mesh_robot.cpp)
+target_link_libraries(test_mesh_robot PRIVATE teamgrasp_validate teamgrasp_precompute)

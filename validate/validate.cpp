@@ -1,10 +1,6 @@
 #include "validate/validate.hpp"
 
-#include <fcl/geometry/bvh/BVH_model.h>
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/cylinder.h>
-#include <fcl/geometry/shape/sphere.h>
-#include <fcl/narrowphase/collision.h>
+#include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 
 #include <algorithm>
@@ -14,9 +10,11 @@
 #include <sstream>
 #include <tuple>
 
+#include "formats/error.hpp"
+#include "formats/input_file.hpp"
 #include "formats/input_hash.hpp"
-#include "precompute/collision.hpp"
-#include "precompute/kinematics.hpp"
+#include "validate/fcl_shapes.hpp"
+#include "validate/robot.hpp"
 
 namespace teamgrasp::validate {
 
@@ -25,35 +23,23 @@ namespace {
 using formats::Pose;
 using Obj = std::unique_ptr<fcl::CollisionObjectd>;
 
-std::shared_ptr<fcl::CollisionGeometryd> geometry(const formats::Shape& s, double shrink) {
-  switch (s.kind) {
-    case formats::Shape::Kind::Box:
-      return std::make_shared<fcl::Boxd>(std::max(1e-6, s.size.x() - 2 * shrink), std::max(1e-6, s.size.y() - 2 * shrink),
-                                         std::max(1e-6, s.size.z() - 2 * shrink));
-    case formats::Shape::Kind::Cylinder:
-      return std::make_shared<fcl::Cylinderd>(std::max(1e-6, s.radius - shrink), std::max(1e-6, s.length - 2 * shrink));
-    case formats::Shape::Kind::Sphere: return std::make_shared<fcl::Sphered>(std::max(1e-6, s.radius - shrink));
-    case formats::Shape::Kind::Mesh: {
-      auto m = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-      m->beginModel();
-      for (const auto& t : s.mesh->triangles)
-        m->addTriangle(s.mesh->vertices[t[0]], s.mesh->vertices[t[1]], s.mesh->vertices[t[2]]);
-      m->endModel();
-      return m;
-    }
+Obj object(const formats::Shape& s, const Pose& world) { return fcl_object(s, world); }
+
+bool collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) { return fcl_collide(a, b); }
+
+// The OctoMap file, read again (checked first as the problem loader checks it).
+std::unique_ptr<octomap::OcTree> read_octree(const std::string& path) {
+  formats::check_octomap_file(path);
+  if (path.size() > 3 && path.substr(path.size() - 3) == ".bt") {
+    auto tree = std::make_unique<octomap::OcTree>(0.1);
+    if (!tree->readBinary(path)) throw formats::InputError(path, "", "cannot read OctoMap binary file");
+    return tree;
   }
-  return nullptr;
-}
-
-Obj object(const formats::Shape& s, const Pose& world, double shrink = 0) {
-  return std::make_unique<fcl::CollisionObjectd>(geometry(s, shrink), fcl::Transform3d((world * s.pose).matrix()));
-}
-
-bool collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
-  fcl::CollisionRequestd req;
-  fcl::CollisionResultd res;
-  fcl::collide(&a, &b, req, res);
-  return res.isCollision();
+  std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(path));
+  auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
+  if (!ot) throw formats::InputError(path, "", "not an OcTree OctoMap file");
+  t.release();
+  return std::unique_ptr<octomap::OcTree>(ot);
 }
 
 std::string fmt_pose(const Pose& p) {
@@ -64,13 +50,12 @@ std::string fmt_pose(const Pose& p) {
   return os.str();
 }
 
-// Per robot type: its kinematics, shapes (in RobotShapes order) and the
-// self-collision policy.
+// Per robot type: its kinematics, shapes and self-collision pairs from the
+// URDF (validate/robot.hpp), and each finger shape's pad-forbidden part.
 struct TypeGeometry {
   const formats::RobotModel* robot = nullptr;
-  std::unique_ptr<precompute::ArmKinematics> fk;
-  precompute::RobotShapes shapes;
-  std::vector<std::pair<int, const formats::Shape*>> rshape;
+  std::unique_ptr<UrdfRobot> urdf;
+  std::vector<std::shared_ptr<fcl::CollisionGeometryd>> forbidden;  ///< per shape; null off the fingers or when empty
 };
 
 }  // namespace
@@ -115,10 +100,16 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
     std::vector<TypeGeometry> geo(pb.types.size());
     for (std::size_t t = 0; t < pb.types.size(); ++t) {
       geo[t].robot = &pb.types[t].model;
-      geo[t].fk = std::make_unique<precompute::ArmKinematics>(pb.types[t].model);
-      geo[t].shapes = precompute::make_robot_shapes(pb.types[t].model);
-      for (std::size_t l = 0; l < pb.types[t].model.links.size(); ++l)
-        for (const auto& s : pb.types[t].model.links[l].collisions) geo[t].rshape.emplace_back(static_cast<int>(l), &s);
+      geo[t].urdf = std::make_unique<UrdfRobot>(pb.types[t].model);
+      const auto& u = *geo[t].urdf;
+      for (std::size_t i = 0; i < u.shapes().size(); ++i) {
+        std::shared_ptr<fcl::CollisionGeometryd> g;
+        if (u.is_finger()[i] && u.closing()[i].squaredNorm() > 0) {
+          const auto m = pad_forbidden_mesh(u.shapes()[i].second, u.closing()[i], a.pad_tolerance);
+          if (!m.triangles.empty()) g = fcl_mesh(m);
+        }
+        geo[t].forbidden.push_back(std::move(g));
+      }
     }
     if (plan.operations.size() != pb.operations.size())
       violate("the plan has " + std::to_string(plan.operations.size()) + " operations, the problem " +
@@ -130,7 +121,7 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
     // The OctoMap file's occupied voxels, tested as FCL boxes (the file is
     // read again; the precompute's occupancy tree is not used).
     std::unique_ptr<octomap::OcTree> octree;
-    if (!pb.environment.octomap_path.empty()) octree = precompute::read_octomap(pb.environment.octomap_path);
+    if (!pb.environment.octomap_path.empty()) octree = read_octree(pb.environment.octomap_path);
     auto hits_octree = [&](fcl::CollisionObjectd& obj) {
       if (!octree) return false;
       obj.computeAABB();
@@ -194,8 +185,9 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
         }
         input_type[k] = type;
         const auto& robot = *geo[type].robot;
-        const auto& shapes = geo[type].shapes;
-        const auto& rshape = geo[type].rshape;
+        const UrdfRobot& urdf = *geo[type].urdf;
+        const auto& rshape = urdf.shapes();
+        const auto& names = urdf.link_names();
         const int part = pb.find_part(in.part);
         Pose part_world = Pose::Identity();
         bool in_input = false;
@@ -228,7 +220,8 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
         if (!joints_ok) continue;
         const double x = in.base[0], y = in.base[1], yaw = in.base[2];
         // Reaches the grasp.
-        const Pose target = part_world * in.grasp_pose, got = geo[type].fk->tool_in_world(x, y, yaw, q.data());
+        const auto T = urdf.link_poses(x, y, yaw, q.data(), in.opening);
+        const Pose target = part_world * in.grasp_pose, got = urdf.tool(T);
         const double pe = (target.translation() - got.translation()).norm();
         const double re = Eigen::AngleAxisd(target.linear().transpose() * got.linear()).angle();
         ++checks;
@@ -242,38 +235,42 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
           violate(where + ": gripper opening " + std::to_string(in.opening) + " outside the range of type \"" +
                   pb.types[type].name + "\"");
         // Geometry of this robot.
-        const auto T = precompute::link_poses(robot, x, y, yaw, q.data(), in.opening);
-        for (const auto& [l, s] : rshape) robot_objs[k].push_back(object(*s, T[l]));
-        // Self-collision (the pairs the robot model checks).
-        for (const auto& [i, j] : shapes.self_pairs) {
+        for (const auto& [l, s] : rshape) robot_objs[k].push_back(object(s, T[l]));
+        // Self-collision (the pairs of UrdfRobot::self_pairs).
+        for (const auto& [i, j] : urdf.self_pairs()) {
           ++checks;
           if (collide(*robot_objs[k][i], *robot_objs[k][j]))
-            violate(where + ": self-collision between " + robot.links[rshape[i].first].name + " and " +
-                    robot.links[rshape[j].first].name);
+            violate(where + ": self-collision between " + names[rshape[i].first] + " and " + names[rshape[j].first]);
         }
-        // Parts of the operation; the fingers may touch the grasped part within the pad tolerance.
+        // Parts of the operation; against the grasped part a finger counts
+        // only beyond pad_tolerance behind its inner face (the pad rule).
         for (const auto& pp : pb.output_parts(static_cast<int>(o)))
           for (const auto& s : pb.parts[pp.part].shapes) {
             const Obj po = object(s, op.pose * pp.pose);
             for (std::size_t i = 0; i < rshape.size(); ++i) {
               ++checks;
-              const bool finger = shapes.is_finger[i] && pp.part == part;
-              const bool hit = finger ? collide(*object(*rshape[i].second, T[rshape[i].first], a.pad_tolerance), *po)
-                                      : collide(*robot_objs[k][i], *po);
+              const bool finger = urdf.is_finger()[i] && pp.part == part;
+              bool hit = false;
+              if (!finger) {
+                hit = collide(*robot_objs[k][i], *po);
+              } else if (const auto& g = geo[type].forbidden[i]) {
+                const fcl::CollisionObjectd fo(g, fcl::Transform3d(T[rshape[i].first].matrix()));
+                hit = collide(fo, *po);
+              }
               if (hit)
-                violate(where + ": " + robot.links[rshape[i].first].name + " collides with part \"" +
-                        pb.parts[pp.part].name + "\"" + (finger ? " beyond the finger pads" : ""));
+                violate(where + ": " + names[rshape[i].first] + " collides with part \"" + pb.parts[pp.part].name + "\"" +
+                        (finger ? " beyond the finger pads" : ""));
             }
           }
         // Environment: the floor (links not rigid with the base) and boxes.
         for (std::size_t i = 0; i < rshape.size(); ++i) {
           ++checks;
-          if (pb.environment.floor && !shapes.on_base[i] && collide(*robot_objs[k][i], *floor_obj))
-            violate(where + ": " + robot.links[rshape[i].first].name + " touches the floor");
+          if (pb.environment.floor && !urdf.on_base()[i] && collide(*robot_objs[k][i], *floor_obj))
+            violate(where + ": " + names[rshape[i].first] + " touches the floor");
           for (const auto& e : env_objs)
-            if (collide(*robot_objs[k][i], *e)) violate(where + ": " + robot.links[rshape[i].first].name + " hits an obstacle");
+            if (collide(*robot_objs[k][i], *e)) violate(where + ": " + names[rshape[i].first] + " hits an obstacle");
           if (hits_octree(*robot_objs[k][i]))
-            violate(where + ": " + robot.links[rshape[i].first].name + " hits an obstacle of the OctoMap");
+            violate(where + ": " + names[rshape[i].first] + " hits an obstacle of the OctoMap");
         }
       }
       // Robot against robot.
@@ -289,7 +286,8 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
               hit = collide(*robot_objs[k1][i], *robot_objs[k2][j]);
               if (hit)
                 violate(op.name + ": the robots of " + op.inputs[k1] + " and " + op.inputs[k2] + " collide (" +
-                        g1.robot->links[g1.rshape[i].first].name + " / " + g2.robot->links[g2.rshape[j].first].name + ")");
+                        g1.urdf->link_names()[g1.urdf->shapes()[i].first] + " / " +
+                        g2.urdf->link_names()[g2.urdf->shapes()[j].first] + ")");
             }
         }
     }

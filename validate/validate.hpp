@@ -1,8 +1,10 @@
 #pragma once
 /// \file The independent plan checker: every constraint of a plan is derived
-/// again from the problem's geometry and team, with FCL on the problem's
-/// shapes; neither the cache's tables nor the offline collision engine is
-/// consulted. The CLI's `validate`, the tests and the benchmarks call it.
+/// again from the problem's geometry and team, with code of its own: link
+/// poses by KDL from the URDF, shapes from the URDF's <collision> elements
+/// (validate/robot.hpp), FCL on them; neither the cache's tables nor the
+/// precompute's kinematics or collision models are consulted (it links
+/// nothing of precompute/). The CLI's `validate`, the tests and the benchmarks call it.
 ///
 /// Checks, each violation named: the input hash; per input, the robot (in
 /// the team, of the type the plan says, able to hold the input's mass), the
@@ -26,7 +28,7 @@ namespace teamgrasp::validate {
 struct Options {
   double position_tolerance = 1e-4;  ///< m
   double rotation_tolerance = 1e-3;  ///< rad
-  double pad_tolerance = 1e-3;       ///< m the fingers may sink into the grasped part
+  double pad_tolerance = 1e-3;       ///< m behind a finger's inner face that may touch the grasped part (formats/README.md, "Finger pads")
 };
 
 struct Report {
