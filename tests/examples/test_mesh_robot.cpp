@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -334,4 +335,71 @@ TEST(MeshTeam, ValidateRejectsAnOpeningBelowThePartsWidth) {
   EXPECT_NE(va.exit_code, 0) << va.output;
   EXPECT_NE(va.output.find(which + ": gripper_finger_link_"), std::string::npos) << va.output;
   EXPECT_NE(va.output.find("beyond the finger pads"), std::string::npos) << va.output;
+}
+
+// ---- what `check` says about robots as published ---------------------------------
+
+namespace {
+
+// examples/mesh_team/chair.json with its model paths made absolute (or the
+// mesh robot's pointed at `mesh_urdf`), and `edit` applied; written to dir.
+std::string mesh_problem(const std::string& dir, const std::string& mesh_urdf,
+                         const std::function<void(nlohmann::json&)>& edit = nullptr) {
+  auto pb = teamgrasp::test::read_json(source_path("examples/mesh_team/chair.json"));
+  for (auto& t : pb["robots"])
+    t["model"] = t["name"] == "youbot_mesh" && !mesh_urdf.empty()
+                     ? mesh_urdf
+                     : (fs::path(source_path("examples/mesh_team")) / t["model"].get<std::string>()).lexically_normal().string();
+  if (edit) edit(pb);
+  const std::string path = dir + "/problem.json";
+  teamgrasp::test::write_text(path, pb.dump(2));
+  return path;
+}
+
+}  // namespace
+
+TEST(CheckOnRobots, QuietOnTheBundledRobots) {
+  for (const std::string p : {"examples/chair/problem.json", "examples/chair_mixed/problem.json",
+                              "examples/mesh_team/chair.json", "examples/mesh_team/tree.json", "examples/tree/problem.json"}) {
+    const auto r = run_cli("check " + source_path(p));
+    EXPECT_EQ(r.exit_code, 0) << p << "\n" << r.output;
+    EXPECT_EQ(r.output.find("gripper: "), std::string::npos) << p << "\n" << r.output;
+    EXPECT_EQ(r.output.find("overlap little"), std::string::npos) << p << "\n" << r.output;
+    EXPECT_NE(r.output.find("pads 5.0 mm apart"), std::string::npos) << p << "\n" << r.output;
+  }
+}
+
+TEST(CheckOnRobots, WarnsAboutAVisualTurnedOnItsSide) {
+  const std::string dir = teamgrasp::test::make_temp_dir("turned");
+  fs::copy(source_path("examples/robots/youbot_mesh"), dir + "/youbot_mesh", fs::copy_options::recursive);
+  const std::string urdf = dir + "/youbot_mesh/urdf/youbot_mesh.urdf";
+  std::string text = slurp(urdf);
+  const std::string from = R"(<visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="package://youbot_mesh/meshes/base.dae"/>)";
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(),
+               R"(<visual><origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/><geometry><mesh filename="package://youbot_mesh/meshes/base.dae"/>)");
+  teamgrasp::test::write_text(urdf, text);
+  const auto r = run_cli("check " + mesh_problem(dir, urdf));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("link \"base_link\": its visual geometry"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("base.dae"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("base_collision.dae"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("overlap little"), std::string::npos) << r.output;
+}
+
+TEST(CheckOnRobots, WarnsWhenTheGripperDeclarationDisagreesWithTheModel) {
+  const std::string dir = teamgrasp::test::make_temp_dir("gripper");
+  // The tool point at the very tip of the fingers (0.02 m beyond it), and an
+  // opening whose minimum the pads cannot reach.
+  const auto r = run_cli("check " + mesh_problem(dir, "", [](nlohmann::json& pb) {
+                           auto& g = pb["robots"][1]["gripper"];
+                           g["tool_frame"] = {0, 0, 0.11, 0, 0, 0};
+                           g["opening"] = {0.010, 0.065};
+                         }));
+  EXPECT_NE(r.output.find("robot type \"youbot_mesh\": gripper: the tool point lies outside the pads"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("declared opening minimum is 10.0 mm, but the finger pads are 5.0 mm apart"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("robot type \"youbot_box\": gripper:"), std::string::npos) << r.output;
 }

@@ -448,10 +448,10 @@ std::string write_mesh_youbot(const std::string& dir) {
 // configurations (self-collision on the model's pair policy, the floor) at
 // random configurations; neither representation may call a colliding pair or
 // configuration free; the free ones each rejects are counted.
-TEST(Collision, LinkMeshBoxesAgainstFclOnTheTrueMeshes) {
-  const std::string dir = teamgrasp::test::make_temp_dir("meshbot");
-  const auto pb = formats::load_problem(write_mesh_youbot(dir));
-  const auto& robot = pb.robot;
+// Free-pair and free-configuration rates of a mesh robot's boxes (link-frame
+// and tight) against FCL on its true meshes; 0 unsafe.
+void mesh_robot_against_fcl(const formats::RobotModel& robot, const char* name) {
+  std::printf("robot %s (%s)\n", name, robot.urdf_path.c_str());
   std::size_t meshes = 0;
   for (const auto& l : robot.links)
     for (const auto& sh : l.collisions) meshes += sh.kind == formats::Shape::Kind::Mesh;
@@ -565,10 +565,23 @@ TEST(Collision, LinkMeshBoxesAgainstFclOnTheTrueMeshes) {
   EXPECT_EQ(unsafe_t, 0u);
   EXPECT_EQ(cunsafe_l, 0u);
   EXPECT_EQ(cunsafe_t, 0u);
-  EXPECT_LT(vt, vl);
+  EXPECT_LE(vt, vl * (1 + 1e-9));  // equal for meshes already aligned with their link frame
   EXPECT_LE(rej_t, rej_l);
   EXPECT_LE(100.0 * crej_t / std::max<std::size_t>(cfg_free_t, 1), 100.0 * crej_l / std::max<std::size_t>(cfg_free_l, 1));
   EXPECT_GT(truth_free, 1000u);
+}
+
+TEST(Collision, LinkMeshBoxesAgainstFclOnTheTrueMeshes) {
+  const std::string dir = teamgrasp::test::make_temp_dir("meshbot");
+  const auto pb = formats::load_problem(write_mesh_youbot(dir));
+  mesh_robot_against_fcl(pb.robot, "tilted meshes of the youBot");
+}
+
+// The mesh robot as published (examples/robots/youbot_mesh: COLLADA and STL).
+TEST(Collision, PublishedMeshRobotAgainstFclOnTheTrueMeshes) {
+  const auto pb = formats::load_problem(teamgrasp::test::source_path("examples/mesh_team/chair.json"));
+  for (const auto& t : pb.types)
+    if (t.name == "youbot_mesh") mesh_robot_against_fcl(t.model, "youbot_mesh");
 }
 
 }  // namespace
