@@ -1,6 +1,7 @@
 // `teamgrasp check PROBLEM.json [--json]`: load, validate, summarise.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -10,6 +11,7 @@
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
 #include "formats/problem.hpp"
+#include "precompute/pipeline.hpp"
 
 namespace teamgrasp::cli {
 
@@ -246,6 +248,50 @@ std::function<int()> add_check(CLI::App& app) {
       }
       for (const auto& w : g.warnings)
         std::cerr << "teamgrasp: warning: " << pb.path << ": robot type \"" << rt.name << "\": gripper: " << w << "\n";
+    }
+    // The grip force each input needs: per variable and type, the least
+    // squeeze per pad at which some grasp holds its weight (formats/README.md,
+    // "Grasp wrench"), from the grasps of the default resolution.
+    {
+      bool massive = false;
+      for (const auto& p : pb.parts) massive = massive || p.mass.value_or(0.0) > 0;
+      if (massive) {
+        const auto grasps = precompute::run_grasp_stage(pb, precompute::PrecomputeOptions{});
+        const auto need = precompute::least_grip_forces(pb, grasps);
+        if (!args->json)
+          std::cout << "grip force  per input, the least squeeze per pad at which some grasp holds its weight (N)\n";
+        for (std::size_t v = 0; v < pb.variables.size(); ++v) {
+          std::ostringstream row;
+          row << "            " << std::left << std::setw(28) << pb.variables[v].name << std::right;
+          bool some = false, any_grasp = false;
+          for (std::size_t t = 0; t < pb.types.size(); ++t)
+            for (const auto& pp : pb.input_parts(pb.variables[v].operation, pb.variables[v].input))
+              any_grasp = any_grasp || !grasps.grasps[t * pb.parts.size() + pp.part].empty();
+          for (std::size_t t = 0; t < pb.types.size(); ++t) {
+            const auto& rt = pb.types[t];
+            row << "  " << rt.name << " ";
+            if (!pb.type_can_hold(static_cast<int>(t), pb.variables[v].operation, pb.variables[v].input)) {
+              row << "(payload)";
+              continue;
+            }
+            std::ostringstream value;
+            if (std::isinf(need[v][t])) value << "none";
+            else value << std::fixed << std::setprecision(1) << need[v][t];
+            row << value.str();
+            if (rt.grip_force) {
+              std::ostringstream of;
+              of << *rt.grip_force;
+              row << " of " << of.str();
+            }
+            else row << (rt.force_declared ? " (no check)" : "");
+            some = some || !rt.grip_force || need[v][t] <= *rt.grip_force;
+          }
+          if (!args->json) std::cout << row.str() << "\n";
+          if (!some && any_grasp)
+            std::cerr << "teamgrasp: warning: " << pb.path << ": " << pb.variables[v].name
+                      << ": no robot type's declared gripper force holds it with any grasp (see the grip force table of check)\n";
+        }
+      }
     }
     // Visual against collision geometry, per link (a mesh turned on its side).
     try {

@@ -120,6 +120,17 @@ void print_precompute_report(const formats::Problem& pb, const PrecomputeArgs& a
           if (res.type_eligible[v][t]) row("  " + pb.types[t].name, res.type_stats[v][t]);
     }
     for (const auto& line : res.skipped) std::cout << line << "\n";
+    // The grasp-wrench filter (formats/README.md, "Grasp wrench"): what it removed, per variable and type.
+    for (std::size_t v = 0; v < pb.variables.size() && v < res.type_stats.size(); ++v)
+      for (std::size_t t = 0; t < pb.types.size() && t < res.type_stats[v].size(); ++t) {
+        const auto& s = res.type_stats[v][t];
+        if (!s.wrench_checked || s.grasps_tried == 0) continue;
+        std::ostringstream os;
+        os << "wrench     " << pb.variables[v].name << (pb.types.size() > 1 ? " [" + pb.types[t].name + "]" : std::string())
+           << ": " << s.wrench_rejected << " of " << s.grasps_tried << " grasps tried cannot hold the load with "
+           << *pb.types[t].grip_force << " N per pad; least force of any: " << std::setprecision(4) << s.least_force << " N";
+        std::cout << os.str() << "\n";
+      }
     {
       std::uint64_t pairs = 0, culled = 0, compatible = 0, narrow = 0;
       for (const auto& t : rep.tables) {

@@ -48,6 +48,7 @@ inline constexpr double kMaxObstacleSize = 1e3; ///< m: environment boxes
 inline constexpr double kMaxRobotShapeSize = 100; ///< m: URDF boxes, radii, lengths
 inline constexpr double kMaxScale = 1e3;        ///< mesh scale factors, (0, 1e3]
 inline constexpr double kMaxMass = 1e6;         ///< kg: masses and payloads
+inline constexpr double kMaxGripForce = 1e5;    ///< N: a gripper's squeeze per pad
 inline constexpr double kMaxOpening = 10;       ///< m: gripper opening
 inline constexpr double kMaxFriction = 10;
 // Sampling.

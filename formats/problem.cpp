@@ -46,6 +46,75 @@ std::vector<PlacedPart> Problem::input_parts(int op, int input) const {
   return sub;
 }
 
+namespace {
+Eigen::Vector3d weighted_centre(const Problem& pb, const std::vector<PlacedPart>& placed) {
+  double m = 0;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero(), plain = Eigen::Vector3d::Zero();
+  for (const auto& pp : placed) {
+    const Eigen::Vector3d w = pp.pose * pb.parts[pp.part].center_of_mass;
+    const double mi = pb.parts[pp.part].mass.value_or(0.0);
+    c += mi * w;
+    m += mi;
+    plain += w;
+  }
+  if (m > 0) return c / m;
+  return placed.empty() ? plain : Eigen::Vector3d(plain / static_cast<double>(placed.size()));
+}
+}  // namespace
+
+Eigen::Vector3d Problem::input_center_of_mass(int op, int input) const { return weighted_centre(*this, input_parts(op, input)); }
+
+double Problem::output_mass(int op) const {
+  double m = 0;
+  for (const auto& pp : output_parts(op)) m += parts[pp.part].mass.value_or(0.0);
+  return m;
+}
+
+Eigen::Vector3d Problem::output_center_of_mass(int op) const { return weighted_centre(*this, output_parts(op)); }
+
+double torsion_lever(const Part& part, const Pose& grasp, double width, const GripperMeasure& pads) {
+  const bool measured = pads.measured && pads.pad_x_hi > pads.pad_x_lo && pads.pad_z_hi > pads.pad_z_lo;
+  const double xlo = measured ? pads.pad_x_lo : -0.005, xhi = measured ? pads.pad_x_hi : 0.005;
+  const double zlo = measured ? pads.pad_z_lo : -0.005, zhi = measured ? pads.pad_z_hi : 0.005;
+  const double a = 0.5 * std::min(xhi - xlo, zhi - zlo);
+  const Eigen::Vector3d jaw = grasp.linear().col(1);
+  for (const auto& s : part.shapes) {
+    if (s.kind != Shape::Kind::Cylinder) continue;
+    const Eigen::Vector3d axis = s.pose.linear().col(2);
+    if (std::abs(axis.dot(jaw)) > 0.05) continue;  // the jaw is not across the axis
+    bool on_side = true;
+    double qz = 0;
+    for (double side : {-1.0, 1.0}) {
+      const Eigen::Vector3d q = s.pose.inverse() * (grasp.translation() + side * 0.5 * width * jaw);
+      const double r = std::hypot(q.x(), q.y());
+      on_side = on_side && std::abs(r - s.radius) <= 1e-4 + 0.02 * s.radius && std::abs(q.z()) <= 0.5 * s.length + 1e-6;
+      qz = q.z();
+    }
+    if (!on_side) continue;
+    // The axis in the pad plane (tool x, z) through the tool point: its chord of the pad rectangle.
+    const Eigen::Vector3d u = grasp.linear().transpose() * axis;
+    const double ux = u.x(), uz = u.z(), len = std::hypot(ux, uz);
+    if (len < 1e-9) continue;
+    double t0 = -1e300, t1 = 1e300;
+    auto clip = [&](double d, double lo, double hi) {
+      if (std::abs(d) < 1e-12) {
+        if (lo > 0 || hi < 0) t0 = 1, t1 = 0;
+        return;
+      }
+      const double a0 = lo / d, a1 = hi / d;
+      t0 = std::max(t0, std::min(a0, a1));
+      t1 = std::min(t1, std::max(a0, a1));
+    };
+    clip(ux / len, xlo, xhi);
+    clip(uz / len, zlo, zhi);
+    // Within the cylinder: the contact sits at qz along its axis.
+    t0 = std::max(t0, -0.5 * s.length - qz);
+    t1 = std::min(t1, 0.5 * s.length - qz);
+    return std::max(0.0, t1 - t0) / 4.0;
+  }
+  return 2.0 * a / 3.0;
+}
+
 double Problem::input_mass(int op, int input) const {
   double m = 0;
   for (const auto& pp : input_parts(op, input)) m += parts[pp.part].mass.value_or(0.0);
@@ -282,6 +351,42 @@ std::vector<std::string> split_path_list(const char* s) {
   return out;
 }
 
+// Volume-weighted centroid of a part's shapes (uniform density; overlaps
+// counted twice); the mean of the shapes' origins when no shape has volume.
+Eigen::Vector3d shapes_centroid(const std::vector<Shape>& shapes) {
+  double vol = 0;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero(), plain = Eigen::Vector3d::Zero();
+  for (const auto& s : shapes) {
+    double v = 0;
+    Eigen::Vector3d ci = s.pose.translation();
+    plain += ci;
+    switch (s.kind) {
+      case Shape::Kind::Box: v = s.size.prod(); break;
+      case Shape::Kind::Cylinder: v = M_PI * s.radius * s.radius * s.length; break;
+      case Shape::Kind::Sphere: v = 4.0 / 3.0 * M_PI * s.radius * s.radius * s.radius; break;
+      case Shape::Kind::Mesh: {
+        // Signed tetrahedra from the origin.
+        Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+        for (const auto& t : s.mesh->triangles) {
+          const auto& a = s.mesh->vertices[t[0]];
+          const auto& b = s.mesh->vertices[t[1]];
+          const auto& d = s.mesh->vertices[t[2]];
+          const double tv = a.dot(b.cross(d)) / 6.0;
+          v += tv;
+          acc += tv * (a + b + d) / 4.0;
+        }
+        if (std::abs(v) > 0) ci = s.pose * Eigen::Vector3d(acc / v);
+        v = std::abs(v);
+        break;
+      }
+    }
+    vol += v;
+    c += v * ci;
+  }
+  if (vol > 0) return c / vol;
+  return shapes.empty() ? plain : Eigen::Vector3d(plain / static_cast<double>(shapes.size()));
+}
+
 RobotType read_robot_type(const JsonReader& robots, const std::string& dir, const std::string& path,
                           const LoadOptions& options) {
   robots.expect_object({"name", "model", "count", "base", "arm", "gripper", "payload", "package_path"});
@@ -332,7 +437,16 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
   }
   {
     const JsonReader g = robots.at("gripper");
-    g.expect_object({"tool_frame", "opening", "finger_joints"});
+    g.expect_object({"tool_frame", "opening", "finger_joints", "force"});
+    if (auto f = g.find("force")) {
+      rt.force_declared = true;
+      if (!f->raw().is_null()) {
+        if (!f->raw().is_number() || !std::isfinite(f->as_number()) || f->as_number() < 0 || f->as_number() > limits::kMaxGripForce)
+          f->fail("gripper force must be null (no wrench check) or a number of newtons in [0, " +
+                  fmt_g(limits::kMaxGripForce) + "] (the squeeze per pad), got " + f->quoted());
+        rt.grip_force = f->as_number();
+      }
+    }
     spec.tool_frame = read_pose(g.at("tool_frame"));
     const JsonReader op = g.at("opening");
     const auto o = op.as_numbers<2>();
@@ -426,7 +540,7 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
     std::size_t all_shapes = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const JsonReader pr = parts.at(i);
-      pr.expect_object({"name", "mesh", "boxes", "cylinders", "spheres", "mass"});
+      pr.expect_object({"name", "mesh", "boxes", "cylinders", "spheres", "mass", "center_of_mass"});
       Part part;
       const JsonReader name = pr.at("name");
       part.name = read_name(name, "a part name");
@@ -450,7 +564,31 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
       read_list(pr, "spheres", [&](const JsonReader& r) { part.shapes.push_back(read_sphere(r)); });
       if (part.shapes.empty()) pr.fail("part \"" + part.name + "\" has no geometry (give \"mesh\", \"boxes\", \"cylinders\" or \"spheres\")");
       if (auto ms = pr.find("mass")) part.mass = in_range(*ms, "a mass", 0, limits::kMaxMass, true, "kg");
+      if (auto c = pr.find("center_of_mass")) {
+        const auto v = c->as_numbers<3>();
+        for (double x : v)
+          if (!std::isfinite(x) || std::abs(x) > limits::kMaxCoordinate)
+            c->fail("center_of_mass must be [x, y, z] in the part frame (m, finite, within +-1e4), got " + c->quoted());
+        part.center_of_mass = Eigen::Vector3d(v[0], v[1], v[2]);
+        part.center_of_mass_given = true;
+      } else {
+        part.center_of_mass = shapes_centroid(part.shapes);
+      }
       pb.parts.push_back(std::move(part));
+    }
+    // Parts with mass: every robot type must say how hard its gripper squeezes
+    // (or "force": null, no wrench check), so that no force is assumed in silence.
+    bool massive = false;
+    for (const auto& p : pb.parts) massive = massive || p.mass.value_or(0.0) > 0;
+    if (massive) {
+      const JsonReader robots = root.at("robots");
+      for (std::size_t t = 0; t < pb.types.size(); ++t) {
+        if (pb.types[t].force_declared) continue;
+        const JsonReader def = robots.raw().is_array() ? robots.at(t) : robots;
+        def.at("gripper").fail("robot type \"" + pb.types[t].name +
+                               "\": the parts have mass, so the gripper needs \"force\": its squeeze per pad in newtons "
+                               "(or null for no grasp-wrench check; formats/README.md, \"Grasp wrench\")");
+      }
     }
     // Payload checks need the mass of every input a type might hold.
     for (const auto& rt : pb.types)

@@ -19,6 +19,11 @@ struct Part {
   std::string name;
   std::vector<Shape> shapes;
   std::optional<double> mass;  ///< kg, when given
+  /// Centre of mass in the part frame: /parts/i/center_of_mass, or the
+  /// volume-weighted centroid of its shapes at uniform density (overlaps
+  /// counted twice; formats/README.md, "Grasp wrench").
+  Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();
+  bool center_of_mass_given = false;
   /// What loading did to its mesh, one line each ("/parts/0/mesh: mesh \"x.obj\":
   /// repaired: merged 4 duplicate vertices"); `teamgrasp check` and
   /// `precompute` print them as warnings.
@@ -82,6 +87,10 @@ struct RobotType {
   RobotModel model;
   int count = 1;                  ///< 1..64; the whole team is at most 64
   std::optional<double> payload;  ///< kg; none = unlimited
+  /// /robots/gripper/force: the squeeze per pad (N; the two pads' normal
+  /// forces sum to twice it). Absent or null: no grasp-wrench check for this type.
+  std::optional<double> grip_force;
+  bool force_declared = false;    ///< the key is present (null counts: "no wrench check", said plainly)
   int first_index = 0;            ///< team-wide index of its first robot
   std::string pointer;            ///< JSON pointer of its definition ("/robots" or "/robots/1")
 };
@@ -108,6 +117,13 @@ struct Problem {
   /// masses (a part without a mass counts 0; when any type has a payload the
   /// loader requires every part's mass).
   double input_mass(int op, int input) const;
+  /// Centre of mass (in op's output frame) of input `input` of operation
+  /// `op`: the mass-weighted mean of its parts' centres (parts without a mass
+  /// count 0; when every part is massless, the plain mean).
+  Eigen::Vector3d input_center_of_mass(int op, int input) const;
+  /// Mass and centre of mass (op's output frame) of the output of `op`.
+  double output_mass(int op) const;
+  Eigen::Vector3d output_center_of_mass(int op) const;
   /// Whether robots of type `type` may hold input `input` of `op`: true when
   /// the type has no payload, else input_mass <= payload.
   bool type_can_hold(int type, int op, int input) const;
@@ -121,6 +137,14 @@ struct LoadOptions {
   /// Load the robots' <visual> geometry too (render, export --gltf, view).
   bool visuals = false;
 };
+
+/// The torsion lever e (m) of a grasp's pad contacts (formats/README.md,
+/// "Grasp wrench"): L/4 for a line contact of length L when both contacts lie
+/// on the side of one of the part's cylinders with the jaw across its axis (L:
+/// the pad's chord along the axis, within the cylinder), else 2a/3 for a pad
+/// patch of radius a (half the smaller side of the pads' inner faces, from
+/// measure_gripper; 5 mm when the gripper cannot be measured).
+double torsion_lever(const Part& part, const Pose& grasp_in_part, double width, const GripperMeasure& pads);
 
 /// Loads and validates a problem file; relative paths inside it are relative
 /// to its folder. Throws InputError naming the file, the JSON pointer and the

@@ -679,7 +679,7 @@ GripperMeasure measure_gripper(const RobotModel& m) {
     if (finger_of[j.child_link] < 0) finger_of[j.child_link] = finger_of[j.parent_link];
   }
   struct Side {
-    double inner = 0, z_lo = 0, z_hi = 0;
+    double inner = 0, z_lo = 0, z_hi = 0, x_lo = 0, x_hi = 0;
   };
   auto measure = [&](bool upper, Side side[2]) {
     std::vector<double> v;
@@ -703,10 +703,13 @@ GripperMeasure measure_gripper(const RobotModel& m) {
       double inner = plus ? 1e300 : -1e300;
       for (const auto& p : pts[k]) inner = plus ? std::min(inner, p.y()) : std::max(inner, p.y());
       // The inner face's extent along the approach: points within 1 mm of it.
-      double lo = 1e300, hi = -1e300;
+      double lo = 1e300, hi = -1e300, xlo = 1e300, xhi = -1e300;
       for (const auto& p : pts[k])
-        if (std::abs(p.y() - inner) <= 1e-3) lo = std::min(lo, p.z()), hi = std::max(hi, p.z());
-      side[k] = {inner, lo, hi};
+        if (std::abs(p.y() - inner) <= 1e-3) {
+          lo = std::min(lo, p.z()), hi = std::max(hi, p.z());
+          xlo = std::min(xlo, p.x()), xhi = std::max(xhi, p.x());
+        }
+      side[k] = {inner, lo, hi, xlo, xhi};
     }
     if (mean[0] < mean[1]) std::swap(side[0], side[1]);  // side[0]: the +y finger
     return true;
@@ -721,6 +724,8 @@ GripperMeasure measure_gripper(const RobotModel& m) {
   g.gap_upper = hi[0].inner - hi[1].inner;
   g.pad_z_lo = std::max(lo[0].z_lo, lo[1].z_lo);
   g.pad_z_hi = std::min(lo[0].z_hi, lo[1].z_hi);
+  g.pad_x_lo = std::max(lo[0].x_lo, lo[1].x_lo);
+  g.pad_x_hi = std::min(lo[0].x_hi, lo[1].x_hi);
   g.centre_y = 0.5 * (lo[0].inner + lo[1].inner);
   const double slack = 5e-4;
   if (std::abs(g.gap_lower - m.opening_min) > slack)

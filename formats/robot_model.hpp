@@ -134,6 +134,7 @@ struct GripperMeasure {
   std::string why;
   double gap_lower = 0, gap_upper = 0;  ///< m between the inner faces at the joints' lower / upper limits
   double pad_z_lo = 0, pad_z_hi = 0;    ///< m: the inner faces' extent along the approach axis (tool z)
+  double pad_x_lo = 0, pad_x_hi = 0;    ///< m: their extent across it (tool x)
   double centre_y = 0;                  ///< m: midway between the inner faces along tool y (0 when centred)
   /// Where the declaration disagrees with the model: each names the values and what would fit.
   std::vector<std::string> warnings;

@@ -3,6 +3,7 @@ add_library(teamgrasp_precompute STATIC
   obb.cpp
   raycast.cpp
   grasps.cpp
+  wrench.cpp
   ik.cpp
   collision.cpp
   pipeline.cpp

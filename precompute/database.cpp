@@ -67,7 +67,7 @@ std::string read_all(const std::string& path) {
 // change that changes a value set, a pair table or a regrasp graph for the
 // same inputs (sampling, IK, filters, collision tests), so that --reuse never
 // copies an older program's results. Part of every key.
-constexpr const char* kAlgorithmVersion = "teamgrasp-0.1.0-precompute-1";
+constexpr const char* kAlgorithmVersion = "teamgrasp-0.1.0-precompute-2";  // 2: the pad rule, the grasp-wrench filter
 
 // A key: XXH3 of bytes appended field by field.
 struct KeyBuilder {
@@ -127,6 +127,10 @@ void make_keys(const formats::Problem& pb, const DatabaseOptions& opt, Frame& f)
     KeyBuilder k;
     k.pod(base).str("values").pod<std::uint64_t>(v).pod<std::int32_t>(pb.variables[v].input);
     op_scene(k, pb.variables[v].operation);
+    // An assembly input's values depend on its producer too (the grasp-wrench
+    // check of the output at the producer's pose).
+    const auto& op = pb.operations[pb.variables[v].operation];
+    if (const int p = op.input_operation[pb.variables[v].input]; p >= 0) op_scene(k, p);
     f.value_keys.push_back(k.done());
   }
   f.table_keys.clear();

@@ -1,4 +1,5 @@
 #include "precompute/pipeline.hpp"
+#include "precompute/wrench.hpp"
 
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -93,6 +94,55 @@ struct GraspOutcome {
 };
 
 }  // namespace
+
+static double in_mass_of(const formats::Problem& pb, std::size_t v) {
+  return pb.input_mass(pb.variables[v].operation, pb.variables[v].input);
+}
+
+static bool wrench_load_exists(const formats::Problem& pb, std::size_t v) {
+  const auto& var = pb.variables[v];
+  const int producer = pb.operations[var.operation].input_operation[var.input];
+  return in_mass_of(pb, v) > 0 || (producer >= 0 && pb.output_mass(producer) > 0);
+}
+
+double needed_grip_force(const formats::Problem& pb, std::size_t v, int part, const Grasp& grasp,
+                         const formats::GripperMeasure& pads, double mu) {
+  const auto& var = pb.variables[v];
+  const auto& op = pb.operations[var.operation];
+  const double e = formats::torsion_lever(pb.parts[part], grasp.pose, grasp.width, pads);
+  double need = 0;
+  // The input at this operation.
+  const double m_in = pb.input_mass(var.operation, var.input);
+  const Eigen::Vector3d c_in = op.pose * pb.input_center_of_mass(var.operation, var.input);
+  for (const auto& pp : pb.input_parts(var.operation, var.input))
+    if (pp.part == part)
+      need = std::max(need, least_grip_force(gravity_load(op.pose * pp.pose * grasp.pose, m_in, c_in), grasp.width, mu, e));
+  // An assembly input: the producer's output at the producer's pose, where a
+  // carrier holds it alone after the fastening.
+  if (const int p = op.input_operation[var.input]; p >= 0) {
+    const double m_out = pb.output_mass(p);
+    const Eigen::Vector3d c_out = pb.operations[p].pose * pb.output_center_of_mass(p);
+    for (const auto& pp : pb.output_parts(p))
+      if (pp.part == part)
+        need = std::max(need, least_grip_force(gravity_load(pb.operations[p].pose * pp.pose * grasp.pose, m_out, c_out),
+                                               grasp.width, mu, e));
+  }
+  return need;
+}
+
+std::vector<std::vector<double>> least_grip_forces(const formats::Problem& pb, const PrecomputeResult& res) {
+  const std::size_t P = pb.parts.size();
+  std::vector<std::vector<double>> out(pb.variables.size(),
+                                       std::vector<double>(pb.types.size(), std::numeric_limits<double>::infinity()));
+  for (std::size_t t = 0; t < pb.types.size(); ++t) {
+    const auto pads = formats::measure_gripper(pb.types[t].model);
+    for (std::size_t v = 0; v < pb.variables.size(); ++v)
+      for (const auto& pp : pb.input_parts(pb.variables[v].operation, pb.variables[v].input))
+        for (const auto& g : res.grasps[t * P + pp.part])
+          out[v][t] = std::min(out[v][t], needed_grip_force(pb, v, pp.part, g, pads, res.sampling.friction));
+  }
+  return out;
+}
 
 void workspace_bounds(const formats::Problem& pb, double reach, double margin, Eigen::Vector2d& lo,
                       Eigen::Vector2d& hi) {
@@ -225,6 +275,8 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
   const int stride = res.dof;
   std::vector<TypeGeometry> tg(T);
   for (int t = 0; t < T; ++t) tg[t].gripper = make_gripper_model(pb.types[t].model, opt.pad_tolerance);
+  std::vector<formats::GripperMeasure> pads(T);
+  for (int t = 0; t < T; ++t) pads[t] = formats::measure_gripper(pb.types[t].model);
 
   // ---- shared geometry -----------------------------------------------------
   auto t0 = Clock::now();
@@ -328,6 +380,9 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
       const int quota =
           std::clamp(static_cast<int>(std::ceil(3.0 * tcap / std::max<std::size_t>(refs.size(), 1))), 2, 64);
 
+      // The grasp-wrench check (formats/README.md, "Grasp wrench").
+      const auto& grip = pb.types[t].grip_force;
+      ps.wrench_checked = grip && wrench_load_exists(pb, vi);
       // One grasp: try its base poses in a seeded order until `quota` values.
       auto process = [&](std::size_t gi, int quota, std::size_t max_attempts, GraspOutcome& g) {
         g = GraspOutcome{};
@@ -335,6 +390,14 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
         const Grasp& grasp = res.grasps[base_slot + ref.part][ref.local];
         const Pose tool_world = ref.part_world * grasp.pose;
         const std::uint32_t gid = res.grasp_offset[base_slot + ref.part] + static_cast<std::uint32_t>(ref.local);
+        if (ps.wrench_checked) {
+          const double need = needed_grip_force(pb, vi, ref.part, grasp, pads[t], es.friction);
+          g.counts.least_force = need;
+          if (need > *grip) {
+            g.counts.wrench_rejected = 1;
+            return;
+          }
+        }
         // The gripper alone must be free of the operation's parts (a cheap
         // subset of the full check): otherwise no configuration is.
         if (gripper_blocked(ctx, scene, ref.part, grasp.width, tool_world)) {
@@ -382,6 +445,8 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
         ts.max_rank = std::max(ts.max_rank, static_cast<int>(g.values.size()));
         ts.available += g.values.size();
         ps.grasps_tried += 1;
+        ps.wrench_rejected += g.counts.wrench_rejected;
+        ps.least_force = std::min(ps.least_force, g.counts.least_force);
         ps.gripper_blocked += g.counts.gripper_blocked;
         ps.base_candidates += g.counts.base_candidates;
         ps.ik_solutions += g.counts.ik_solutions;
@@ -396,6 +461,9 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
       const auto& ps = per_type[t];
       vs.grasps += ps.grasps;
       vs.grasps_tried += ps.grasps_tried;
+      vs.wrench_rejected += ps.wrench_rejected;
+      vs.least_force = std::min(vs.least_force, ps.least_force);
+      vs.wrench_checked = vs.wrench_checked || ps.wrench_checked;
       vs.gripper_blocked += ps.gripper_blocked;
       vs.base_candidates += ps.base_candidates;
       vs.ik_solutions += ps.ik_solutions;
@@ -406,9 +474,25 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
       vs.refined += ps.refined;
     }
 
+    for (int t = 0; t < T; ++t) {
+      const auto& ps = per_type[t];
+      if (!ps.wrench_checked || ps.wrench_rejected == 0) continue;
+      std::ostringstream os;
+      os << "values  " << var.name << (T > 1 ? " [" + pb.types[t].name + "]" : std::string()) << ": "
+         << ps.wrench_rejected << " of " << ps.grasps_tried << " grasps cannot hold the " << kg(in_mass_of(pb, vi))
+         << " kg load with " << *pb.types[t].grip_force << " N per pad; the least force of any grasp: "
+         << std::setprecision(4) << ps.least_force << " N";
+      say(os.str());
+    }
     if (vs.refined == 0) {
       std::string stage;
       if (vs.grasps == 0) stage = "no grasp (no antipodal grasp fits the gripper on the input's parts)";
+      else if (vs.wrench_rejected == vs.grasps_tried && vs.wrench_checked) {
+        std::ostringstream os;
+        os << "no grasp holds the input's weight with the declared gripper force (the least force of any grasp: "
+           << std::setprecision(4) << vs.least_force << " N per pad; formats/README.md, \"Grasp wrench\")";
+        stage = os.str();
+      }
       else if (vs.ik_solutions == 0) stage = "no reachable base pose (no IK solution for any grasp)";
       else if (vs.after_workspace == 0) stage = "every base pose outside the workspace";
       else if (vs.after_self == 0) stage = "all filtered by self-collision";

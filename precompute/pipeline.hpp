@@ -5,6 +5,7 @@
 /// for a given seed at any thread count.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,11 @@ struct VariableValues {
 struct VariableStats {
   std::size_t grasps = 0;           ///< grasps of the input's parts
   std::size_t grasps_tried = 0;     ///< grasps processed before the cap was met
+  std::size_t wrench_rejected = 0;  ///< grasps whose squeeze cannot hold the load (formats/README.md, "Grasp wrench")
+  /// The least squeeze per pad (N) at which some tried grasp holds the load
+  /// (infinity when none does or the type has no wrench check; see wrench_checked).
+  double least_force = std::numeric_limits<double>::infinity();
+  bool wrench_checked = false;      ///< the type declares a force (not null) and the input has mass
   std::size_t gripper_blocked = 0;  ///< grasps whose gripper alone touches the operation's parts
   std::size_t base_candidates = 0;  ///< base poses tried
   std::size_t ik_solutions = 0;     ///< analytic/seeded arm solutions within limits
@@ -120,6 +126,17 @@ PrecomputeResult run_grasp_stage(const formats::Problem& pb, const PrecomputeOpt
 /// computed, in which process or at how many threads.
 void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, PrecomputeResult& res,
                      const std::vector<char>& which);
+/// The least squeeze per pad (N) at which `grasp` (of problem part `part`)
+/// holds variable v's load: its input at its operation and, for an assembly
+/// input, the producer's output at the producer's pose (formats/README.md,
+/// "Grasp wrench"); infinity when no force does.
+double needed_grip_force(const formats::Problem& pb, std::size_t v, int part, const Grasp& grasp,
+                         const formats::GripperMeasure& pads, double mu);
+/// Per variable and robot type: the least force at which some grasp of the
+/// type on the input's parts holds the load (after run_grasp_stage; infinity
+/// when the type has no grasp there). What `teamgrasp check` reports.
+std::vector<std::vector<double>> least_grip_forces(const formats::Problem& pb, const PrecomputeResult& grasps);
+
 /// The "values  op/input: type T skipped: payload ..." lines of the problem.
 std::vector<std::string> payload_skips(const formats::Problem& pb);
 

@@ -135,3 +135,8 @@ target_link_libraries(test_catalogue PRIVATE teamgrasp_formats)
 # rule in both stages, the mixed team planned and validated.
 teamgrasp_test(test_mesh_robot examples/test_mesh_robot.cpp)
 target_link_libraries(test_mesh_robot PRIVATE teamgrasp_validate teamgrasp_precompute)
+
+# The grasp-wrench model: the precompute's filter, validate's own computation
+# and a brute-force check of the limit surface.
+teamgrasp_test(test_wrench precompute/test_wrench.cpp)
+target_link_libraries(test_wrench PRIVATE teamgrasp_precompute teamgrasp_validate)

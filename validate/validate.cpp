@@ -15,6 +15,7 @@
 #include "formats/input_hash.hpp"
 #include "validate/fcl_shapes.hpp"
 #include "validate/robot.hpp"
+#include "validate/wrench.hpp"
 
 namespace teamgrasp::validate {
 
@@ -56,7 +57,32 @@ struct TypeGeometry {
   const formats::RobotModel* robot = nullptr;
   std::unique_ptr<UrdfRobot> urdf;
   std::vector<std::shared_ptr<fcl::CollisionGeometryd>> forbidden;  ///< per shape; null off the fingers or when empty
+  formats::GripperMeasure pads;  ///< the pads' size, for the torsion lever
 };
+
+std::string vec3(const Eigen::Vector3d& v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
+  return os.str();
+}
+
+// The grasp-wrench check of one grasp holding `mass` kg (centre of mass
+// com_world) with the tool at tool_world; "" when it holds or is not checked.
+std::string wrench_violation(const formats::Problem& pb, const formats::RobotType& rt, const TypeGeometry& geo,
+                             const formats::Part& part, const Pose& grasp_in_part, const Pose& tool_world, double width,
+                             double mass, const Eigen::Vector3d& com_world) {
+  if (!rt.grip_force || !(mass > 0)) return "";
+  const double e = formats::torsion_lever(part, grasp_in_part, width, geo.pads);
+  const WrenchVerdict v = check_wrench(tool_world, mass, com_world, width, pb.sampling.friction_coefficient, e, *rt.grip_force);
+  if (v.holds) return "";
+  std::ostringstream os;
+  os.precision(4);
+  os << "cannot hold its " << mass << " kg load with " << *rt.grip_force << " N per pad: the pads must supply "
+     << vec3(v.force) << " N and " << vec3(v.torque) << " N m about the tool point (tool frame); it needs " << v.needed
+     << " N per pad (margin " << *rt.grip_force - v.needed << " N)";
+  return os.str();
+}
 
 }  // namespace
 
@@ -101,6 +127,7 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
     for (std::size_t t = 0; t < pb.types.size(); ++t) {
       geo[t].robot = &pb.types[t].model;
       geo[t].urdf = std::make_unique<UrdfRobot>(pb.types[t].model);
+      geo[t].pads = formats::measure_gripper(pb.types[t].model);
       const auto& u = *geo[t].urdf;
       for (std::size_t i = 0; i < u.shapes().size(); ++i) {
         std::shared_ptr<fcl::CollisionGeometryd> g;
@@ -216,6 +243,14 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
           } else {
             q[d] = it->second;
           }
+        }
+        // The grasp holds what it carries here (formats/README.md, "Grasp wrench").
+        {
+          ++checks;
+          const std::string w = wrench_violation(pb, pb.types[type], geo[type], pb.parts[part], in.grasp_pose,
+                                                 part_world * in.grasp_pose, in.width, pb.input_mass(static_cast<int>(o), static_cast<int>(k)),
+                                                 op.pose * pb.input_center_of_mass(static_cast<int>(o), static_cast<int>(k)));
+          if (!w.empty()) violate(where + ": the grasp on \"" + in.part + "\" " + w);
         }
         if (!joints_ok) continue;
         const double x = in.base[0], y = in.base[1], yaw = in.base[2];
@@ -350,6 +385,25 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
                   t.to_operation + " but holds " + it->second + " in " + pb.operations[o].name + " between them");
       }
       carries.emplace_back(r1, pb.operations[fo->second].output, t.from_operation, t.to_operation, through);
+      // The carrier holds the output alone at the producer's pose after the fastening.
+      if (const int ty = type_of(r1); ty >= 0) {
+        const int p = fo->second, part = pb.find_part(p1);
+        for (const auto& pp : pb.output_parts(p))
+          if (pp.part == part) {
+            ++checks;
+            double width = 0;
+            Pose grasp = Pose::Identity();
+            if (p < static_cast<int>(plan.operations.size()))
+              for (const auto& in : plan.operations[p].inputs)
+                if (in.variable == t.source) width = in.width, grasp = in.grasp_pose;
+            const std::string w =
+                wrench_violation(pb, pb.types[ty], geo[ty], pb.parts[part], grasp, pb.operations[p].pose * pp.pose * grasp, width,
+                                 pb.output_mass(p), pb.operations[p].pose * pb.output_center_of_mass(p));
+            if (!w.empty())
+              violate("transfer " + t.source + " -> " + t.consumer + ": the carrier's grasp on \"" + p1 + "\", holding " +
+                      t.assembly + " alone at " + t.from_operation + ", " + w);
+          }
+      }
     }
     // The carrying list states exactly what the transfers imply.
     std::vector<Carry> listed;

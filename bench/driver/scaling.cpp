@@ -90,8 +90,11 @@ nlohmann::json generate(int n, bool tree) {
             {"count", 4},
             {"base", {{"type", "planar"}, {"link", "base_footprint"}}},
             {"arm", {{"root", "arm_link_0"}, {"tip", "gripper_palm_link"}}},
+            // No grasp-wrench check on generated instances (formats/README.md,
+            // "Grasp wrench"): their optima stay those of bench/README.md.
             {"gripper",
-             {{"tool_frame", {0, 0, 0.08, 0, 0, 0}},
+             {{"force", nullptr},
+              {"tool_frame", {0, 0, 0.08, 0, 0, 0}},
               {"opening", {0.005, 0.065}},
               {"finger_joints", {"gripper_finger_joint_l", "gripper_finger_joint_r"}}}}}},
           {"parts", parts},

@@ -187,19 +187,21 @@ TEST(Reuse, OneChangedOperationRecomputesOnlyItsSections) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(slurp(reused), slurp(full));
   EXPECT_NE(slurp(full), slurp(old));
-  // From the report: operation 1's 3 value sets and 3 tables recomputed, the
-  // 7 and 9 others copied; both graphs read operation 1's values (the one it
-  // consumes, the one it produces), so both are rebuilt.
-  EXPECT_NE(r.output.find("reused 7 of 10 value sets, 9 of 12 pair tables, 0 of 2 regrasp graphs"), std::string::npos)
+  // From the report: operation 1's 3 value sets and 3 tables recomputed, and
+  // right_side_to_A2/A2 with its 3 tables (operation 1 produces A2, whose
+  // grasps are checked at operation 1's pose: formats/README.md, "Grasp
+  // wrench"); the 6 and 6 others copied; both graphs read operation 1's values
+  // (the one it consumes, the one it produces), so both are rebuilt.
+  EXPECT_NE(r.output.find("reused 6 of 10 value sets, 6 of 12 pair tables, 0 of 2 regrasp graphs"), std::string::npos)
       << r.output;
-  for (const std::string v : {"seat_to_A1/A1", "seat_to_A1/seat", "seat_to_A1/screw_2"})
+  for (const std::string v : {"seat_to_A1/A1", "seat_to_A1/seat", "seat_to_A1/screw_2", "right_side_to_A2/A2"})
     EXPECT_EQ(r.output.find(v + std::string(28 - v.size(), ' ') + "  reused"), std::string::npos) << v << "\n" << r.output;
-  for (const std::string v : {"back_to_left_side/back", "right_side_to_A2/A2", "right_side_to_A2/screw_4"})
+  for (const std::string v : {"back_to_left_side/back", "right_side_to_A2/right_side", "right_side_to_A2/screw_4"})
     EXPECT_NE(r.output.find(v + std::string(28 - v.size(), ' ') + "  reused"), std::string::npos) << v << "\n" << r.output;
   const std::regex table_line(R"((\S+)\s+x\s+(\S+)\s+\d+\s+x\s+\d+\s+\d+ compatible(, reused)?)");
   int tables = 0;
   for (std::sregex_iterator it(r.output.begin(), r.output.end(), table_line), end; it != end; ++it, ++tables) {
-    const bool op1 = (*it)[1].str().rfind("seat_to_A1/", 0) == 0;
+    const bool op1 = (*it)[1].str().rfind("seat_to_A1/", 0) == 0 || (*it)[1].str() == "right_side_to_A2/A2";
     EXPECT_EQ((*it)[3].matched, !op1) << (*it)[0];
   }
   EXPECT_EQ(tables, 12);
