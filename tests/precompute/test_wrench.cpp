@@ -193,6 +193,10 @@ TEST(Wrench, ValidateRejectsAPlanThatCarriesA2ByAScrew) {
   ASSERT_EQ(test::run_cli("precompute " + problem + " -o " + dir + "/c.tgc --resolution coarse").exit_code, 0);
   ASSERT_EQ(test::run_cli("plan " + dir + "/c.tgc -o " + dir + "/p.json --algorithm exact").exit_code, 0);
   auto j = test::read_json(dir + "/p.json");
+  // With the declared force the optimum carries no assembly by a screw.
+  ASSERT_EQ(j["status"], "optimal");
+  for (const auto& t : j["transfers"])
+    EXPECT_NE(t["part"].get<std::string>().rfind("screw", 0), 0u) << t.dump();
   nlohmann::json screw;
   for (const auto& op : j["operations"])
     for (const auto& in : op["inputs"])
