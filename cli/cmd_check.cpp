@@ -235,6 +235,8 @@ std::function<int()> add_check(CLI::App& app) {
       const auto g = formats::measure_gripper(rt.model);
       if (!g.measured) {
         if (!args->json) std::cout << "gripper     " << rt.name << ": not measured (" << g.why << ")\n";
+        for (const auto& w : g.warnings)
+          std::cerr << "teamgrasp: warning: " << pb.path << ": robot type \"" << rt.name << "\": gripper: " << w << "\n";
         continue;
       }
       if (!args->json) {

@@ -73,10 +73,12 @@ double Problem::output_mass(int op) const {
 Eigen::Vector3d Problem::output_center_of_mass(int op) const { return weighted_centre(*this, output_parts(op)); }
 
 double torsion_lever(const Part& part, const Pose& grasp, double width, const GripperMeasure& pads) {
-  const bool measured = pads.measured && pads.pad_x_hi > pads.pad_x_lo && pads.pad_z_hi > pads.pad_z_lo;
+  // A measured pad of no extent (a point or a line) gives no torsion (a = 0);
+  // 5 mm only when the gripper cannot be measured.
+  const bool measured = pads.measured;
   const double xlo = measured ? pads.pad_x_lo : -0.005, xhi = measured ? pads.pad_x_hi : 0.005;
   const double zlo = measured ? pads.pad_z_lo : -0.005, zhi = measured ? pads.pad_z_hi : 0.005;
-  const double a = 0.5 * std::min(xhi - xlo, zhi - zlo);
+  const double a = std::max(0.0, 0.5 * std::min(xhi - xlo, zhi - zlo));
   const Eigen::Vector3d jaw = grasp.linear().col(1);
   for (const auto& s : part.shapes) {
     if (s.kind != Shape::Kind::Cylinder) continue;
@@ -107,10 +109,11 @@ double torsion_lever(const Part& part, const Pose& grasp, double width, const Gr
     };
     clip(ux / len, xlo, xhi);
     clip(uz / len, zlo, zhi);
-    // Within the cylinder: the contact sits at qz along its axis.
-    t0 = std::max(t0, -0.5 * s.length - qz);
-    t1 = std::min(t1, 0.5 * s.length - qz);
-    return std::max(0.0, t1 - t0) / 4.0;
+    // Within the cylinder: the contact sits at qz along its axis, and a step
+    // s along the axis moves len * s in the pad plane.
+    t0 = std::max(t0, (-0.5 * s.length - qz) * len);
+    t1 = std::min(t1, (0.5 * s.length - qz) * len);
+    return std::max(0.0, t1 - t0) / len / 4.0;
   }
   return 2.0 * a / 3.0;
 }

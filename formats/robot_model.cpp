@@ -633,7 +633,7 @@ std::vector<Pose> poses_with_fingers(const RobotModel& m, const std::vector<doub
 }
 
 // Points that span a shape (box corners, a cylinder's rims at 64 points, a
-// sphere's 6 poles and 8 diagonals, a mesh's vertices), in the owner's frame.
+// sphere's 6 poles, a mesh's vertices), in the owner's frame.
 std::vector<Eigen::Vector3d> shape_points(const Shape& s) {
   std::vector<Eigen::Vector3d> p;
   switch (s.kind) {
@@ -714,6 +714,25 @@ GripperMeasure measure_gripper(const RobotModel& m) {
     if (mean[0] < mean[1]) std::swap(side[0], side[1]);  // side[0]: the +y finger
     return true;
   };
+  // Both fingers must open along the tool frame's y axis (the jaw axis).
+  {
+    std::vector<double> v;
+    for (int f : m.finger_joints) v.push_back(m.joints[f].lower);
+    const auto T = poses_with_fingers(m, v);
+    const Eigen::Matrix3d tool = (T[m.tip_link] * m.tool_frame).linear();
+    for (int f : m.finger_joints) {
+      const Joint& j = m.joints[f];
+      const Eigen::Vector3d a = tool.transpose() * (T[j.parent_link].linear() * (j.origin.linear() * j.axis)).normalized();
+      if (std::abs(a.y()) < std::cos(5 * M_PI / 180)) {
+        std::ostringstream os;
+        os << "finger joint \"" << j.name << "\" opens along (" << a.x() << ", " << a.y() << ", " << a.z()
+           << ") in the tool frame, not along its y axis (the jaw axis): rotate the tool frame";
+        g.why = os.str();
+        g.warnings.push_back(g.why);
+        return g;
+      }
+    }
+  }
   Side lo[2], hi[2];
   if (!measure(false, lo) || !measure(true, hi)) {
     g.why = "a finger has no collision geometry";
@@ -772,6 +791,59 @@ std::vector<VisualMismatch> visual_collision_mismatches(const RobotModel& m, dou
     const double iou = inter / (vol(vl, vh) + vol(cl, ch) - inter);
     if (iou < threshold) out.push_back({l.name, vn, cn, iou});
   }
+  return out;
+}
+
+std::vector<std::pair<ShapeRef, ShapeRef>> self_collision_pairs(const RobotModel& m) {
+  auto movable = [&](int ji) {
+    return std::find(m.arm_joints.begin(), m.arm_joints.end(), ji) != m.arm_joints.end() ||
+           std::find(m.finger_joints.begin(), m.finger_joints.end(), ji) != m.finger_joints.end();
+  };
+  // Rigid body of each link: the last arm or finger joint on its path from the base (-1: the base's).
+  std::vector<int> body(m.links.size(), -1);
+  for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
+    const Joint& j = m.joints[ji];
+    body[j.child_link] = movable(static_cast<int>(ji)) ? static_cast<int>(ji) : body[j.parent_link];
+  }
+  auto parent_body = [&](int b) { return b < 0 ? -2 : body[m.joints[b].parent_link]; };
+  // The rest configuration.
+  std::vector<double> q(m.dof());
+  for (int k = 0; k < m.dof(); ++k) q[k] = std::clamp(0.0, m.joints[m.arm_joints[k]].lower, m.joints[m.arm_joints[k]].upper);
+  const std::vector<double> v = m.joint_values(q.data(), m.opening_min);
+  std::vector<Pose> T(m.links.size(), Pose::Identity());
+  for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
+    const Joint& j = m.joints[ji];
+    Pose motion = Pose::Identity();
+    if (j.type == JointType::Prismatic) motion.translation() = j.axis * v[ji];
+    else if (j.type != JointType::Fixed) motion.linear() = Eigen::AngleAxisd(v[ji], j.axis).toRotationMatrix();
+    T[j.child_link] = T[j.parent_link] * j.origin * motion;
+  }
+  struct Placed {
+    ShapeRef ref;
+    int body;
+    Eigen::Vector3d lo, hi;
+  };
+  std::vector<Placed> all;
+  for (std::size_t l = 0; l < m.links.size(); ++l)
+    for (std::size_t i = 0; i < m.links[l].collisions.size(); ++i) {
+      Shape s = m.links[l].collisions[i];
+      s.pose = T[l] * s.pose;
+      Placed p{{static_cast<int>(l), static_cast<int>(i)}, body[l], {}, {}};
+      shape_bounds(s, p.lo, p.hi);
+      all.push_back(p);
+    }
+  std::vector<std::pair<ShapeRef, ShapeRef>> out;
+  const double margin = 1e-7;
+  for (std::size_t a = 0; a < all.size(); ++a)
+    for (std::size_t b = a + 1; b < all.size(); ++b) {
+      const int ba = all[a].body, bb = all[b].body;
+      if (ba == bb) continue;                                      // one rigid body
+      if (parent_body(ba) == bb || parent_body(bb) == ba) continue;  // adjacent bodies
+      const bool touching = (all[a].lo.array() <= all[b].hi.array() + margin).all() &&
+                            (all[b].lo.array() <= all[a].hi.array() + margin).all();
+      if (touching) continue;  // touching at rest: by design
+      out.emplace_back(all[a].ref, all[b].ref);
+    }
   return out;
 }
 

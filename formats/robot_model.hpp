@@ -125,6 +125,20 @@ double lowest_z(const Shape& s, const Pose& owner);
 /// the floor at the base pose, with the deepest point of each, in link order.
 std::vector<BelowFloor> base_shapes_below_floor(const RobotModel& m, double tol = 1e-6);
 
+/// A collision shape of a model: the link's index and the shape's index among
+/// its link's collisions.
+struct ShapeRef {
+  int link = -1, index = -1;
+  bool operator==(const ShapeRef&) const = default;
+};
+/// The shape pairs checked for self-collision, one definition for every stage
+/// (precompute and validate): shapes on different rigid bodies (a body is
+/// what the last arm or finger joint above a link moves), not on adjacent
+/// bodies, and whose axis-aligned boxes (shape_bounds, in the base frame) do
+/// not overlap in the rest configuration (arm joints at 0 clamped into their
+/// limits, fingers at the minimum opening): shapes touching at rest touch by design.
+std::vector<std::pair<ShapeRef, ShapeRef>> self_collision_pairs(const RobotModel& m);
+
 /// The gripper as its URDF models it (what `check` reports): the finger
 /// collision geometry in the tool frame with both finger joints at their
 /// lower and at their upper limits. Measured for two fingers that close along

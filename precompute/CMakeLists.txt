@@ -4,6 +4,7 @@ add_library(teamgrasp_precompute STATIC
   raycast.cpp
   grasps.cpp
   wrench.cpp
+  numeric_ik.cpp
   ik.cpp
   collision.cpp
   pipeline.cpp

@@ -66,8 +66,6 @@ RobotShapes make_robot_shapes(const formats::RobotModel& robot, MeshBound bound)
                       robot.finger_joints.end();
     finger[j.child_link] = is_f || finger[j.parent_link];
   }
-  // The body a joint hangs from.
-  auto parent_body = [&](int b) { return b < 0 ? -2 : body[robot.joints[b].parent_link]; };
   for (std::size_t l = 0; l < L; ++l)
     for (const auto& s : robot.links[l].collisions) {
       rs.boxes.push_back(finger[l] && closing[l].squaredNorm() > 0 ? finger_box(s, closing[l], bound) : obb_of_shape(s, bound));
@@ -75,22 +73,11 @@ RobotShapes make_robot_shapes(const formats::RobotModel& robot, MeshBound bound)
       rs.is_finger.push_back(finger[l]);
       rs.on_base.push_back(body[l] < 0);
     }
-  // Zero configuration: arm joints at 0 clamped into limits, gripper at its minimum.
-  std::vector<double> q(robot.dof());
-  for (int k = 0; k < robot.dof(); ++k) {
-    const auto& j = robot.joints[robot.arm_joints[k]];
-    q[k] = std::clamp(0.0, j.lower, j.upper);
-  }
-  std::vector<Obb> placed;
-  rs.place(link_poses(robot, 0, 0, 0, q.data(), robot.opening_min), placed);
-  for (std::size_t a = 0; a < rs.boxes.size(); ++a)
-    for (std::size_t b = a + 1; b < rs.boxes.size(); ++b) {
-      const int ba = body[rs.link_of[a]], bb = body[rs.link_of[b]];
-      if (ba == bb) continue;                                      // one rigid body
-      if (parent_body(ba) == bb || parent_body(bb) == ba) continue;  // adjacent bodies
-      if (obb_overlap(placed[a], placed[b])) continue;             // touching by design
-      rs.self_pairs.emplace_back(static_cast<int>(a), static_cast<int>(b));
-    }
+  // The pairs of formats::self_collision_pairs (one definition for precompute and validate).
+  std::vector<std::vector<int>> index(L);
+  for (std::size_t i = 0; i < rs.link_of.size(); ++i) index[rs.link_of[i]].push_back(static_cast<int>(i));
+  for (const auto& [a, b] : formats::self_collision_pairs(robot))
+    rs.self_pairs.emplace_back(index[a.link][a.index], index[b.link][b.index]);
   return rs;
 }
 

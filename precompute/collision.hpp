@@ -33,8 +33,8 @@ struct RobotShapes {
   std::vector<int> link_of;
   std::vector<char> is_finger;     ///< carried by a finger joint
   std::vector<char> on_base;       ///< rigidly attached to the base (moves with no arm joint)
-  /// Box pairs checked for self-collision: links not adjacent, not on one
-  /// rigid body, and not already touching in the zero configuration.
+  /// Box pairs checked for self-collision: formats::self_collision_pairs (one
+  /// definition for precompute and validate).
   std::vector<std::pair<int, int>> self_pairs;
 
   /// World boxes for a configuration, from the link poses of link_poses().

@@ -1,4 +1,5 @@
 #include "precompute/ik.hpp"
+#include "precompute/numeric_ik.hpp"
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -124,6 +125,7 @@ struct PoseResidual {
 WholeBodyIk::WholeBodyIk(const formats::RobotModel& robot, const IkOptions& options)
     : robot_(robot), fk_(robot), opt_(options) {
   analytic_ = detect_analytic();
+  if (!analytic_) numeric_ = std::make_unique<NumericIk>(robot);
   if (!analytic_) {
     // Reach: sum of the offsets along the chain beyond the first joint.
     double r = 0;
@@ -260,16 +262,30 @@ int WholeBodyIk::solve_arm(const Pose& tool_in_base, std::vector<ArmConfig>& out
     }
     return static_cast<int>(out.size() - before);
   }
+  // Other chains: the numeric IK (damped least squares with the analytic
+  // Jacobian, precompute/numeric_ik.hpp). A first solve from a random start
+  // within the limits with up to kFirstStarts restarts; when it succeeds,
+  // sampled_seeds - 1 further single starts look for other solutions.
+  constexpr int kFirstStarts = 16;
   std::mt19937_64 rng(seed);
+  NumericIkOptions no;
+  no.position_tolerance = std::min(1e-6, opt_.position_tolerance);
+  no.rotation_tolerance = std::min(1e-6, opt_.rotation_tolerance);
+  no.iterations = 60;
   for (int s = 0; s < opt_.sampled_seeds; ++s) {
     ArmConfig q{};
     for (int k = 0; k < dof(); ++k) {
       const auto& j = robot_.joints[robot_.arm_joints[k]];
       q[k] = std::uniform_real_distribution<>(j.lower, j.upper)(rng);
     }
-    BasePose b;
+    no.restarts = s == 0 ? kFirstStarts - 1 : 0;
+    if (!numeric_->solve(tool_in_base, q.data(), rng, no)) {
+      if (s == 0) break;  // no solution from kFirstStarts starts: taken as out of reach
+      continue;
+    }
     double pe, re;
-    if (!refine(tool_in_base, b, q.data(), false, &pe, &re)) continue;
+    pose_error(tool_in_base, fk_.tool_in_base(q.data()), pe, re);
+    if (pe > opt_.position_tolerance || re > opt_.rotation_tolerance || !robot_.within_limits(q.data(), 1e-12)) continue;
     bool dup = false;
     for (std::size_t i = before; i < out.size() && !dup; ++i) {
       double d = 0;

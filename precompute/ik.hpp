@@ -5,8 +5,10 @@
 /// a planar chain of parallel pitch joints, then a roll about the approach
 /// axis) the arm is solved analytically and the 2-D family of whole-body
 /// solutions of a grasp pose is parametrised exactly; any other chain gets
-/// sampled seeds. Every solution is then refined with Ceres (joint limits as
-/// bounds) and accepted only within the position and rotation tolerances.
+/// random starts of the numeric IK (precompute/numeric_ik.hpp: damped least
+/// squares with restarts). Analytic solutions are polished with Ceres (joint
+/// limits as bounds); every solution is accepted only within the position
+/// and rotation tolerances.
 ///
 /// WholeBodyIk is immutable after construction; its methods are thread-safe.
 #include <array>
@@ -29,6 +31,8 @@ struct IkOptions {
 struct BasePose {
   double x = 0, y = 0, yaw = 0;
 };
+
+class NumericIk;
 
 /// Arm joint values (dof() entries used).
 using ArmConfig = std::array<double, 8>;
@@ -74,6 +78,7 @@ class WholeBodyIk {
 
   const formats::RobotModel& robot_;
   ArmKinematics fk_;
+  std::unique_ptr<NumericIk> numeric_;  // chains outside the analytic class
   IkOptions opt_;
   bool analytic_ = false;
   double reach_ = 1.0;

@@ -133,11 +133,12 @@ Obb finger_box(const formats::Shape& s, const Vector3d& closing, MeshBound bound
         half = 0.5 * (s.size.array() * (Rs.transpose() * w).array().abs()).sum();
         break;
       case formats::Shape::Kind::Cylinder: {
+        // 1 % wider than the cylinder: validate tests a circumscribed 32-gon prism (formats/README.md, "Finger pads").
         const double c = std::abs(Rs.col(2).dot(w));
-        half = 0.5 * s.length * c + s.radius * std::sqrt(std::max(0.0, 1 - c * c));
+        half = 0.5 * s.length * c + kFingerCylinderScale * s.radius * std::sqrt(std::max(0.0, 1 - c * c));
         break;
       }
-      case formats::Shape::Kind::Sphere: half = s.radius; break;
+      case formats::Shape::Kind::Sphere: half = kFingerSphereScale * s.radius; break;
       case formats::Shape::Kind::Mesh: {
         double mn = 1e300, mx = -1e300;
         for (const auto& v : s.mesh->vertices) {

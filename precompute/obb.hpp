@@ -44,7 +44,11 @@ Obb obb_of_shape(const formats::Shape& s, MeshBound bound);
 /// support, meshes by their vertices). The two other axes are the shape's own
 /// (a box's or cylinder's axes, a mesh's tight box) made orthogonal to `closing`,
 /// so a box finger whose face is normal to `closing` gets its own box back.
+/// Cylinders and spheres are enclosed 1 % and 5 % larger than they are, so
+/// that the box contains the circumscribed polyhedra validate tests.
 Obb finger_box(const formats::Shape& s, const Eigen::Vector3d& closing, MeshBound bound = MeshBound::TightBox);
+inline constexpr double kFingerCylinderScale = 1.01;  ///< >= 1 / cos(pi / 32)
+inline constexpr double kFingerSphereScale = 1.05;    ///< >= the circumradius of validate's sphere polyhedron / r
 
 /// The pad rule (formats/README.md, "Finger pads"): of a finger's box, the
 /// part that may not touch the grasped part: the box with its face towards

@@ -140,3 +140,7 @@ target_link_libraries(test_mesh_robot PRIVATE teamgrasp_validate teamgrasp_preco
 # and a brute-force check of the limit surface.
 teamgrasp_test(test_wrench precompute/test_wrench.cpp)
 target_link_libraries(test_wrench PRIVATE teamgrasp_precompute teamgrasp_validate)
+
+# The numeric IK on 6- to 8-joint chains (TRAC-IK's protocol, KDL's FK as the judge).
+teamgrasp_test(test_numeric_ik precompute/test_numeric_ik.cpp)
+target_link_libraries(test_numeric_ik PRIVATE teamgrasp_precompute teamgrasp_oracles)

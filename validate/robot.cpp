@@ -11,6 +11,7 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <array>
 #include <map>
 #include <set>
 
@@ -179,28 +180,22 @@ UrdfRobot::UrdfRobot(const formats::RobotModel& declared) : kdl_(std::make_uniqu
     }
   }
 
-  // Self-collision pairs: other bodies, not adjacent, not touching at rest.
-  std::vector<double> rest_arm(declared.arm_joints.size());
-  for (std::size_t k = 0; k < rest_arm.size(); ++k) rest_arm[k] = kdl_->rest[kdl_->arm_q[k]];
-  const auto T = link_poses(0, 0, 0, rest_arm.data(), declared.opening_min);
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objs;
-  for (const auto& [l, s] : shapes_) objs.push_back(fcl_object(s, T[l]));
-  // The body a body hangs from: the body of its joint's parent link.
-  std::map<std::string, std::string> parent_body;
-  for (std::size_t l = 1; l < links_.size(); ++l)
-    if (!body[l].empty() && model->getLink(links_[l])->parent_joint->name == body[l]) parent_body[body[l]] = body[parent_link[l]];
-  auto adjacent = [&](const std::string& a, const std::string& b) {
-    auto ia = parent_body.find(a), ib = parent_body.find(b);
-    return (ia != parent_body.end() && ia->second == b) || (ib != parent_body.end() && ib->second == a);
-  };
-  for (std::size_t a = 0; a < shapes_.size(); ++a)
-    for (std::size_t b = a + 1; b < shapes_.size(); ++b) {
-      const std::string& ba = body[shapes_[a].first];
-      const std::string& bb = body[shapes_[b].first];
-      if (ba == bb || adjacent(ba, bb)) continue;
-      if (fcl_collide(*objs[a], *objs[b])) continue;
-      self_pairs_.emplace_back(static_cast<int>(a), static_cast<int>(b));
+  // Self-collision pairs: the model's definition (formats::self_collision_pairs,
+  // the same for the precompute), mapped onto this robot's shapes.
+  std::map<std::pair<int, int>, int> shape_of;  // (declared link, collision index) -> shape
+  {
+    std::map<int, int> seen;  // per link of ours: shapes so far
+    for (std::size_t i = 0; i < shapes_.size(); ++i) {
+      const int l = shapes_[i].first;
+      shape_of[{declared.find_link(links_[l]), seen[l]++}] = static_cast<int>(i);
     }
+  }
+  for (const auto& [a, b] : formats::self_collision_pairs(declared)) {
+    const auto ia = shape_of.find({a.link, a.index}), ib = shape_of.find({b.link, b.index});
+    if (ia == shape_of.end() || ib == shape_of.end())
+      throw formats::InputError(file, "", "validate: the URDF's collision shapes do not match the loaded model's");
+    self_pairs_.emplace_back(ia->second, ib->second);
+  }
 }
 
 UrdfRobot::~UrdfRobot() = default;
@@ -269,9 +264,40 @@ formats::TriangleMesh shape_triangles(const formats::Shape& s) {
       break;
     }
     case formats::Shape::Kind::Sphere: {
-      // A circumscribed cube: coarse, but it contains the sphere.
-      const double r = s.radius;
-      prism({{-r, -r}, {r, -r}, {r, r}, {-r, r}}, -r, r);
+      // An octahedron subdivided three times, its vertices on the unit sphere,
+      // scaled so that every face plane lies at least r from the centre: it
+      // contains the sphere (its circumradius is under 1.05 r).
+      std::vector<Vector3d> v = {Vector3d::UnitX(), -Vector3d::UnitX(), Vector3d::UnitY(),
+                                 -Vector3d::UnitY(), Vector3d::UnitZ(), -Vector3d::UnitZ()};
+      std::vector<std::array<std::uint32_t, 3>> f = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                                                     {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+      for (int level = 0; level < 3; ++level) {
+        std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
+        auto middle = [&](std::uint32_t a, std::uint32_t b) {
+          const auto key = std::minmax(a, b);
+          auto it = mid.find(key);
+          if (it != mid.end()) return it->second;
+          v.push_back((v[a] + v[b]).normalized());
+          return mid[key] = static_cast<std::uint32_t>(v.size() - 1);
+        };
+        std::vector<std::array<std::uint32_t, 3>> g;
+        for (const auto& t : f) {
+          const std::uint32_t ab = middle(t[0], t[1]), bc = middle(t[1], t[2]), ca = middle(t[2], t[0]);
+          g.push_back({t[0], ab, ca});
+          g.push_back({ab, t[1], bc});
+          g.push_back({ca, bc, t[2]});
+          g.push_back({ab, bc, ca});
+        }
+        f = std::move(g);
+      }
+      double inradius = 1;
+      for (const auto& t : f) {
+        const Vector3d n = (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).normalized();
+        inradius = std::min(inradius, std::abs(n.dot(v[t[0]])));
+      }
+      const auto base = static_cast<std::uint32_t>(m.vertices.size());
+      for (const auto& p : v) add(p * (s.radius / inradius));
+      for (const auto& t : f) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
       break;
     }
     case formats::Shape::Kind::Mesh:
@@ -312,7 +338,8 @@ formats::TriangleMesh pad_forbidden_mesh(const formats::Shape& s, const Vector3d
       const Vector3d& q = all.vertices[t[(e + 1) % 3]];
       const double sp = d.dot(p) - cut, sq = d.dot(q) - cut;
       if (sp <= 0) poly.push_back(p);
-      if ((sp < 0 && sq > 0) || (sp > 0 && sq < 0)) {
+      if (std::abs(sp) <= 1e-12 && on_cut.size() < 2) on_cut.push_back(p);  // a vertex on the plane
+      if ((sp < -1e-12 && sq > 1e-12) || (sp > 1e-12 && sq < -1e-12)) {
         const Vector3d x = p + (sp / (sp - sq)) * (q - p);
         poly.push_back(x);
         on_cut.push_back(x);

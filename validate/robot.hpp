@@ -39,9 +39,8 @@ class UrdfRobot {
   const std::vector<char>& is_finger() const { return is_finger_; }
   const std::vector<char>& on_base() const { return on_base_; }
   const std::vector<Eigen::Vector3d>& closing() const { return closing_; }
-  /// Shape pairs checked for self-collision: not on one rigid body, not on
-  /// adjacent bodies, and not touching (by FCL) in the rest configuration
-  /// (arm joints at 0 clamped into their limits, fingers at the minimum opening).
+  /// Shape pairs checked for self-collision: the model's definition
+  /// (formats::self_collision_pairs), the precompute's too.
   const std::vector<std::pair<int, int>>& self_pairs() const { return self_pairs_; }
 
   /// World pose of every link (link_names() order) for a planar base pose, arm
@@ -71,11 +70,13 @@ class UrdfRobot {
 /// `pad_tolerance` behind its inner face (its farthest extent along the unit
 /// `closing` direction), keeping the side away from the other finger.
 /// Cylinders and spheres are circumscribed polyhedra (they contain the true
-/// shape). Empty when the shape is no thicker than the tolerance along `closing`.
+/// shape; the precompute's finger_box contains them). Empty when the shape is
+/// no thicker than the tolerance along `closing`.
 formats::TriangleMesh pad_forbidden_mesh(const formats::Shape& s, const Eigen::Vector3d& closing, double pad_tolerance);
 
-/// Triangles of a shape in its owner's frame: boxes exact, cylinders and
-/// spheres circumscribed, meshes as they are.
+/// Triangles of a shape in its owner's frame: boxes exact, cylinders a
+/// circumscribed 32-gon prism, spheres a circumscribed subdivided octahedron
+/// (circumradius under 1.05 r), meshes as they are.
 formats::TriangleMesh shape_triangles(const formats::Shape& s);
 
 }  // namespace teamgrasp::validate

@@ -28,6 +28,27 @@ Obj object(const formats::Shape& s, const Pose& world) { return fcl_object(s, wo
 
 bool collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) { return fcl_collide(a, b); }
 
+// Whether p lies inside the closed mesh (ray parity along a fixed, oblique direction).
+bool inside_mesh(const Eigen::Vector3d& p, const formats::TriangleMesh& m) {
+  const Eigen::Vector3d d = Eigen::Vector3d(0.5773, 0.5774, 0.5775).normalized();
+  int crossings = 0;
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d& a = m.vertices[t[0]];
+    const Eigen::Vector3d e1 = m.vertices[t[1]] - a, e2 = m.vertices[t[2]] - a;
+    const Eigen::Vector3d h = d.cross(e2);
+    const double det = e1.dot(h);
+    if (std::abs(det) < 1e-18) continue;
+    const Eigen::Vector3d s = p - a;
+    const double u = s.dot(h) / det;
+    if (u < 0 || u > 1) continue;
+    const Eigen::Vector3d q = s.cross(e1);
+    const double v = d.dot(q) / det;
+    if (v < 0 || u + v > 1) continue;
+    if (e2.dot(q) / det > 0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
 // The OctoMap file, read again (checked first as the problem loader checks it).
 std::unique_ptr<octomap::OcTree> read_octree(const std::string& path) {
   formats::check_octomap_file(path);
@@ -57,6 +78,7 @@ struct TypeGeometry {
   const formats::RobotModel* robot = nullptr;
   std::unique_ptr<UrdfRobot> urdf;
   std::vector<std::shared_ptr<fcl::CollisionGeometryd>> forbidden;  ///< per shape; null off the fingers or when empty
+  std::vector<formats::TriangleMesh> forbidden_mesh;                ///< the same, as triangles (link frame)
   formats::GripperMeasure pads;  ///< the pads' size, for the torsion lever
 };
 
@@ -131,11 +153,13 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
       const auto& u = *geo[t].urdf;
       for (std::size_t i = 0; i < u.shapes().size(); ++i) {
         std::shared_ptr<fcl::CollisionGeometryd> g;
+        formats::TriangleMesh m;
         if (u.is_finger()[i] && u.closing()[i].squaredNorm() > 0) {
-          const auto m = pad_forbidden_mesh(u.shapes()[i].second, u.closing()[i], a.pad_tolerance);
+          m = pad_forbidden_mesh(u.shapes()[i].second, u.closing()[i], a.pad_tolerance);
           if (!m.triangles.empty()) g = fcl_mesh(m);
         }
         geo[t].forbidden.push_back(std::move(g));
+        geo[t].forbidden_mesh.push_back(std::move(m));
       }
     }
     if (plan.operations.size() != pb.operations.size())
@@ -167,6 +191,7 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
     // (robot, part, grasp) per variable, for the transfer checks; the robots
     // of each operation.
     std::map<std::string, std::tuple<int, std::string, long long>> held;
+    std::map<std::string, std::pair<Pose, double>> held_grasp;  // grasp pose in the part, width
     std::map<std::string, int> op_index;
     std::vector<std::map<int, std::string>> robots_at(pb.operations.size());
     for (std::size_t o = 0; o < pb.operations.size(); ++o) op_index[pb.operations[o].name] = static_cast<int>(o);
@@ -232,6 +257,7 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
         if (in.variable != where)
           violate(where + ": the plan names this input's variable \"" + in.variable + "\"");
         held[where] = {in.robot, in.part, in.grasp};
+        held_grasp[where] = {in.grasp_pose, in.width};
         std::vector<double> q(robot.dof());
         bool joints_ok = true;
         for (int d = 0; d < robot.dof(); ++d) {
@@ -289,8 +315,17 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
               if (!finger) {
                 hit = collide(*robot_objs[k][i], *po);
               } else if (const auto& g = geo[type].forbidden[i]) {
-                const fcl::CollisionObjectd fo(g, fcl::Transform3d(T[rshape[i].first].matrix()));
+                const Pose link = T[rshape[i].first];
+                const fcl::CollisionObjectd fo(g, fcl::Transform3d(link.matrix()));
                 hit = collide(fo, *po);
+                // Mesh against mesh, FCL finds crossing surfaces only: one
+                // wholly inside the other is found by a point of it.
+                const auto& fm = geo[type].forbidden_mesh[i];
+                if (!hit && s.kind == formats::Shape::Kind::Mesh && !fm.vertices.empty()) {
+                  const Pose part_pose = op.pose * pp.pose * s.pose;
+                  hit = inside_mesh(part_pose.inverse() * (link * fm.vertices[0]), *s.mesh) ||
+                        inside_mesh(link.inverse() * (part_pose * s.mesh->vertices.at(0)), fm);
+                }
               }
               if (hit)
                 violate(where + ": " + names[rshape[i].first] + " collides with part \"" + pb.parts[pp.part].name + "\"" +
@@ -391,11 +426,7 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
         for (const auto& pp : pb.output_parts(p))
           if (pp.part == part) {
             ++checks;
-            double width = 0;
-            Pose grasp = Pose::Identity();
-            if (p < static_cast<int>(plan.operations.size()))
-              for (const auto& in : plan.operations[p].inputs)
-                if (in.variable == t.source) width = in.width, grasp = in.grasp_pose;
+            const auto& [grasp, width] = held_grasp.at(t.source);
             const std::string w =
                 wrench_violation(pb, pb.types[ty], geo[ty], pb.parts[part], grasp, pb.operations[p].pose * pp.pose * grasp, width,
                                  pb.output_mass(p), pb.operations[p].pose * pb.output_center_of_mass(p));

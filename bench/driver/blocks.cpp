@@ -17,6 +17,9 @@
 #include "planner/solver.hpp"
 #include "precompute/collision.hpp"
 #include "precompute/ik.hpp"
+#include "precompute/numeric_ik.hpp"
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
 #include "precompute/kinematics.hpp"
 #include "precompute/pairs.hpp"
 #include "precompute/pipeline.hpp"
@@ -86,6 +89,111 @@ struct IkSide {
 };
 
 }  // namespace
+
+// TRAC-IK's protocol exactly (the table of record): N targets from KDL's FK of
+// uniform random joint values within the limits; both sides seeded at the
+// middle of the limits and restarted at random within them until success or
+// the same hard 5 ms budget per pose; success = within 1e-5 m and 1e-5 rad by
+// KDL's FK and every joint within its limits; mean time over the successes.
+struct ProtocolSide {
+  std::size_t ok = 0;
+  double us_success = 0;  // summed over successes
+  void add(bool success, double us) {
+    ok += success;
+    if (success) us_success += us;
+  }
+  nlohmann::json json(int n) const {
+    return {{"success_within_budget", static_cast<double>(ok) / n},
+            {"mean_us_success", ok ? us_success / static_cast<double>(ok) : 0.0}};
+  }
+};
+
+nlohmann::json run_ik_protocol(const std::vector<std::pair<std::string, formats::RobotModel>>& models, int N,
+                               std::uint64_t seed) {
+  const double budget = 5e-3, tol = 1e-5;
+  nlohmann::json out;
+  std::printf("IK, TRAC-IK's protocol (the table of record): %d targets per model from KDL FK of uniform random joints "
+              "within the limits; seed at the middle of the limits, random restarts within them, a hard %g ms budget "
+              "per pose on both sides; success = KDL FK within %g m and %g rad and every joint within its limits\n",
+              N, 1e3 * budget, tol, tol);
+  std::printf("  KDL: ChainIkSolverPos_NR_JL (ChainIkSolverVel_pinv, 100 iterations, eps 1e-5), restarted until "
+              "success or the budget; ours: precompute::NumericIk (damped least squares, analytic Jacobian, "
+              "60 iterations a start), or the analytic solver where the chain is of its class\n");
+  std::printf("  %-12s %5s  %-24s %-24s %s\n", "model", "dof", "ours: success, mean us", "KDL NR_JL: success, mean us",
+              "KDL / ours (mean us)");
+  for (const auto& [name, robot] : models) {
+    const int n = robot.dof();
+    const KDL::Chain chain = oracles::kdl_chain_with_tool(robot);
+    KDL::JntArray qmin(n), qmax(n), qmid(n), q0(n), qk(n);
+    for (int k = 0; k < n; ++k) {
+      const auto& j = robot.joints[robot.arm_joints[k]];
+      qmin(k) = j.lower, qmax(k) = j.upper, qmid(k) = 0.5 * (j.lower + j.upper);
+    }
+    KDL::ChainFkSolverPos_recursive kfk_solver(chain);
+    KDL::ChainIkSolverVel_pinv vel(chain);
+    KDL::ChainIkSolverPos_NR_JL nrjl(chain, qmin, qmax, kfk_solver, vel, 100, tol);
+    oracles::KdlFk kfk(chain);
+    const precompute::WholeBodyIk whole(robot);
+    const precompute::NumericIk numeric(robot);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> U(0, 1);
+    auto valid = [&](const Pose& target, const double* q) {
+      const Pose got = kfk(q);
+      const double pe = (got.translation() - target.translation()).norm();
+      const double re = Eigen::AngleAxisd(target.linear().transpose() * got.linear()).angle();
+      return pe <= tol && re <= tol && robot.within_limits(q, 0);
+    };
+    ProtocolSide ours, kdl;
+    std::vector<double> q(n);
+    for (int i = 0; i < N; ++i) {
+      for (int k = 0; k < n; ++k) q[k] = qmin(k) + (qmax(k) - qmin(k)) * U(rng);
+      const Pose target = kfk(q.data());
+      // Ours.
+      {
+        const auto t0 = Clock::now();
+        bool good = false;
+        if (whole.analytic()) {
+          std::vector<precompute::ArmConfig> sols;
+          whole.solve_arm(target, sols, static_cast<std::uint64_t>(i), false);
+          for (const auto& s : sols) good = good || valid(target, s.data());
+        } else {
+          for (int k = 0; k < n; ++k) q[k] = qmid(k);
+          precompute::NumericIkOptions no;
+          no.position_tolerance = no.rotation_tolerance = 0.5 * tol;
+          no.restarts = 1 << 20;
+          no.budget_s = budget;
+          std::mt19937_64 stream(seed * 7919u + static_cast<std::uint64_t>(i));
+          numeric.solve(target, q.data(), stream, no);
+          good = valid(target, q.data());
+        }
+        const double us = 1e6 * secs(t0);
+        ours.add(good && us <= 1e6 * budget, us);
+      }
+      // KDL NR_JL with restarts.
+      {
+        const auto t0 = Clock::now();
+        const KDL::Frame F = oracles::to_kdl(target);
+        std::mt19937_64 stream(seed * 104729u + static_cast<std::uint64_t>(i));
+        bool good = false;
+        for (int start = 0; !good && secs(t0) < budget; ++start) {
+          for (int k = 0; k < n; ++k) q0(k) = start == 0 ? qmid(k) : qmin(k) + (qmax(k) - qmin(k)) * U(stream);
+          nrjl.CartToJnt(q0, F, qk);
+          for (int k = 0; k < n; ++k) q[k] = qk(k);
+          good = valid(target, q.data());
+        }
+        const double us = 1e6 * secs(t0);
+        kdl.add(good && us <= 1e6 * budget, us);
+      }
+    }
+    const auto jo = ours.json(N), jk = kdl.json(N);
+    std::printf("  %-12s %5d  %7.2f %%, %8.1f us     %7.2f %%, %8.1f us     %.2f\n", name.c_str(), n,
+                100 * jo["success_within_budget"].get<double>(), jo["mean_us_success"].get<double>(),
+                100 * jk["success_within_budget"].get<double>(), jk["mean_us_success"].get<double>(),
+                jk["mean_us_success"].get<double>() / std::max(1e-9, jo["mean_us_success"].get<double>()));
+    out[name] = {{"dof", n}, {"ours", jo}, {"kdl_nr_jl", jk}};
+  }
+  return out;
+}
 
 int run_ik(const BlockArgs& a) {
   const int N = 10000;
@@ -207,6 +315,24 @@ int run_ik(const BlockArgs& a) {
                              {"kdl_lma_1_seed", one.json()},
                              {"ratio_mean_time_kdl_same_budget_over_ours", summarize(same.mean_us).median / so},
                              {"ratio_mean_time_kdl_8_seeds_over_ours", summarize(eight.mean_us).median / so}};
+  }
+  {
+    auto load = [](const std::string& file, const std::string& root) {
+      formats::RobotSpec s;
+      s.problem_file = "bench";
+      s.urdf_path = TEAMGRASP_SOURCE_DIR "/examples/robots/panda_mobile/" + file;
+      s.base_link = "base_footprint";
+      s.arm_root = root;
+      s.arm_tip = "panda_hand";
+      s.tool_frame = formats::pose_from_xyzrpy({0, 0, 0.0934, 0, 0, 0});
+      return formats::load_robot(s);
+    };
+    std::vector<std::pair<std::string, formats::RobotModel>> pm;
+    pm.emplace_back("youbot", chair().robot);
+    pm.emplace_back("realstyle", realstyle_robot());
+    pm.emplace_back("panda", load("panda_mobile.urdf", "panda_link0"));
+    pm.emplace_back("torso_panda", load("panda_torso.urdf", "base_link"));
+    out["protocol_of_record"] = run_ik_protocol(pm, N, a.seed);
   }
   write_json(a.out + "/ik.json", out);
   return 0;

@@ -247,8 +247,34 @@ TEST(PadRule, AFingerPushedPastItsInnerFaceIsRejectedByBothStages) {
 // 10,000 random parts around the finger's pad: a box or cylinder whose face
 // lies within a few millimetres of the inner face, turned a little. The
 // precompute may reject what validate keeps, never the reverse.
+namespace {
+
+// Primitive fingers with their inner face on y = 0 and closing along -y: a
+// cylinder (axis along z) and a sphere turned anyhow (validate's polyhedra
+// are not symmetric about every axis).
+Finger primitive_finger(formats::Shape s) {
+  Finger f;
+  f.shape = s;
+  f.closing = Vector3d(0, -1, 0);
+  f.box = precompute::finger_box(f.shape, f.closing);
+  return f;
+}
+
+void pad_rule_random_poses(const Finger& f, const char* name);
+
+}  // namespace
+
 TEST(PadRule, PrecomputeIsConservativeOnRandomPosesAroundGrasps) {
-  const Finger f = left_finger();
+  pad_rule_random_poses(left_finger(), "mesh finger");
+  pad_rule_random_poses(primitive_finger(formats::Shape::cylinder(0.006, 0.04, formats::pose_from_xyzrpy({0, 0.006, 0.02, 0, 0, 0}))),
+                        "cylinder finger");
+  pad_rule_random_poses(primitive_finger(formats::Shape::sphere(0.008, formats::pose_from_xyzrpy({0, 0.008, 0.02, 0.3, 0.7, 1.1}))),
+                        "sphere fingertip");
+}
+
+namespace {
+
+void pad_rule_random_poses(const Finger& f, const char* name) {
   const double tol = 1e-3;
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> U(-1, 1);
@@ -272,12 +298,14 @@ TEST(PadRule, PrecomputeIsConservativeOnRandomPosesAroundGrasps) {
     both_free += !p && !v;
     both_hit += p && v;
   }
-  EXPECT_EQ(unsafe, 0u) << "poses the precompute keeps and validate rejects";
-  EXPECT_GT(both_free, 1000u);
-  EXPECT_GT(both_hit, 1000u);
-  std::printf("pad rule, 10000 poses: both free %zu, both hit %zu, precompute only %zu, validate only %zu\n", both_free,
-              both_hit, conservative, unsafe);
+  EXPECT_EQ(unsafe, 0u) << name << ": poses the precompute keeps and validate rejects";
+  EXPECT_GT(both_free, 1000u) << name;
+  EXPECT_GT(both_hit, 1000u) << name;
+  std::printf("pad rule, %s, 10000 poses: both free %zu, both hit %zu, precompute only %zu, validate only %zu\n", name,
+              both_free, both_hit, conservative, unsafe);
 }
+
+}  // namespace
 
 namespace {
 

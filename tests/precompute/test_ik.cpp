@@ -99,7 +99,7 @@ TEST(Ik, RealstyleSampledSeedsAgainstKdlFk) {
   s.package_path = {source_path("tests/data/realstyle")};
   const formats::RobotModel robot = formats::load_robot(s);
   ASSERT_FALSE(precompute::WholeBodyIk(robot).analytic());
-  check_against_kdl_fk(robot, 300, 0.72, 0.9);
+  check_against_kdl_fk(robot, 300, 0.995, 0.9);
 }
 
 TEST(Ik, EveryStoredValueReachesItsGrasp) {

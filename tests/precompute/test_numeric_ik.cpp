@@ -1,0 +1,104 @@
+// The numeric IK (precompute/numeric_ik.hpp) on chains outside the analytic
+// class: the tilted-axis realstyle youBot, the 7-joint Panda-like arm and the
+// 8-joint torso + Panda, on TRAC-IK's protocol (targets from uniform random
+// joint values within the limits, the seed at the middle of the limits,
+// success within 1e-5 m and 1e-5 rad by KDL's FK and every joint within its
+// limits). Asserted as success rates, never as times.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "formats/robot_model.hpp"
+#include "oracles.hpp"
+#include "precompute/numeric_ik.hpp"
+#include "testutil.hpp"
+
+using namespace teamgrasp;
+
+namespace {
+
+formats::RobotModel load(const std::string& urdf, const std::string& base, const std::string& root, const std::string& tip,
+                         const std::vector<double>& tool, const std::vector<std::string>& pkg = {}) {
+  formats::RobotSpec s;
+  s.problem_file = "test";
+  s.urdf_path = test::source_path(urdf);
+  s.base_link = base;
+  s.arm_root = root;
+  s.arm_tip = tip;
+  s.tool_frame = formats::pose_from_xyzrpy({tool[0], tool[1], tool[2], tool[3], tool[4], tool[5]});
+  for (const auto& p : pkg) s.package_path.push_back(test::source_path(p));
+  return formats::load_robot(s);
+}
+
+double protocol_rate(const formats::RobotModel& robot, int targets) {
+  const precompute::NumericIk ik(robot);
+  oracles::KdlFk kfk(oracles::kdl_chain_with_tool(robot));
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(0, 1);
+  const int n = robot.dof();
+  int ok = 0;
+  std::vector<double> truth(n), q(n);
+  precompute::NumericIkOptions opt;  // 1e-5 m, 1e-5 rad
+  for (int t = 0; t < targets; ++t) {
+    for (int k = 0; k < n; ++k) {
+      const auto& j = robot.joints[robot.arm_joints[k]];
+      truth[k] = j.lower + (j.upper - j.lower) * U(rng);
+    }
+    const formats::Pose target = kfk(truth.data());
+    for (int k = 0; k < n; ++k) {
+      const auto& j = robot.joints[robot.arm_joints[k]];
+      q[k] = 0.5 * (j.lower + j.upper);
+    }
+    std::mt19937_64 stream(1000 + t);
+    ik.solve(target, q.data(), stream, opt);
+    const formats::Pose got = kfk(q.data());
+    const double pe = (got.translation() - target.translation()).norm();
+    const double re = Eigen::AngleAxisd(target.linear().transpose() * got.linear()).angle();
+    ok += pe <= 1e-5 && re <= 1e-5 && robot.within_limits(q.data(), 0);
+  }
+  return static_cast<double>(ok) / targets;
+}
+
+}  // namespace
+
+TEST(NumericIk, JacobianMatchesFiniteDifferences) {
+  const auto robot = load("examples/robots/panda_mobile/panda_torso.urdf", "base_footprint", "base_link", "panda_hand",
+                          {0, 0, 0.0934, 0, 0, 0});
+  ASSERT_EQ(robot.dof(), 8);
+  const precompute::NumericIk ik(robot);
+  std::vector<double> q = {0.2, 0.3, -0.5, 0.4, -1.2, 0.3, 1.5, 0.7};
+  std::vector<double> J(6 * 8);
+  const formats::Pose p0 = ik.tool_and_jacobian(q.data(), J.data());
+  for (int k = 0; k < 8; ++k) {
+    auto qp = q;
+    const double h = 1e-6;
+    qp[k] += h;
+    const formats::Pose p1 = ik.tool_and_jacobian(qp.data(), nullptr);
+    const Eigen::Vector3d dv = (p1.translation() - p0.translation()) / h;
+    const Eigen::AngleAxisd aa(p1.linear() * p0.linear().transpose());
+    const Eigen::Vector3d dw = aa.axis() * aa.angle() / h;
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_NEAR(J[6 * k + r], dv[r], 1e-5) << k;
+      EXPECT_NEAR(J[6 * k + 3 + r], dw[r], 1e-5) << k;
+    }
+  }
+}
+
+TEST(NumericIk, ProtocolSuccessOnSixToEightJointChains) {
+  struct Chain {
+    const char* name;
+    formats::RobotModel robot;
+  };
+  std::vector<Chain> chains;
+  chains.push_back({"realstyle", load("tests/data/realstyle/youbot_description/urdf/youbot.urdf", "base_footprint", "arm_link_0",
+                                      "gripper_palm_link", {0.01, -0.02, 0.08, 0.1, 0.2, 0.3}, {"tests/data/realstyle"})});
+  chains.push_back({"panda (7)", load("examples/robots/panda_mobile/panda_mobile.urdf", "base_footprint", "panda_link0",
+                                      "panda_hand", {0, 0, 0.0934, 0, 0, 0})});
+  chains.push_back({"torso + panda (8)", load("examples/robots/panda_mobile/panda_torso.urdf", "base_footprint", "base_link",
+                                              "panda_hand", {0, 0, 0.0934, 0, 0, 0})});
+  for (const auto& c : chains) {
+    const double rate = protocol_rate(c.robot, 500);
+    std::printf("%s: %d joints, %.1f %% of 500 protocol targets\n", c.name, c.robot.dof(), 100 * rate);
+    EXPECT_GE(rate, 0.995) << c.name;
+  }
+}
