@@ -120,6 +120,14 @@ void print_precompute_report(const formats::Problem& pb, const PrecomputeArgs& a
           if (res.type_eligible[v][t]) row("  " + pb.types[t].name, res.type_stats[v][t]);
     }
     for (const auto& line : res.skipped) std::cout << line << "\n";
+    // IK solves made and skipped by the reachability map (non-analytic chains).
+    {
+      std::size_t solves = 0, skipped = 0;
+      for (std::size_t v = 0; v < res.stats.size(); ++v) solves += res.stats[v].ik_solves, skipped += res.stats[v].ik_skipped;
+      if (solves + skipped > 0)
+        std::cout << "ik         " << solves << " arm solves made, " << skipped
+                  << " base poses skipped without a solve (reachability map)\n";
+    }
     // The grasp-wrench filter (formats/README.md, "Grasp wrench"): what it removed, per variable and type.
     for (std::size_t v = 0; v < pb.variables.size() && v < res.type_stats.size(); ++v)
       for (std::size_t t = 0; t < pb.types.size() && t < res.type_stats[v].size(); ++t) {

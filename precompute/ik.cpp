@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <set>
+#include <array>
 
 namespace teamgrasp::precompute {
 
@@ -15,6 +17,12 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 namespace {
+
+// A reachability-map cell's key (21 bits per axis, offset to stay positive).
+std::uint64_t reach_key(long long x, long long y, long long z) {
+  auto part = [](long long v) { return static_cast<std::uint64_t>((v + (1LL << 20)) & ((1LL << 21) - 1)); };
+  return (part(x) << 42) | (part(y) << 21) | part(z);
+}
 
 double wrap(double a) {
   a = std::fmod(a + M_PI, 2 * M_PI);
@@ -127,11 +135,45 @@ WholeBodyIk::WholeBodyIk(const formats::RobotModel& robot, const IkOptions& opti
   analytic_ = detect_analytic();
   if (!analytic_) numeric_ = std::make_unique<NumericIk>(robot);
   if (!analytic_) {
-    // Reach: sum of the offsets along the chain beyond the first joint.
+    // The first joint's position at rest (the centre of the reachable ring of
+    // base_candidates), and the reach: the offsets along the chain beyond it
+    // plus every prismatic joint's longest travel.
+    p1_ = fk_.segments().empty() ? Vector3d::Zero() : fk_.segments()[0].t;
     double r = 0;
     for (std::size_t k = 1; k < fk_.segments().size(); ++k) r += fk_.segments()[k].t.norm();
+    for (int k = 0; k < dof(); ++k)
+      if (fk_.segments()[k].prismatic) {
+        const auto& j = robot_.joints[robot_.arm_joints[k]];
+        r += std::max(std::abs(j.lower), std::abs(j.upper));
+      }
     reach_ = r + (fk_.tail() * fk_.tool()).translation().norm();
+    // The reachability map: tool positions of seeded random configurations.
+    std::mt19937_64 rng(0x7ea5c4);
+    std::uniform_real_distribution<double> U(0, 1);
+    std::vector<double> q(dof());
+    std::set<std::array<long long, 3>> occupied;
+    for (int n = 0; n < 200000; ++n) {
+      for (int k = 0; k < dof(); ++k) {
+        const auto& j = robot_.joints[robot_.arm_joints[k]];
+        q[k] = j.lower + (j.upper - j.lower) * U(rng);
+      }
+      const Vector3d p = fk_.tool_in_base(q.data()).translation();
+      occupied.insert({std::llround(std::floor(p.x() / kReachCell)), std::llround(std::floor(p.y() / kReachCell)),
+                       std::llround(std::floor(p.z() / kReachCell))});
+    }
+    // Grown by two cells in every direction (sampling thins out at the workspace's edge).
+    for (const auto& c : occupied)
+      for (int dx = -2; dx <= 2; ++dx)
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dz = -2; dz <= 2; ++dz) reach_cells_.insert(reach_key(c[0] + dx, c[1] + dy, c[2] + dz));
   }
+}
+
+bool WholeBodyIk::may_reach(const Pose& tool_in_base) const {
+  if (analytic_) return true;
+  const Vector3d p = tool_in_base.translation();
+  return reach_cells_.count(reach_key(std::llround(std::floor(p.x() / kReachCell)), std::llround(std::floor(p.y() / kReachCell)),
+                                      std::llround(std::floor(p.z() / kReachCell)))) > 0;
 }
 
 WholeBodyIk::~WholeBodyIk() = default;
@@ -266,7 +308,6 @@ int WholeBodyIk::solve_arm(const Pose& tool_in_base, std::vector<ArmConfig>& out
   // Jacobian, precompute/numeric_ik.hpp). A first solve from a random start
   // within the limits with up to kFirstStarts restarts; when it succeeds,
   // sampled_seeds - 1 further single starts look for other solutions.
-  constexpr int kFirstStarts = 16;
   std::mt19937_64 rng(seed);
   NumericIkOptions no;
   no.position_tolerance = std::min(1e-6, opt_.position_tolerance);
@@ -278,9 +319,9 @@ int WholeBodyIk::solve_arm(const Pose& tool_in_base, std::vector<ArmConfig>& out
       const auto& j = robot_.joints[robot_.arm_joints[k]];
       q[k] = std::uniform_real_distribution<>(j.lower, j.upper)(rng);
     }
-    no.restarts = s == 0 ? kFirstStarts - 1 : 0;
+    no.restarts = s == 0 ? std::max(0, opt_.first_starts - 1) : 0;
     if (!numeric_->solve(tool_in_base, q.data(), rng, no)) {
-      if (s == 0) break;  // no solution from kFirstStarts starts: taken as out of reach
+      if (s == 0) break;  // no solution from first_starts starts: taken as out of reach
       continue;
     }
     double pe, re;

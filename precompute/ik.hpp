@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <unordered_set>
 #include <vector>
 
 #include "formats/robot_model.hpp"
@@ -26,6 +27,10 @@ struct IkOptions {
   double rotation_tolerance = 1e-3;  ///< rad
   int max_iterations = 50;           ///< Ceres iterations per refinement
   int sampled_seeds = 8;             ///< seeds per solve when no analytic solution exists
+  /// Numeric IK (chains outside the analytic class): starts of the first
+  /// solve before a pose counts as out of reach. The precompute uses fewer
+  /// (it tries many bases per grasp, and a missed base costs little).
+  int first_starts = 16;  // the precompute passes 4
 };
 
 struct BasePose {
@@ -58,6 +63,13 @@ class WholeBodyIk {
   int solve_arm(const Pose& tool_in_base, std::vector<ArmConfig>& out, std::uint64_t seed,
                 bool polish = true) const;
 
+  /// Whether the tool position of `tool_in_base` may be reachable: always true
+  /// for the analytic class; for other chains a reachability map built once
+  /// (the tool positions of 200,000 seeded random configurations in 5 cm
+  /// cells, grown by two cells in every direction), so that a base from which
+  /// no configuration comes near is skipped without a solve.
+  bool may_reach(const Pose& tool_in_base) const;
+
   /// Candidate base poses for a tool pose in the world: the base grid of
   /// `spacing` (m) and `yaw_step` (rad) restricted to where the arm can reach.
   void base_candidates(const Pose& tool_in_world, double spacing, double yaw_step,
@@ -79,11 +91,13 @@ class WholeBodyIk {
   const formats::RobotModel& robot_;
   ArmKinematics fk_;
   std::unique_ptr<NumericIk> numeric_;  // chains outside the analytic class
+  std::unordered_set<std::uint64_t> reach_cells_;  // reachability map (generic chains)
+  static constexpr double kReachCell = 0.05;  // m
   IkOptions opt_;
   bool analytic_ = false;
   double reach_ = 1.0;
   // Analytic-class geometry (base-link frame at q = 0).
-  Eigen::Vector3d p1_;            // a point of the yaw axis
+  Eigen::Vector3d p1_ = Eigen::Vector3d::Zero();  // a point of the yaw axis (generic chains: the first joint at rest)
   double theta0_ = 0, s1_ = 1;    // plane heading at q1 = 0, yaw axis sign
   double s_[3] = {1, 1, 1};       // pitch axis signs
   double s5_ = 1;                 // roll axis sign along the approach

@@ -283,7 +283,7 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
   double reach = 0;
   for (int t = 0; t < T; ++t) {
     tg[t].ik = std::make_unique<WholeBodyIk>(pb.types[t].model,
-                                             IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8});
+                                             IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8, 4});
     tg[t].shapes = make_robot_shapes(pb.types[t].model);
     reach = std::max(reach, tg[t].ik->reach());
   }
@@ -449,6 +449,8 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
         ps.least_force = std::min(ps.least_force, g.counts.least_force);
         ps.gripper_blocked += g.counts.gripper_blocked;
         ps.base_candidates += g.counts.base_candidates;
+        ps.ik_solves += g.counts.ik_solves;
+        ps.ik_skipped += g.counts.ik_skipped;
         ps.ik_solutions += g.counts.ik_solutions;
         ps.after_workspace += g.counts.after_workspace;
         ps.after_self += g.counts.after_self;
@@ -466,6 +468,8 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
       vs.wrench_checked = vs.wrench_checked || ps.wrench_checked;
       vs.gripper_blocked += ps.gripper_blocked;
       vs.base_candidates += ps.base_candidates;
+      vs.ik_solves += ps.ik_solves;
+      vs.ik_skipped += ps.ik_skipped;
       vs.ik_solutions += ps.ik_solutions;
       vs.after_workspace += ps.after_workspace;
       vs.after_self += ps.after_self;

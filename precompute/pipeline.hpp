@@ -63,6 +63,8 @@ struct VariableStats {
   bool wrench_checked = false;      ///< the type declares a force (not null) and the input has mass
   std::size_t gripper_blocked = 0;  ///< grasps whose gripper alone touches the operation's parts
   std::size_t base_candidates = 0;  ///< base poses tried
+  std::size_t ik_solves = 0;        ///< arm IK solves made
+  std::size_t ik_skipped = 0;       ///< base poses skipped without a solve (the reachability map, WholeBodyIk::may_reach)
   std::size_t ik_solutions = 0;     ///< analytic/seeded arm solutions within limits
   std::size_t after_workspace = 0, after_self = 0, after_parts = 0, after_environment = 0;
   std::size_t refined = 0;          ///< within tolerance after the Ceres refinement

@@ -41,7 +41,13 @@ void reach_grasp(const ReachContext& ctx, const PartsScene& scene, int grasped_p
     ++counts.base_candidates;
     const Pose in_base = formats::planar_pose(b.x, b.y, b.yaw).inverse() * tool_world;
     sols.clear();
-    ctx.ik.solve_arm(in_base, sols, rng(), false);
+    const std::uint64_t stream = rng();
+    if (!ctx.ik.may_reach(in_base)) {
+      ++counts.ik_skipped;
+      continue;
+    }
+    ++counts.ik_solves;
+    ctx.ik.solve_arm(in_base, sols, stream, false);
     for (auto& q : sols) {
       if (found >= quota) break;
       ++counts.ik_solutions;

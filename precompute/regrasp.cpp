@@ -343,7 +343,7 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
   double reach = 0;
   for (int t = 0; t < T; ++t) {
     iks.push_back(std::make_unique<WholeBodyIk>(pb.types[t].model,
-                                                IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8}));
+                                                IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8, 4}));
     shapes[t] = make_robot_shapes(pb.types[t].model);
     grippers[t] = make_gripper_model(pb.types[t].model, opt.pad_tolerance);
     reach = std::max(reach, iks[t]->reach());

@@ -19,6 +19,7 @@ struct BlockArgs {
   int repetitions = 5;
   std::uint64_t seed = 1;
   double cap = 60;  ///< csp: seconds per MiniZinc, Gecode and plan_exact run
+  bool protocol_only = false;  ///< ik: only TRAC-IK's protocol (the table of record), not the LMA extras
 };
 struct ScalingArgs {
   std::string out;

@@ -220,6 +220,7 @@ int run_ik(const BlockArgs& a) {
                                   "1e-4 m / 1e-3 rad by KDL FK and within limits; per-pose time budget"},
                      {"kdl_configuration", oracles::KdlRestartIk::describe()}};
   for (auto& m : models) {
+    if (a.protocol_only) break;
     const auto& robot = m.robot;
     const precompute::WholeBodyIk ik(robot);
     oracles::KdlRestartIk kdl(robot);

@@ -19,7 +19,9 @@ int main(int argc, char** argv) {
   p->add_option("--runs", paper.runs, "runs (seeds 1..runs)")->capture_default_str();
   p->add_option("--time-limit", paper.time_limit, "seconds per run")->capture_default_str();
   BlockArgs blocks;
-  auto* ik = app.add_subcommand("ik", "Our whole-body IK against KDL's LMA on 10,000 reachable poses");
+  auto* ik = app.add_subcommand("ik", "TRAC-IK's protocol (ours against KDL NR_JL, 5 ms per pose) on the youBot, realstyle, "
+                                      "7- and 8-joint chains, then the extras against KDL's LMA on 10,000 reachable poses");
+  ik->add_flag("--protocol-only", blocks.protocol_only, "only TRAC-IK's protocol, not the LMA extras");
   auto* col = app.add_subcommand("collision", "Our pair test and unary filters against FCL on the chair's configurations");
   auto* csp = app.add_subcommand("csp", "Our exact optimum against MiniZinc + Gecode on the chair's coarse and default "
                                         "CSPs and the hard instances, with and without loading, process start and flattening");

@@ -10,6 +10,7 @@
 
 #include "formats/robot_model.hpp"
 #include "oracles.hpp"
+#include "precompute/ik.hpp"
 #include "precompute/numeric_ik.hpp"
 #include "testutil.hpp"
 
@@ -101,4 +102,42 @@ TEST(NumericIk, ProtocolSuccessOnSixToEightJointChains) {
     std::printf("%s: %d joints, %.1f %% of 500 protocol targets\n", c.name, c.robot.dof(), 100 * rate);
     EXPECT_GE(rate, 0.995) << c.name;
   }
+}
+
+// The reachability map never removes a pose the arm reaches: the tool poses of
+// 20,000 random configurations (another seed than the map's) all pass it, and
+// so does every pose the full solver solves on a sample around the arm.
+TEST(NumericIk, ReachabilityMapKeepsEveryReachablePose) {
+  const auto robot = load("examples/robots/panda_mobile/panda_torso.urdf", "base_footprint", "base_link", "panda_hand",
+                          {0, 0, 0.0934, 0, 0, 0});
+  const precompute::WholeBodyIk ik(robot);
+  ASSERT_FALSE(ik.analytic());
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> U(0, 1);
+  precompute::ArmConfig q{};
+  int kept = 0;
+  for (int n = 0; n < 20000; ++n) {
+    for (int k = 0; k < robot.dof(); ++k) {
+      const auto& j = robot.joints[robot.arm_joints[k]];
+      q[k] = j.lower + (j.upper - j.lower) * U(rng);
+    }
+    kept += ik.may_reach(ik.fk().tool_in_base(q.data()));
+  }
+  EXPECT_EQ(kept, 20000);
+  int solved = 0, solved_kept = 0, skipped = 0;
+  for (int n = 0; n < 400; ++n) {
+    formats::Pose target = formats::Pose::Identity();
+    target.linear() = Eigen::Quaterniond(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5).normalized().toRotationMatrix();
+    target.translation() = Eigen::Vector3d(2.4 * U(rng) - 1.2, 2.4 * U(rng) - 1.2, 1.8 * U(rng) - 0.2);
+    std::vector<precompute::ArmConfig> sols;
+    const bool reach = ik.may_reach(target);
+    skipped += !reach;
+    if (ik.solve_arm(target, sols, static_cast<std::uint64_t>(n)) > 0) {
+      ++solved;
+      solved_kept += reach;
+    }
+  }
+  EXPECT_EQ(solved_kept, solved);
+  EXPECT_GT(skipped, 50);
+  std::printf("reachability map: %d of 400 random poses skipped; %d solved, all kept\n", skipped, solved);
 }
