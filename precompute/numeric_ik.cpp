@@ -102,7 +102,13 @@ bool NumericIk::solve(const Pose& target, double* q, std::mt19937_64& rng, const
     auto cost_of = [&](const Eigen::Matrix<double, 6, 1>& v) { return v.head<3>().squaredNorm() + w * w * v.tail<3>().squaredNorm(); };
     double cost = cost_of(e);
     double lambda = 1e-3;
+    double cost_before = cost;  // the cost kCheck steps ago: a start that stops converging is abandoned
+    constexpr int kCheck = 8;
     for (int it = 0; it < opt.iterations; ++it) {
+      if (it > 0 && it % kCheck == 0) {
+        if (cost > 0.25 * cost_before) break;  // slow progress: a local minimum or a limit; restart
+        cost_before = cost;
+      }
       if (pe <= opt.position_tolerance && re <= opt.rotation_tolerance) {
         std::copy(x.begin(), x.end(), q);
         st.iterations += it;
