@@ -30,7 +30,7 @@ struct IkOptions {
   /// Numeric IK (chains outside the analytic class): starts of the first
   /// solve before a pose counts as out of reach. The precompute uses fewer
   /// (it tries many bases per grasp, and a missed base costs little).
-  int first_starts = 16;  // the precompute passes 4
+  int first_starts = 32;  // the precompute passes 4
 };
 
 struct BasePose {
