@@ -19,6 +19,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev libfcl-dev libqhull-dev
   libpng-dev libfreetype-dev fonts-dejavu-core
+  python3
 )
 for arg in "$@"; do
   case "$arg" in
