@@ -144,3 +144,6 @@ target_link_libraries(test_wrench PRIVATE teamgrasp_precompute teamgrasp_validat
 # The numeric IK on 6- to 8-joint chains (TRAC-IK's protocol, KDL's FK as the judge).
 teamgrasp_test(test_numeric_ik precompute/test_numeric_ik.cpp)
 target_link_libraries(test_numeric_ik PRIVATE teamgrasp_precompute teamgrasp_oracles)
+
+# The 8-joint chair: the numeric IK's values at any thread count, a valid plan.
+teamgrasp_test(test_torso_chair examples/test_torso_chair.cpp)
