@@ -554,9 +554,9 @@ RobotModel load_robot(const RobotSpec& spec) {
   return m;
 }
 
-std::vector<Pose> rest_link_poses(const RobotModel& m) {
-  std::vector<double> q(m.dof(), 0.0);
-  const std::vector<double> v = m.joint_values(q.data(), m.opening_min);
+namespace {
+// Link poses in the base frame for a value of every joint (RobotModel::joint_values order).
+std::vector<Pose> poses_for_values(const RobotModel& m, const std::vector<double>& v) {
   std::vector<Pose> T(m.links.size(), Pose::Identity());
   for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
     const Joint& j = m.joints[ji];
@@ -566,6 +566,13 @@ std::vector<Pose> rest_link_poses(const RobotModel& m) {
     T[j.child_link] = T[j.parent_link] * j.origin * motion;
   }
   return T;
+}
+}  // namespace
+
+std::vector<Pose> rest_link_poses(const RobotModel& m) {
+  std::vector<double> q(m.dof(), 0.0);
+  const std::vector<double> v = m.joint_values(q.data(), m.opening_min);
+  return poses_for_values(m, v);
 }
 
 double lowest_z(const Shape& s, const Pose& owner) {
@@ -621,15 +628,7 @@ std::vector<Pose> poses_with_fingers(const RobotModel& m, const std::vector<doub
   for (int k = 0; k < m.dof(); ++k) q[k] = std::clamp(0.0, m.joints[m.arm_joints[k]].lower, m.joints[m.arm_joints[k]].upper);
   std::vector<double> v = m.joint_values(q.data(), m.opening_min);
   for (std::size_t k = 0; k < m.finger_joints.size(); ++k) v[m.finger_joints[k]] = finger[k];
-  std::vector<Pose> T(m.links.size(), Pose::Identity());
-  for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
-    const Joint& j = m.joints[ji];
-    Pose motion = Pose::Identity();
-    if (j.type == JointType::Prismatic) motion.translation() = j.axis * v[ji];
-    else if (j.type != JointType::Fixed) motion.linear() = Eigen::AngleAxisd(v[ji], j.axis).toRotationMatrix();
-    T[j.child_link] = T[j.parent_link] * j.origin * motion;
-  }
-  return T;
+  return poses_for_values(m, v);
 }
 
 // Points that span a shape (box corners, a cylinder's rims at 64 points, a
@@ -810,14 +809,7 @@ std::vector<std::pair<ShapeRef, ShapeRef>> self_collision_pairs(const RobotModel
   std::vector<double> q(m.dof());
   for (int k = 0; k < m.dof(); ++k) q[k] = std::clamp(0.0, m.joints[m.arm_joints[k]].lower, m.joints[m.arm_joints[k]].upper);
   const std::vector<double> v = m.joint_values(q.data(), m.opening_min);
-  std::vector<Pose> T(m.links.size(), Pose::Identity());
-  for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
-    const Joint& j = m.joints[ji];
-    Pose motion = Pose::Identity();
-    if (j.type == JointType::Prismatic) motion.translation() = j.axis * v[ji];
-    else if (j.type != JointType::Fixed) motion.linear() = Eigen::AngleAxisd(v[ji], j.axis).toRotationMatrix();
-    T[j.child_link] = T[j.parent_link] * j.origin * motion;
-  }
+  const std::vector<Pose> T = poses_for_values(m, v);
   struct Placed {
     ShapeRef ref;
     int body;

@@ -22,5 +22,7 @@ std::string source_path(const std::string& rel);
 
 nlohmann::json read_json(const std::string& path);
 void write_text(const std::string& path, const std::string& text);
+/// The bytes of a file ("" when it cannot be read).
+std::string read_file(const std::string& path);
 
 }  // namespace teamgrasp::test

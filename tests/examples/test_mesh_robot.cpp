@@ -34,13 +34,6 @@ using Eigen::Vector3d;
 
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // A tetrahedron in a COLLADA file with the given up axis and unit.
 std::string tetra_dae(const std::string& up, double unit, const std::vector<Vector3d>& v) {
   std::ostringstream pos;
@@ -102,13 +95,13 @@ TEST(MeshRobot, GeneratorReproducesTheCommittedMeshes) {
   const std::string dir = teamgrasp::test::make_temp_dir("youbot_mesh");
   const std::string cmd = "python3 " + source_path("examples/robots/youbot_mesh/make_youbot_meshes.py") + " " + dir +
                           " > " + dir + "/gen.log 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir + "/gen.log");
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << teamgrasp::test::read_file(dir + "/gen.log");
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(source_path("examples/robots/youbot_mesh/meshes"))) {
     ++files;
     const std::string made = dir + "/" + e.path().filename().string();
     ASSERT_TRUE(fs::exists(made)) << made;
-    EXPECT_EQ(slurp(made), slurp(e.path().string())) << e.path().filename() << " differs from what the generator makes";
+    EXPECT_EQ(teamgrasp::test::read_file(made), teamgrasp::test::read_file(e.path().string())) << e.path().filename() << " differs from what the generator makes";
   }
   EXPECT_GE(files, 15u);
 }
@@ -401,7 +394,7 @@ TEST(CheckOnRobots, WarnsAboutAVisualTurnedOnItsSide) {
   const std::string dir = teamgrasp::test::make_temp_dir("turned");
   fs::copy(source_path("examples/robots/youbot_mesh"), dir + "/youbot_mesh", fs::copy_options::recursive);
   const std::string urdf = dir + "/youbot_mesh/urdf/youbot_mesh.urdf";
-  std::string text = slurp(urdf);
+  std::string text = teamgrasp::test::read_file(urdf);
   const std::string from = R"(<visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><mesh filename="package://youbot_mesh/meshes/base.dae"/>)";
   const auto at = text.find(from);
   ASSERT_NE(at, std::string::npos);

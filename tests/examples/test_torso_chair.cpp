@@ -10,15 +10,6 @@
 
 using teamgrasp::test::run_cli;
 
-namespace {
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-}  // namespace
-
 TEST(TorsoChair, SameCacheAtAnyThreadCountAndAValidPlan) {
   const std::string dir = teamgrasp::test::make_temp_dir("torso");
   const std::string problem = teamgrasp::test::source_path("examples/torso_chair/problem.json");
@@ -27,7 +18,7 @@ TEST(TorsoChair, SameCacheAtAnyThreadCountAndAValidPlan) {
   EXPECT_NE(one.output.find("base poses skipped without a solve (reachability map)"), std::string::npos) << one.output;
   const auto two = run_cli("precompute " + problem + " -o " + dir + "/two.tgc --resolution coarse --threads 2");
   ASSERT_EQ(two.exit_code, 0) << two.output;
-  EXPECT_EQ(slurp(dir + "/one.tgc"), slurp(dir + "/two.tgc")) << "the cache depends on the thread count";
+  EXPECT_EQ(teamgrasp::test::read_file(dir + "/one.tgc"), teamgrasp::test::read_file(dir + "/two.tgc")) << "the cache depends on the thread count";
   const auto pl = run_cli("plan " + dir + "/two.tgc -o " + dir + "/plan.json --algorithm exact");
   ASSERT_EQ(pl.exit_code, 0) << pl.output;
   const auto va = run_cli("validate " + problem + " " + dir + "/plan.json");
