@@ -60,7 +60,7 @@ void BM_FkSingle(benchmark::State& state) {
   const precompute::ArmKinematics fk(robot);
   const auto batch = random_batch(robot, 1024);
   std::size_t i = 0;
-  double q[8];
+  double q[formats::limits::kArmJoints];
   for (auto _ : state) {
     for (int j = 0; j < fk.dof(); ++j) q[j] = batch.joint(j, i);
     auto p = fk.tool_in_world(batch.x[i], batch.y[i], batch.yaw[i], q);
@@ -130,7 +130,7 @@ std::vector<precompute::Pose> reachable_poses(std::size_t n) {
   const precompute::ArmKinematics fk(robot);
   const auto batch = random_batch(robot, n);
   std::vector<precompute::Pose> out;
-  double q[8];
+  double q[formats::limits::kArmJoints];
   for (std::size_t i = 0; i < n; ++i) {
     for (int j = 0; j < robot.dof(); ++j) q[j] = batch.joint(j, i);
     out.push_back(fk.tool_in_base(q));
@@ -163,7 +163,7 @@ void BM_IkCeresRefine(benchmark::State& state) {
   std::size_t i = 0;
   std::size_t ok = 0;
   for (auto _ : state) {
-    double q[8], q0[8];
+    double q[formats::limits::kArmJoints], q0[formats::limits::kArmJoints];
     for (int j = 0; j < robot.dof(); ++j) q0[j] = batch.joint(j, i);
     const auto target = ik.fk().tool_in_base(q0);
     for (int j = 0; j < robot.dof(); ++j) q[j] = q0[j] + 0.05;
@@ -211,7 +211,7 @@ void BM_UnaryFilters(benchmark::State& state) {
   }
   std::vector<precompute::Obb> placed;
   std::size_t i = 0, free = 0;
-  double q[8];
+  double q[formats::limits::kArmJoints];
   for (auto _ : state) {
     for (int j = 0; j < pb.robot.dof(); ++j) q[j] = batch.joint(j, i);
     shapes.place(precompute::link_poses(pb.robot, batch.x[i], batch.y[i], batch.yaw[i], q, 0.03), placed);
@@ -239,7 +239,7 @@ void BM_UnaryFiltersFcl(benchmark::State& state) {
     batch.y[i] = 0.5 * batch.y[i] / 2 + 0.4;
   }
   std::size_t i = 0, free = 0;
-  double q[8];
+  double q[formats::limits::kArmJoints];
   for (auto _ : state) {
     for (int j = 0; j < pb.robot.dof(); ++j) q[j] = batch.joint(j, i);
     free += !fcl.collides(0, 0, precompute::link_poses(pb.robot, batch.x[i], batch.y[i], batch.yaw[i], q, 0.03)).any();

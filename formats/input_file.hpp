@@ -36,6 +36,7 @@ inline constexpr std::size_t kEnvironmentBoxes = 10000;
 inline constexpr std::size_t kNames = 64;              ///< finger joints, package_path entries
 inline constexpr std::size_t kNameBytes = 4096;        ///< bytes of one name
 inline constexpr std::size_t kUrdfLinks = 1000;        ///< links (and joints) below the base link
+inline constexpr std::size_t kArmJoints = 16;          ///< movable joints of one arm chain (precompute::ArmConfig's size)
 inline constexpr std::size_t kUrdfShapesPerLink = 1000;
 inline constexpr std::size_t kUrdfShapes = 10000;     ///< collisions and visuals of one robot
 inline constexpr std::size_t kMeshTriangles = 2000000; ///< triangles of one mesh file

@@ -67,7 +67,7 @@ std::string read_all(const std::string& path) {
 // change that changes a value set, a pair table or a regrasp graph for the
 // same inputs (sampling, IK, filters, collision tests), so that --reuse never
 // copies an older program's results. Part of every key.
-constexpr const char* kAlgorithmVersion = "teamgrasp-0.1.0-precompute-2";  // 2: the pad rule, the grasp-wrench filter
+constexpr const char* kAlgorithmVersion = "teamgrasp-0.1.0-precompute-3";  // 2: the pad rule, the grasp-wrench filter; 3: the numeric IK race (damped least squares and SQP)
 
 // A key: XXH3 of bytes appended field by field.
 struct KeyBuilder {

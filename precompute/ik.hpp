@@ -17,6 +17,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "formats/input_file.hpp"
 #include "formats/robot_model.hpp"
 #include "precompute/kinematics.hpp"
 
@@ -39,8 +40,9 @@ struct BasePose {
 
 class NumericIk;
 
-/// Arm joint values (dof() entries used).
-using ArmConfig = std::array<double, 8>;
+/// Arm joint values (dof() entries used). The robot loader refuses chains of
+/// more movable joints than this holds (formats::limits::kArmJoints).
+using ArmConfig = std::array<double, formats::limits::kArmJoints>;
 
 class WholeBodyIk {
  public:

@@ -1,7 +1,10 @@
 #include "precompute/numeric_ik.hpp"
 
+#include "formats/input_file.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -24,7 +27,7 @@ Pose NumericIk::tool_and_jacobian(const double* q, double* jac) const {
   const int n = dof();
   Matrix3d R = Matrix3d::Identity();
   Vector3d t = Vector3d::Zero();
-  std::vector<Vector3d> axis(n), origin(n);
+  std::array<Vector3d, formats::limits::kArmJoints> axis, origin;  // no allocation per call
   for (int k = 0; k < n; ++k) {
     const auto& s = segs[k];
     t = t + R * s.t;
@@ -71,81 +74,222 @@ Eigen::Matrix<double, 6, 1> pose_error(const Pose& target, const Pose& got, doub
 
 }  // namespace
 
+namespace {
+
+// Sized at run time up to the arm-joint limit, on the stack (no allocation per step).
+constexpr int kMax = static_cast<int>(formats::limits::kArmJoints);
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Jac = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, kMax>;
+using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMax, 1>;
+using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMax, kMax>;
+
+// Rotation errors weigh as if at this lever (m), so that both parts converge together.
+constexpr double kLever = 0.2;
+// A start whose cost has not fallen fourfold in this many steps is abandoned.
+constexpr int kCheck = 8;
+
+double weighted_cost(const Vec6& e) { return e.head<3>().squaredNorm() + kLever * kLever * e.tail<3>().squaredNorm(); }
+
+}  // namespace
+
+// One start of the damped least squares: dq = J^T (J J^T + lambda^2 I)^-1 e on
+// the weighted rows, the step projected into the limits, lambda adapted by the
+// outcome (Levenberg-Marquardt).
+bool NumericIk::start_dls(const Pose& target, std::vector<double>& x, const NumericIkOptions& opt, double& cost,
+                          NumericIkStats& st) const {
+  const int n = dof();
+  std::vector<double> cand(n);
+  Jac J(6, n);
+  double pe, re;
+  Pose got = tool_and_jacobian(x.data(), J.data());
+  Vec6 e = pose_error(target, got, pe, re);
+  cost = weighted_cost(e);
+  double lambda = 1e-3, cost_before = cost;
+  for (int it = 0; it < opt.iterations; ++it) {
+    if (pe <= opt.position_tolerance && re <= opt.rotation_tolerance) return true;
+    if (it > 0 && it % kCheck == 0) {
+      if (cost > 0.25 * cost_before) return false;  // slow progress: a local minimum or a limit
+      cost_before = cost;
+    }
+    Jac Jw = J;
+    Jw.bottomRows<3>() *= kLever;
+    Vec6 ew = e;
+    ew.tail<3>() *= kLever;
+    bool improved = false;
+    for (int tries = 0; tries < 6 && !improved; ++tries) {
+      const Eigen::Matrix<double, 6, 6> A = Jw * Jw.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
+      const VecN dq = Jw.transpose() * A.ldlt().solve(ew);
+      for (int k = 0; k < n; ++k) cand[k] = x[k] + dq[k];
+      clamp(cand.data());
+      double cpe, cre;
+      const Vec6 ce = pose_error(target, tool_and_jacobian(cand.data(), nullptr), cpe, cre);
+      const double ccost = weighted_cost(ce);
+      if (ccost < cost) {
+        x = cand;
+        cost = ccost;
+        lambda = std::max(1e-7, lambda * 0.3);
+        improved = true;
+      } else {
+        lambda = std::min(1e3, lambda * 10);
+      }
+    }
+    ++st.iterations;
+    if (!improved) return false;  // stalled
+    got = tool_and_jacobian(x.data(), J.data());
+    e = pose_error(target, got, pe, re);
+  }
+  return pe <= opt.position_tolerance && re <= opt.rotation_tolerance;
+}
+
+// One start of the sequential quadratic programme: each step solves the
+// quadratic model of the weighted squared error (the Gauss-Newton Hessian
+// J^T J, a small Tikhonov term) subject to the joint limits as bounds on the
+// step, by a primal active set (a joint whose step would cross its limit is
+// held at the limit and the rest solved again; a held joint is released when
+// the model's gradient points back inside); then an Armijo backtracking line
+// search on the true error. Unlike the projection of the damped least
+// squares, the step stays optimal for the free joints when a limit binds.
+bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const NumericIkOptions& opt, double& cost,
+                          NumericIkStats& st) const {
+  const int n = dof();
+  std::vector<double> cand(n);
+  Jac J(6, n);
+  double pe, re;
+  Pose got = tool_and_jacobian(x.data(), J.data());
+  Vec6 e = pose_error(target, got, pe, re);
+  cost = weighted_cost(e);
+  double mu = 1e-6, cost_before = cost;
+  VecN lo(n), hi(n), dq(n);
+  std::vector<char> held(n);
+  for (int it = 0; it < opt.iterations; ++it) {
+    if (pe <= opt.position_tolerance && re <= opt.rotation_tolerance) return true;
+    if (it > 0 && it % kCheck == 0) {
+      if (cost > 0.25 * cost_before) return false;
+      cost_before = cost;
+    }
+    Jac Jw = J;
+    Jw.bottomRows<3>() *= kLever;
+    Vec6 ew = e;
+    ew.tail<3>() *= kLever;
+    const MatN H = Jw.transpose() * Jw + mu * MatN::Identity(n, n);
+    const VecN g = -(Jw.transpose() * ew);  // gradient of the model at dq = 0
+    dq.setZero();
+    for (int k = 0; k < n; ++k) {
+      lo[k] = continuous_[k] ? -1e9 : lower_[k] - x[k];
+      hi[k] = continuous_[k] ? 1e9 : upper_[k] - x[k];
+      // At a limit with the descent pointing out of it: held from the start.
+      held[k] = (lo[k] >= 0 && g[k] > 0) || (hi[k] <= 0 && g[k] < 0);
+    }
+    // Primal active set on the box: solve the free joints, hold the worst
+    // crossing one at its limit, repeat (at most n rounds), then release held
+    // joints whose multiplier has the wrong sign (one pass).
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int round = 0; round <= n; ++round) {
+        std::array<int, kMax> freej;
+        int m = 0;
+        for (int k = 0; k < n; ++k) {
+          if (held[k]) dq[k] = lo[k] >= 0 && g[k] > 0 ? lo[k] : (hi[k] <= 0 && g[k] < 0 ? hi[k] : std::clamp(dq[k], lo[k], hi[k]));
+          else freej[m++] = k;
+        }
+        if (m == 0) break;
+        MatN Hf(m, m);
+        VecN rf(m);
+        for (int a = 0; a < m; ++a) {
+          double r = -g[freej[a]];
+          for (int k = 0; k < n; ++k)
+            if (held[k]) r -= H(freej[a], k) * dq[k];
+          rf[a] = r;
+          for (int b = 0; b < m; ++b) Hf(a, b) = H(freej[a], freej[b]);
+        }
+        const VecN sf = Hf.ldlt().solve(rf);
+        int worst = -1;
+        double excess = 0;
+        for (int a = 0; a < m; ++a) {
+          const int k = freej[a];
+          dq[k] = sf[a];
+          const double over = std::max(sf[a] - hi[k], lo[k] - sf[a]);
+          if (over > excess) excess = over, worst = k;
+        }
+        if (worst < 0) break;
+        dq[worst] = std::clamp(dq[worst], lo[worst], hi[worst]);
+        held[worst] = 1;
+      }
+      if (pass == 1) break;
+      // Multipliers of the held joints: the model's gradient there.
+      const VecN grad = H * dq + g;
+      bool released = false;
+      for (int k = 0; k < n; ++k) {
+        if (!held[k]) continue;
+        const bool at_lo = dq[k] <= lo[k] + 1e-15, at_hi = dq[k] >= hi[k] - 1e-15;
+        if ((at_lo && grad[k] < 0) || (at_hi && grad[k] > 0) || (!at_lo && !at_hi)) held[k] = 0, released = true;
+      }
+      if (!released) break;
+    }
+    for (int k = 0; k < n; ++k) dq[k] = std::clamp(dq[k], lo[k], hi[k]);
+    // Armijo backtracking on the true cost along the (feasible) step.
+    const double slope = g.dot(dq);  // < 0 for a descent step
+    bool improved = false;
+    for (double alpha = 1; alpha > 1e-3 && !improved; alpha *= 0.5) {
+      for (int k = 0; k < n; ++k) cand[k] = x[k] + alpha * dq[k];
+      clamp(cand.data());
+      double cpe, cre;
+      const Vec6 ce = pose_error(target, tool_and_jacobian(cand.data(), nullptr), cpe, cre);
+      const double ccost = weighted_cost(ce);
+      if (ccost < cost + 1e-4 * alpha * 2 * std::min(0.0, slope) || (ccost < cost && alpha < 0.1)) {
+        x = cand;
+        cost = ccost;
+        improved = true;
+      }
+    }
+    ++st.iterations;
+    if (!improved) {
+      if (mu > 1e-1) return false;  // stalled
+      mu *= 100;                    // a shorter, steeper step next
+    } else {
+      mu = std::max(1e-9, mu * 0.1);
+    }
+    got = tool_and_jacobian(x.data(), J.data());
+    e = pose_error(target, got, pe, re);
+  }
+  return pe <= opt.position_tolerance && re <= opt.rotation_tolerance;
+}
+
+void NumericIk::clamp(double* v) const {
+  for (int k = 0; k < dof(); ++k) {
+    if (continuous_[k]) v[k] = std::remainder(v[k], 2 * M_PI);
+    else v[k] = std::clamp(v[k], lower_[k], upper_[k]);
+  }
+}
+
 bool NumericIk::solve(const Pose& target, double* q, std::mt19937_64& rng, const NumericIkOptions& opt,
                       NumericIkStats* stats) const {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const int n = dof();
-  // Rotation errors weigh as if at this lever (m), so that both parts converge together.
-  const double w = 0.2;
-  std::vector<double> x(q, q + n), cand(n), best(q, q + n);
+  std::vector<double> seed(q, q + n), x(n), best(q, q + n);
+  clamp(seed.data());
   double best_cost = 1e300;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, n);
-  auto clamp = [&](std::vector<double>& v) {
-    for (int k = 0; k < n; ++k) {
-      if (continuous_[k]) v[k] = std::remainder(v[k], 2 * M_PI);
-      else v[k] = std::clamp(v[k], lower_[k], upper_[k]);
-    }
-  };
   NumericIkStats st;
   std::uniform_real_distribution<double> U(0, 1);
+  // The race, in one thread so that it stays deterministic (the precompute
+  // already runs one solve per core): the two solvers take turns, each from
+  // the seed first and then from random starts, and the first start
+  // that converges wins. One method alone takes every turn.
+  const bool race = opt.method == IkMethod::Race;
   for (int start = 0; start <= opt.restarts; ++start) {
-    if (start > 0) {
-      if (opt.budget_s > 0 && std::chrono::duration<double>(Clock::now() - t0).count() >= opt.budget_s) break;
+    if (start > 0 && opt.budget_s > 0 && std::chrono::duration<double>(Clock::now() - t0).count() >= opt.budget_s) break;
+    const bool sqp = race ? start % 2 == 1 : opt.method == IkMethod::Sqp;
+    const bool from_seed = race ? start < 2 : start == 0;
+    if (from_seed) x = seed;
+    else
       for (int k = 0; k < n; ++k) x[k] = continuous_[k] ? (2 * U(rng) - 1) * M_PI : lower_[k] + (upper_[k] - lower_[k]) * U(rng);
-    }
-    clamp(x);
+    clamp(x.data());
     ++st.starts;
-    double pe, re;
-    Pose got = tool_and_jacobian(x.data(), J.data());
-    Eigen::Matrix<double, 6, 1> e = pose_error(target, got, pe, re);
-    auto cost_of = [&](const Eigen::Matrix<double, 6, 1>& v) { return v.head<3>().squaredNorm() + w * w * v.tail<3>().squaredNorm(); };
-    double cost = cost_of(e);
-    double lambda = 1e-3;
-    double cost_before = cost;  // the cost kCheck steps ago: a start that stops converging is abandoned
-    constexpr int kCheck = 8;
-    for (int it = 0; it < opt.iterations; ++it) {
-      if (it > 0 && it % kCheck == 0) {
-        if (cost > 0.25 * cost_before) break;  // slow progress: a local minimum or a limit; restart
-        cost_before = cost;
-      }
-      if (pe <= opt.position_tolerance && re <= opt.rotation_tolerance) {
-        std::copy(x.begin(), x.end(), q);
-        st.iterations += it;
-        if (stats) *stats = st;
-        return true;
-      }
-      // Weighted damped least squares: dq = J^T (J J^T + lambda^2 I)^-1 e, rows scaled by the weights.
-      Eigen::Matrix<double, 6, Eigen::Dynamic> Jw = J;
-      Jw.bottomRows<3>() *= w;
-      Eigen::Matrix<double, 6, 1> ew = e;
-      ew.tail<3>() *= w;
-      bool improved = false;
-      for (int tries = 0; tries < 6 && !improved; ++tries) {
-        const Eigen::Matrix<double, 6, 6> A = Jw * Jw.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
-        const Eigen::VectorXd dq = Jw.transpose() * A.ldlt().solve(ew);
-        for (int k = 0; k < n; ++k) cand[k] = x[k] + dq[k];
-        clamp(cand);
-        double cpe, cre;
-        const Pose cgot = tool_and_jacobian(cand.data(), nullptr);
-        const Eigen::Matrix<double, 6, 1> ce = pose_error(target, cgot, cpe, cre);
-        const double ccost = cost_of(ce);
-        if (ccost < cost) {
-          x = cand;
-          cost = ccost;
-          lambda = std::max(1e-7, lambda * 0.3);
-          improved = true;
-        } else {
-          lambda = std::min(1e3, lambda * 10);
-        }
-      }
-      ++st.iterations;
-      if (!improved) break;  // stalled (a limit or a local minimum): restart
-      got = tool_and_jacobian(x.data(), J.data());
-      e = pose_error(target, got, pe, re);
-    }
-    if (pe <= opt.position_tolerance && re <= opt.rotation_tolerance) {
+    double cost;
+    const bool ok = sqp ? start_sqp(target, x, opt, cost, st) : start_dls(target, x, opt, cost, st);
+    if (ok) {
       std::copy(x.begin(), x.end(), q);
+      st.solved_by = sqp ? IkMethod::Sqp : IkMethod::Dls;
       if (stats) *stats = st;
       return true;
     }

@@ -117,8 +117,9 @@ nlohmann::json run_ik_protocol(const std::vector<std::pair<std::string, formats:
               "per pose on both sides; success = KDL FK within %g m and %g rad and every joint within its limits\n",
               N, 1e3 * budget, tol, tol);
   std::printf("  KDL: ChainIkSolverPos_NR_JL (ChainIkSolverVel_pinv, 100 iterations, eps 1e-5), restarted until "
-              "success or the budget; ours: precompute::NumericIk (damped least squares, analytic Jacobian, "
-              "60 iterations a start), or the analytic solver where the chain is of its class\n");
+              "success or the budget; ours: precompute::NumericIk (damped least squares and an SQP racing, "
+              "taking turns start by start, analytic Jacobian, 60 iterations a start), or the analytic solver where the "
+              "chain is of its class\n");
   std::printf("  %-12s %5s  %-24s %-24s %s\n", "model", "dof", "ours: success, mean us", "KDL NR_JL: success, mean us",
               "KDL / ours (mean us)");
   for (const auto& [name, robot] : models) {
@@ -143,31 +144,36 @@ nlohmann::json run_ik_protocol(const std::vector<std::pair<std::string, formats:
       const double re = Eigen::AngleAxisd(target.linear().transpose() * got.linear()).angle();
       return pe <= tol && re <= tol && robot.within_limits(q, 0);
     };
-    ProtocolSide ours, kdl;
+    ProtocolSide ours, ours_dls, ours_sqp, kdl;
     std::vector<double> q(n);
+    auto run_ours = [&](const Pose& target, int i, precompute::IkMethod method, ProtocolSide& side) {
+      const auto t0 = Clock::now();
+      bool good = false;
+      if (whole.analytic()) {
+        std::vector<precompute::ArmConfig> sols;
+        whole.solve_arm(target, sols, static_cast<std::uint64_t>(i), false);
+        for (const auto& s : sols) good = good || valid(target, s.data());
+      } else {
+        for (int k = 0; k < n; ++k) q[k] = qmid(k);
+        precompute::NumericIkOptions no;
+        no.method = method;
+        no.position_tolerance = no.rotation_tolerance = 0.5 * tol;
+        no.restarts = 1 << 20;
+        no.budget_s = budget;
+        std::mt19937_64 stream(seed * 7919u + static_cast<std::uint64_t>(i));
+        numeric.solve(target, q.data(), stream, no);
+        good = valid(target, q.data());
+      }
+      const double us = 1e6 * secs(t0);
+      side.add(good && us <= 1e6 * budget, us);
+    };
     for (int i = 0; i < N; ++i) {
       for (int k = 0; k < n; ++k) q[k] = qmin(k) + (qmax(k) - qmin(k)) * U(rng);
       const Pose target = kfk(q.data());
-      // Ours.
-      {
-        const auto t0 = Clock::now();
-        bool good = false;
-        if (whole.analytic()) {
-          std::vector<precompute::ArmConfig> sols;
-          whole.solve_arm(target, sols, static_cast<std::uint64_t>(i), false);
-          for (const auto& s : sols) good = good || valid(target, s.data());
-        } else {
-          for (int k = 0; k < n; ++k) q[k] = qmid(k);
-          precompute::NumericIkOptions no;
-          no.position_tolerance = no.rotation_tolerance = 0.5 * tol;
-          no.restarts = 1 << 20;
-          no.budget_s = budget;
-          std::mt19937_64 stream(seed * 7919u + static_cast<std::uint64_t>(i));
-          numeric.solve(target, q.data(), stream, no);
-          good = valid(target, q.data());
-        }
-        const double us = 1e6 * secs(t0);
-        ours.add(good && us <= 1e6 * budget, us);
+      run_ours(target, i, precompute::IkMethod::Race, ours);
+      if (!whole.analytic()) {  // each side of the race alone (extras)
+        run_ours(target, i, precompute::IkMethod::Dls, ours_dls);
+        run_ours(target, i, precompute::IkMethod::Sqp, ours_sqp);
       }
       // KDL NR_JL with restarts.
       {
@@ -191,6 +197,14 @@ nlohmann::json run_ik_protocol(const std::vector<std::pair<std::string, formats:
                 100 * jk["success_within_budget"].get<double>(), jk["mean_us_success"].get<double>(),
                 jk["mean_us_success"].get<double>() / std::max(1e-9, jo["mean_us_success"].get<double>()));
     out[name] = {{"dof", n}, {"ours", jo}, {"kdl_nr_jl", jk}};
+    if (!whole.analytic()) {
+      const auto jd = ours_dls.json(N), js = ours_sqp.json(N);
+      std::printf("  %-12s %5s  damped least squares alone: %7.2f %%, %8.1f us; SQP alone: %7.2f %%, %8.1f us\n", "", "",
+                  100 * jd["success_within_budget"].get<double>(), jd["mean_us_success"].get<double>(),
+                  100 * js["success_within_budget"].get<double>(), js["mean_us_success"].get<double>());
+      out[name]["ours_dls_only"] = jd;
+      out[name]["ours_sqp_only"] = js;
+    }
   }
   return out;
 }

@@ -5,6 +5,7 @@
 // the true shapes or of our boxes, with FCL's dynamic AABB tree as the broad phase.
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/narrowphase/collision_object.h>
+#include "formats/input_file.hpp"
 
 #include <array>
 #include <cstdint>
@@ -68,7 +69,7 @@ class KdlRestartIk {
   struct Result {
     bool success = false;
     int seeds = 0;                  ///< LMA solves started
-    std::array<double, 8> q{};      ///< the solution (when success)
+    std::array<double, formats::limits::kArmJoints> q{};  ///< the solution (when success)
   };
   /// Restarts until a valid solution, `max_seeds` solves (0: no limit) or, with
   /// budget_s > 0, until budget_s seconds have passed since the call (checked

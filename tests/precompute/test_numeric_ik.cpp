@@ -31,7 +31,8 @@ formats::RobotModel load(const std::string& urdf, const std::string& base, const
   return formats::load_robot(s);
 }
 
-double protocol_rate(const formats::RobotModel& robot, int targets) {
+double protocol_rate(const formats::RobotModel& robot, int targets,
+                     precompute::IkMethod method = precompute::IkMethod::Race) {
   const precompute::NumericIk ik(robot);
   oracles::KdlFk kfk(oracles::kdl_chain_with_tool(robot));
   std::mt19937_64 rng(3);
@@ -40,6 +41,7 @@ double protocol_rate(const formats::RobotModel& robot, int targets) {
   int ok = 0;
   std::vector<double> truth(n), q(n);
   precompute::NumericIkOptions opt;  // 1e-5 m, 1e-5 rad
+  opt.method = method;
   for (int t = 0; t < targets; ++t) {
     for (int k = 0; k < n; ++k) {
       const auto& j = robot.joints[robot.arm_joints[k]];
@@ -99,8 +101,14 @@ TEST(NumericIk, ProtocolSuccessOnSixToEightJointChains) {
                                               "panda_hand", {0, 0, 0.0934, 0, 0, 0})});
   for (const auto& c : chains) {
     const double rate = protocol_rate(c.robot, 500);
-    std::printf("%s: %d joints, %.1f %% of 500 protocol targets\n", c.name, c.robot.dof(), 100 * rate);
+    const double dls = protocol_rate(c.robot, 500, precompute::IkMethod::Dls);
+    const double sqp = protocol_rate(c.robot, 500, precompute::IkMethod::Sqp);
+    std::printf("%s: %d joints, %.1f %% of 500 protocol targets (damped least squares alone %.1f %%, SQP alone %.1f %%)\n",
+                c.name, c.robot.dof(), 100 * rate, 100 * dls, 100 * sqp);
     EXPECT_GE(rate, 0.995) << c.name;
+    // Each side of the race is a solver in its own right.
+    EXPECT_GE(dls, 0.98) << c.name;
+    EXPECT_GE(sqp, 0.98) << c.name;
   }
 }
 
