@@ -316,11 +316,24 @@ Shape read_shape(const urdf::Geometry& g, const Pose& origin, const std::string&
   }
   const auto& me = static_cast<const urdf::Mesh&>(g);
   const std::string path = resolve_mesh_uri(me.filename, urdf_dir, spec.package_path);
-  if (path.empty())
+  if (path.empty()) {
+    std::string searched;
+    if (me.filename.rfind("package://", 0) == 0) {
+      const std::string rest = me.filename.substr(10);
+      const std::string name = rest.substr(0, rest.find('/'));
+      for (const auto& d : spec.package_path) searched += (searched.empty() ? "" : ", ") + printable(d, 200);
+      searched = "searched for package \"" + printable(name, 80) + "\" in " +
+                 (searched.empty() ? std::string("no folder") : searched) +
+                 " (in order: --package-path, the problem's /robots/package_path, TEAMGRASP_PACKAGE_PATH, the "
+                 "folder above the URDF's)";
+    } else {
+      std::string p = me.filename.rfind("file://", 0) == 0 ? me.filename.substr(7) : me.filename;
+      if (fs::path(p).is_relative()) p = (fs::path(urdf_dir) / p).string();
+      searched = "looked for " + printable(p, 400);
+    }
     throw InputError(urdf_file, "",
-                     "link \"" + link + "\": " + what + " mesh \"" + me.filename +
-                         "\" not found (package:// URIs are searched in --package-path "
-                         "and TEAMGRASP_PACKAGE_PATH)");
+                     "link \"" + link + "\": " + what + " mesh \"" + me.filename + "\" not found; " + searched);
+  }
   Shape s;
   s.kind = Shape::Kind::Mesh;
   s.pose = origin;
@@ -394,12 +407,30 @@ RobotModel load_robot(const RobotSpec& spec) {
         check_origin(v->origin, urdf_file, "link \"" + printable(ul->name) + "\": visual origin");
         check_geometry(*v->geometry, "link \"" + printable(ul->name) + "\": visual", urdf_file);
       }
+    bool drawn_with_collisions = false;  // a visual mesh is missing: the collision shapes stand in, once
     if (spec.load_visuals)
       for (const auto& v : ul->visual_array) {
         if (!v || !v->geometry) continue;
         check_origin(v->origin, urdf_file, "link \"" + printable(ul->name) + "\": visual origin");
+        check_geometry(*v->geometry, "link \"" + printable(ul->name) + "\": visual", urdf_file);
         Visual vis;
-        vis.shape = read_shape(*v->geometry, to_pose(v->origin), ul->name, "visual", urdf_file, urdf_dir, spec);
+        try {
+          vis.shape = read_shape(*v->geometry, to_pose(v->origin), ul->name, "visual", urdf_file, urdf_dir, spec);
+        } catch (const InputError& e) {
+          if (v->geometry->type != urdf::Geometry::MESH) throw;
+          // A visual mesh that is missing or unreadable: the link is drawn
+          // with its collision geometry instead (pictures only; the
+          // collision geometry is what every check uses).
+          m.warnings.push_back(std::string(e.what()) + "; drawing the link's collision geometry instead");
+          if (!drawn_with_collisions)
+            for (const auto& c : link.collisions) {
+              Visual fb;
+              fb.shape = c;
+              link.visuals.push_back(std::move(fb));
+            }
+          drawn_with_collisions = true;
+          continue;
+        }
         vis.material = v->material_name;
         if (v->material) {
           const auto& c = v->material->color;
@@ -508,15 +539,22 @@ RobotModel load_robot(const RobotSpec& spec) {
     if (j.parent_link == m.arm_root_link) below_root = true;
     if (!below_root && j.type != JointType::Fixed)
       throw InputError(spec.problem_file, spec.root_pointer,
-                       "joint \"" + j.name + "\" between the base link \"" + spec.base_link +
+                       "joint \"" + j.name + "\" (" + to_string(j.type) + ") between the base link \"" + spec.base_link +
                            "\" and the arm root \"" + spec.arm_root +
-                           "\" is not fixed; the arm root must be rigidly attached to the base");
+                           "\" is not fixed; the arm root must be rigidly attached to the base. A sliding or "
+                           "turning joint there (a torso) may be part of the arm: set the arm root to \"" +
+                           m.links[j.parent_link].name + "\", the link above it");
     if (below_root && j.type != JointType::Fixed) m.arm_joints.push_back(ji);
   }
   if (m.arm_joints.empty())
     throw InputError(spec.problem_file, spec.tip_pointer,
                      "the chain from \"" + spec.arm_root + "\" to \"" + spec.arm_tip +
                          "\" has no movable joint");
+  if (m.arm_joints.size() > limits::kArmJoints)
+    throw InputError(spec.problem_file, spec.tip_pointer,
+                     "the chain from \"" + spec.arm_root + "\" to \"" + spec.arm_tip + "\" has " +
+                         std::to_string(m.arm_joints.size()) + " movable joints; at most " +
+                         std::to_string(limits::kArmJoints) + " are supported");
 
   for (std::size_t k = 0; k < spec.finger_joints.size(); ++k) {
     const int ji = m.find_joint(spec.finger_joints[k]);

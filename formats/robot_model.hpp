@@ -74,6 +74,9 @@ struct RobotSpec {
 struct RobotModel {
   std::string name;
   std::string urdf_path;
+  /// What the loader stood in for (a missing visual mesh drawn with the
+  /// link's collision geometry); printed as warnings by the commands.
+  std::vector<std::string> warnings;
   std::vector<Link> links;
   std::vector<Joint> joints;
   int arm_root_link = -1;

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <array>
 
 namespace teamgrasp::precompute {
@@ -132,6 +134,9 @@ struct PoseResidual {
 
 WholeBodyIk::WholeBodyIk(const formats::RobotModel& robot, const IkOptions& options)
     : robot_(robot), fk_(robot), opt_(options) {
+  if (robot.dof() > static_cast<int>(formats::limits::kArmJoints))  // ArmConfig's size; the loader refuses more
+    throw std::invalid_argument("WholeBodyIk: " + std::to_string(robot.dof()) + " arm joints, at most " +
+                                std::to_string(formats::limits::kArmJoints));
   analytic_ = detect_analytic();
   if (!analytic_) numeric_ = std::make_unique<NumericIk>(robot);
   if (!analytic_) {
@@ -304,10 +309,12 @@ int WholeBodyIk::solve_arm(const Pose& tool_in_base, std::vector<ArmConfig>& out
     }
     return static_cast<int>(out.size() - before);
   }
-  // Other chains: the numeric IK (damped least squares with the analytic
-  // Jacobian, precompute/numeric_ik.hpp). A first solve from a random start
-  // within the limits with up to kFirstStarts restarts; when it succeeds,
-  // sampled_seeds - 1 further single starts look for other solutions.
+  // Other chains: the numeric IK (precompute/numeric_ik.hpp, the SQP and the
+  // damped least squares racing, analytic Jacobian). A first solve from a
+  // random start within the limits with up to first_starts starts in all
+  // (the race: SQP, damped least squares, SQP, ...); when it succeeds,
+  // sampled_seeds - 1 further single starts (each the race's first turn, an
+  // SQP start) look for other solutions.
   std::mt19937_64 rng(seed);
   NumericIkOptions no;
   no.position_tolerance = std::min(1e-6, opt_.position_tolerance);

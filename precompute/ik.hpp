@@ -5,8 +5,8 @@
 /// a planar chain of parallel pitch joints, then a roll about the approach
 /// axis) the arm is solved analytically and the 2-D family of whole-body
 /// solutions of a grasp pose is parametrised exactly; any other chain gets
-/// random starts of the numeric IK (precompute/numeric_ik.hpp: damped least
-/// squares with restarts). Analytic solutions are polished with Ceres (joint
+/// random starts of the numeric IK (precompute/numeric_ik.hpp: an SQP and
+/// damped least squares racing, with restarts). Analytic solutions are polished with Ceres (joint
 /// limits as bounds); every solution is accepted only within the position
 /// and rotation tolerances.
 ///

@@ -7,6 +7,8 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace teamgrasp::precompute {
 
@@ -14,6 +16,9 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
 NumericIk::NumericIk(const formats::RobotModel& robot) : fk_(robot) {
+  if (robot.dof() > static_cast<int>(formats::limits::kArmJoints))  // the loader refuses such arms; one built by hand is caught here
+    throw std::invalid_argument("NumericIk: " + std::to_string(robot.dof()) + " arm joints, at most " +
+                                std::to_string(formats::limits::kArmJoints));
   for (int k = 0; k < robot.dof(); ++k) {
     const auto& j = robot.joints[robot.arm_joints[k]];
     lower_.push_back(j.lower);
@@ -160,7 +165,7 @@ bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const Nume
   cost = weighted_cost(e);
   double mu = 1e-6, cost_before = cost;
   VecN lo(n), hi(n), dq(n);
-  std::vector<char> held(n);
+  std::array<signed char, kMax> held{};  // -1: held at its lower bound, +1: at its upper, 0: free
   for (int it = 0; it < opt.iterations; ++it) {
     if (pe <= opt.position_tolerance && re <= opt.rotation_tolerance) return true;
     if (it > 0 && it % kCheck == 0) {
@@ -178,7 +183,7 @@ bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const Nume
       lo[k] = continuous_[k] ? -1e9 : lower_[k] - x[k];
       hi[k] = continuous_[k] ? 1e9 : upper_[k] - x[k];
       // At a limit with the descent pointing out of it: held from the start.
-      held[k] = (lo[k] >= 0 && g[k] > 0) || (hi[k] <= 0 && g[k] < 0);
+      held[k] = lo[k] >= 0 && g[k] > 0 ? -1 : (hi[k] <= 0 && g[k] < 0 ? 1 : 0);
     }
     // Primal active set on the box: solve the free joints, hold the worst
     // crossing one at its limit, repeat (at most n rounds), then release held
@@ -188,7 +193,7 @@ bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const Nume
         std::array<int, kMax> freej;
         int m = 0;
         for (int k = 0; k < n; ++k) {
-          if (held[k]) dq[k] = lo[k] >= 0 && g[k] > 0 ? lo[k] : (hi[k] <= 0 && g[k] < 0 ? hi[k] : std::clamp(dq[k], lo[k], hi[k]));
+          if (held[k]) dq[k] = held[k] < 0 ? lo[k] : hi[k];
           else freej[m++] = k;
         }
         if (m == 0) break;
@@ -203,26 +208,24 @@ bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const Nume
         }
         const VecN sf = Hf.ldlt().solve(rf);
         int worst = -1;
+        signed char side = 0;
         double excess = 0;
         for (int a = 0; a < m; ++a) {
           const int k = freej[a];
           dq[k] = sf[a];
-          const double over = std::max(sf[a] - hi[k], lo[k] - sf[a]);
-          if (over > excess) excess = over, worst = k;
+          if (sf[a] - hi[k] > excess) excess = sf[a] - hi[k], worst = k, side = 1;
+          if (lo[k] - sf[a] > excess) excess = lo[k] - sf[a], worst = k, side = -1;
         }
         if (worst < 0) break;
-        dq[worst] = std::clamp(dq[worst], lo[worst], hi[worst]);
-        held[worst] = 1;
+        held[worst] = side;
+        dq[worst] = side < 0 ? lo[worst] : hi[worst];
       }
       if (pass == 1) break;
       // Multipliers of the held joints: the model's gradient there.
       const VecN grad = H * dq + g;
       bool released = false;
-      for (int k = 0; k < n; ++k) {
-        if (!held[k]) continue;
-        const bool at_lo = dq[k] <= lo[k] + 1e-15, at_hi = dq[k] >= hi[k] - 1e-15;
-        if ((at_lo && grad[k] < 0) || (at_hi && grad[k] > 0) || (!at_lo && !at_hi)) held[k] = 0, released = true;
-      }
+      for (int k = 0; k < n; ++k)  // at the lower bound the multiplier is grad >= 0, at the upper grad <= 0
+        if ((held[k] < 0 && grad[k] < 0) || (held[k] > 0 && grad[k] > 0)) held[k] = 0, released = true;
       if (!released) break;
     }
     for (int k = 0; k < n; ++k) dq[k] = std::clamp(dq[k], lo[k], hi[k]);
@@ -273,12 +276,14 @@ bool NumericIk::solve(const Pose& target, double* q, std::mt19937_64& rng, const
   std::uniform_real_distribution<double> U(0, 1);
   // The race, in one thread so that it stays deterministic (the precompute
   // already runs one solve per core): the two solvers take turns, each from
-  // the seed first and then from random starts, and the first start
-  // that converges wins. One method alone takes every turn.
+  // the seed first and then from random starts, and the first start that
+  // converges wins. The SQP takes the first turn (alone, it needs fewer
+  // steps on 7- and 8-joint chains: bench/README.md, "ik"). One method alone
+  // takes every turn.
   const bool race = opt.method == IkMethod::Race;
   for (int start = 0; start <= opt.restarts; ++start) {
     if (start > 0 && opt.budget_s > 0 && std::chrono::duration<double>(Clock::now() - t0).count() >= opt.budget_s) break;
-    const bool sqp = race ? start % 2 == 1 : opt.method == IkMethod::Sqp;
+    const bool sqp = race ? start % 2 == 0 : opt.method == IkMethod::Sqp;
     const bool from_seed = race ? start < 2 : start == 0;
     if (from_seed) x = seed;
     else

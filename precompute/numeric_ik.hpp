@@ -24,7 +24,7 @@
 namespace teamgrasp::precompute {
 
 enum class IkMethod : std::uint8_t {
-  Race,  ///< the two take turns, the first start that converges wins
+  Race,  ///< the two take turns (the SQP first), the first start that converges wins
   Dls,   ///< damped least squares alone
   Sqp,   ///< the sequential quadratic programme alone
 };
@@ -34,7 +34,7 @@ struct NumericIkOptions {
   double position_tolerance = 1e-5;  ///< m
   double rotation_tolerance = 1e-5;  ///< rad
   int iterations = 60;               ///< damped steps per start before it counts as stalled
-  int restarts = 200;                ///< starts after the first (random within the limits)
+  int restarts = 200;                ///< starts after the first (random within the limits; in the race, the second also from the seed)
   double budget_s = 0;               ///< > 0: also stop when this much wall time has passed (benchmarks)
 };
 

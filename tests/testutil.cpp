@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -14,8 +15,13 @@ namespace fs = std::filesystem;
 
 namespace teamgrasp::test {
 
+std::string cli_path() {
+  const char* other = std::getenv("TEAMGRASP_TEST_CLI");
+  return other && *other ? other : TEAMGRASP_BIN;
+}
+
 CliResult run_cli(const std::string& args) {
-  const std::string cmd = std::string(TEAMGRASP_BIN) + " " + args + " 2>&1";
+  const std::string cmd = cli_path() + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) throw std::runtime_error("popen failed: " + cmd);
   CliResult r;

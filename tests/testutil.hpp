@@ -13,6 +13,9 @@ struct CliResult {
 /// Runs build/bin/teamgrasp with the given argument string (shell-quoted by
 /// the caller) and captures its output.
 CliResult run_cli(const std::string& args);
+/// The command the tests run: TEAMGRASP_TEST_CLI when set (another build,
+/// such as the sanitizer build of scripts/asan-long-arms.sh), else the build's.
+std::string cli_path();
 
 /// A fresh empty folder under the system temp dir, removed at exit.
 std::string make_temp_dir(const std::string& tag);

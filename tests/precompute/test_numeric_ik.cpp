@@ -8,6 +8,7 @@
 
 #include <random>
 
+#include "formats/input_file.hpp"
 #include "formats/robot_model.hpp"
 #include "oracles.hpp"
 #include "precompute/ik.hpp"
@@ -148,4 +149,45 @@ TEST(NumericIk, ReachabilityMapKeepsEveryReachablePose) {
   EXPECT_EQ(solved_kept, solved);
   EXPECT_GT(skipped, 50);
   std::printf("reachability map: %d of 400 random poses skipped; %d solved, all kept\n", skipped, solved);
+}
+
+// At the arm-joint limit (formats::limits::kArmJoints, 16): a chain of 16
+// revolute joints solves on the protocol and through WholeBodyIk, whose
+// ArmConfig holds exactly that many joints.
+TEST(NumericIk, SixteenJointChainAtTheLimit) {
+  const int n = static_cast<int>(formats::limits::kArmJoints);
+  const std::string dir = test::make_temp_dir("chain16");
+  std::string urdf = "<?xml version=\"1.0\"?>\n<robot name=\"chain16\">\n  <link name=\"base_footprint\"/>\n";
+  std::string parent = "base_footprint";
+  for (int k = 0; k < n; ++k) {
+    const std::string child = "l" + std::to_string(k);
+    urdf += "  <link name=\"" + child + "\"/>\n  <joint name=\"j" + std::to_string(k) + "\" type=\"revolute\"><parent link=\"" +
+            parent + "\"/><child link=\"" + child + "\"/><origin xyz=\"0 0 " + (k ? "0.06" : "0.3") + "\"/><axis xyz=\"" +
+            (k % 2 ? "0 1 0" : "0 0 1") + "\"/><limit lower=\"-2\" upper=\"2\" effort=\"1\" velocity=\"1\"/></joint>\n";
+    parent = child;
+  }
+  test::write_text(dir + "/chain16.urdf", urdf + "</robot>\n");
+  formats::RobotSpec s;
+  s.problem_file = "test";
+  s.urdf_path = dir + "/chain16.urdf";
+  s.base_link = "base_footprint";
+  s.arm_root = "base_footprint";
+  s.arm_tip = parent;
+  s.tool_frame = formats::pose_from_xyzrpy({0, 0, 0.05, 0, 0, 0});
+  const auto robot = formats::load_robot(s);
+  ASSERT_EQ(robot.dof(), n);
+  const double rate = protocol_rate(robot, 100);
+  std::printf("16 joints: %.1f %% of 100 protocol targets\n", 100 * rate);
+  EXPECT_GE(rate, 0.95);
+  const precompute::WholeBodyIk whole(robot);
+  oracles::KdlFk kfk(oracles::kdl_chain_with_tool(robot));
+  std::vector<double> truth(n, 0.3);
+  const formats::Pose target = kfk(truth.data());
+  std::vector<precompute::ArmConfig> sols;
+  ASSERT_GT(whole.solve_arm(target, sols, 7), 0);
+  for (const auto& q : sols) {
+    const formats::Pose got = kfk(q.data());
+    EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
+    EXPECT_TRUE(robot.within_limits(q.data(), 1e-12));
+  }
 }

@@ -77,6 +77,17 @@ TEST(Render, ChairPicturesDecodeAtTheirSizeAndAreNotBlank) {
   EXPECT_EQ(n, 4);
 }
 
+// Titles come from the problem's /name, else from the file or folder name.
+TEST(Render, TitleIsTheProblemsName) {
+  auto pb = load("examples/chair/problem.json");
+  const auto plan = formats::read_plan(chair_plan());
+  pb.name = "the chair, by four youBots";
+  EXPECT_EQ(render::build_scene(pb, plan).title, "the chair, by four youBots");
+  pb.name.clear();
+  EXPECT_EQ(render::build_scene(pb, plan).title, "chair") << "the folder of problem.json";
+  EXPECT_EQ(load("examples/mesh_team/chair.json").name, "chair_mesh_team");
+}
+
 TEST(Render, ProbesLandOnGrippersPartsAndTheFloor) {
   const auto pb = load("examples/chair/problem.json");
   const auto plan = formats::read_plan(chair_plan());
@@ -285,13 +296,21 @@ TEST(RobotVisuals, VisualsColoursAndFramesAreKept) {
   EXPECT_TRUE(m.links[m.find_link("tip")].visuals.empty());
   // The scene uses visuals where a link has them and collisions where not.
   const std::string missing = dir + "/bad.urdf";
-  test::write_text(missing, R"(<robot name="r"><link name="base"><visual><geometry><mesh filename="nope.stl"/></geometry></visual></link>
+  test::write_text(missing, R"(<robot name="r"><link name="base"><visual><geometry><mesh filename="nope.stl"/></geometry></visual>
+  <collision><geometry><box size="0.1 0.2 0.3"/></geometry></collision></link>
   <joint name="j" type="revolute"><parent link="base"/><child link="t"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
   <link name="t"/></robot>)");
   spec.urdf_path = missing;
   spec.arm_tip = "t";
   spec.base_height = 0;
-  EXPECT_THROW(formats::load_robot(spec), formats::InputError);
+  // A missing visual mesh: the link is drawn with its collision geometry, and the loader says so.
+  const auto fb = formats::load_robot(spec);
+  ASSERT_EQ(fb.warnings.size(), 1u);
+  EXPECT_NE(fb.warnings[0].find("\"nope.stl\" not found; looked for " + dir + "/nope.stl"), std::string::npos) << fb.warnings[0];
+  EXPECT_NE(fb.warnings[0].find("drawing the link's collision geometry instead"), std::string::npos) << fb.warnings[0];
+  const auto& fbase = fb.links[fb.find_link("base")];
+  ASSERT_EQ(fbase.visuals.size(), 1u);
+  EXPECT_EQ(fbase.visuals[0].shape.kind, formats::Shape::Kind::Box);
   spec.load_visuals = false;
   EXPECT_NO_THROW(formats::load_robot(spec)) << "a missing visual mesh does not matter to planning";
 }
