@@ -148,9 +148,11 @@ void print_text(const formats::Problem& pb) {
               << r.links[r.arm_root_link].name << " -> " << r.links[r.tip_link].name << ", "
               << r.dof() << " DOF, " << r.links.size() << " links, gripper opening ["
               << r.opening_min << ", " << r.opening_max << "] m\n";
+    std::size_t width = 15;  // the longest joint name, so that the columns line up
+    for (int ji : r.arm_joints) width = std::max(width, r.joints[ji].name.size());
     for (int ji : r.arm_joints) {
       const auto& j = r.joints[ji];
-      std::cout << "            " << std::left << std::setw(16) << j.name << std::setw(11)
+      std::cout << "            " << std::left << std::setw(static_cast<int>(width + 1)) << j.name << std::setw(11)
                 << formats::to_string(j.type) << "[" << std::fixed << std::setprecision(4) << j.lower
                 << ", " << j.upper << "]\n";
       std::cout.unsetf(std::ios::fixed);
@@ -300,6 +302,7 @@ std::function<int()> add_check(CLI::App& app) {
       formats::LoadOptions vopt = opt;
       vopt.visuals = true;
       const formats::Problem pv = formats::load_problem(args->problem, vopt);
+      print_robot_warnings(pv);
       for (const auto& rt : pv.types)
         for (const auto& m : formats::visual_collision_mismatches(rt.model)) {
           std::ostringstream os;

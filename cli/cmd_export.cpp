@@ -13,6 +13,7 @@
 #include <cstdio>
 
 #include "cli/commands.hpp"
+#include "cli/common.hpp"
 #include "formats/cache.hpp"
 #include "formats/error.hpp"
 #include "formats/atomic_write.hpp"
@@ -57,6 +58,7 @@ std::function<int()> add_export(CLI::App& app) {
       lo.package_path = a->package_path;
       lo.visuals = true;
       const auto pb = formats::load_problem(problem, lo);
+      print_mesh_repairs(pb);  // and the visual meshes drawn with collision geometry instead
       const auto files = formats::input_files(pb);
       std::vector<std::string> inputs(files.begin(), files.end());
       inputs.push_back(problem);

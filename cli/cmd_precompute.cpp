@@ -19,6 +19,7 @@
 #include "formats/output_path.hpp"
 #include "formats/problem.hpp"
 #include "precompute/database.hpp"
+#include "precompute/progress.hpp"
 
 namespace teamgrasp::cli {
 
@@ -33,6 +34,10 @@ void add_precompute_options(CLI::App& cmd, PrecomputeArgs& a) {
       ->check(CLI::NonNegativeNumber);
   cmd.add_flag("--skip-regrasp", a.skip_regrasp, "do not build the regrasp graphs (planning does not need them)");
   cmd.add_option("--package-path", a.package_path, "directory searched for package:// URIs (repeatable)");
+  cmd.add_flag("-q,--quiet", a.quiet, "no progress display on stderr (the report on stdout stays)");
+  cmd.add_option("--progress-interval", a.progress_interval,
+                 "seconds between progress lines when stderr is not a terminal (a log), default 5")
+      ->check(CLI::Range(0.05, 3600.0));
 }
 
 formats::Problem load_for_precompute(const PrecomputeArgs& a, const std::vector<std::string>& also_inputs) {
@@ -71,8 +76,36 @@ precompute::DatabaseOptions database_options(const PrecomputeArgs& a) {
   d.pre.cap_per_variable = a.cap;
   d.pair_margin = a.pair_margin;
   d.skip_regrasp = a.skip_regrasp;
-  if (stderr_is_tty()) d.pre.progress = [](const std::string& s) { std::cerr << "\r\033[K" << s << std::flush; };
   return d;
+}
+
+struct PrecomputeProgress::Impl {
+  precompute::ProgressMeter meter;
+  std::unique_ptr<precompute::ProgressLog> log;
+  bool tty = false;
+};
+
+PrecomputeProgress::PrecomputeProgress(const PrecomputeArgs& a, precompute::DatabaseOptions& opt, bool enabled)
+    : impl_(std::make_unique<Impl>()) {
+  opt.pre.progress = nullptr;
+  opt.pre.meter = nullptr;
+  if (!enabled || a.quiet) return;
+  if (stderr_is_tty()) {
+    impl_->tty = true;
+    opt.pre.progress = [](const std::string& s) { std::cerr << "\r\033[K" << s << std::flush; };
+    return;
+  }
+  opt.pre.meter = &impl_->meter;
+  impl_->log = std::make_unique<precompute::ProgressLog>(impl_->meter, a.progress_interval, [](const std::string& s) {
+    std::cerr << ("progress   " + s + "\n") << std::flush;  // one write: a warning cannot split the line
+  });
+}
+
+PrecomputeProgress::~PrecomputeProgress() = default;
+
+void PrecomputeProgress::clear() {
+  if (impl_->tty) std::cerr << "\r\033[K" << std::flush;
+  impl_->log.reset();  // no line after the report
 }
 
 void print_precompute_report(const formats::Problem& pb, const PrecomputeArgs& a, const precompute::DatabaseReport& rep,
@@ -225,7 +258,8 @@ std::function<int()> add_precompute(CLI::App& app) {
       std::cerr << why << "\n";
       return kNoSolution;
     }
-    const auto opt = database_options(*a);
+    auto opt = database_options(*a);
+    PrecomputeProgress progress(*a, opt);
     const auto t0 = std::chrono::steady_clock::now();
     precompute::DatabaseReport rep;
     try {
@@ -236,11 +270,11 @@ std::function<int()> add_precompute(CLI::App& app) {
         rep = precompute::precompute_database(pb, opt, a->output, a->reuse);
       }
     } catch (const precompute::NoValuesError& e) {
-      if (opt.pre.progress) std::cerr << "\r\033[K";
+      progress.clear();
       std::cerr << "teamgrasp: no solution: " << pb.path << ": " << e.what() << "\n";
       return kNoSolution;
     }
-    if (opt.pre.progress) std::cerr << "\r\033[K";
+    progress.clear();
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     print_precompute_report(pb, *a, rep, total, a->shard.empty() ? "precompute" : "precompute shard " + a->shard + " of");
     return kOk;

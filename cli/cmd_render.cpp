@@ -60,6 +60,7 @@ std::function<int()> add_render(CLI::App& app) {
     lo.package_path = a->package_path;
     lo.visuals = true;
     const auto pb = formats::load_problem(a->problem, lo);
+    print_mesh_repairs(pb);  // and the visual meshes drawn with collision geometry instead
     const auto plan = formats::read_plan(a->plan);
     std::error_code ec;
     std::filesystem::create_directories(a->dir, ec);

@@ -57,6 +57,7 @@ std::function<int()> add_view(CLI::App& app) {
     lo.package_path = a->package_path;
     lo.visuals = true;  // the page shows the robots' visual meshes
     const formats::Problem pb = formats::load_problem(a->problem, lo);
+    print_mesh_repairs(pb);  // and the visual meshes drawn with collision geometry instead
     const formats::PlanFile plan = formats::read_plan(a->plan);
     {
       // The output must be none of the inputs, in a folder that exists: checked before any work.

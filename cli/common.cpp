@@ -94,6 +94,12 @@ std::string team_shortfall(const formats::Problem& pb, int op) {
 void print_mesh_repairs(const formats::Problem& pb) {
   for (const auto& part : pb.parts)
     for (const auto& r : part.repairs) std::cerr << "teamgrasp: warning: " << pb.path << ": " << r << "\n";
+  print_robot_warnings(pb);
+}
+
+void print_robot_warnings(const formats::Problem& pb) {
+  for (const auto& t : pb.types)
+    for (const auto& w : t.model.warnings) std::cerr << "teamgrasp: warning: " << w << "\n";
 }
 
 }  // namespace teamgrasp::cli

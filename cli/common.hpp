@@ -25,6 +25,9 @@ std::string team_summary(const formats::Problem& pb);
 /// Prints what loading repaired in the part meshes (Part::repairs), one
 /// "teamgrasp: warning: PROBLEM: POINTER: ..." line each, on stderr.
 void print_mesh_repairs(const formats::Problem& pb);
+/// The robot loader's warnings (RobotModel::warnings: visual meshes drawn
+/// with collision geometry instead), on stderr; print_mesh_repairs calls it.
+void print_robot_warnings(const formats::Problem& pb);
 
 using formats::hex64;  // formats/cache.hpp
 

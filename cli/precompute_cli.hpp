@@ -1,6 +1,7 @@
 #pragma once
 /// \file Internal: the options and the report that `teamgrasp precompute` and
 /// `teamgrasp-precompute-mpi` share.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@ struct PrecomputeArgs {
   int cap = -1;
   double pair_margin = 0;
   bool skip_regrasp = false;
+  bool quiet = false;              // no progress display
+  double progress_interval = 5;    // s between a log's progress lines
   std::vector<std::string> package_path;
   std::string shard, reuse;  // `precompute` only
 };
@@ -32,6 +35,24 @@ formats::Problem load_for_precompute(const PrecomputeArgs& a, const std::vector<
 /// "" when the team can staff every operation, else the message (exit 1).
 std::string team_problem(const formats::Problem& pb);
 precompute::DatabaseOptions database_options(const PrecomputeArgs& a);
+
+/// The progress display of one precompute, for as long as it lives: on a
+/// terminal a line rewritten in place; otherwise (a log) a line when each
+/// stage begins and every --progress-interval seconds a line with the stage,
+/// its share done and an estimate of its time left (precompute/progress.hpp);
+/// nothing with --quiet or when `enabled` is false (MPI ranks other than 0).
+/// Sets opt.pre.progress and opt.pre.meter.
+class PrecomputeProgress {
+ public:
+  PrecomputeProgress(const PrecomputeArgs& a, precompute::DatabaseOptions& opt, bool enabled = true);
+  ~PrecomputeProgress();
+  /// Erases the terminal line, before a report or an error is printed.
+  void clear();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 /// This process's peak resident memory (MB).
 long peak_resident_mb();
 /// The stage-by-stage report on stdout.

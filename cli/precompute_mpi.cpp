@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
       return kNoSolution;
     }
     auto opt = database_options(a);
-    if (rank != 0) opt.pre.progress = nullptr;
+    PrecomputeProgress progress(a, opt, rank == 0);
     if (rank == 0) {
       const std::string tmp = a.output + ".tmp." + std::to_string(::getpid());
       std::strncpy(g_temporary, tmp.c_str(), sizeof g_temporary - 1);
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       const auto rep = precompute::precompute_distributed(pb, opt, a.output, MPI_COMM_WORLD);
-      if (opt.pre.progress) std::cerr << "\r\033[K";
+      progress.clear();
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       long mine = peak_resident_mb();
       std::vector<long> peaks(size);
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
       }
       return kOk;
     } catch (const precompute::RankError& e) {
-      if (opt.pre.progress) std::cerr << "\r\033[K";
+      progress.clear();
       collective_failure = e.collective;
       if (rank == 0 || !e.collective) std::cerr << "teamgrasp-precompute-mpi: " << e.what() << "\n";
       return e.code();

@@ -495,6 +495,12 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
 
   Problem pb;
   pb.path = path;
+  if (auto n = root.find("name")) {  // free text; empty means none
+    pb.name = n->as_string();
+    if (pb.name.size() > limits::kNameBytes)
+      n->fail("the problem's name is " + std::to_string(pb.name.size()) + " bytes long; names are at most " +
+              std::to_string(limits::kNameBytes) + " bytes");
+  }
 
   if (auto u = root.find("units")) {
     pb.units = u->as_string();

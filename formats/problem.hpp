@@ -97,6 +97,7 @@ struct RobotType {
 
 struct Problem {
   std::string path;  ///< the problem file as given
+  std::string name;  ///< /name, or empty (titles of pictures and pages)
   std::string units = "m";
   std::vector<RobotType> types;   ///< at least one, in file order
   RobotModel robot;               ///< = types[0].model (for single-type code)

@@ -8,6 +8,7 @@ add_library(teamgrasp_precompute STATIC
   ik.cpp
   collision.cpp
   pipeline.cpp
+  progress.cpp
   reach.cpp
   pairs.cpp
   regrasp.cpp

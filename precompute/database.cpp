@@ -1,5 +1,7 @@
 #include "precompute/database.hpp"
 
+#include "precompute/progress.hpp"
+
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
@@ -884,6 +886,8 @@ DatabaseReport precompute_database(const formats::Problem& pb, const DatabaseOpt
   rep.regrasp_seconds = since(tr);
 
   const auto tp = Clock::now();
+  if (opt.pre.meter)
+    opt.pre.meter->stage("pair tables", static_cast<double>(f.tables.size()), std::to_string(f.tables.size()) + " tables");
   TableFeed feed(pb, rep.res, f, opt);
   auto table = [&](std::size_t i) {
     if (old) {
@@ -892,11 +896,13 @@ DatabaseReport precompute_database(const formats::Problem& pb, const DatabaseOpt
         PairTable t = old->table_of(it->second);
         ++rep.tables_reused;
         rep.tables.push_back(TableSummary::of(t, true));
+        if (opt.pre.meter) opt.pre.meter->add(1);
         return t;
       }
     }
     PairTable t = feed.next(i);
     rep.tables.push_back(TableSummary::of(t, false));
+    if (opt.pre.meter) opt.pre.meter->add(1);
     return t;
   };
   rep.file_size = write_database(f, rep.res.values, table, graphs, path);
@@ -1077,10 +1083,16 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
       put_unit(u);
     }
   const auto tp = Clock::now();
+  if (opt.pre.meter) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < f.tables.size(); ++i) n += mine(static_cast<int>(f.tables[i][0]));
+    opt.pre.meter->stage("pair tables", static_cast<double>(n), std::to_string(n) + " tables of this shard");
+  }
   TableFeed feed(pb, rep.res, f, opt);
   for (std::size_t i = 0; i < f.tables.size(); ++i)
     if (mine(static_cast<int>(f.tables[i][0]))) {
       const PairTable t = feed.next(i);
+      if (opt.pre.meter) opt.pre.meter->add(1);
       rep.tables.push_back(TableSummary::of(t, false));
       std::vector<std::uint8_t> u;
       put_tag(u, kTableUnit, static_cast<std::uint32_t>(i));

@@ -7,6 +7,7 @@
 #include "formats/cache.hpp"
 #include "formats/error.hpp"
 #include "precompute/collision.hpp"
+#include "precompute/progress.hpp"
 
 namespace teamgrasp::precompute {
 
@@ -221,6 +222,8 @@ DatabaseReport precompute_distributed(const formats::Problem& pb, const Database
   }
   int batch_op = -1;
   std::vector<PairTable> batch;
+  if (opt.pre.meter)
+    opt.pre.meter->stage("pair tables", static_cast<double>(f.tables.size()), std::to_string(f.tables.size()) + " tables");
   auto table = [&](std::size_t i) -> PairTable {
     const int o = static_cast<int>(f.tables[i][0]);
     if (o != batch_op) {
@@ -244,6 +247,7 @@ DatabaseReport precompute_distributed(const formats::Problem& pb, const Database
     for (auto& t : batch)
       if (t.var_a == static_cast<int>(f.tables[i][1]) && t.var_b == static_cast<int>(f.tables[i][2])) {
         rep.tables.push_back(TableSummary::of(t, false));
+        if (opt.pre.meter) opt.pre.meter->add(1);
         return std::move(t);
       }
     throw std::runtime_error("pair table " + std::to_string(i) + " missing from operation " + std::to_string(o) + "'s batch");

@@ -1,4 +1,6 @@
 #include "precompute/pipeline.hpp"
+
+#include "precompute/progress.hpp"
 #include "precompute/wrench.hpp"
 
 #include <tbb/global_control.h>
@@ -226,10 +228,12 @@ PrecomputeResult run_grasp_stage(const formats::Problem& pb, const PrecomputeOpt
   res.type_count = T;
   res.part_count = P;
   res.dof = joint_stride(pb);
-  const int stride = res.dof;
 
   // ---- grasps per (type, part) -------------------------------------------
   auto t0 = Clock::now();
+  if (opt.meter)
+    opt.meter->stage("grasps", static_cast<double>(T * P),
+                     std::to_string(P) + " parts" + (T > 1 ? " x " + std::to_string(T) + " robot types" : std::string()));
   std::vector<TypeGeometry> tg(T);
   res.grasp_offset.push_back(0);
   for (int t = 0; t < T; ++t) {
@@ -250,6 +254,7 @@ PrecomputeResult run_grasp_stage(const formats::Problem& pb, const PrecomputeOpt
       os << "grasps  " << (T > 1 ? pb.types[t].name + " " : std::string()) << part.name << ": " << gs.samples
          << " samples, " << gs.antipodal << " antipodal, " << gs.kept << " grasps";
       say(os.str());
+      if (opt.meter) opt.meter->add(1);
     }
   }
   res.grasp_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -310,8 +315,13 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
     ctxs.push_back(std::make_unique<ReachContext>(ReachContext{pb.types[t].model, *tg[t].ik, tg[t].shapes,
                                                                tg[t].gripper, env, lo, hi, es.base_spacing, yaw_step,
                                                                opt.pad_tolerance}));
+  std::size_t to_do = 0, done_vars = 0;
+  for (std::size_t vi = 0; vi < pb.variables.size(); ++vi) to_do += vi < which.size() && which[vi];
+  if (opt.meter) opt.meter->stage("values", 1000.0 * static_cast<double>(to_do), std::to_string(to_do) + " variables");
   for (std::size_t vi = 0; vi < pb.variables.size(); ++vi) {
     if (vi >= which.size() || !which[vi]) continue;
+    if (opt.meter) opt.meter->set_done(1000.0 * static_cast<double>(done_vars));
+    ++done_vars;
     const auto tv = Clock::now();
     const auto& var = pb.variables[vi];
     const auto& op = pb.operations[var.operation];
@@ -420,6 +430,12 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
           for (std::size_t gi = r.begin(); gi != r.end(); ++gi) process(gi, quota, kMaxAttempts, outcomes[gi]);
         });
         for (std::size_t gi = begin; gi < end; ++gi) productive += !outcomes[gi].values.empty();
+        if (opt.meter) {  // this variable's share: the larger of the grasps gone through and the usable ones found
+          const double f = std::max(static_cast<double>(end) / static_cast<double>(refs.size()),
+                                    static_cast<double>(productive) / std::max(1, tcap));
+          const double per_type = 1000.0 / static_cast<double>(elig.size());
+          opt.meter->set_done(1000.0 * static_cast<double>(done_vars - 1) + per_type * (static_cast<double>(ei) + std::min(1.0, f)));
+        }
         say("values  " + label + ": " + std::to_string(end) + "/" + std::to_string(refs.size()) + " grasps, " +
             std::to_string(productive) + " usable");
       }

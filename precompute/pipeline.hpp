@@ -14,6 +14,8 @@
 
 namespace teamgrasp::precompute {
 
+class ProgressMeter;
+
 /// Resolution presets scale the problem's sampling (see formats/README.md).
 enum class Resolution { Coarse, Default, Fine };
 Resolution parse_resolution(const std::string& s);  ///< throws std::invalid_argument
@@ -31,6 +33,9 @@ struct PrecomputeOptions {
   double workspace_margin = 1.0;       ///< m around the operations beyond the arm's reach
   /// Called with a line of progress text (stage, counts); may be empty.
   std::function<void(const std::string&)> progress;
+  /// Where the work stands, for progress lines with an estimate
+  /// (precompute/progress.hpp); may be null. Never changes the results.
+  ProgressMeter* meter = nullptr;
 };
 
 /// The sampling actually used, after the preset is applied.

@@ -1,5 +1,7 @@
 #include "precompute/regrasp.hpp"
 
+#include "precompute/progress.hpp"
+
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Eigenvalues>
@@ -357,12 +359,20 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
                                                                lo, hi, es.base_spacing,
                                                                es.base_yaw_step_deg * M_PI / 180, opt.pad_tolerance}));
   std::vector<RegraspGraph> graphs;
+  std::size_t to_build = 0, built = 0;
+  for (std::size_t ti = 0; ti < pb.transfers.size(); ++ti) to_build += ti < which.size() && which[ti];
+  if (opt.meter)
+    opt.meter->stage("regrasp graphs", 1000.0 * static_cast<double>(to_build),
+                     std::to_string(to_build) + " transfers",
+                     "only the check of regrasps needs them, not planning: --skip-regrasp leaves them out");
   for (std::size_t ti = 0; ti < pb.transfers.size(); ++ti) {
     const auto& t = pb.transfers[ti];
     if (ti >= which.size() || !which[ti]) {
       graphs.emplace_back();  // not asked for: producer -1
       continue;
     }
+    if (opt.meter) opt.meter->set_done(1000.0 * static_cast<double>(built));
+    ++built;
     const auto t0 = std::chrono::steady_clock::now();
     RegraspGraph g;
     g.producer = t.producer;
@@ -402,7 +412,9 @@ std::vector<RegraspGraph> build_regrasp_graphs(const formats::Problem& pb, const
     const std::size_t N = g.node_grasp.size(), NP = g.placements.size();
     // Per (node, placement): a witness configuration, if any.
     std::vector<std::vector<FoundValue>> witness(N * NP);
+    const double share = N * NP > 0 ? 1000.0 / static_cast<double>(N * NP) : 0;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, N * NP, 8), [&](const tbb::blocked_range<std::size_t>& r) {
+      if (opt.meter) opt.meter->add(share * static_cast<double>(r.size()));
       for (std::size_t k = r.begin(); k != r.end(); ++k) {
         const std::size_t node = k / NP, pl = k % NP;
         int type, part, local;

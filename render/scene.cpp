@@ -125,7 +125,7 @@ class Builder {
       : pb_(pb), plan_(plan), opt_(opt) {}
 
   PlanScene build() {
-    out_.title = filesystem_title();
+    out_.title = pb_.name.empty() ? filesystem_title() : pb_.name;
     for (const auto& r : plan_.robots) out_.robots.push_back({r.robot, r.name, r.type, robot_colour(r.robot)});
     for (std::size_t k = 0; k < plan_.operations.size(); ++k) out_.operations.push_back(operation_view(k));
     for (const auto& rg : plan_.regrasp_steps) regrasp_views(rg);
@@ -134,7 +134,7 @@ class Builder {
   }
 
  private:
-  // The problem file's name: its stem, or its folder's name for "problem.json".
+  // Without a /name: the problem file's name, its stem, or its folder's name for "problem.json".
   const std::string& plan_file() const { return plan_.path.empty() ? plan_.problem : plan_.path; }
 
   std::string filesystem_title() const {

@@ -141,9 +141,23 @@ target_link_libraries(test_mesh_robot PRIVATE teamgrasp_validate teamgrasp_preco
 teamgrasp_test(test_wrench precompute/test_wrench.cpp)
 target_link_libraries(test_wrench PRIVATE teamgrasp_precompute teamgrasp_validate)
 
+# Progress lines for a log: the estimate, the reporter, precompute into a pipe.
+teamgrasp_test(test_progress precompute/test_progress.cpp)
+target_link_libraries(test_progress PRIVATE teamgrasp_precompute)
+
 # The numeric IK on 6- to 8-joint chains (TRAC-IK's protocol, KDL's FK as the judge).
 teamgrasp_test(test_numeric_ik precompute/test_numeric_ik.cpp)
 target_link_libraries(test_numeric_ik PRIVATE teamgrasp_precompute teamgrasp_oracles)
 
 # The 8-joint chair: the numeric IK's values at any thread count, a valid plan.
 teamgrasp_test(test_torso_chair examples/test_torso_chair.cpp)
+
+# Arms of 9, 12, 16 and 17 joints (tests/data/long_arms); scripts/asan-long-arms.sh
+# runs it again against the AddressSanitizer build of the command.
+teamgrasp_test(test_long_arms examples/test_long_arms.cpp)
+
+# docs/porting.md: its shell blocks run as written (the mesh robot from its
+# URDF to two validated plans).
+teamgrasp_test(test_porting_guide examples/test_porting_guide.cpp)
+# The rough edges of porting: check's joint table, missing meshes.
+teamgrasp_test(test_porting_edges examples/test_porting_edges.cpp)
