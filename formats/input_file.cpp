@@ -68,6 +68,12 @@ std::optional<std::string> input_file_problem(const std::string& path, std::uint
   return open_checked(path, max_bytes, what, f, size);
 }
 
+std::string not_a_regular_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || S_ISREG(st.st_mode)) return "";
+  return kind_of(st.st_mode);
+}
+
 void check_input_file(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
   if (auto why = input_file_problem(path, max_bytes, what)) throw InputError(path, "", "cannot open file (" + what + "): it " + *why);
 }

@@ -75,6 +75,12 @@ std::optional<std::string> input_file_problem(const std::string& path, std::uint
 /// Throws InputError(path, "", "cannot read WHAT: REASON") unless the file can be read.
 void check_input_file(const std::string& path, const std::string& what, std::uint64_t max_bytes);
 
+/// What an existing path that is not a regular file is ("is a character
+/// device (such as /dev/zero or /dev/null), not a file", a FIFO, a socket, a
+/// directory), following symbolic links; empty for a regular file or a path
+/// that does not exist.
+std::string not_a_regular_file(const std::string& path);
+
 /// Checks the file as above and reads it whole, never more than max_bytes
 /// (a file that grows while it is read is refused the same way).
 std::string read_input_file(const std::string& path, const std::string& what, std::uint64_t max_bytes);

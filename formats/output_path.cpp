@@ -1,5 +1,7 @@
 #include "formats/output_path.hpp"
 
+#include "formats/input_file.hpp"
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -15,6 +17,12 @@ void check_output_path(const std::string& output, const std::vector<std::string>
   std::error_code ec;
   const fs::path out(output);
   if (fs::is_directory(out, ec)) throw InputError(output, "", "is a folder, not a file to write");
+  // Outputs are written to a temporary file and renamed over the path: that
+  // would put a regular file where a device, a FIFO or a socket was (as
+  // root, /dev/null itself). Such an output is refused, never replaced.
+  if (const std::string kind = not_a_regular_file(output); !kind.empty())
+    throw InputError(output, "", kind + "; outputs are written to a temporary file and renamed over the path, "
+                                        "which would replace it: name a regular file");
   for (const auto& in : inputs) {
     if (in.empty()) continue;
     std::error_code e1, e2;

@@ -1,7 +1,9 @@
 #pragma once
 /// \file Checks on an output path before any work starts: it must not name
 /// one of the command's inputs (a plan written over its cache, a cache over
-/// its problem file), and its folder must exist and be a writable folder.
+/// its problem file), nor an existing device, FIFO or socket (every output is
+/// written to a temporary file and renamed over the path), and its folder must
+/// exist and be a writable folder.
 #include <string>
 #include <vector>
 

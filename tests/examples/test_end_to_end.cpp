@@ -2,6 +2,13 @@
 // independent geometric validation; a tampered plan does not.
 #include <gtest/gtest.h>
 
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -188,6 +195,71 @@ TEST(EndToEnd, OutputsNeverOverwriteInputs) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("grasps"), std::string::npos) << "no work before the check:\n" << r.output;
+}
+
+// An existing output that is not a regular file (a character device, a FIFO,
+// a socket) is refused by every command that writes, before any work, and is
+// left as it was: the temporary-then-rename writers would have replaced it
+// with a regular file (as root, /dev/null itself). The device here is a node
+// made in a temporary folder (/dev/null's numbers), so that a regression
+// replaces nothing of the machine's.
+TEST(EndToEnd, OutputsThatAreNotRegularFilesAreRefused) {
+  const std::string dir = teamgrasp::test::make_temp_dir("special");
+  std::vector<std::pair<std::string, std::string>> specials;  // path, the words the refusal must say
+  const std::string fifo = dir + "/fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  specials.push_back({fifo, "is a FIFO (named pipe)"});
+  const std::string sock = dir + "/sock";
+  {
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    ASSERT_LT(sock.size(), sizeof addr.sun_path);
+    std::strncpy(addr.sun_path, sock.c_str(), sizeof addr.sun_path - 1);
+    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+    ::close(fd);
+  }
+  specials.push_back({sock, "is a socket"});
+  const std::string dev = dir + "/null";
+  if (::mknod(dev.c_str(), S_IFCHR | 0666, ::makedev(1, 3)) == 0) specials.push_back({dev, "is a character device"});
+  else std::printf("not root: no device node made, the FIFO and the socket are tested\n");
+  const std::string cache = teamgrasp::test::coarse_chair_cache();
+  ASSERT_EQ(run_cli("plan " + cache + " -o " + dir + "/plan.json --algorithm exact").exit_code, 0);
+  const std::string plan = dir + "/plan.json";
+  for (const auto& [path, words] : specials) {
+    fs::create_directories(dir + "/render");
+    const std::vector<std::string> commands = {
+        "precompute " + problem() + " -o " + path + " --resolution coarse",
+        "plan " + cache + " -o " + path,
+        "plan " + cache + " -o " + dir + "/p2.json --trace " + path,
+        "export --gltf " + problem() + " " + plan + " " + path,
+        "view " + problem() + " " + plan + " -o " + path,
+        "merge " + dir + "/missing.shard -o " + path,
+    };
+    for (const auto& c : commands) {
+      const auto r = run_cli(c);
+      EXPECT_EQ(r.exit_code, 2) << c << "\n" << r.output;
+      EXPECT_NE(r.output.find(words), std::string::npos) << c << "\n" << r.output;
+      EXPECT_EQ(r.output.find("grasps  "), std::string::npos) << "work before the check: " << c;
+    }
+    EXPECT_FALSE(fs::is_regular_file(path)) << path << " was replaced by a regular file";
+    EXPECT_FALSE(fs::exists(dir + "/p2.json")) << "plan wrote its plan although its trace was refused";
+  }
+  // render and export --minizinc write named files into a folder: one of them a FIFO.
+  const std::string rdir = dir + "/pictures";
+  fs::create_directories(rdir);
+  ASSERT_EQ(::mkfifo((rdir + "/overview.png").c_str(), 0600), 0);
+  auto r = run_cli("render " + problem() + " " + plan + " -o " + rdir + " --size 64x48");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("is a FIFO"), std::string::npos) << r.output;
+  const std::string mdir = dir + "/mzn";
+  fs::create_directories(mdir);
+  ASSERT_EQ(::mkfifo((mdir + "/teamgrasp.mzn").c_str(), 0600), 0);
+  r = run_cli("export --minizinc " + cache + " " + mdir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("is a FIFO"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::is_regular_file(mdir + "/teamgrasp.mzn"));
 }
 
 }  // namespace
