@@ -95,6 +95,27 @@ constexpr int kCheck = 8;
 
 double weighted_cost(const Vec6& e) { return e.head<3>().squaredNorm() + kLever * kLever * e.tail<3>().squaredNorm(); }
 
+// The pose error of x (and its Jacobian into J when given): e, its position
+// and rotation parts pe and re, and the weighted cost, returned.
+double evaluate(const NumericIk& ik, const Pose& target, const double* x, Jac* J, Vec6& e, double& pe, double& re) {
+  e = pose_error(target, ik.tool_and_jacobian(x, J ? J->data() : nullptr), pe, re);
+  return weighted_cost(e);
+}
+
+bool converged(double pe, double re, const NumericIkOptions& opt) {
+  return pe <= opt.position_tolerance && re <= opt.rotation_tolerance;
+}
+
+// The stall test of both solvers: every kCheck steps the cost must have
+// fallen fourfold since the last check, else the start is abandoned (a local
+// minimum or a limit).
+bool still_converging(int it, double cost, double& cost_before) {
+  if (it == 0 || it % kCheck != 0) return true;
+  if (cost > 0.25 * cost_before) return false;
+  cost_before = cost;
+  return true;
+}
+
 }  // namespace
 
 // One start of the damped least squares: dq = J^T (J J^T + lambda^2 I)^-1 e on
@@ -106,16 +127,12 @@ bool NumericIk::start_dls(const Pose& target, std::vector<double>& x, const Nume
   std::vector<double> cand(n);
   Jac J(6, n);
   double pe, re;
-  Pose got = tool_and_jacobian(x.data(), J.data());
-  Vec6 e = pose_error(target, got, pe, re);
-  cost = weighted_cost(e);
+  Vec6 e;
+  cost = evaluate(*this, target, x.data(), &J, e, pe, re);
   double lambda = 1e-3, cost_before = cost;
   for (int it = 0; it < opt.iterations; ++it) {
-    if (pe <= opt.position_tolerance && re <= opt.rotation_tolerance) return true;
-    if (it > 0 && it % kCheck == 0) {
-      if (cost > 0.25 * cost_before) return false;  // slow progress: a local minimum or a limit
-      cost_before = cost;
-    }
+    if (converged(pe, re, opt)) return true;
+    if (!still_converging(it, cost, cost_before)) return false;
     Jac Jw = J;
     Jw.bottomRows<3>() *= kLever;
     Vec6 ew = e;
@@ -127,8 +144,8 @@ bool NumericIk::start_dls(const Pose& target, std::vector<double>& x, const Nume
       for (int k = 0; k < n; ++k) cand[k] = x[k] + dq[k];
       clamp(cand.data());
       double cpe, cre;
-      const Vec6 ce = pose_error(target, tool_and_jacobian(cand.data(), nullptr), cpe, cre);
-      const double ccost = weighted_cost(ce);
+      Vec6 ce;
+      const double ccost = evaluate(*this, target, cand.data(), nullptr, ce, cpe, cre);
       if (ccost < cost) {
         x = cand;
         cost = ccost;
@@ -140,10 +157,9 @@ bool NumericIk::start_dls(const Pose& target, std::vector<double>& x, const Nume
     }
     ++st.iterations;
     if (!improved) return false;  // stalled
-    got = tool_and_jacobian(x.data(), J.data());
-    e = pose_error(target, got, pe, re);
+    evaluate(*this, target, x.data(), &J, e, pe, re);  // the cost is the candidate's already
   }
-  return pe <= opt.position_tolerance && re <= opt.rotation_tolerance;
+  return converged(pe, re, opt);
 }
 
 // One start of the sequential quadratic programme: each step solves the
@@ -160,18 +176,14 @@ bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const Nume
   std::vector<double> cand(n);
   Jac J(6, n);
   double pe, re;
-  Pose got = tool_and_jacobian(x.data(), J.data());
-  Vec6 e = pose_error(target, got, pe, re);
-  cost = weighted_cost(e);
+  Vec6 e;
+  cost = evaluate(*this, target, x.data(), &J, e, pe, re);
   double mu = 1e-6, cost_before = cost;
   VecN lo(n), hi(n), dq(n);
   std::array<signed char, kMax> held{};  // -1: held at its lower bound, +1: at its upper, 0: free
   for (int it = 0; it < opt.iterations; ++it) {
-    if (pe <= opt.position_tolerance && re <= opt.rotation_tolerance) return true;
-    if (it > 0 && it % kCheck == 0) {
-      if (cost > 0.25 * cost_before) return false;
-      cost_before = cost;
-    }
+    if (converged(pe, re, opt)) return true;
+    if (!still_converging(it, cost, cost_before)) return false;
     Jac Jw = J;
     Jw.bottomRows<3>() *= kLever;
     Vec6 ew = e;
@@ -236,8 +248,8 @@ bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const Nume
       for (int k = 0; k < n; ++k) cand[k] = x[k] + alpha * dq[k];
       clamp(cand.data());
       double cpe, cre;
-      const Vec6 ce = pose_error(target, tool_and_jacobian(cand.data(), nullptr), cpe, cre);
-      const double ccost = weighted_cost(ce);
+      Vec6 ce;
+      const double ccost = evaluate(*this, target, cand.data(), nullptr, ce, cpe, cre);
       if (ccost < cost + 1e-4 * alpha * 2 * std::min(0.0, slope) || (ccost < cost && alpha < 0.1)) {
         x = cand;
         cost = ccost;
@@ -251,10 +263,9 @@ bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const Nume
     } else {
       mu = std::max(1e-9, mu * 0.1);
     }
-    got = tool_and_jacobian(x.data(), J.data());
-    e = pose_error(target, got, pe, re);
+    evaluate(*this, target, x.data(), &J, e, pe, re);  // the cost is the candidate's already
   }
-  return pe <= opt.position_tolerance && re <= opt.rotation_tolerance;
+  return converged(pe, re, opt);
 }
 
 void NumericIk::clamp(double* v) const {
