@@ -58,6 +58,7 @@ add_subdirectory(validate)
 add_subdirectory(render)
 add_subdirectory(viewer)
 add_subdirectory(cli)
+add_subdirectory(python)
 add_subdirectory(examples)
 
 # The planner must stay linkable alone on a robot's online computer: it may

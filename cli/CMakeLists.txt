@@ -13,7 +13,7 @@ add_executable(teamgrasp-offline
   cmd_render.cpp
   cmd_view.cpp
 )
-target_link_libraries(teamgrasp-offline PRIVATE teamgrasp_formats teamgrasp_database teamgrasp_precompute teamgrasp_planner teamgrasp_plan_output teamgrasp_validate teamgrasp_render teamgrasp_viewer
+target_link_libraries(teamgrasp-offline PRIVATE teamgrasp_online teamgrasp_formats teamgrasp_database teamgrasp_precompute teamgrasp_planner teamgrasp_plan_output teamgrasp_validate teamgrasp_render teamgrasp_viewer
   CLI11::CLI11 nlohmann_json::nlohmann_json fcl ${OCTOMAP_LIBRARIES})
 target_include_directories(teamgrasp-offline PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 
@@ -21,7 +21,7 @@ target_include_directories(teamgrasp-offline PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 # the cache reader and the plan writer (checked by the lean_plan test), and
 # hands every other command line to teamgrasp-offline beside it.
 add_executable(teamgrasp front.cpp cmd_plan.cpp)
-target_link_libraries(teamgrasp PRIVATE teamgrasp_planner teamgrasp_plan_output teamgrasp_plan_io
+target_link_libraries(teamgrasp PRIVATE teamgrasp_online teamgrasp_planner teamgrasp_plan_output teamgrasp_plan_io
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(teamgrasp teamgrasp-offline)
 # Linked statically: with nothing to load or relocate, the process starts in

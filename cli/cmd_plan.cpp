@@ -20,18 +20,60 @@
 #include "planner/csp.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/solver.hpp"
+#include "teamgrasp/planner.hpp"
+#include <algorithm>
+#include <optional>
 
 namespace teamgrasp::cli {
+
+using teamgrasp::Changes;
+using teamgrasp::Obstacle;
 
 namespace {
 
 struct PlanArgs {
-  std::string cache, output, algorithm = "portfolio", trace;
+  std::string cache, output, algorithm = "portfolio", trace, changes_file;
   double time_limit = 60;
   std::uint64_t seed = 1;
   int threads = 2;
   bool sync = false, timings = false;
+  std::vector<std::string> unavailable, exclude;
+  std::vector<std::vector<double>> obstacles;
 };
+
+// The request's changes: --changes FILE, then the options (added to it).
+Changes request_changes(const PlanArgs& a) {
+  Changes c;
+  if (!a.changes_file.empty()) {
+    const auto f = formats::read_changes_file(a.changes_file);
+    c.unavailable = f.unavailable;
+    for (const auto& [v, i] : f.excluded) c.excluded.push_back({v, i});
+    for (const auto& b : f.obstacles) c.obstacles.push_back({b.size, b.pose});
+  }
+  for (const auto& u : a.unavailable) c.unavailable.push_back(u);
+  for (const auto& x : a.exclude) {
+    const auto eq = x.rfind('=');
+    std::int64_t v = -1;
+    std::size_t used = 0;
+    try {
+      if (eq != std::string::npos) v = std::stoll(x.substr(eq + 1), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (eq == std::string::npos || used == 0 || used != x.size() - eq - 1 || v < 0)
+      throw formats::InputError("--exclude", "", "expected VARIABLE=INDEX (operation/input=value), got \"" + x + "\"");
+    c.excluded.push_back({x.substr(0, eq), v});
+  }
+  for (const auto& b : a.obstacles) {
+    if (b.size() != 9)
+      throw formats::InputError("--obstacle", "", "expected 9 numbers: sx sy sz x y z roll pitch yaw, got " + std::to_string(b.size()));
+    Obstacle o;
+    for (int k = 0; k < 3; ++k) o.size[k] = b[k];
+    for (int k = 0; k < 6; ++k) o.pose[k] = b[3 + k];
+    c.obstacles.push_back(o);
+  }
+  return c;
+}
 
 double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -54,40 +96,54 @@ std::function<int()> add_plan(CLI::App& app) {
                 "flush the plan (and trace) file to disk before renaming it into place, and its folder after (fsync); "
                 "without it the write is still atomic for a crash of the program (temporary file, then rename), but "
                 "a power loss right after may leave the old plan or an empty file");
+  cmd->add_option("--unavailable", a->unavailable, "a robot that takes no part, by its plan name (youbot_3); repeatable");
+  cmd->add_option("--exclude", a->exclude, "a value that may not be used: VARIABLE=INDEX (operation/input=value, the plan file's value); repeatable");
+  cmd->add_option("--obstacle", a->obstacles,
+                  "a box put into the work cell: 9 numbers, sizes sx sy sz then pose x y z roll pitch yaw (m, rad); repeatable")
+      ->expected(9)
+      ->allow_extra_args(false);
+  cmd->add_option("--changes", a->changes_file,
+                  "a JSON file of changes (formats/README.md, \"Changes\"): unavailable robots, excluded values, obstacle boxes; "
+                  "the options above add to it")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--timings", a->timings, "print the wall time of each stage (load, tables, search, plan, write)");
   return [a]() -> int {
     using Clock = std::chrono::steady_clock;
     const auto t_start = Clock::now();
     formats::check_output_path(a->output, {a->cache});
     if (!a->trace.empty()) formats::check_output_path(a->trace, {a->cache, a->output});
-    const auto reader = formats::CacheReader::open(a->cache);
+    Request req;
+    req.changes = request_changes(*a);
+    std::optional<Planner> planner_holder;
+    try {
+      planner_holder.emplace(a->cache);
+    } catch (const Error& e) {
+      throw formats::CacheError(e.what());
+    }
+    const Planner& planner = *planner_holder;
     const double t_load = ms_since(t_start);
-    const planner::Csp csp = planner::Csp::from_cache(reader);
-    const double t_tables = ms_since(t_start);
-    planner::PlanOptions opt;
-    opt.seed = a->seed;
-    opt.time_limit = a->time_limit;
-    opt.threads = a->threads;
+    req.algorithm = *parse_algorithm(a->algorithm);
+    req.seed = a->seed;
+    req.time_limit = a->time_limit;
+    req.threads = a->threads;
     if (stderr_is_tty())
-      opt.on_improvement = [](const planner::Improvement& imp) {
+      req.on_improvement = [](const Improvement& imp) {
         std::cerr << "  " << std::fixed << std::setprecision(4) << imp.seconds << " s  " << imp.regrasps
                   << " regrasps, " << imp.transfers << " transfers (" << imp.algorithm << ")\n";
+        return true;
       };
-    const auto res = [&] {
+    const Result res = [&] {
       try {
-        return planner::plan(csp, a->algorithm, opt);
-      } catch (const formats::CacheError& e) {
-        throw formats::CacheError(a->cache + ": " + e.what());  // a fault of this file: name it
+        return planner.plan(req);
+      } catch (const Error& e) {
+        // A request that does not fit the cache names the option's value; a fault of the file names it.
+        if (e.reason().rfind("request: ", 0) == 0) throw formats::InputError(a->cache, "", e.reason().substr(9));
+        throw formats::CacheError(e.what());
       }
     }();
     const double t_search = ms_since(t_start);
-    std::string error;
-    formats::PlanFile file;
-    if (!planner::make_plan_file(reader, csp, res, a->algorithm, a->seed, file, error)) {
-      std::cerr << "teamgrasp: internal error: " << error << "\n";
-      return kInternal;
-    }
-    const double t_file = ms_since(t_start);
+    const formats::PlanFile& file = res.plan;
+    const double t_file = t_search;
     const auto flush = a->sync ? formats::Flush::ToDisk : formats::Flush::Rename;
     formats::write_plan(a->output, file, flush);
     if (!a->trace.empty()) {
@@ -101,16 +157,33 @@ std::function<int()> add_plan(CLI::App& app) {
     }
     const double t_write = ms_since(t_start);
     std::cout << "plan       " << a->cache << " (" << a->algorithm << ", seed " << a->seed << ")\n";
-    std::cout << "status     " << planner::to_string(res.status) << (res.reason.empty() ? "" : ": " + res.reason) << "\n";
+    std::cout << "status     " << res.plan.status << (res.reason.empty() ? "" : ": " + res.reason) << "\n";
     std::cout << "team       ";
-    for (int t = 0; t < csp.type_count(); ++t)
-      std::cout << (t ? ", " : "") << csp.team_type(t).count << " x " << csp.team_type(t).name;
-    std::cout << "\nstopped    " << res.termination;
+    {
+      std::vector<std::pair<std::string, int>> types;  // in team order
+      for (const auto& r : planner.robots()) {
+        if (std::find(req.changes.unavailable.begin(), req.changes.unavailable.end(), r.name) != req.changes.unavailable.end()) continue;
+        if (types.empty() || types.back().first != r.type) types.push_back({r.type, 0});
+        ++types.back().second;
+      }
+      for (std::size_t t = 0; t < types.size(); ++t) std::cout << (t ? ", " : "") << types[t].second << " x " << types[t].first;
+      if (!req.changes.unavailable.empty()) {
+        std::cout << " (unavailable:";
+        for (const auto& u : req.changes.unavailable) std::cout << " " << u;
+        std::cout << ")";
+      }
+    }
+    if (!req.changes.empty())
+      std::cout << "\nchanges    " << res.changes.excluded << " values excluded, " << res.changes.masked_by_obstacles << " of "
+                << res.changes.values << " masked by " << req.changes.obstacles.size() << " obstacle boxes, "
+                << std::fixed << std::setprecision(2) << res.changes.seconds * 1e3 << " ms";
+    std::cout.unsetf(std::ios::fixed);
+    std::cout << "\nstopped    " << res.plan.termination;
     for (const auto& th : res.threads)
       std::cout << (&th == &res.threads.front() ? " (" : "; ") << th.algorithm << ": " << th.termination;
     std::cout << (res.threads.empty() ? "" : ")") << "\n";
-    if (res.time_to_first >= 0) {
-      std::cout << "regrasps   " << res.plan.regrasps << ", transfers " << res.plan.transfers.size() << "\n";
+    if (res.has_plan()) {
+      std::cout << "regrasps   " << res.regrasps << ", transfers " << res.transfers << "\n";
       std::cout << std::fixed << std::setprecision(4) << "times      first " << res.time_to_first << " s, best "
                 << res.time_to_best << " s, total " << res.total << " s\n";
       for (const auto& imp : res.trace)
@@ -126,10 +199,10 @@ std::function<int()> add_plan(CLI::App& app) {
     }
     std::cout << "wrote      " << a->output << (a->sync ? " (flushed to disk, and its folder)" : "") << "\n";
     if (a->timings)
-      std::cout << std::fixed << std::setprecision(2) << "timings    load " << t_load << " ms, tables "
-                << t_tables - t_load << " ms, search " << t_search - t_tables << " ms, plan file " << t_file - t_search
-                << " ms, write " << t_write - t_file << " ms (" << t_write << " ms from the start of the command)\n";
-    if (res.status == planner::PlanStatus::Infeasible || res.status == planner::PlanStatus::NoPlan) {
+      std::cout << std::fixed << std::setprecision(2) << "timings    load and tables " << t_load << " ms, search and plan file "
+                << t_file - t_load << " ms, write " << t_write - t_file << " ms (" << t_write
+                << " ms from the start of the command)\n";
+    if (res.status == Status::Infeasible || res.status == Status::NoPlan) {
       std::cerr << "teamgrasp: no solution: " << res.reason << "\n";
       return kNoSolution;
     }

@@ -1,4 +1,5 @@
 #include "formats/cache.hpp"
+#include "formats/cell_geometry.hpp"
 #include "formats/temporaries.hpp"
 
 #define XXH_INLINE_ALL
@@ -42,6 +43,8 @@ const char* to_string(Section s) {
     case Section::GraspType: return "grasp_type";
     case Section::Names: return "names";
     case Section::Keys: return "keys";
+    case Section::Geometry: return "geometry";
+    case Section::ValueBoxes: return "value_boxes";
   }
   return "unknown";
 }
@@ -414,7 +417,7 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
   if (h.version < kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) +
                      " is older than this program's (version " + std::to_string(kVersion) +
-                     ": dependency keys for --reuse); make a new cache: run teamgrasp precompute again");
+                     ": the robots' and parts' geometry for obstacle boxes online); make a new cache: run teamgrasp precompute again");
   if (h.version != kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) + ", this program reads version " +
                      std::to_string(kVersion) + "; run teamgrasp precompute again");
@@ -570,6 +573,7 @@ class Validator {
     transfer_keys();
     regrasp_graphs();
     keys();
+    geometry();
   }
 
  private:
@@ -1095,6 +1099,32 @@ class Validator {
     span(k, h.values_offset, h.value_keys, 8, "the value keys");
     span(k, h.tables_offset, h.table_keys, 8, "the table keys");
     span(k, h.graphs_offset, h.graph_keys, 8, "the graph keys");
+  }
+
+  // Geometry and ValueBoxes come together; the geometry's counts match the
+  // team and the variables, and every box is finite and ordered.
+  void geometry() {
+    const SectionView* g = find(Section::Geometry);
+    const SectionView* b = find(Section::ValueBoxes);
+    if (!g && !b) return;
+    if (!g || !b) fail(g ? Section::Geometry : Section::ValueBoxes, "present without section " + std::string(g ? "value_boxes" : "geometry"));
+    const auto geo = cell::decode_geometry(g->data, g->size, r_.path());
+    if (types_ != kUnknown && geo.types.size() != types_)
+      fail(Section::Geometry, std::to_string(geo.types.size()) + " robot types for a team of " + std::to_string(types_));
+    if (vars_ != kUnknown && geo.triangles.size() != vars_)
+      fail(Section::Geometry, "parts of " + std::to_string(geo.triangles.size()) + " variables for " + std::to_string(vars_));
+    for (std::size_t t = 0; t < geo.types.size(); ++t)
+      for (const auto& j : geo.types[t].joints)
+        if (j.arm_index >= 0 && t < dofs_.size() && static_cast<std::uint64_t>(j.arm_index) >= dofs_[t])
+          fail(Section::Geometry, "a joint of type " + std::to_string(t) + " reads arm joint " + std::to_string(j.arm_index) +
+                                      " of " + std::to_string(dofs_[t]));
+    if (b->size % 24 != 0 || (values_ != kUnknown && b->size / 24 != values_))
+      fail(Section::ValueBoxes, std::to_string(b->size) + " bytes for " + (values_ == kUnknown ? std::string("?") : std::to_string(values_)) + " values of 24 bytes");
+    const auto* f = reinterpret_cast<const float*>(b->data);
+    for (std::uint64_t i = 0; i < b->size / 24; ++i)
+      for (int k = 0; k < 3; ++k)
+        if (!(f[6 * i + k] <= f[6 * i + 3 + k]) || !std::isfinite(f[6 * i + k]) || !std::isfinite(f[6 * i + 3 + k]))
+          fail(Section::ValueBoxes, "the box of value " + std::to_string(i) + " is not finite and ordered");
   }
 
   const CacheReader& r_;

@@ -24,7 +24,7 @@ namespace teamgrasp::formats {
 namespace cache {
 
 inline constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
-inline constexpr std::uint32_t kVersion = 6;
+inline constexpr std::uint32_t kVersion = 7;
 inline constexpr std::size_t kAlignment = 64;
 /// Most operations and variables a cache may hold (the planner's tables grow
 /// with their squares); the problem loader's limits are below these.
@@ -52,9 +52,11 @@ enum class Section : std::uint32_t {
   GraspType = 17,    ///< u32[grasps]: robot type index of each grasp
   Names = 18,        ///< length-prefixed UTF-8 name lists (CacheNames)
   Keys = 19,         ///< KeysHeader, then u64 dependency keys of the values, the pair tables and the regrasp graphs
+  Geometry = 20,     ///< the robots' kinematic trees and collision hulls, each variable's parts (cell_geometry.hpp)
+  ValueBoxes = 21,   ///< f32[values][6]: world bounds of each value's robot (lo xyz, hi xyz)
 };
 /// The largest section kind this version knows.
-inline constexpr std::uint32_t kLastSection = 19;
+inline constexpr std::uint32_t kLastSection = 21;
 const char* to_string(Section s);
 
 #pragma pack(push, 1)

@@ -3,6 +3,8 @@
 #include "formats/atomic_write.hpp"
 #include "formats/detail/json_reader.hpp"
 
+#include <cmath>
+
 namespace teamgrasp::formats {
 
 using nlohmann::json;
@@ -41,7 +43,52 @@ int small_int(const JsonReader& r) {
   return static_cast<int>(v);
 }
 
+PlanChanges read_changes(const detail::JsonReader& c) {
+  c.expect_object({"unavailable", "excluded", "obstacles"});
+  PlanChanges out;
+  if (auto u = c.find("unavailable"))
+    for (std::size_t k = 0; k < u->array_size(); ++k) out.unavailable.push_back(u->at(k).as_string());
+  if (auto e = c.find("excluded"))
+    for (std::size_t k = 0; k < e->array_size(); ++k) {
+      const JsonReader x = e->at(k);
+      x.expect_object({"variable", "value"});
+      const std::int64_t v = x.at("value").as_int();
+      if (v < 0) x.at("value").fail("a value index is 0 or more, got " + x.at("value").quoted());
+      out.excluded.emplace_back(str(x, "variable"), v);
+    }
+  if (auto o = c.find("obstacles"))
+    for (std::size_t k = 0; k < o->array_size(); ++k) {
+      const JsonReader b = o->at(k);
+      b.expect_object({"size", "pose"});
+      PlanChanges::Box box;
+      const JsonReader size = b.at("size");
+      size.array_size(3);
+      for (std::size_t i = 0; i < 3; ++i) {
+        box.size[i] = size.at(i).as_positive();
+        if (box.size[i] > 1e6) size.at(i).fail("a box size beyond 1e6 m: " + size.at(i).quoted());
+      }
+      const auto pose = b.at("pose").as_numbers<6>();
+      for (std::size_t i = 0; i < 6; ++i) {
+        if (std::abs(pose[i]) > 1e6) b.at("pose").fail("a pose coordinate beyond 1e6: " + b.at("pose").quoted());
+        box.pose[i] = pose[i];
+      }
+      out.obstacles.push_back(box);
+    }
+  return out;
+}
+
 }  // namespace
+
+PlanChanges parse_changes(const std::string& text, const std::string& origin) {
+  const json doc = detail::parse_json_text(text, origin, detail::JsonLimits{limits::kJsonDepth, limits::kPlanJsonArray, limits::kJsonObjectKeys});
+  return read_changes(JsonReader(doc, origin, ""));
+}
+
+PlanChanges read_changes_file(const std::string& path) {
+  const json doc = detail::read_json_file(path, "a changes file", limits::kPlanFileBytes,
+                                          detail::JsonLimits{limits::kJsonDepth, limits::kPlanJsonArray, limits::kJsonObjectKeys});
+  return read_changes(JsonReader(doc, path, ""));
+}
 
 std::string plan_to_json(const PlanFile& p) {
   json j;
@@ -64,6 +111,12 @@ std::string plan_to_json(const PlanFile& p) {
                                      {"subproblems", t.subproblems}});
   for (const auto& i : p.improvements)
     j["stats"]["improvements"].push_back({{"t", i.t}, {"regrasps", i.regrasps}, {"transfers", i.transfers}, {"algorithm", i.algorithm}});
+  if (!p.changes.empty()) {
+    json c{{"unavailable", p.changes.unavailable}, {"excluded", json::array()}, {"obstacles", json::array()}};
+    for (const auto& [v, i] : p.changes.excluded) c["excluded"].push_back({{"variable", v}, {"value", i}});
+    for (const auto& b : p.changes.obstacles) c["obstacles"].push_back({{"size", b.size}, {"pose", b.pose}});
+    j["changes"] = c;
+  }
   if (!p.has_plan) return j.dump(2) + "\n";
   j["regrasps"] = p.regrasps;
   j["robots"] = json::array();
@@ -135,6 +188,7 @@ PlanFile read_plan(const std::string& path) {
   p.status = str(root, "status");
   if (auto r = root.find("reason")) p.reason = r->as_string();
   p.seed = static_cast<std::uint64_t>(root.at("seed").as_int());
+  if (auto c = root.find("changes")) p.changes = read_changes(*c);
   p.has_plan = root.has("operations");
   if (!p.has_plan) return p;
   p.regrasps = small_int(root.at("regrasps"));

@@ -1,6 +1,7 @@
 #pragma once
 /// \file The plan file (JSON, formats/README.md "Plan file"): what the online
 /// planner writes and `validate` reads. Plain data; no planner types.
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -72,6 +73,20 @@ struct PlanImprovement {
   std::string algorithm;
 };
 
+/// The online changes a plan was made under (Planner requests, `plan
+/// --unavailable/--exclude/--obstacle/--changes`); validate checks the plan
+/// against the problem plus these.
+struct PlanChanges {
+  std::vector<std::string> unavailable;  ///< robot names
+  std::vector<std::pair<std::string, std::int64_t>> excluded;  ///< variable, value (cache index)
+  struct Box {
+    std::array<double, 3> size{0, 0, 0};  ///< m
+    std::array<double, 6> pose{0, 0, 0, 0, 0, 0};  ///< x, y, z, roll, pitch, yaw
+  };
+  std::vector<Box> obstacles;
+  bool empty() const { return unavailable.empty() && excluded.empty() && obstacles.empty(); }
+};
+
 struct PlanFile {
   std::string path;  ///< the file it was read from (read_plan), for messages; not written
   std::string cache, problem, input_hash, hash_parameters, algorithm, status, reason;
@@ -93,12 +108,19 @@ struct PlanFile {
   };
   std::vector<Thread> threads;
   std::vector<PlanImprovement> improvements;
+  PlanChanges changes;  ///< empty: planned on the cache as it is
 };
 
 /// Writes the plan (temporary file, then rename). Throws InputError.
 void write_plan(const std::string& path, const PlanFile& plan, Flush flush = Flush::ToDisk);
 /// The plan as JSON text.
 std::string plan_to_json(const PlanFile& plan);
+/// Online changes as JSON ({"unavailable": [names], "excluded": [{"variable",
+/// "value"}], "obstacles": [{"size": [3], "pose": [6]}]}, each key optional;
+/// formats/README.md, "Changes"): from text (`origin` names it in errors) or
+/// a file. Throws InputError naming the origin and the JSON pointer.
+PlanChanges parse_changes(const std::string& text, const std::string& origin);
+PlanChanges read_changes_file(const std::string& path);
 /// Reads and checks a plan file; every error names the file and the JSON pointer (InputError).
 PlanFile read_plan(const std::string& path);
 

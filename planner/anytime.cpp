@@ -23,7 +23,7 @@ bool all_regrasps(const Csp& csp, const PlanOptions& opt, const Budget& budget, 
       return false;
     }
     if (s == SearchStatus::BudgetOut) {
-      const bool stopped = budget.stop && budget.stop->load();
+      const bool stopped = budget.stopped();
       res.status = PlanStatus::NoPlan;
       res.reason = stopped ? "stopped before the all-regrasps plan" : "time limit before the all-regrasps plan";
       res.termination = stopped ? "stopped" : "time limit";
@@ -60,7 +60,7 @@ void anytime_into(const Csp& csp, const PlanOptions& opt, const Budget& budget, 
       return true;
     });
     if (stopped) {
-      res.termination = budget.stop && budget.stop->load() ? "stopped" : "time limit";
+      res.termination = budget.stopped() ? "stopped" : "time limit";
       return;
     }
     if (found && n == K) res.termination = "all transfers kept";

@@ -86,7 +86,7 @@ int parse_int(const formats::CacheReader& r, const std::string& key, int lo, int
 std::vector<TeamType> read_team(const formats::CacheReader& r) {
   std::vector<TeamType> team;
   if (r.meta("type_count").empty()) {
-    team.push_back({r.meta("robot").empty() ? "robot" : r.meta("robot"), parse_int(r, "robot_count", 1, 64), 0});
+    team.push_back({r.meta("robot").empty() ? "robot" : r.meta("robot"), parse_int(r, "robot_count", 1, 64), 0, {}, 0});
     return team;
   }
   const int n = parse_int(r, "type_count", 1, 64);
@@ -97,7 +97,7 @@ std::vector<TeamType> read_team(const formats::CacheReader& r) {
   int first = 0;
   for (int k = 0; k < n; ++k) {
     const std::string p = "type." + std::to_string(k) + ".";
-    TeamType t{names.types[k], parse_int(r, p + "count", 1, 64), first};
+    TeamType t{names.types[k], parse_int(r, p + "count", 1, 64), first, {}, first};
     if (!r.meta(p + "first_index").empty() && parse_int(r, p + "first_index", 0, 63) != first)
       throw CacheError(r.path() + ": metadata \"" + p + "first_index\" does not follow the counts of the types before it");
     if (t.name.empty()) t.name = "type" + std::to_string(k);
@@ -189,15 +189,138 @@ Csp Csp::from_cache(const formats::CacheReader& r) {
   return csp;
 }
 
+namespace {
+
+// Bits of `word` at the set bits of `mask`, packed low (BMI2's PEXT where the
+// processor has it).
+__attribute__((target("bmi2"))) std::uint64_t pext_bmi2(std::uint64_t word, std::uint64_t mask) {
+  return __builtin_ia32_pext_di(word, mask);
+}
+std::uint64_t pext_portable(std::uint64_t word, std::uint64_t mask) {
+  std::uint64_t out = 0;
+  for (std::uint64_t bit = 1; mask; bit <<= 1, mask &= mask - 1)
+    if (word & mask & (~mask + 1)) out |= bit;
+  return out;
+}
+
+// Packs the bits of `row` at the columns `keep` into `out` (zeroed, long enough).
+template <bool kBmi2>
+void pack_row(const std::uint64_t* row, const std::vector<std::uint64_t>& keep, std::uint64_t* out) {
+  std::size_t at = 0;  // bits written
+  for (std::size_t w = 0; w < keep.size(); ++w) {
+    const std::uint64_t m = keep[w];
+    if (!m) continue;
+    const std::uint64_t bits = m == ~std::uint64_t{0} ? row[w] : kBmi2 ? pext_bmi2(row[w], m) : pext_portable(row[w], m);
+    const int n = __builtin_popcountll(m);
+    out[at / 64] |= bits << (at % 64);
+    if (at % 64 && at % 64 + n > 64) out[at / 64 + 1] |= bits >> (64 - at % 64);
+    at += static_cast<std::size_t>(n);
+  }
+}
+
+}  // namespace
+
+Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vector<int>>& unavailable) const {
+  const std::size_t V = vars_.size();
+  if (keep.size() != V && !keep.empty()) throw std::invalid_argument("Csp::restricted: one keep set per variable");
+  if (unavailable.size() > team_.size()) throw std::invalid_argument("Csp::restricted: more unavailable lists than robot types");
+  Csp out = *this;
+  // The team: numbers left out, the types renumbered after them.
+  int first = 0;
+  for (std::size_t t = 0; t < team_.size(); ++t) {
+    TeamType& ty = out.team_[t];
+    std::vector<int> numbers;
+    for (int k = 0; k < team_[t].count; ++k) numbers.push_back(team_[t].number(k));
+    if (t < unavailable.size())
+      for (int n : unavailable[t]) {
+        const auto it = std::find(numbers.begin(), numbers.end(), n);
+        if (it == numbers.end())
+          throw std::invalid_argument("Csp::restricted: type \"" + ty.name + "\" has no robot number " + std::to_string(n) + " left");
+        numbers.erase(it);
+      }
+    ty.count = static_cast<int>(numbers.size());
+    ty.numbers = std::move(numbers);
+    ty.first_index = first;
+    first += ty.count;
+  }
+  // The values.
+  auto cut = [&](std::size_t v) { return !keep.empty() && keep[v].size() != 0 && keep[v].count() != vars_[v].size; };
+  for (std::size_t v = 0; v < V; ++v)
+    if (!keep.empty() && keep[v].size() != 0 && keep[v].size() != vars_[v].size)
+      throw std::invalid_argument("Csp::restricted: the keep set of variable " + std::to_string(v) + " has the wrong size");
+  bool any_cut = false;
+  for (std::size_t v = 0; v < V; ++v) any_cut = any_cut || cut(v);
+  if (!any_cut) {
+    out.finish();
+    return out;
+  }
+  auto keys = std::make_shared<std::vector<std::vector<std::uint32_t>>>(V);
+  auto types = std::make_shared<std::vector<std::vector<std::uint32_t>>>(V);
+  auto origin = std::make_shared<std::vector<std::vector<std::uint32_t>>>(V);
+  auto tables = std::make_shared<std::vector<std::vector<std::uint64_t>>>();
+  std::vector<std::vector<std::uint64_t>> keep_words(V);  // per cut variable: keep as words of its table rows
+  for (std::size_t v = 0; v < V; ++v) {
+    if (!cut(v)) continue;
+    const CspVariable& x = vars_[v];
+    keep_words[v].assign(padded_words(x.size), 0);
+    for (std::uint32_t i = 0; i < x.size; ++i)
+      if (keep[v].test(i)) {
+        (*keys)[v].push_back(x.grasp[i]);
+        (*types)[v].push_back(x.type[i]);
+        (*origin)[v].push_back(cache_value(static_cast<int>(v), i));
+        keep_words[v][i / 64] |= std::uint64_t{1} << (i % 64);
+      }
+    out.vars_[v].size = static_cast<std::uint32_t>((*keys)[v].size());
+    out.vars_[v].grasp = (*keys)[v].data();
+    out.vars_[v].type = (*types)[v].data();
+  }
+  for (std::size_t v = 0; v < V; ++v)
+    if (!cut(v) && origin_ && !(*origin_)[v].empty()) (*origin)[v] = (*origin_)[v];
+  // Tables with a cut variable on either side.
+  std::vector<std::uint64_t> all;
+  const bool bmi2 = __builtin_cpu_supports("bmi2");
+  std::size_t count = 0;
+  for (std::size_t a = 0; a < V; ++a)
+    for (std::size_t b = 0; b < V; ++b) count += linked(static_cast<int>(a), static_cast<int>(b)) && (cut(a) || cut(b));
+  tables->reserve(count);
+  for (std::size_t a = 0; a < V; ++a)
+    for (std::size_t b = 0; b < V; ++b) {
+      if (!linked(static_cast<int>(a), static_cast<int>(b)) || (!cut(a) && !cut(b))) continue;
+      const std::uint32_t stride = padded_words(out.vars_[b].size);
+      std::vector<std::uint64_t>& t = tables->emplace_back(static_cast<std::size_t>(out.vars_[a].size) * stride, 0);
+      const std::vector<std::uint64_t>* cols = &keep_words[b];
+      if (!cut(b)) {
+        all.assign(padded_words(vars_[b].size), 0);
+        for (std::uint32_t j = 0; j < vars_[b].size; ++j) all[j / 64] |= std::uint64_t{1} << (j % 64);
+        cols = &all;
+      }
+      std::uint32_t r = 0;
+      for (std::uint32_t i = 0; i < vars_[a].size; ++i) {
+        if (cut(a) && !keep[a].test(i)) continue;
+        std::uint64_t* dst = t.data() + static_cast<std::size_t>(r++) * stride;
+        if (bmi2) pack_row<true>(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
+        else pack_row<false>(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
+      }
+      out.tables_[a * V + b] = {t.data(), stride};
+    }
+  out.keep_alive_.push_back(keys);
+  out.keep_alive_.push_back(types);
+  out.keep_alive_.push_back(tables);
+  out.origin_ = origin;
+  out.finish();
+  return out;
+}
+
 Csp Csp::from_spec(const Spec& spec) {
   Csp csp;
   csp.owned_tables_ = std::make_shared<std::vector<std::vector<std::uint64_t>>>();
   csp.owned_keys_ = std::make_shared<std::vector<std::vector<std::uint32_t>>>();
   csp.owned_types_ = std::make_shared<std::vector<std::vector<std::uint32_t>>>();
-  if (spec.team.empty()) csp.team_.push_back({"robot", 64, 0});
+  if (spec.team.empty()) csp.team_.push_back({"robot", 64, 0, {}, 0});
   for (std::size_t t = 0; t < spec.team.size(); ++t) {
     if (spec.team[t] < 1) throw std::invalid_argument("Csp::from_spec: every type needs at least one robot");
-    csp.team_.push_back({"type" + std::to_string(t), spec.team[t], t ? csp.team_.back().first_index + csp.team_.back().count : 0});
+    const int first = t ? csp.team_.back().first_index + csp.team_.back().count : 0;
+    csp.team_.push_back({"type" + std::to_string(t), spec.team[t], first, {}, first});
   }
   for (std::size_t o = 0; o < spec.ops.size(); ++o) {
     CspOperation op;

@@ -26,6 +26,13 @@ struct TeamType {
   std::string name;
   int count = 1;
   int first_index = 0;
+  /// Each robot's number within the type in the cache's team ("youbot_2" is
+  /// number 2): 0 .. count - 1, unless robots were made unavailable
+  /// (Csp::restricted). Empty means 0 .. count - 1.
+  std::vector<int> numbers;
+  /// Team-wide index of the type's first robot in the cache's team.
+  int cache_first_index = 0;
+  int number(int k) const { return numbers.empty() ? k : numbers[static_cast<std::size_t>(k)]; }
 };
 
 struct CspVariable {
@@ -97,6 +104,22 @@ class Csp {
     return vars_[t.source].grasp[source_value] == vars_[t.consumer].grasp[consumer_value];
   }
 
+  /// The cache's index of value i of variable v: i itself, unless values
+  /// were taken out (restricted).
+  std::uint32_t cache_value(int v, std::uint32_t i) const {
+    return origin_ && !(*origin_)[v].empty() ? (*origin_)[v][i] : i;
+  }
+
+  /// The same CSP with fewer values and robots, for a request's online
+  /// changes: `keep[v]` (size of v, or empty for all) says which values of v
+  /// stay, renumbered in order (cache_value maps them back);
+  /// `unavailable[t]` lists robot numbers of type t that take no part (the
+  /// type's count shrinks; a type may drop to no robot). Tables of variables
+  /// that lose no value are shared, the others copied with the columns and
+  /// rows left out; a variable may be left with no value. Throws
+  /// std::invalid_argument for a keep of the wrong size or an unknown number.
+  Csp restricted(const std::vector<Bitset>& keep, const std::vector<std::vector<int>>& unavailable) const;
+
   /// Builds the CSP view over a cache; the reader must outlive the Csp.
   /// Throws formats::CacheError when a section is missing or inconsistent.
   static Csp from_cache(const formats::CacheReader& reader);
@@ -135,6 +158,10 @@ class Csp {
   std::shared_ptr<std::vector<std::vector<std::uint32_t>>> owned_types_;
   std::shared_ptr<std::vector<std::vector<std::uint64_t>>> owned_tables_;
   std::shared_ptr<std::vector<std::vector<std::uint32_t>>> owned_keys_;
+  std::shared_ptr<std::vector<std::vector<std::uint32_t>>> origin_;  // per variable, or empty
+  // Further tables, keys and types of restricted() copies (their own and the
+  // ones they share with the Csp they came from).
+  std::vector<std::shared_ptr<const void>> keep_alive_;
 };
 
 /// The team a cache describes (its `type.*` metadata, or one type of

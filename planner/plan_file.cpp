@@ -76,11 +76,18 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
   if (!assign_robots(csp, plan, ra, &error)) return false;
   f.has_plan = true;
   f.regrasps = plan.regrasps;
+  // Robots by their index in the cache's team (the problem's), which skips
+  // the unavailable ones of a restricted CSP.
   for (int i = 0; i < csp.team_size(); ++i) {
     const RobotId id = robot_id(csp, i);
-    f.robots.push_back({i, id.name, csp.team_type(id.type).name, id.type, id.index});
+    f.robots.push_back({id.cache_index, id.name, csp.team_type(id.type).name, id.type, id.index});
   }
   auto name_of = [&](int robot) { return robot_id(csp, robot).name; };
+  auto team_index = [&](int robot) { return robot_id(csp, robot).cache_index; };
+  // The cache's index of a variable's value (the CSP may hold fewer values).
+  auto value_of = [&](int v) -> std::size_t {
+    return vars[v].first_value + csp.cache_value(v, static_cast<std::uint32_t>(plan.values[v]));
+  };
   for (int o = 0; o < csp.operation_count(); ++o) {
     const auto& op = csp.operation(o);
     formats::PlanOperation po{op.name, o < static_cast<int>(outputs.size()) ? outputs[o] : "", {}};
@@ -88,7 +95,7 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
       const int v = op.first_variable + k;
       if (plan.values[v] < 0 || static_cast<std::uint32_t>(plan.values[v]) >= csp.variable(v).size)
         return fail("value beyond the arrays");
-      const std::size_t g = vars[v].first_value + static_cast<std::uint64_t>(plan.values[v]);
+      const std::size_t g = value_of(v);
       const int type = static_cast<int>(csp.variable(v).type[plan.values[v]]);
       if (g >= N || vpart[g] >= parts.size() || vgrasp[g] >= gwidth.size()) return fail("value beyond the arrays");
       const std::string name = csp.variable(v).name;
@@ -97,10 +104,10 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
       in.input = name.compare(0, op.name.size() + 1, op.name + "/") == 0 ? name.substr(op.name.size() + 1)
                                                                          : name.substr(name.find('/') + 1);
       in.variable = name;
-      in.robot = ra.robot_of[v];
-      in.robot_name = name_of(in.robot);
+      in.robot = team_index(ra.robot_of[v]);
+      in.robot_name = name_of(ra.robot_of[v]);
       in.robot_type = csp.team_type(type).name;
-      in.value = plan.values[v];
+      in.value = csp.cache_value(v, static_cast<std::uint32_t>(plan.values[v]));
       in.part = parts[vpart[g]];
       in.grasp = vgrasp[g];
       in.grasp_pose = pose12(&gpose[12 * vgrasp[g]]);
@@ -117,13 +124,13 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
   }
   for (const auto& t : plan.transfers) {
     const int p = csp.variable(t.source).operation, c = csp.variable(t.consumer).operation;
-    const std::size_t g = vars[t.source].first_value + static_cast<std::uint64_t>(plan.values[t.source]);
+    const std::size_t g = value_of(t.source);
     f.transfers.push_back({outputs.at(p), csp.operation(p).name, csp.operation(c).name, csp.variable(t.source).name,
-                           csp.variable(t.consumer).name, parts.at(vpart[g]), ra.robot_of[t.source], vgrasp[g],
+                           csp.variable(t.consumer).name, parts.at(vpart[g]), team_index(ra.robot_of[t.source]), vgrasp[g],
                            name_of(ra.robot_of[t.source])});
   }
   for (const auto& c : ra.carries) {
-    formats::PlanCarry pc{c.robot, name_of(c.robot), outputs.at(c.from_operation), csp.operation(c.from_operation).name,
+    formats::PlanCarry pc{team_index(c.robot), name_of(c.robot), outputs.at(c.from_operation), csp.operation(c.from_operation).name,
                           csp.operation(c.to_operation).name, {}};
     for (int m : c.through) pc.through.push_back(csp.operation(m).name);
     f.carrying.push_back(std::move(pc));
@@ -139,15 +146,15 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
     rg.assembly = outputs.at(p);
     rg.from_operation = csp.operation(p).name;
     rg.to_operation = csp.operation(csp.variable(c).operation).name;
-    rg.to_grasp = vgrasp[vars[c].first_value + static_cast<std::uint64_t>(plan.values[c])];
-    rg.robot_after = ra.robot_of[c];
+    rg.to_grasp = vgrasp[value_of(c)];
+    rg.robot_after = team_index(ra.robot_of[c]);
     const auto graph = RegraspGraphView::find(r, static_cast<std::uint32_t>(p));
     std::optional<std::vector<RegraspStep>> best;
     int best_src = -1;
     if (graph)
       for (int k = 0; k < csp.operation(p).variable_count; ++k) {
         const int s = csp.operation(p).first_variable + k;
-        const std::uint32_t from = vgrasp[vars[s].first_value + static_cast<std::uint64_t>(plan.values[s])];
+        const std::uint32_t from = vgrasp[value_of(s)];
         auto path = graph->path(from, static_cast<std::uint32_t>(rg.to_grasp));
         if (path && (!best || path->size() < best->size())) {
           best = std::move(path);
@@ -156,8 +163,8 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
       }
     if (best) {
       rg.feasible = true;
-      rg.robot_before = ra.robot_of[best_src];
-      rg.from_grasp = vgrasp[vars[best_src].first_value + static_cast<std::uint64_t>(plan.values[best_src])];
+      rg.robot_before = team_index(ra.robot_of[best_src]);
+      rg.from_grasp = vgrasp[value_of(best_src)];
       for (const auto& st : *best)
         rg.steps.push_back({st.placement, pose12(graph->placement_pose(st.placement)), st.release_grasp, st.pick_grasp});
     } else {

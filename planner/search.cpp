@@ -103,6 +103,7 @@ Budget budget_for(const PlanOptions& opt, Clock::time_point t0, const std::atomi
   if (opt.time_limit > 0 && opt.time_limit < 1e9)
     b.deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt.time_limit));
   b.stop = stop;
+  b.cancel = opt.cancel;
   return b;
 }
 

@@ -28,12 +28,16 @@ using Assignment = std::vector<std::int32_t>;
 struct Budget {
   Clock::time_point deadline = Clock::time_point::max();
   std::uint64_t max_nodes = UINT64_MAX;
-  const std::atomic<bool>* stop = nullptr;
-  bool out(std::uint64_t nodes) const {
-    return nodes >= max_nodes || (stop && stop->load(std::memory_order_relaxed)) ||
-           ((nodes & 255) == 0 && Clock::now() >= deadline);
+  const std::atomic<bool>* stop = nullptr;    ///< an internal stop (the portfolio's)
+  const std::atomic<bool>* cancel = nullptr;  ///< the caller's stop (PlanOptions::cancel)
+  /// Whether either flag is set.
+  bool stopped() const {
+    return (stop && stop->load(std::memory_order_relaxed)) || (cancel && cancel->load(std::memory_order_relaxed));
   }
-  bool expired() const { return (stop && stop->load(std::memory_order_relaxed)) || Clock::now() >= deadline; }
+  bool out(std::uint64_t nodes) const {
+    return nodes >= max_nodes || stopped() || ((nodes & 255) == 0 && Clock::now() >= deadline);
+  }
+  bool expired() const { return stopped() || Clock::now() >= deadline; }
 };
 
 enum class SearchStatus { Solved, Infeasible, BudgetOut };
@@ -81,6 +85,9 @@ struct PlanOptions {
   MinConflictsOptions local;  ///< anytime (Alg. 1): each min-conflicts run
   /// Called (under a lock) with every improvement as it happens.
   std::function<void(const Improvement&)> on_improvement;
+  /// When set, every search of the call stops soon after it becomes true
+  /// (every search checks it at each node or move): a caller's cancellation.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /// What one thread of a search did (the portfolio has two).

@@ -76,7 +76,8 @@ RobotId robot_id(const Csp& csp, int team_index) {
     const auto& ty = csp.team_type(t);
     if (team_index >= ty.first_index && team_index < ty.first_index + ty.count) {
       id.type = t;
-      id.index = team_index - ty.first_index;
+      id.index = ty.number(team_index - ty.first_index);
+      id.cache_index = ty.cache_first_index + id.index;
       id.name = ty.name + "_" + std::to_string(id.index);
     }
   }

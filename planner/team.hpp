@@ -49,10 +49,13 @@ bool team_fits(const Csp& csp, const Assignment& values, const std::vector<Trans
 /// than the team has at some operation (inputs + carriers > team size).
 bool transfers_exceed_team(const Csp& csp, const std::vector<TransferConstraint>& transfers);
 
-/// Team-wide robot index -> (type, index within the type) and its name
-/// ("<type>_<index>").
+/// Team-wide robot index -> (type, number within the type) and its name
+/// ("<type>_<number>"). With robots unavailable (Csp::restricted) the
+/// indices of the CSP's team skip them, while numbers, names and
+/// cache_index stay those of the cache's whole team.
 struct RobotId {
   int team_index = -1, type = -1, index = -1;
+  int cache_index = -1;  ///< team-wide index in the cache's team (what plan files hold)
   std::string name;
 };
 RobotId robot_id(const Csp& csp, int team_index);

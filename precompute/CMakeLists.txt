@@ -12,6 +12,7 @@ add_library(teamgrasp_precompute STATIC
   reach.cpp
   pairs.cpp
   regrasp.cpp
+  cell.cpp
 )
 # Qhull's reentrant C library (Debian's libqhull-dev); found by name because
 # its CMake package is not shipped everywhere.

@@ -23,6 +23,7 @@
 #include "formats/cache.hpp"
 #include "formats/input_hash.hpp"
 #include "formats/temporaries.hpp"
+#include "precompute/cell.hpp"
 #include "precompute/collision.hpp"
 
 namespace teamgrasp::precompute {
@@ -200,6 +201,7 @@ Frame make_frame(const formats::Problem& pb, const PrecomputeResult& res, const 
   f.input_hash = formats::input_hash(pb, params);
   f.dof = static_cast<std::uint32_t>(res.dof);
   f.skip_regrasp = opt.skip_regrasp;
+  f.geometry = formats::cell::encode_geometry(make_cell_geometry(pb));
   const auto& es = res.sampling;
   std::ostringstream meta;
   meta << "format=teamgrasp-cache\nprogram_version=0.1.0\n";
@@ -326,6 +328,7 @@ std::vector<std::uint8_t> encode(const Frame& f) {
   put_vec(out, f.value_keys);
   put_vec(out, f.table_keys);
   put_vec(out, f.graph_keys);
+  put_vec(out, f.geometry);
   return out;
 }
 
@@ -381,6 +384,7 @@ Frame decode_frame(const std::uint8_t* data, std::size_t size, const std::string
   f.value_keys = r.vec<std::uint64_t>();
   f.table_keys = r.vec<std::uint64_t>();
   f.graph_keys = r.vec<std::uint64_t>();
+  f.geometry = r.vec<std::uint8_t>();
   if (!r.done()) throw CacheError(source + ": bytes follow the frame");
   // What the writer indexes with: checked here, so that no shard can make it read out of bounds.
   const std::size_t V = f.vars.size(), O = f.ops.size(), G = f.grasp_part.size();
@@ -523,7 +527,7 @@ std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& 
                              const std::function<PairTable(std::size_t)>& table, const std::vector<GraphData>& graphs,
                              const std::string& path, bool verify) {
   if (values.size() != f.vars.size()) throw std::logic_error("write_database: one value set per variable");
-  formats::CacheFileWriter w(path, 19);
+  formats::CacheFileWriter w(path, 21);
   w.add(Section::Meta, f.meta.data(), f.meta.size());
   w.add(Section::Names, f.names.data(), f.names.size());
   w.add(Section::Operations, f.ops.data(), f.ops.size() * sizeof(OperationRecord));
@@ -669,6 +673,14 @@ std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& 
     }
     w.patch(rec_at, recs.data(), recs.size() * sizeof(RegraspGraphRecord));
     w.end();
+  }
+  {
+    // What obstacle boxes are tested against online: the frame's geometry
+    // and each value's bounds from it.
+    w.add(Section::Geometry, f.geometry.data(), f.geometry.size());
+    const auto geo = formats::cell::decode_geometry(f.geometry.data(), f.geometry.size(), path);
+    const auto boxes = value_boxes(geo, values, f.dof);
+    w.add(Section::ValueBoxes, boxes.data(), boxes.size() * sizeof(float));
   }
   if (verify) w.commit(f.input_hash, [](const std::string& tmp) { formats::CacheReader::open(tmp); });
   else w.commit(f.input_hash);

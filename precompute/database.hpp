@@ -75,6 +75,7 @@ struct Frame {
   std::vector<std::uint32_t> grasp_part, grasp_type;
   std::vector<double> grasp_pose, grasp_width, grasp_quality;
   std::vector<std::uint64_t> value_keys, table_keys, graph_keys;
+  std::vector<std::uint8_t> geometry;  ///< the encoded Geometry section (precompute/cell.hpp)
 };
 
 /// The frame of a problem after the grasp stage (res: run_grasp_stage).

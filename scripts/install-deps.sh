@@ -19,7 +19,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev libfcl-dev libqhull-dev
   libpng-dev libfreetype-dev fonts-dejavu-core
-  python3
+  python3 python3-dev pybind11-dev python3-pytest python3-numpy
 )
 for arg in "$@"; do
   case "$arg" in

@@ -161,3 +161,16 @@ teamgrasp_test(test_long_arms examples/test_long_arms.cpp)
 teamgrasp_test(test_porting_guide examples/test_porting_guide.cpp)
 # The rough edges of porting: check's joint table, missing meshes.
 teamgrasp_test(test_porting_edges examples/test_porting_edges.cpp)
+
+# The online planner object and its changes (tests/planner/test_online.cpp).
+teamgrasp_test(test_online planner/test_online.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_online PRIVATE teamgrasp_online teamgrasp_precompute teamgrasp_oracles)
+
+# The Python module's pytest suite (python/tests), when the module is built.
+if(TARGET teamgrasp_python)
+  add_test(NAME PythonModule.Pytest
+           COMMAND ${TEAMGRASP_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(PythonModule.Pytest PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${TEAMGRASP_PYTHON_MODULE_DIR};TEAMGRASP_CLI=$<TARGET_FILE:teamgrasp>"
+    TIMEOUT 600)
+endif()

@@ -134,10 +134,32 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
       violate("input hash " + plan.input_hash + " of the plan does not match the problem's " + hash +
               " (the problem, robot or meshes changed since the cache was made)");
     // The plan's team is the problem's.
+    // Robots the plan's changes made unavailable: problem robots, none used.
+    std::set<std::string> unavailable;
+    for (const auto& u : plan.changes.unavailable) {
+      ++checks;
+      bool known = false;
+      for (int r = 0; r < pb.robot_count; ++r) known = known || team_name(r) == u;
+      if (!known) violate("changes: unavailable robot \"" + u + "\" is not in the problem's team");
+      if (!unavailable.insert(u).second) violate("changes: robot \"" + u + "\" is unavailable twice");
+    }
     ++checks;
-    if (static_cast<int>(plan.robots.size()) != pb.robot_count)
+    if (static_cast<int>(plan.robots.size()) != pb.robot_count - static_cast<int>(unavailable.size()))
       violate("the plan's team has " + std::to_string(plan.robots.size()) + " robots, the problem's " +
-              std::to_string(pb.robot_count));
+              std::to_string(pb.robot_count) + (unavailable.empty() ? "" : " less " + std::to_string(unavailable.size()) + " unavailable"));
+    for (const auto& r : plan.robots)
+      if (unavailable.count(r.name)) violate("robot " + r.name + " is unavailable (changes) but in the plan's team");
+    for (const auto& c : plan.carrying)
+      if (unavailable.count(team_name(c.robot))) violate("carrying: " + team_name(c.robot) + " is unavailable (changes)");
+    // Values the changes exclude.
+    std::set<std::pair<std::string, std::int64_t>> excluded(plan.changes.excluded.begin(), plan.changes.excluded.end());
+    for (const auto& o : plan.operations)
+      for (const auto& in : o.inputs) {
+        ++checks;
+        if (excluded.count({in.variable, in.value}))
+          violate(in.variable + ": value " + std::to_string(in.value) + " is excluded (changes)");
+        if (unavailable.count(team_name(in.robot))) violate(in.variable + ": robot " + team_name(in.robot) + " is unavailable (changes)");
+      }
     for (const auto& r : plan.robots) {
       ++checks;
       const int t = type_of(r.robot);
@@ -169,6 +191,22 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
     const Obj floor_obj = object(floor, Pose::Identity());
     std::vector<Obj> env_objs;
     for (const auto& b : pb.environment.boxes) env_objs.push_back(object(b, Pose::Identity()));
+    // The obstacle boxes of the plan's changes: the environment for the
+    // robots, and none may touch an input's parts at its operation.
+    std::vector<Obj> obstacle_objs;
+    for (const auto& b : plan.changes.obstacles) {
+      const formats::Shape box = formats::Shape::box({b.size[0], b.size[1], b.size[2]}, formats::pose_from_xyzrpy(b.pose));
+      env_objs.push_back(object(box, Pose::Identity()));
+      obstacle_objs.push_back(object(box, Pose::Identity()));
+    }
+    for (std::size_t k = 0; k < obstacle_objs.size(); ++k)
+      for (const auto& var : pb.variables)
+        for (const auto& placed : pb.input_parts(var.operation, var.input))
+          for (const auto& shape : pb.parts[placed.part].shapes) {
+            ++checks;
+            if (collide(*object(shape, pb.operations[var.operation].pose * placed.pose), *obstacle_objs[k]))
+              violate(var.name + ": part \"" + pb.parts[placed.part].name + "\" touches obstacle box " + std::to_string(k) + " (changes)");
+          }
     // The OctoMap file's occupied voxels, tested as FCL boxes (the file is
     // read again; the precompute's occupancy tree is not used).
     std::unique_ptr<octomap::OcTree> octree;

@@ -159,7 +159,8 @@ std::vector<Case> cache_cases() {
   c.push_back({"old_version_4", "make a new cache", [](Image& im) { im.header().version = 4; }});
   c.push_back({"old_version_3", "make a new cache", [](Image& im) { im.header().version = 3; }});
   c.push_back({"old_version_1", "make a new cache", [](Image& im) { im.header().version = 1; }});
-  c.push_back({"future_version", "format version 7", [](Image& im) { im.header().version = 7; }});
+  c.push_back({"future_version", "format version 8", [](Image& im) { im.header().version = 8; }});
+  c.push_back({"old_version_6", "make a new cache", [](Image& im) { im.header().version = 6; }});
   c.push_back({"input_hash_changed_unchecked", "header checksum mismatch", [](Image& im) { im.header().input_hash ^= 1; }, false});
   c.push_back({"reserved_header_byte_unchecked", "header checksum mismatch", [](Image& im) { im.header().reserved[3] = 7; }, false});
   c.push_back({"file_size_field", "truncated or padded", [](Image& im) { im.header().file_size += 64; }});

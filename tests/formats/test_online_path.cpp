@@ -155,7 +155,9 @@ TEST(PlanCommand, WithoutSyncTheSameFileAndTimingsForEveryStage) {
     return out;
   };
   EXPECT_EQ(no_times(a), no_times(b));
-  for (const char* stage : {"timings    load ", " ms, tables ", " ms, search ", " ms, plan file ", " ms, write ",
+  // The Planner opens the cache and builds its tables in one step, and
+  // hands out the plan decoded: three stages.
+  for (const char* stage : {"timings    load and tables ", " ms, search and plan file ", " ms, write ",
                             " ms from the start of the command"})
     EXPECT_NE(plain.output.find(stage), std::string::npos) << stage << "\n" << plain.output;
   for (const auto& e : fs::directory_iterator(dir))

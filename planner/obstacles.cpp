@@ -1,0 +1,272 @@
+#include "planner/obstacles.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace teamgrasp::planner {
+
+namespace {
+
+using V3 = std::array<double, 3>;
+V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+V3 neg(const V3& a) { return {-a[0], -a[1], -a[2]}; }
+double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+V3 cross(const V3& a, const V3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+V3 triple(const V3& a, const V3& b, const V3& c) { return cross(cross(a, b), c); }
+
+// The box as GJK sees it: centre, axes (columns of R) and half extents (grown by the margin).
+struct Box {
+  V3 c, axis[3], h;
+  V3 lo, hi;  // world bounds
+  explicit Box(const ObstacleBox& b, double margin) {
+    const double cr = std::cos(b.pose[3]), sr = std::sin(b.pose[3]);
+    const double cp = std::cos(b.pose[4]), sp = std::sin(b.pose[4]);
+    const double cy = std::cos(b.pose[5]), sy = std::sin(b.pose[5]);
+    // R = Rz(yaw) Ry(pitch) Rx(roll), as URDF and the problem file.
+    const double R[3][3] = {{cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr},
+                            {sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr},
+                            {-sp, cp * sr, cp * cr}};
+    c = {b.pose[0], b.pose[1], b.pose[2]};
+    for (int i = 0; i < 3; ++i) {
+      axis[i] = {R[0][i], R[1][i], R[2][i]};
+      h[i] = 0.5 * b.size[i] + margin;
+    }
+    for (int k = 0; k < 3; ++k) {
+      double e = 0;
+      for (int i = 0; i < 3; ++i) e += std::abs(axis[i][k]) * h[i];
+      lo[k] = c[k] - e;
+      hi[k] = c[k] + e;
+    }
+  }
+  V3 support(const V3& d) const {
+    V3 p = c;
+    for (int i = 0; i < 3; ++i) {
+      const double s = dot(d, axis[i]) >= 0 ? h[i] : -h[i];
+      for (int k = 0; k < 3; ++k) p[k] += s * axis[i][k];
+    }
+    return p;
+  }
+};
+
+V3 hull_support(const double* p, std::size_t n, const V3& d) {
+  std::size_t best = 0;
+  double bv = -INFINITY;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = p[3 * i] * d[0] + p[3 * i + 1] * d[1] + p[3 * i + 2] * d[2];
+    if (v > bv) {
+      bv = v;
+      best = i;
+    }
+  }
+  return {p[3 * best], p[3 * best + 1], p[3 * best + 2]};
+}
+
+bool tiny(const V3& d) { return dot(d, d) < 1e-30; }
+
+// GJK's simplex step: whether the simplex holds the origin; else the
+// simplex reduced to the feature nearest the origin and the next direction.
+bool do_simplex(V3* s, int& n, V3& d) {
+  const V3 a = s[n - 1], ao = neg(a);
+  if (n == 2) {
+    const V3 b = s[0], ab = sub(b, a);
+    if (dot(ab, ao) > 0) {
+      d = triple(ab, ao, ab);
+      if (tiny(d)) return true;  // the origin is on the segment
+    } else {
+      s[0] = a;
+      n = 1;
+      d = ao;
+    }
+    return false;
+  }
+  if (n == 3) {
+    const V3 b = s[1], c = s[0], ab = sub(b, a), ac = sub(c, a), abc = cross(ab, ac);
+    if (dot(cross(abc, ac), ao) > 0) {
+      if (dot(ac, ao) > 0) {
+        s[0] = c;
+        s[1] = a;
+        n = 2;
+        d = triple(ac, ao, ac);
+        return tiny(d);
+      }
+      s[0] = b;
+      s[1] = a;
+      n = 2;
+      return do_simplex(s, n, d);
+    }
+    if (dot(cross(ab, abc), ao) > 0) {
+      s[0] = b;
+      s[1] = a;
+      n = 2;
+      return do_simplex(s, n, d);
+    }
+    const double side = dot(abc, ao);
+    if (std::abs(side) < 1e-18) return true;  // the origin is on the triangle
+    if (side > 0) {
+      d = abc;
+    } else {
+      s[0] = b;
+      s[1] = c;
+      d = neg(abc);
+    }
+    return false;
+  }
+  // n == 4: tetrahedron a (newest), b, c, d; faces through a.
+  const V3 b = s[2], c = s[1], e = s[0];
+  const V3 ab = sub(b, a), ac = sub(c, a), ae = sub(e, a);
+  const V3 abc = cross(ab, ac), ace = cross(ac, ae), aeb = cross(ae, ab);
+  if (dot(abc, ao) > 0) {
+    s[0] = c;
+    s[1] = b;
+    s[2] = a;
+    n = 3;
+    return do_simplex(s, n, d);
+  }
+  if (dot(ace, ao) > 0) {
+    s[0] = e;
+    s[1] = c;
+    s[2] = a;
+    n = 3;
+    return do_simplex(s, n, d);
+  }
+  if (dot(aeb, ao) > 0) {
+    s[0] = b;
+    s[1] = e;
+    s[2] = a;
+    n = 3;
+    return do_simplex(s, n, d);
+  }
+  return true;
+}
+
+bool gjk(const Box& box, const double* pts, std::size_t count) {
+  auto support = [&](const V3& d) { return sub(box.support(d), hull_support(pts, count, neg(d))); };
+  V3 d = sub(box.c, {pts[0], pts[1], pts[2]});
+  if (tiny(d)) return true;
+  V3 s[4];
+  int n = 1;
+  s[0] = support(d);
+  d = neg(s[0]);
+  for (int it = 0; it < 64; ++it) {
+    if (tiny(d)) return true;
+    const V3 a = support(d);
+    if (dot(a, d) < 0) return false;  // a separating direction
+    s[n++] = a;
+    if (do_simplex(s, n, d)) return true;
+  }
+  return true;  // not settled: conservative
+}
+
+}  // namespace
+
+bool box_touches_hull(const ObstacleBox& b, const double* points, std::size_t count, double margin) {
+  if (count == 0) return false;
+  const Box box(b, margin);
+  return gjk(box, points, count);
+}
+
+std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheReader& r, const Csp& csp) {
+  using formats::cache::Section;
+  if (!r.has(Section::Geometry) || !r.has(Section::ValueBoxes)) return std::nullopt;
+  r.require_valid();
+  CellGeometry g;
+  const auto& sec = r.section(Section::Geometry);
+  g.geo_ = formats::cell::decode_geometry(sec.data, sec.size, r.path());
+  const auto vars = r.array<formats::cache::VariableRecord>(Section::Variables);
+  const auto boxes = r.array<float>(Section::ValueBoxes);
+  const auto base = r.array<double>(Section::ValueBase);
+  const auto joints = r.array<double>(Section::ValueJoints);
+  const auto opening = r.array<double>(Section::ValueOpening);
+  g.values_ = opening.size();
+  g.stride_ = g.values_ ? joints.size() / g.values_ : 0;
+  if (boxes.size() != 6 * g.values_ || base.size() != 3 * g.values_ || (g.values_ && joints.size() % g.values_) ||
+      vars.size() != static_cast<std::size_t>(csp.variable_count()) || g.geo_.triangles.size() != vars.size() ||
+      g.geo_.types.size() != static_cast<std::size_t>(csp.type_count()))
+    throw formats::CacheError(r.path() + ": sections geometry and value_boxes do not match the values");
+  g.boxes_ = boxes.data();
+  g.base_ = base.data();
+  g.joints_ = joints.data();
+  g.opening_ = opening.data();
+  for (std::size_t v = 0; v < vars.size(); ++v) {
+    if (vars[v].value_count != csp.variable(static_cast<int>(v)).size)
+      throw formats::CacheError(r.path() + ": variable " + std::to_string(v) + ": the CSP is not the cache's own");
+    g.vars_.push_back({vars[v].first_value, vars[v].value_count, csp.variable(static_cast<int>(v)).type});
+  }
+  return g;
+}
+
+std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list) const {
+  std::vector<Bitset> out;
+  for (const auto& v : vars_) out.emplace_back(static_cast<std::size_t>(v.count));
+  std::vector<Box> boxes;
+  for (const auto& b : list) boxes.emplace_back(b, kObstacleMargin);
+  std::vector<formats::cell::Pose12> poses;
+  std::vector<double> world;
+  for (std::size_t v = 0; v < vars_.size(); ++v) {
+    const Var& var = vars_[v];
+    // The parts of the input, at the operation: a box that touches them
+    // leaves the variable no value.
+    const auto& tri = geo_.triangles[v];
+    bool parts_hit = false;
+    for (const Box& box : boxes) {
+      for (std::size_t t = 0; t + 8 < tri.size() && !parts_hit; t += 9) {
+        bool apart = false;
+        for (int k = 0; k < 3 && !apart; ++k) {
+          const double lo = std::min({tri[t + k], tri[t + 3 + k], tri[t + 6 + k]});
+          const double hi = std::max({tri[t + k], tri[t + 3 + k], tri[t + 6 + k]});
+          apart = hi < box.lo[k] || lo > box.hi[k];
+        }
+        if (!apart && gjk(box, &tri[t], 3)) parts_hit = true;
+      }
+      if (parts_hit) break;
+    }
+    if (parts_hit) {
+      out[v].set_all();
+      continue;
+    }
+    for (std::uint64_t i = 0; i < var.count; ++i) {
+      const std::uint64_t g = var.first + i;
+      const float* vb = boxes_ + 6 * g;
+      bool computed = false;
+      for (const Box& box : boxes) {
+        if (vb[3] < box.lo[0] || vb[0] > box.hi[0] || vb[4] < box.lo[1] || vb[1] > box.hi[1] || vb[5] < box.lo[2] ||
+            vb[2] > box.hi[2])
+          continue;
+        const auto& type = geo_.types[var.type[i]];
+        if (!computed) {
+          formats::cell::link_poses(type, joints_ + g * stride_, stride_, opening_[g], base_[g], base_[values_ + g],
+                                    base_[2 * values_ + g], poses);
+          computed = true;
+        }
+        bool hit = false;
+        for (const auto& h : type.hulls) {
+          const auto& P = poses[h.link];
+          const std::size_t n = h.vertices.size() / 3;
+          world.resize(h.vertices.size());
+          bool apart_lo[3] = {true, true, true}, apart_hi[3] = {true, true, true};
+          for (std::size_t k = 0; k < n; ++k) {
+            const auto w = formats::cell::apply(P, {h.vertices[3 * k], h.vertices[3 * k + 1], h.vertices[3 * k + 2]});
+            for (int c = 0; c < 3; ++c) {
+              world[3 * k + c] = w[c];
+              apart_lo[c] = apart_lo[c] && w[c] < box.lo[c];
+              apart_hi[c] = apart_hi[c] && w[c] > box.hi[c];
+            }
+          }
+          bool apart = false;
+          for (int c = 0; c < 3; ++c) apart = apart || apart_lo[c] || apart_hi[c];
+          if (!apart && gjk(box, world.data(), n)) {
+            hit = true;
+            break;
+          }
+        }
+        if (hit) {
+          out[v].set(static_cast<std::size_t>(i));
+          break;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace teamgrasp::planner
