@@ -187,30 +187,42 @@ Geometry decode_geometry(const std::uint8_t* data, std::size_t size, const std::
   return g;
 }
 
+Pose12 base_pose(double x, double y, double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return {c, -s, 0, s, c, 0, 0, 0, 1, x, y, 0};
+}
+
+void joint_step(const TypeGeometry& t, std::size_t ji, const double* q, std::size_t dof, double opening, std::vector<Pose12>& out) {
+  const Joint& j = t.joints[ji];
+  const Pose12 at = compose(out[j.parent_link], j.origin);
+  if (j.motion == 0) {
+    out[j.child_link] = at;
+    return;
+  }
+  double v = j.constant + j.opening_gain * opening;
+  if (j.arm_index >= 0 && static_cast<std::size_t>(j.arm_index) < dof) v += q[j.arm_index];
+  Pose12 motion = identity12();
+  if (j.motion == 2) {
+    motion[9] = j.axis[0] * v;
+    motion[10] = j.axis[1] * v;
+    motion[11] = j.axis[2] * v;
+  } else {
+    // Rodrigues: R = I cos + (1 - cos) a a^T + sin [a]x.
+    const double cv = std::cos(v), sv = std::sin(v), k = 1 - cv;
+    const double ax = j.axis[0], ay = j.axis[1], az = j.axis[2];
+    motion = {cv + k * ax * ax,      k * ax * ay - sv * az, k * ax * az + sv * ay,
+              k * ay * ax + sv * az, cv + k * ay * ay,      k * ay * az - sv * ax,
+              k * az * ax - sv * ay, k * az * ay + sv * ax, cv + k * az * az,
+              0, 0, 0};
+  }
+  out[j.child_link] = compose(at, motion);
+}
+
 void link_poses(const TypeGeometry& t, const double* q, std::size_t dof, double opening, double x, double y, double yaw,
                 std::vector<Pose12>& out) {
   out.assign(t.links, identity12());
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  out[0] = {c, -s, 0, s, c, 0, 0, 0, 1, x, y, 0};
-  for (const Joint& j : t.joints) {
-    double v = j.constant + j.opening_gain * opening;
-    if (j.arm_index >= 0 && static_cast<std::size_t>(j.arm_index) < dof) v += q[j.arm_index];
-    Pose12 motion = identity12();
-    if (j.motion == 2) {
-      motion[9] = j.axis[0] * v;
-      motion[10] = j.axis[1] * v;
-      motion[11] = j.axis[2] * v;
-    } else if (j.motion == 1) {
-      // Rodrigues: R = I cos + (1 - cos) a a^T + sin [a]x.
-      const double cv = std::cos(v), sv = std::sin(v), k = 1 - cv;
-      const double ax = j.axis[0], ay = j.axis[1], az = j.axis[2];
-      motion = {cv + k * ax * ax,      k * ax * ay - sv * az, k * ax * az + sv * ay,
-                k * ay * ax + sv * az, cv + k * ay * ay,      k * ay * az - sv * ax,
-                k * az * ax - sv * ay, k * az * ay + sv * ax, cv + k * az * az,
-                0, 0, 0};
-    }
-    out[j.child_link] = compose(compose(out[j.parent_link], j.origin), motion);
-  }
+  out[0] = base_pose(x, y, yaw);
+  for (std::size_t j = 0; j < t.joints.size(); ++j) joint_step(t, j, q, dof, opening, out);
 }
 
 std::array<float, 6> value_box(const TypeGeometry& t, const std::vector<Pose12>& poses) {

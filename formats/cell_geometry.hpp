@@ -62,6 +62,12 @@ Geometry decode_geometry(const std::uint8_t* data, std::size_t size, const std::
 void link_poses(const TypeGeometry& t, const double* q, std::size_t dof, double opening, double x, double y, double yaw,
                 std::vector<Pose12>& out);
 
+/// One step of link_poses: the pose of joint j's child link from its
+/// parent's (out[0] and the parents already set, out sized to the links).
+void joint_step(const TypeGeometry& t, std::size_t j, const double* q, std::size_t dof, double opening, std::vector<Pose12>& out);
+/// The base link's world pose for (x, y, yaw).
+Pose12 base_pose(double x, double y, double yaw);
+
 /// The world bounds (lo x, y, z, hi x, y, z) of every hull of the type at
 /// those link poses, rounded outward to float.
 std::array<float, 6> value_box(const TypeGeometry& t, const std::vector<Pose12>& poses);

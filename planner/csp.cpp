@@ -203,6 +203,8 @@ std::uint64_t pext_portable(std::uint64_t word, std::uint64_t mask) {
   return out;
 }
 
+__attribute__((target("popcnt"))) int popcount_hw(std::uint64_t m) { return __builtin_popcountll(m); }
+
 // Packs the bits of `row` at the columns `keep` into `out` (zeroed, long enough).
 template <bool kBmi2>
 void pack_row(const std::uint64_t* row, const std::vector<std::uint64_t>& keep, std::uint64_t* out) {
@@ -211,7 +213,7 @@ void pack_row(const std::uint64_t* row, const std::vector<std::uint64_t>& keep, 
     const std::uint64_t m = keep[w];
     if (!m) continue;
     const std::uint64_t bits = m == ~std::uint64_t{0} ? row[w] : kBmi2 ? pext_bmi2(row[w], m) : pext_portable(row[w], m);
-    const int n = __builtin_popcountll(m);
+    const int n = kBmi2 ? popcount_hw(m) : __builtin_popcountll(m);
     out[at / 64] |= bits << (at % 64);
     if (at % 64 && at % 64 + n > 64) out[at / 64 + 1] |= bits >> (64 - at % 64);
     at += static_cast<std::size_t>(n);
@@ -244,10 +246,13 @@ Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vect
     first += ty.count;
   }
   // The values.
-  auto cut = [&](std::size_t v) { return !keep.empty() && keep[v].size() != 0 && keep[v].count() != vars_[v].size; };
   for (std::size_t v = 0; v < V; ++v)
     if (!keep.empty() && keep[v].size() != 0 && keep[v].size() != vars_[v].size)
       throw std::invalid_argument("Csp::restricted: the keep set of variable " + std::to_string(v) + " has the wrong size");
+  std::vector<char> cut_flags(V, 0);
+  for (std::size_t v = 0; v < V; ++v)
+    cut_flags[v] = !keep.empty() && keep[v].size() != 0 && keep[v].count() != vars_[v].size;
+  auto cut = [&](std::size_t v) { return cut_flags[v] != 0; };
   bool any_cut = false;
   for (std::size_t v = 0; v < V; ++v) any_cut = any_cut || cut(v);
   if (!any_cut) {

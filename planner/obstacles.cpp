@@ -61,6 +61,37 @@ V3 hull_support(const double* p, std::size_t n, const V3& d) {
   return {p[3 * best], p[3 * best + 1], p[3 * best + 2]};
 }
 
+// Whether the box and an oriented box (axes: the columns of R, centre c,
+// half extents h) overlap: the 15 separating axes.
+bool obb_overlap(const Box& a, const formats::cell::Pose12& P, const std::array<double, 3>& lc, const std::array<double, 3>& h) {
+  V3 bx[3];
+  for (int i = 0; i < 3; ++i) bx[i] = {P[i], P[3 + i], P[6 + i]};  // column i of R
+  const V3 c = {P[0] * lc[0] + P[1] * lc[1] + P[2] * lc[2] + P[9], P[3] * lc[0] + P[4] * lc[1] + P[5] * lc[2] + P[10],
+                P[6] * lc[0] + P[7] * lc[1] + P[8] * lc[2] + P[11]};
+  const V3 t = sub(c, a.c);
+  double R[3][3], AR[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      R[i][j] = dot(a.axis[i], bx[j]);
+      AR[i][j] = std::abs(R[i][j]) + 1e-9;
+    }
+  const double ta[3] = {dot(t, a.axis[0]), dot(t, a.axis[1]), dot(t, a.axis[2])};
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(ta[i]) > a.h[i] + h[0] * AR[i][0] + h[1] * AR[i][1] + h[2] * AR[i][2]) return false;
+  for (int j = 0; j < 3; ++j)
+    if (std::abs(ta[0] * R[0][j] + ta[1] * R[1][j] + ta[2] * R[2][j]) >
+        a.h[0] * AR[0][j] + a.h[1] * AR[1][j] + a.h[2] * AR[2][j] + h[j])
+      return false;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double ra = a.h[i1] * AR[i2][j] + a.h[i2] * AR[i1][j];
+      const double rb = h[j1] * AR[i][j2] + h[j2] * AR[i][j1];
+      if (std::abs(ta[i2] * R[i1][j] - ta[i1] * R[i2][j]) > ra + rb) return false;
+    }
+  return true;
+}
+
 bool tiny(const V3& d) { return dot(d, d) < 1e-30; }
 
 // GJK's simplex step: whether the simplex holds the origin; else the
@@ -187,6 +218,30 @@ std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheReader&
   g.base_ = base.data();
   g.joints_ = joints.data();
   g.opening_ = opening.data();
+  for (const auto& t : g.geo_.types) {
+    // The joint that places each link; a hull needs every joint up to the
+    // latest one on its link's chain (parents come first).
+    std::vector<std::size_t> end_of_link(t.links, 0);
+    for (std::size_t j = 0; j < t.joints.size(); ++j)
+      end_of_link[t.joints[j].child_link] = std::max(end_of_link[t.joints[j].parent_link], j + 1);
+    auto& ends = g.hull_joint_end_.emplace_back();
+    for (const auto& h : t.hulls) ends.push_back(end_of_link[h.link]);
+    auto& boxes_of = g.hull_boxes_.emplace_back();
+    for (const auto& h : t.hulls) {
+      std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+      for (std::size_t k = 0; k + 2 < h.vertices.size(); k += 3)
+        for (int c = 0; c < 3; ++c) {
+          lo[c] = std::min(lo[c], h.vertices[k + c]);
+          hi[c] = std::max(hi[c], h.vertices[k + c]);
+        }
+      HullBox b;
+      for (int c = 0; c < 3; ++c) {
+        b.c[c] = 0.5 * (lo[c] + hi[c]);
+        b.h[c] = 0.5 * (hi[c] - lo[c]) + 1e-9;
+      }
+      boxes_of.push_back(b);
+    }
+  }
   for (std::size_t v = 0; v < vars.size(); ++v) {
     if (vars[v].value_count != csp.variable(static_cast<int>(v)).size)
       throw formats::CacheError(r.path() + ": variable " + std::to_string(v) + ": the CSP is not the cache's own");
@@ -228,19 +283,28 @@ std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list)
       const std::uint64_t g = var.first + i;
       const float* vb = boxes_ + 6 * g;
       bool computed = false;
+      std::size_t stepped = 0;
       for (const Box& box : boxes) {
         if (vb[3] < box.lo[0] || vb[0] > box.hi[0] || vb[4] < box.lo[1] || vb[1] > box.hi[1] || vb[5] < box.lo[2] ||
             vb[2] > box.hi[2])
           continue;
         const auto& type = geo_.types[var.type[i]];
         if (!computed) {
-          formats::cell::link_poses(type, joints_ + g * stride_, stride_, opening_[g], base_[g], base_[values_ + g],
-                                    base_[2 * values_ + g], poses);
+          // Link poses on demand: only as far along the tree as the hulls tested need.
+          poses.resize(type.links);
+          poses[0] = formats::cell::base_pose(base_[g], base_[values_ + g], base_[2 * values_ + g]);
+          stepped = 0;
           computed = true;
         }
         bool hit = false;
-        for (const auto& h : type.hulls) {
+        const auto& hboxes = hull_boxes_[var.type[i]];
+        const auto& ends = hull_joint_end_[var.type[i]];
+        for (std::size_t hi = 0; hi < type.hulls.size(); ++hi) {
+          const auto& h = type.hulls[hi];
+          for (; stepped < ends[hi]; ++stepped)
+            formats::cell::joint_step(type, stepped, joints_ + g * stride_, stride_, opening_[g], poses);
           const auto& P = poses[h.link];
+          if (!obb_overlap(box, P, hboxes[hi].c, hboxes[hi].h)) continue;
           const std::size_t n = h.vertices.size() / 3;
           world.resize(h.vertices.size());
           bool apart_lo[3] = {true, true, true}, apart_hi[3] = {true, true, true};

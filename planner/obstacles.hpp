@@ -49,6 +49,15 @@ class CellGeometry {
     const std::uint32_t* type = nullptr;
   };
   std::vector<Var> vars_;
+  // Per type and hull: the link-frame box of its vertices (centre, half
+  // extents), tested against a box before the hull's vertices are.
+  struct HullBox {
+    std::array<double, 3> c, h;
+  };
+  std::vector<std::vector<HullBox>> hull_boxes_;
+  // Per type and hull: the joints (in order) that must be stepped through
+  // before the hull's link has its pose (hulls come in link order).
+  std::vector<std::vector<std::size_t>> hull_joint_end_;
   const float* boxes_ = nullptr;
   const double *base_ = nullptr, *joints_ = nullptr, *opening_ = nullptr;
   std::uint64_t values_ = 0, stride_ = 0;
