@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   const auto run_export = add_export(app);
   const auto run_render = add_render(app);
   const auto run_view = add_view(app);
+  const auto run_serve = add_serve(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("export")) return run_export();
     if (app.got_subcommand("render")) return run_render();
     if (app.got_subcommand("view")) return run_view();
+    if (app.got_subcommand("serve")) return run_serve();
     return kInternal;
   });
 }

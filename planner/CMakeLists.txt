@@ -34,3 +34,7 @@ add_library(teamgrasp::online ALIAS teamgrasp_online)
 target_include_directories(teamgrasp_online PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 set_target_properties(teamgrasp_online PROPERTIES EXPORT_NAME online)
 target_link_libraries(teamgrasp_online PUBLIC teamgrasp_plan_output)
+
+# The planning service (`teamgrasp serve`): Planners behind a Unix socket.
+add_library(teamgrasp_service STATIC service.cpp)
+target_link_libraries(teamgrasp_service PUBLIC teamgrasp_online PRIVATE nlohmann_json::nlohmann_json)
