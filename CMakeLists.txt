@@ -72,21 +72,22 @@ endforeach()
 
 # Installation: the tool (teamgrasp and teamgrasp-offline, side by side in
 # bin/) and, for programs that plan online from caches, the planner and the
-# cache reader as a CMake package: find_package(teamgrasp) gives
-# teamgrasp::planner and teamgrasp::cache (docs/install.md).
+# Planner as a CMake package: find_package(teamgrasp) gives teamgrasp::online
+# (docs/install.md).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS teamgrasp teamgrasp-offline RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(MPI_CXX_FOUND)
   install(TARGETS teamgrasp-precompute-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
-install(TARGETS teamgrasp_planner teamgrasp_cache EXPORT teamgraspTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES formats/cache.hpp formats/temporaries.hpp formats/huge_pages.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teamgrasp/formats)
-install(FILES planner/anytime.hpp planner/bitset.hpp planner/complete.hpp planner/csp.hpp planner/exact.hpp
-              planner/min_conflicts.hpp planner/minizinc.hpp planner/naive.hpp planner/portfolio.hpp
-              planner/regrasp_path.hpp planner/search.hpp planner/solver.hpp planner/team.hpp
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teamgrasp/planner)
+# The installed API is the Planner (<teamgrasp/planner.hpp>) and the plan it
+# hands out (<teamgrasp/formats/plan.hpp>, with the pose type); the planner's
+# internals, the cache writers and the searches' headers stay in the tree.
+# The static libraries behind it are exported as link dependencies.
+install(TARGETS teamgrasp_online teamgrasp_plan_output teamgrasp_planner teamgrasp_plan_io teamgrasp_cache
+        EXPORT teamgraspTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES planner/include/teamgrasp/planner.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teamgrasp)
+install(FILES formats/plan.hpp formats/pose.hpp formats/atomic_write.hpp formats/temporaries.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teamgrasp/formats)
 install(EXPORT teamgraspTargets NAMESPACE teamgrasp:: FILE teamgraspTargets.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/teamgrasp)
 configure_package_config_file(cmake/teamgraspConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/teamgraspConfig.cmake

@@ -25,10 +25,10 @@ add_executable(teamgrasp front.cpp cmd_plan.cpp)
 target_link_libraries(teamgrasp PRIVATE teamgrasp_online teamgrasp_planner teamgrasp_plan_output teamgrasp_plan_io
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(teamgrasp teamgrasp-offline)
-# Linked statically: with nothing to load or relocate, the process starts in
-# about half the time (a static hello world 2.4 ms against 4.9 ms dynamic on
-# the project's VM), which is most of what an online plan from a cache costs.
-option(TEAMGRASP_STATIC_PLAN "Link the teamgrasp entry point (which runs plan) statically" ON)
+# Optionally linked statically (bench/README.md, "online", measures what it
+# saves a process that plans once); off by default: the online speed lives in
+# the Planner object and the service, which start once.
+option(TEAMGRASP_STATIC_PLAN "Link the teamgrasp entry point (which runs plan) statically" OFF)
 if(TEAMGRASP_STATIC_PLAN)
   target_link_options(teamgrasp PRIVATE -static)
 endif()

@@ -17,7 +17,6 @@
 
 #include "cli/commands.hpp"
 #include "cli/guard.hpp"
-#include "formats/huge_pages.hpp"
 
 namespace {
 
@@ -50,12 +49,6 @@ int main(int argc, char** argv) {
               << "): every subcommand but plan lives there; reinstall teamgrasp\n";
     return kInternal;
   }
-  // The heap on 2 MB pages before the first allocation of the plan: on a
-  // virtual machine each first touch of a 4 kB page costs a fault that
-  // leaves the guest (formats/huge_pages.hpp). TEAMGRASP_SMALL_PAGES=1 keeps
-  // the C library's heap as it is (for comparisons: bench/README.md).
-  const char* small = std::getenv("TEAMGRASP_SMALL_PAGES");
-  if (!small || std::strcmp(small, "1") != 0) teamgrasp::formats::heap_on_huge_pages();
   CLI::App app{"teamgrasp: multi-robot grasp planning for sequential assembly operations"};
   app.require_subcommand(1);
   const auto run_plan = add_plan(app);

@@ -1,7 +1,7 @@
 # The cache reader/writer depends on the standard library only, so that the
 # online planner can link it alone (teamgrasp_cache); the rest of the file
 # formats (problem JSON, URDF, meshes) form teamgrasp_formats.
-add_library(teamgrasp_cache STATIC cache.cpp temporaries.cpp huge_pages.cpp cell_geometry.cpp)
+add_library(teamgrasp_cache STATIC cache.cpp temporaries.cpp cell_geometry.cpp)
 # The checksum's AVX2 build, picked at run time on processors that have it.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_sources(teamgrasp_cache PRIVATE checksum_avx2.cpp)
@@ -25,7 +25,8 @@ add_library(teamgrasp_plan_io STATIC
   input_file.cpp
 )
 add_library(teamgrasp::plan_io ALIAS teamgrasp_plan_io)
-target_include_directories(teamgrasp_plan_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(teamgrasp_plan_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/teamgrasp>)
+set_target_properties(teamgrasp_plan_io PROPERTIES EXPORT_NAME plan_io)
 target_link_libraries(teamgrasp_plan_io PUBLIC Eigen3::Eigen teamgrasp_cache PRIVATE nlohmann_json::nlohmann_json)
 
 # The joint-tree check before urdfdom reads the URDF with tinyxml, the parser

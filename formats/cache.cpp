@@ -187,29 +187,7 @@ void CacheFileWriter::fail(const std::string& what, int err) {
   throw CacheError(tmp_ + ": " + what + ": " + why);
 }
 
-void CacheFileWriter::write_at(const void* data, std::size_t size, std::uint64_t offset) {
-  if (fd_ < 0) throw CacheError(tmp_ + ": write after a failed write");
-  // Each 4 MB window of the file is first written whole, as zeros. On the
-  // project's VM (Linux 6.18, ext4) the page cache sizes its folios by the
-  // first write into a range, and this writer's small writes (rows,
-  // padding, headers) left an 18 MB cache in 4 kB folios, which every reader
-  // then copied out at half the speed (the chair's default cache read in
-  // 3.4-3.7 ms instead of 1.2-1.4 ms, bench/README.md "online"). The bytes do
-  // not change: the zeros past the end are cut off by commit's ftruncate,
-  // which comes after the last write. The cost: up to 4 MB more disk space
-  // until the commit, and the zeros written once more.
-  constexpr std::uint64_t kWindow = std::uint64_t{4} << 20;
-  if (offset + size > zeroed_) {
-    static const std::vector<char> zeros(kWindow, 0);
-    const std::uint64_t to = (offset + size + kWindow - 1) / kWindow * kWindow;
-    while (zeroed_ < to) {
-      const std::uint64_t n = std::min<std::uint64_t>(kWindow - zeroed_ % kWindow, to - zeroed_);
-      const ssize_t w = ::pwrite(fd_, zeros.data(), static_cast<std::size_t>(n), static_cast<off_t>(zeroed_));
-      if (w < 0 && errno == EINTR) continue;
-      if (w <= 0) fail("write failed", w < 0 ? errno : ENOSPC);
-      zeroed_ += static_cast<std::uint64_t>(w);
-    }
-  }
+void CacheFileWriter::pwrite_all(const void* data, std::size_t size, std::uint64_t offset) {
   const char* p = static_cast<const char*>(data);
   while (size > 0) {
     const ssize_t n = ::pwrite(fd_, p, size, static_cast<off_t>(offset));
@@ -219,6 +197,42 @@ void CacheFileWriter::write_at(const void* data, std::size_t size, std::uint64_t
     size -= static_cast<std::size_t>(n);
     offset += static_cast<std::uint64_t>(n);
   }
+}
+
+void CacheFileWriter::flush() {
+  if (!buf_.empty()) pwrite_all(buf_.data(), buf_.size(), buf_start_);
+  buf_start_ += buf_.size();
+  buf_.clear();
+}
+
+void CacheFileWriter::write_at(const void* data, std::size_t size, std::uint64_t offset) {
+  if (fd_ < 0) throw CacheError(tmp_ + ": write after a failed write");
+  // Sections are written front to back: appends gather in an 8 MB buffer
+  // that goes to the file in one write, so that every byte is written once
+  // and in large writes. A patch of bytes still in the buffer goes there;
+  // one of bytes already written (a record table patched after its
+  // section) goes to the file.
+  constexpr std::size_t kBuffer = std::size_t{8} << 20;
+  const std::uint64_t end = buf_start_ + buf_.size();
+  if (offset >= end) {
+    if (buf_.size() + (offset - end) + size > kBuffer) flush();
+    const std::uint64_t e2 = buf_start_ + buf_.size();
+    if (offset - e2 + size > kBuffer) {  // larger than the buffer: straight to the file
+      pwrite_all(data, size, offset);
+      buf_start_ = offset + size;
+      return;
+    }
+    buf_.resize(static_cast<std::size_t>(offset - buf_start_), 0);  // a gap reads as zeros
+    const char* p = static_cast<const char*>(data);
+    buf_.insert(buf_.end(), p, p + size);
+    return;
+  }
+  if (offset >= buf_start_ && offset + size <= end) {
+    if (size) std::memcpy(buf_.data() + (offset - buf_start_), data, size);
+    return;
+  }
+  flush();
+  pwrite_all(data, size, offset);
 }
 
 void CacheFileWriter::add(Section kind, const void* data, std::size_t size) {
@@ -257,6 +271,7 @@ void CacheFileWriter::patch(std::uint64_t offset, const void* data, std::size_t 
 
 void CacheFileWriter::end() {
   if (!streaming_) throw CacheError(tmp_ + ": end outside a streamed section");
+  flush();
   // The checksum, reading the section back (from the page cache, as a rule).
   XXH3_state_t* st = XXH3_createState();
   XXH3_64bits_reset_withSeed(st, 0);
@@ -303,7 +318,8 @@ void CacheFileWriter::commit(std::uint64_t input_hash, const std::function<void(
   if (first > table_end) write_at(zeros, first - table_end, table_end);
   write_at(table_.data(), table_.size() * sizeof(SectionEntry), sizeof(Header));
   write_at(&h, sizeof h, 0);
-  // Last, so that no write (nor the zeros of its window) runs past the end.
+  flush();
+  // The padding after the last section, as zeros.
   if (::ftruncate(fd_, static_cast<off_t>(at_)) != 0) fail("cannot size the file", errno);
   if (::fsync(fd_) != 0) fail("fsync failed", errno);
   if (::close(fd_) != 0) {

@@ -248,13 +248,16 @@ class CacheFileWriter {
 
  private:
   void write_at(const void* data, std::size_t size, std::uint64_t offset);
+  void pwrite_all(const void* data, std::size_t size, std::uint64_t offset);
+  void flush();
   [[noreturn]] void fail(const std::string& what, int err);
   std::string path_, tmp_;
   int fd_ = -1;
   std::uint32_t count_ = 0;
   std::vector<cache::SectionEntry> table_;
   std::uint64_t at_ = 0;             // end of what is written, file offset
-  std::uint64_t zeroed_ = 0;         // end of the 4 MB windows written as zeros first (write_at)
+  std::vector<char> buf_;            // bytes not yet written, from file offset buf_start_ (write_at)
+  std::uint64_t buf_start_ = 0;
   bool streaming_ = false;
   std::uint64_t section_start_ = 0, section_size_ = 0;
   bool committed_ = false;

@@ -26,12 +26,13 @@ target_link_libraries(teamgrasp_planner PUBLIC teamgrasp_cache Threads::Threads)
 # sequences): the planner plus formats' plan writer.
 add_library(teamgrasp_plan_output STATIC plan_file.cpp)
 target_link_libraries(teamgrasp_plan_output PUBLIC teamgrasp_planner teamgrasp_plan_io)
+set_target_properties(teamgrasp_plan_output PROPERTIES EXPORT_NAME plan_output)
 
 # The online planner as a library (<teamgrasp/planner.hpp>): one cache, many
 # requests, online changes; the plan decoded as the plan file holds it.
 add_library(teamgrasp_online STATIC online.cpp)
 add_library(teamgrasp::online ALIAS teamgrasp_online)
-target_include_directories(teamgrasp_online PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_include_directories(teamgrasp_online PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/teamgrasp>)
 set_target_properties(teamgrasp_online PROPERTIES EXPORT_NAME online)
 target_link_libraries(teamgrasp_online PUBLIC teamgrasp_plan_output)
 

@@ -191,11 +191,6 @@ Csp Csp::from_cache(const formats::CacheReader& r) {
 
 namespace {
 
-// Bits of `word` at the set bits of `mask`, packed low (BMI2's PEXT where the
-// processor has it).
-__attribute__((target("bmi2"))) std::uint64_t pext_bmi2(std::uint64_t word, std::uint64_t mask) {
-  return __builtin_ia32_pext_di(word, mask);
-}
 std::uint64_t pext_portable(std::uint64_t word, std::uint64_t mask) {
   std::uint64_t out = 0;
   for (std::uint64_t bit = 1; mask; bit <<= 1, mask &= mask - 1)
@@ -203,17 +198,30 @@ std::uint64_t pext_portable(std::uint64_t word, std::uint64_t mask) {
   return out;
 }
 
-__attribute__((target("popcnt"))) int popcount_hw(std::uint64_t m) { return __builtin_popcountll(m); }
-
-// Packs the bits of `row` at the columns `keep` into `out` (zeroed, long enough).
-template <bool kBmi2>
-void pack_row(const std::uint64_t* row, const std::vector<std::uint64_t>& keep, std::uint64_t* out) {
+// Packs the bits of `row` at the columns `keep` into `out` (zeroed, long
+// enough): the bits of each word at its keep mask, packed low, appended.
+void pack_row_portable(const std::uint64_t* row, const std::vector<std::uint64_t>& keep, std::uint64_t* out) {
   std::size_t at = 0;  // bits written
   for (std::size_t w = 0; w < keep.size(); ++w) {
     const std::uint64_t m = keep[w];
     if (!m) continue;
-    const std::uint64_t bits = m == ~std::uint64_t{0} ? row[w] : kBmi2 ? pext_bmi2(row[w], m) : pext_portable(row[w], m);
-    const int n = kBmi2 ? popcount_hw(m) : __builtin_popcountll(m);
+    const std::uint64_t bits = m == ~std::uint64_t{0} ? row[w] : pext_portable(row[w], m);
+    const int n = __builtin_popcountll(m);
+    out[at / 64] |= bits << (at % 64);
+    if (at % 64 && at % 64 + n > 64) out[at / 64 + 1] |= bits >> (64 - at % 64);
+    at += static_cast<std::size_t>(n);
+  }
+}
+
+// The same with BMI2's PEXT and the POPCNT instruction (picked at run time).
+__attribute__((target("bmi2,popcnt"))) void pack_row_bmi2(const std::uint64_t* row, const std::vector<std::uint64_t>& keep,
+                                                          std::uint64_t* out) {
+  std::size_t at = 0;
+  for (std::size_t w = 0; w < keep.size(); ++w) {
+    const std::uint64_t m = keep[w];
+    if (!m) continue;
+    const std::uint64_t bits = __builtin_ia32_pext_di(row[w], m);
+    const int n = __builtin_popcountll(m);
     out[at / 64] |= bits << (at % 64);
     if (at % 64 && at % 64 + n > 64) out[at / 64 + 1] |= bits >> (64 - at % 64);
     at += static_cast<std::size_t>(n);
@@ -222,7 +230,23 @@ void pack_row(const std::uint64_t* row, const std::vector<std::uint64_t>& keep, 
 
 }  // namespace
 
-Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vector<int>>& unavailable) const {
+std::shared_ptr<TablePool::Tables> TablePool::take() {
+  std::unique_ptr<Tables> t;
+  {
+    std::lock_guard lock(mu_);
+    if (!free_.empty()) {
+      t = std::move(free_.back());
+      free_.pop_back();
+    }
+  }
+  if (!t) t = std::make_unique<Tables>();
+  return std::shared_ptr<Tables>(t.release(), [this](Tables* p) {
+    std::lock_guard lock(mu_);
+    free_.emplace_back(p);
+  });
+}
+
+Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vector<int>>& unavailable, TablePool* pool) const {
   const std::size_t V = vars_.size();
   if (keep.size() != V && !keep.empty()) throw std::invalid_argument("Csp::restricted: one keep set per variable");
   if (unavailable.size() > team_.size()) throw std::invalid_argument("Csp::restricted: more unavailable lists than robot types");
@@ -262,7 +286,7 @@ Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vect
   auto keys = std::make_shared<std::vector<std::vector<std::uint32_t>>>(V);
   auto types = std::make_shared<std::vector<std::vector<std::uint32_t>>>(V);
   auto origin = std::make_shared<std::vector<std::vector<std::uint32_t>>>(V);
-  auto tables = std::make_shared<std::vector<std::vector<std::uint64_t>>>();
+  auto tables = pool ? pool->take() : std::make_shared<std::vector<std::vector<std::uint64_t>>>();
   std::vector<std::vector<std::uint64_t>> keep_words(V);  // per cut variable: keep as words of its table rows
   for (std::size_t v = 0; v < V; ++v) {
     if (!cut(v)) continue;
@@ -287,12 +311,14 @@ Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vect
   std::size_t count = 0;
   for (std::size_t a = 0; a < V; ++a)
     for (std::size_t b = 0; b < V; ++b) count += linked(static_cast<int>(a), static_cast<int>(b)) && (cut(a) || cut(b));
-  tables->reserve(count);
+  if (tables->size() < count) tables->resize(count);  // vectors already there keep their memory
+  std::size_t next = 0;
   for (std::size_t a = 0; a < V; ++a)
     for (std::size_t b = 0; b < V; ++b) {
       if (!linked(static_cast<int>(a), static_cast<int>(b)) || (!cut(a) && !cut(b))) continue;
       const std::uint32_t stride = padded_words(out.vars_[b].size);
-      std::vector<std::uint64_t>& t = tables->emplace_back(static_cast<std::size_t>(out.vars_[a].size) * stride, 0);
+      std::vector<std::uint64_t>& t = (*tables)[next++];
+      t.assign(static_cast<std::size_t>(out.vars_[a].size) * stride, 0);
       const std::vector<std::uint64_t>* cols = &keep_words[b];
       if (!cut(b)) {
         all.assign(padded_words(vars_[b].size), 0);
@@ -303,8 +329,8 @@ Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vect
       for (std::uint32_t i = 0; i < vars_[a].size; ++i) {
         if (cut(a) && !keep[a].test(i)) continue;
         std::uint64_t* dst = t.data() + static_cast<std::size_t>(r++) * stride;
-        if (bmi2) pack_row<true>(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
-        else pack_row<false>(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
+        if (bmi2) pack_row_bmi2(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
+        else pack_row_portable(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
       }
       out.tables_[a * V + b] = {t.data(), stride};
     }

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,22 @@ namespace teamgrasp::planner {
 
 /// Words per domain or row for n values: ceil(n / 512) * 8 (64-byte rows).
 std::uint32_t padded_words(std::uint32_t n);
+
+/// Memory for the tables of Csp::restricted, kept for the next request: a
+/// table set goes back to the pool when the restricted CSP that used it is
+/// destroyed, and its vectors keep their capacity, so that a planner serving
+/// many requests does not fault in fresh pages for each (on a VM a first
+/// touch of a 4 kB page costs about 11 us). Thread-safe; must outlive the
+/// CSPs made with it.
+class TablePool {
+ public:
+  using Tables = std::vector<std::vector<std::uint64_t>>;
+  std::shared_ptr<Tables> take();
+
+ private:
+  std::mutex mu_;
+  std::vector<std::unique_ptr<Tables>> free_;
+};
 
 /// One kind of robot of the team: `count` identical robots, team-wide
 /// indices first_index .. first_index + count - 1.
@@ -118,7 +135,9 @@ class Csp {
   /// that lose no value are shared, the others copied with the columns and
   /// rows left out; a variable may be left with no value. Throws
   /// std::invalid_argument for a keep of the wrong size or an unknown number.
-  Csp restricted(const std::vector<Bitset>& keep, const std::vector<std::vector<int>>& unavailable) const;
+  /// `pool`, when given, lends the tables' memory.
+  Csp restricted(const std::vector<Bitset>& keep, const std::vector<std::vector<int>>& unavailable,
+                 TablePool* pool = nullptr) const;
 
   /// Builds the CSP view over a cache; the reader must outlive the Csp.
   /// Throws formats::CacheError when a section is missing or inconsistent.

@@ -90,6 +90,7 @@ struct Planner::Impl {
   formats::CacheReader reader;
   planner::Csp csp;
   std::optional<planner::CellGeometry> geometry;
+  mutable planner::TablePool pool;  // the restricted CSPs' tables, reused request after request
   std::map<std::string, std::pair<int, int>> robot_by_name;  // name -> (type, number)
   std::map<std::string, int> variable_by_name;
 
@@ -220,7 +221,7 @@ Result Planner::plan(const Request& req) const {
   }
   for (int v = 0; v < csp.variable_count(); ++v) out.changes.values += csp.variable(v).size;
   std::optional<planner::Csp> restricted;
-  if (!req.changes.empty()) restricted.emplace(csp.restricted(keep, unavailable));
+  if (!req.changes.empty()) restricted.emplace(csp.restricted(keep, unavailable, &I.pool));
   const planner::Csp& use = restricted ? *restricted : csp;
   out.changes.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 

@@ -15,6 +15,10 @@ set(PYBIND11_PYTHON_VERSION ${Python3_VERSION})
 pybind11_add_module(teamgrasp_python NO_EXTRAS teamgrasp_module.cpp)
 set_target_properties(teamgrasp_python PROPERTIES OUTPUT_NAME teamgrasp LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(teamgrasp_python PRIVATE teamgrasp_online)
-install(TARGETS teamgrasp_python LIBRARY DESTINATION ${Python3_SITEARCH})
+# Under the install prefix (never outside it): lib/python3.X/dist-packages,
+# which Debian's python3 searches for the default prefix /usr/local.
+set(TEAMGRASP_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages" CACHE STRING
+    "Where cmake --install puts the Python module, relative to the prefix")
+install(TARGETS teamgrasp_python LIBRARY DESTINATION ${TEAMGRASP_PYTHON_INSTALL_DIR})
 set(TEAMGRASP_PYTHON_MODULE_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
 set(TEAMGRASP_PYTHON ${Python3_EXECUTABLE} PARENT_SCOPE)

@@ -5,8 +5,7 @@
 // written), then `teamgrasp plan` end to end as a process (fork, exec, load,
 // plan, write, exit; spawned, not forked), and the same command through teamgrasp-offline (the
 // executable with every subcommand's libraries) for the ratio, with
-// --algorithm exact, with --sync and with the heap on 4 kB pages
-// (TEAMGRASP_SMALL_PAGES=1), all interleaved run by run. Medians
+// --algorithm exact and with --sync, all interleaved run by run. Medians
 // (min..max) of --runs after one untimed warm-up; DIR/online.json.
 #include <CLI/CLI.hpp>
 
@@ -38,28 +37,20 @@ namespace {
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // One process run of argv, its wall time (spawn to wait); stdout/stderr to
-// /dev/null; `small_pages`: with TEAMGRASP_SMALL_PAGES=1 (the C library's heap
-// as it is, formats/huge_pages.hpp). posix_spawn (vfork and exec, as
+// /dev/null. posix_spawn (vfork and exec, as
 // hyperfine and a robot's executive start a command): a fork of this process,
 // which holds the cache, would copy its page tables into every measurement.
-double run_process(const std::vector<std::string>& args, bool small_pages = false) {
+double run_process(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  std::vector<std::string> env_text;
-  for (char** e = environ; *e; ++e)
-    if (std::strncmp(*e, "TEAMGRASP_SMALL_PAGES=", 22) != 0) env_text.emplace_back(*e);
-  if (small_pages) env_text.emplace_back("TEAMGRASP_SMALL_PAGES=1");
-  std::vector<char*> envp;
-  for (auto& e : env_text) envp.push_back(e.data());
-  envp.push_back(nullptr);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
   const auto t0 = Clock::now();
   pid_t pid = -1;
-  const int rc = ::posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), envp.data());
+  const int rc = ::posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error("cannot run " + args[0] + ": " + std::strerror(rc));
   int status = 0;
@@ -83,7 +74,7 @@ int main(int argc, char** argv) {
   try {
     std::filesystem::create_directories(out);
     const std::string plan_path = out + "/online-plan.json";
-    std::vector<double> t_open, t_csp, t_exact, t_portfolio, t_write, t_cli, t_offline, t_exact_cli, t_sync, t_small;
+    std::vector<double> t_open, t_csp, t_exact, t_portfolio, t_write, t_cli, t_offline, t_exact_cli, t_sync;
     int optimum = -1, portfolio_regrasps = -1;
     std::uint64_t nodes = 0, searches = 0;
     for (int r = 0; r <= runs; ++r) {  // run 0 warms the page cache and the allocator
@@ -133,13 +124,12 @@ int main(int argc, char** argv) {
       t_offline.push_back(run_process(full));
       t_exact_cli.push_back(run_process(exact));
       t_sync.push_back(run_process(sync));
-      t_small.push_back(run_process(lean, true));
     }
     using bench::show;
     using bench::summarize;
     const auto so = summarize(t_open), sc = summarize(t_csp), se = summarize(t_exact), sp = summarize(t_portfolio),
                sw = summarize(t_write), sl = summarize(t_cli), sf = summarize(t_offline), sx = summarize(t_exact_cli),
-               ss = summarize(t_sync), sm = summarize(t_small);
+               ss = summarize(t_sync);
     std::printf("online path on %s (%d runs, medians (min..max))\n", cache.c_str(), runs);
     std::printf("  CacheReader::open (checksums, contents) %s\n", show(so, "s").c_str());
     std::printf("  Csp::from_cache                          %s\n", show(sc, "s").c_str());
@@ -150,10 +140,8 @@ int main(int argc, char** argv) {
     std::printf("  teamgrasp plan (process, end to end)     %s\n", show(sl, "s").c_str());
     std::printf("  teamgrasp plan --algorithm exact         %s\n", show(sx, "s").c_str());
     std::printf("  teamgrasp plan --sync (fsync, rename)    %s\n", show(ss, "s").c_str());
-    std::printf("  teamgrasp plan, heap on 4 kB pages       %s\n", show(sm, "s").c_str());
     std::printf("  teamgrasp-offline plan (all libraries)   %s\n", show(sf, "s").c_str());
     std::printf("  ratio offline / lean (medians)           %.2f\n", sf.median / sl.median);
-    std::printf("  ratio 4 kB heap / huge-page heap         %.2f\n", sm.median / sl.median);
     bench::write_json(out + "/online.json",
                       {{"bench", "online"}, {"context", bench::context()}, {"cache", cache}, {"runs", runs},
                        {"cache_bytes", std::filesystem::file_size(cache)}, {"optimum", optimum},
@@ -162,9 +150,7 @@ int main(int argc, char** argv) {
                        {"exact_s", bench::to_json(se)}, {"portfolio_s", bench::to_json(sp)},
                        {"write_s", bench::to_json(sw)}, {"teamgrasp_plan_s", bench::to_json(sl)},
                        {"teamgrasp_offline_plan_s", bench::to_json(sf)}, {"ratio_offline_over_lean", sf.median / sl.median},
-                       {"teamgrasp_plan_exact_s", bench::to_json(sx)}, {"teamgrasp_plan_sync_s", bench::to_json(ss)},
-                       {"teamgrasp_plan_small_pages_s", bench::to_json(sm)},
-                       {"ratio_small_pages_over_huge", sm.median / sl.median}});
+                       {"teamgrasp_plan_exact_s", bench::to_json(sx)}, {"teamgrasp_plan_sync_s", bench::to_json(ss)}});
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_online: error: %s\n", e.what());

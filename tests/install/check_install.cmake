@@ -13,10 +13,16 @@ function(run)
   set(OUT "${out}" PARENT_SCOPE)
 endfunction()
 run(${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix)
-foreach(f bin/teamgrasp bin/teamgrasp-offline include/teamgrasp/planner/solver.hpp include/teamgrasp/formats/cache.hpp
+foreach(f bin/teamgrasp bin/teamgrasp-offline include/teamgrasp/planner.hpp include/teamgrasp/formats/plan.hpp
           lib/cmake/teamgrasp/teamgraspConfig.cmake lib/cmake/teamgrasp/teamgraspConfigVersion.cmake)
   if(NOT EXISTS ${WORK}/prefix/${f})
     message(FATAL_ERROR "not installed: ${f}")
+  endif()
+endforeach()
+# The internals are not installed.
+foreach(f include/teamgrasp/planner/csp.hpp include/teamgrasp/formats/cache.hpp include/teamgrasp/formats/huge_pages.hpp)
+  if(EXISTS ${WORK}/prefix/${f})
+    message(FATAL_ERROR "an internal header is installed: ${f}")
   endif()
 endforeach()
 run(${CMAKE_COMMAND} -S ${SRC}/tests/install/consumer -B ${WORK}/consumer -DCMAKE_BUILD_TYPE=Release
