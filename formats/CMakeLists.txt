@@ -1,7 +1,7 @@
 # The cache reader/writer depends on the standard library only, so that the
 # online planner can link it alone (teamgrasp_cache); the rest of the file
 # formats (problem JSON, URDF, meshes) form teamgrasp_formats.
-add_library(teamgrasp_cache STATIC cache.cpp temporaries.cpp cell_geometry.cpp)
+add_library(teamgrasp_cache STATIC cache.cpp cache_view.cpp temporaries.cpp cell_geometry.cpp)
 # The checksum's AVX2 build, picked at run time on processors that have it.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_sources(teamgrasp_cache PRIVATE checksum_avx2.cpp)

@@ -918,7 +918,6 @@ class Validator {
     if (find(Section::ValueQuality)) finite(Section::ValueQuality, data<double>(Section::ValueQuality), values_, "quality");
   }
 
-  static std::uint32_t padded_words(std::uint64_t n) { return static_cast<std::uint32_t>((n + 511) / 512 * 8); }
 
   void pair_tables() {
     const SectionView* s = find(Section::PairTables);

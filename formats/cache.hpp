@@ -55,6 +55,9 @@ enum class Section : std::uint32_t {
   Geometry = 20,     ///< the robots' kinematic trees and collision hulls, each variable's parts (cell_geometry.hpp)
   ValueBoxes = 21,   ///< f32[values][6]: world bounds of each value's robot (lo xyz, hi xyz)
 };
+/// u64 words per row of a pair table over n values: ceil(n / 512) * 8 (64-byte rows).
+inline std::uint32_t padded_words(std::uint64_t n) { return static_cast<std::uint32_t>((n + 511) / 512 * 8); }
+
 /// The largest section kind this version knows.
 inline constexpr std::uint32_t kLastSection = 21;
 const char* to_string(Section s);

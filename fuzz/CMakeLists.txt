@@ -38,7 +38,7 @@ find_package(Threads REQUIRED)
 file(GLOB FORMATS_SOURCES CONFIGURE_DEPENDS ${ROOT}/formats/*.cpp)
 file(GLOB PLANNER_SOURCES CONFIGURE_DEPENDS ${ROOT}/planner/*.cpp)
 add_library(fuzz_libs STATIC ${FORMATS_SOURCES} ${PLANNER_SOURCES})
-target_include_directories(fuzz_libs PUBLIC ${ROOT})
+target_include_directories(fuzz_libs PUBLIC ${ROOT} ${ROOT}/planner/include)
 target_compile_options(fuzz_libs PUBLIC ${SAN} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_libraries(fuzz_libs
   PUBLIC Eigen3::Eigen Threads::Threads

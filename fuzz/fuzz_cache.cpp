@@ -28,6 +28,7 @@
 #include "formats/error.hpp"
 #include "formats/plan.hpp"
 #include "planner/csp.hpp"
+#include "planner/obstacles.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/regrasp_path.hpp"
 #include "planner/solver.hpp"
@@ -87,8 +88,25 @@ void run(const std::string& path) {
     std::string error;
     (void)planner::make_plan_file(reader, csp, res, algorithm, 1, file, error);
   }
+  // The obstacle masks over the file's geometry (kinematic trees, hulls,
+  // triangles, value boxes) and a restricted CSP of what they leave.
+  const formats::CacheView view(reader);
+  if (const auto geo = planner::CellGeometry::from_cache(view, csp)) {
+    planner::ObstacleBox box;
+    box.size = {0.3, 0.3, 0.3};
+    box.pose = {0.1, -0.2, 0.2, 0.1, 0.2, 0.3};
+    const auto touching = geo->touching({box});
+    std::vector<planner::Bitset> keep;
+    for (const auto& t : touching) {
+      planner::Bitset k(t.size(), true);
+      k.and_not_with(t);
+      keep.push_back(std::move(k));
+    }
+    const planner::Csp restricted = csp.restricted(keep, {});
+    (void)restricted.variable_count();
+  }
   for (int o = 0; o < csp.operation_count(); ++o) {
-    const auto g = planner::RegraspGraphView::find(reader, static_cast<std::uint32_t>(o));
+    const auto g = planner::RegraspGraphView::find(view, static_cast<std::uint32_t>(o));
     if (!g) continue;
     for (int k = 0; k < csp.operation(o).variable_count; ++k) {
       const auto& v = csp.variable(csp.operation(o).first_variable + k);

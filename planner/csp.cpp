@@ -8,7 +8,7 @@ namespace teamgrasp::planner {
 using formats::CacheError;
 namespace fc = formats::cache;
 
-std::uint32_t padded_words(std::uint32_t n) { return (n + 511) / 512 * 8; }
+std::uint32_t padded_words(std::uint32_t n) { return formats::cache::padded_words(n); }
 
 std::pair<std::uint32_t, std::uint32_t> Csp::grasp_range(int v, std::uint32_t g) const {
   const auto& var = vars_[v];
@@ -66,91 +66,38 @@ void Csp::finish() {
     for (int o = vars_[x].producer + 1; o < vars_[x].operation; ++o) spanning_[o].push_back(x);
 }
 
-namespace {
-int parse_int(const formats::CacheReader& r, const std::string& key, int lo, int hi) {
-  const std::string s = r.meta(key);
-  std::size_t used = 0;
-  int v = 0;
-  try {
-    v = std::stoi(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (s.empty() || used != s.size() || v < lo || v > hi)
-    throw CacheError(r.path() + ": metadata \"" + key + "\" must be an integer in [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "], got \"" + s + "\"");
-  return v;
-}
-}  // namespace
+std::vector<TeamType> read_team(const formats::CacheReader& r) { return read_team(formats::CacheView(r)); }
 
-std::vector<TeamType> read_team(const formats::CacheReader& r) {
+std::vector<TeamType> read_team(const formats::CacheView& view) {
   std::vector<TeamType> team;
-  if (r.meta("type_count").empty()) {
-    team.push_back({r.meta("robot").empty() ? "robot" : r.meta("robot"), parse_int(r, "robot_count", 1, 64), 0, {}, 0});
-    return team;
-  }
-  const int n = parse_int(r, "type_count", 1, 64);
-  const auto names = r.names();
-  if (names.types.size() != static_cast<std::size_t>(n))
-    throw CacheError(r.path() + ": section names lists " + std::to_string(names.types.size()) + " robot types, metadata \"type_count\" says " +
-                     std::to_string(n));
-  int first = 0;
-  for (int k = 0; k < n; ++k) {
-    const std::string p = "type." + std::to_string(k) + ".";
-    TeamType t{names.types[k], parse_int(r, p + "count", 1, 64), first, {}, first};
-    if (!r.meta(p + "first_index").empty() && parse_int(r, p + "first_index", 0, 63) != first)
-      throw CacheError(r.path() + ": metadata \"" + p + "first_index\" does not follow the counts of the types before it");
-    if (t.name.empty()) t.name = "type" + std::to_string(k);
-    first += t.count;
-    team.push_back(t);
-  }
-  if (first > 64) throw CacheError(r.path() + ": the team has " + std::to_string(first) + " robots (at most 64)");
+  for (const auto& t : view.team()) team.push_back({t.name, t.count, t.first_index, {}, t.first_index});
   return team;
 }
 
-Csp Csp::from_cache(const formats::CacheReader& r) {
-  // Every index, offset and count below was checked against what it refers
-  // to (CacheReader::validate); the checks here stay as a second line, in
-  // arithmetic that cannot wrap around.
-  r.require_valid();
+Csp Csp::from_cache(const formats::CacheReader& r) { return from_cache(formats::CacheView(r)); }
+
+Csp Csp::from_cache(const formats::CacheView& view) {
+  // Every index, count and size below was checked by the view (and the
+  // reader's validate() before it).
   Csp csp;
-  const auto ops = r.array<fc::OperationRecord>(fc::Section::Operations);
-  const auto vars = r.array<fc::VariableRecord>(fc::Section::Variables);
-  const auto grasp = r.array<std::uint32_t>(fc::Section::ValueGrasp);
-  csp.team_ = read_team(r);
+  const auto ops = view.operations();
+  const auto vars = view.variables();
+  const auto grasp = view.value_grasps();
+  csp.team_ = read_team(view);
   // The robot type of every value, through its grasp (grasps are per type).
   csp.owned_types_ = std::make_shared<std::vector<std::vector<std::uint32_t>>>();
   std::vector<std::uint32_t>& value_type = csp.owned_types_->emplace_back(grasp.size(), 0u);
-  if (r.has(fc::Section::GraspType)) {
-    const auto gtype = r.array<std::uint32_t>(fc::Section::GraspType);
-    for (std::size_t i = 0; i < grasp.size(); ++i) {
-      if (grasp[i] >= gtype.size() || gtype[grasp[i]] >= csp.team_.size())
-        throw CacheError(r.path() + ": value " + std::to_string(i) + " refers to a grasp or robot type beyond the tables");
-      value_type[i] = gtype[grasp[i]];
-    }
-  } else if (csp.team_.size() != 1) {
-    throw CacheError(r.path() + ": a team of several robot types needs the GraspType section");
-  }
-  const auto names = r.names();
-  const auto& op_names = names.operations;
-  if (op_names.size() != ops.size() || names.variables.size() != vars.size())
-    throw CacheError(r.path() + ": section names holds " + std::to_string(op_names.size()) + " operation and " +
-                     std::to_string(names.variables.size()) + " variable names for " + std::to_string(ops.size()) +
-                     " operations and " + std::to_string(vars.size()) + " variables");
+  for (std::size_t i = 0; i < grasp.size(); ++i) value_type[i] = view.value_type(i);
+  const auto& names = view.names();
   for (std::size_t o = 0; o < ops.size(); ++o) {
     CspOperation op;
     op.first_variable = static_cast<int>(ops[o].first_variable);
     op.variable_count = static_cast<int>(ops[o].variable_count);
-    op.name = o < op_names.size() ? op_names[o] : std::to_string(o);
-    if (ops[o].first_variable > vars.size() || ops[o].variable_count > vars.size() - ops[o].first_variable)
-      throw CacheError(r.path() + ": operation " + std::to_string(o) + " refers to variables beyond the table");
+    op.name = names.operations[o];
     csp.ops_.push_back(op);
   }
   for (std::size_t v = 0; v < vars.size(); ++v) {
     const auto& rec = vars[v];
-    if (rec.first_value > grasp.size() || rec.value_count > grasp.size() - rec.first_value || rec.operation >= ops.size() ||
-        rec.producer_operation < -1 || (rec.producer_operation >= 0 && static_cast<std::uint32_t>(rec.producer_operation) >= rec.operation))
-      throw CacheError(r.path() + ": variable " + std::to_string(v) + " refers to values beyond the arrays");
     CspVariable var;
     var.operation = static_cast<int>(rec.operation);
     var.input = static_cast<int>(rec.input);
@@ -159,32 +106,18 @@ Csp Csp::from_cache(const formats::CacheReader& r) {
     var.type = value_type.data() + rec.first_value;
     var.producer = rec.producer_operation;
     var.name = names.variables[v];
-    if (!std::is_sorted(var.grasp, var.grasp + var.size))
-      throw CacheError(r.path() + ": values of variable " + std::to_string(v) + " are not sorted by grasp");
     csp.vars_.push_back(var);
   }
   const std::size_t V = vars.size();
   csp.tables_.assign(V * V, Table{});
-  const auto h = r.at<fc::PairTablesHeader>(fc::Section::PairTables, 0, 1)[0];
-  const auto recs = r.at<fc::PairTableRecord>(fc::Section::PairTables, sizeof(fc::PairTablesHeader), h.table_count);
-  for (const auto& t : recs) {
-    if (t.var_a >= V || t.var_b >= V || t.var_a == t.var_b || vars[t.var_a].operation != vars[t.var_b].operation || t.rows != vars[t.var_a].value_count || t.cols != vars[t.var_b].value_count ||
-        t.row_words != padded_words(t.cols) || t.col_words != padded_words(t.rows))
-      throw CacheError(r.path() + ": pair table " + std::to_string(t.var_a) + " x " + std::to_string(t.var_b) +
-                       " does not match its variables");
-    const auto ab = r.at<std::uint64_t>(fc::Section::PairTables, t.ab_offset, std::uint64_t{t.rows} * t.row_words);
-    const auto ba = r.at<std::uint64_t>(fc::Section::PairTables, t.ba_offset, std::uint64_t{t.cols} * t.col_words);
-    csp.tables_[t.var_a * V + t.var_b] = {ab.data(), t.row_words};
-    csp.tables_[t.var_b * V + t.var_a] = {ba.data(), t.col_words};
+  for (const auto& t : view.pair_tables()) {
+    csp.tables_[t.record->var_a * V + t.record->var_b] = {t.ab, t.record->row_words};
+    csp.tables_[t.record->var_b * V + t.record->var_a] = {t.ba, t.record->col_words};
   }
-  for (std::size_t a = 0; a < V; ++a)
-    for (std::size_t b = 0; b < V; ++b)
-      if (csp.linked(static_cast<int>(a), static_cast<int>(b)) && !csp.tables_[a * V + b].base)
-        throw CacheError(r.path() + ": no pair table for variables " + std::to_string(a) + " and " + std::to_string(b));
   try {
     csp.finish();
   } catch (const std::invalid_argument& e) {
-    throw CacheError(r.path() + ": " + e.what());
+    throw CacheError(view.path() + ": " + e.what());
   }
   return csp;
 }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "formats/cache.hpp"
+#include "formats/cache_view.hpp"
 #include "planner/bitset.hpp"
 
 namespace teamgrasp::planner {
@@ -139,8 +140,10 @@ class Csp {
   Csp restricted(const std::vector<Bitset>& keep, const std::vector<std::vector<int>>& unavailable,
                  TablePool* pool = nullptr) const;
 
-  /// Builds the CSP view over a cache; the reader must outlive the Csp.
-  /// Throws formats::CacheError when a section is missing or inconsistent.
+  /// Builds the CSP over a cache's view; the reader must outlive the Csp.
+  /// Throws formats::CacheError when a section is missing or inconsistent
+  /// (the reader's form makes the view itself).
+  static Csp from_cache(const formats::CacheView& view);
   static Csp from_cache(const formats::CacheReader& reader);
 
   /// Builder for CSPs made in memory (tests, benchmarks). Tables and keys are
@@ -186,5 +189,6 @@ class Csp {
 /// The team a cache describes (its `type.*` metadata, or one type of
 /// `robot_count` robots). Throws formats::CacheError on bad metadata.
 std::vector<TeamType> read_team(const formats::CacheReader& reader);
+std::vector<TeamType> read_team(const formats::CacheView& view);
 
 }  // namespace teamgrasp::planner

@@ -196,28 +196,15 @@ bool box_touches_hull(const ObstacleBox& b, const double* points, std::size_t co
   return gjk(box, points, count);
 }
 
-std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheReader& r, const Csp& csp) {
-  using formats::cache::Section;
-  if (!r.has(Section::Geometry) || !r.has(Section::ValueBoxes)) return std::nullopt;
-  r.require_valid();
+std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheView& view, const Csp& csp) {
+  if (!view.geometry()) return std::nullopt;
   CellGeometry g;
-  const auto& sec = r.section(Section::Geometry);
-  g.geo_ = formats::cell::decode_geometry(sec.data, sec.size, r.path());
-  const auto vars = r.array<formats::cache::VariableRecord>(Section::Variables);
-  const auto boxes = r.array<float>(Section::ValueBoxes);
-  const auto base = r.array<double>(Section::ValueBase);
-  const auto joints = r.array<double>(Section::ValueJoints);
-  const auto opening = r.array<double>(Section::ValueOpening);
-  g.values_ = opening.size();
-  g.stride_ = g.values_ ? joints.size() / g.values_ : 0;
-  if (boxes.size() != 6 * g.values_ || base.size() != 3 * g.values_ || (g.values_ && joints.size() % g.values_) ||
-      vars.size() != static_cast<std::size_t>(csp.variable_count()) || g.geo_.triangles.size() != vars.size() ||
-      g.geo_.types.size() != static_cast<std::size_t>(csp.type_count()))
-    throw formats::CacheError(r.path() + ": sections geometry and value_boxes do not match the values");
-  g.boxes_ = boxes.data();
-  g.base_ = base.data();
-  g.joints_ = joints.data();
-  g.opening_ = opening.data();
+  g.geo_ = *view.geometry();
+  g.view_ = &view;
+  const auto vars = view.variables();
+  if (vars.size() != static_cast<std::size_t>(csp.variable_count()) || g.geo_.types.size() != static_cast<std::size_t>(csp.type_count()))
+    throw formats::CacheError(view.path() + ": the CSP is not this cache's");
+  g.boxes_ = view.value_boxes().data();
   for (const auto& t : g.geo_.types) {
     // The joint that places each link; a hull needs every joint up to the
     // latest one on its link's chain (parents come first).
@@ -244,7 +231,7 @@ std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheReader&
   }
   for (std::size_t v = 0; v < vars.size(); ++v) {
     if (vars[v].value_count != csp.variable(static_cast<int>(v)).size)
-      throw formats::CacheError(r.path() + ": variable " + std::to_string(v) + ": the CSP is not the cache's own");
+      throw formats::CacheError(view.path() + ": variable " + std::to_string(v) + ": the CSP is not the cache's own");
     g.vars_.push_back({vars[v].first_value, vars[v].value_count, csp.variable(static_cast<int>(v)).type});
   }
   return g;
@@ -292,7 +279,7 @@ std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list)
         if (!computed) {
           // Link poses on demand: only as far along the tree as the hulls tested need.
           poses.resize(type.links);
-          poses[0] = formats::cell::base_pose(base_[g], base_[values_ + g], base_[2 * values_ + g]);
+          poses[0] = formats::cell::base_pose(view_->value_x(g), view_->value_y(g), view_->value_yaw(g));
           stepped = 0;
           computed = true;
         }
@@ -302,7 +289,7 @@ std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list)
         for (std::size_t hi = 0; hi < type.hulls.size(); ++hi) {
           const auto& h = type.hulls[hi];
           for (; stepped < ends[hi]; ++stepped)
-            formats::cell::joint_step(type, stepped, joints_ + g * stride_, stride_, opening_[g], poses);
+            formats::cell::joint_step(type, stepped, view_->value_joints(g), view_->joint_stride(), view_->value_opening(g), poses);
           const auto& P = poses[h.link];
           if (!obb_overlap(box, P, hboxes[hi].c, hboxes[hi].h)) continue;
           const std::size_t n = h.vertices.size() / 3;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "formats/cache.hpp"
+#include "formats/cache_view.hpp"
 #include "formats/cell_geometry.hpp"
 #include "planner/bitset.hpp"
 #include "planner/csp.hpp"
@@ -34,9 +35,9 @@ bool box_touches_hull(const ObstacleBox& box, const double* points, std::size_t 
 
 class CellGeometry {
  public:
-  /// The cache's geometry, or nullopt when it has none (an older cache).
-  /// `csp` is the cache's own (unrestricted) CSP. Throws CacheError.
-  static std::optional<CellGeometry> from_cache(const formats::CacheReader& r, const Csp& csp);
+  /// The cache's geometry, or nullopt when it has none. `csp` is the cache's
+  /// own (unrestricted) CSP; the view must outlive the result. Throws CacheError.
+  static std::optional<CellGeometry> from_cache(const formats::CacheView& view, const Csp& csp);
 
   /// Per variable of the cache, over its cache values: set where the value
   /// touches one of the boxes.
@@ -58,9 +59,8 @@ class CellGeometry {
   // Per type and hull: the joints (in order) that must be stepped through
   // before the hull's link has its pose (hulls come in link order).
   std::vector<std::vector<std::size_t>> hull_joint_end_;
+  const formats::CacheView* view_ = nullptr;
   const float* boxes_ = nullptr;
-  const double *base_ = nullptr, *joints_ = nullptr, *opening_ = nullptr;
-  std::uint64_t values_ = 0, stride_ = 0;
 };
 
 }  // namespace teamgrasp::planner

@@ -88,14 +88,16 @@ std::string Result::to_json() const { return formats::plan_to_json(plan); }
 struct Planner::Impl {
   std::string path;
   formats::CacheReader reader;
+  formats::CacheView view;  // every structural check, once
   planner::Csp csp;
   std::optional<planner::CellGeometry> geometry;
   mutable planner::TablePool pool;  // the restricted CSPs' tables, reused request after request
   std::map<std::string, std::pair<int, int>> robot_by_name;  // name -> (type, number)
   std::map<std::string, int> variable_by_name;
 
-  explicit Impl(const std::string& p) : path(p), reader(formats::CacheReader::open(p)), csp(planner::Csp::from_cache(reader)) {
-    geometry = planner::CellGeometry::from_cache(reader, csp);
+  explicit Impl(const std::string& p)
+      : path(p), reader(formats::CacheReader::open(p)), view(reader), csp(planner::Csp::from_cache(view)) {
+    geometry = planner::CellGeometry::from_cache(view, csp);
     for (int t = 0; t < csp.type_count(); ++t)
       for (int k = 0; k < csp.team_type(t).count; ++k)
         robot_by_name[planner::robot_id(csp, csp.team_type(t).first_index + k).name] = {t, k};
@@ -241,7 +243,7 @@ Result Planner::plan(const Request& req) const {
       pr.infeasible_operation = o;
       pr.termination = "infeasible";
       std::string error;
-      planner::make_plan_file(I.reader, use, pr, to_string(req.algorithm), req.seed, out.plan, error);
+      planner::make_plan_file(I.view, use, pr, to_string(req.algorithm), req.seed, out.plan, error);
       out.plan.changes = recorded;
       out.total = std::chrono::duration<double>(Clock::now() - t0).count();
       return out;
@@ -288,7 +290,7 @@ Result Planner::plan(const Request& req) const {
   }
   std::string error;
   try {
-    if (!planner::make_plan_file(I.reader, use, res, to_string(req.algorithm), req.seed, out.plan, error))
+    if (!planner::make_plan_file(I.view, use, res, to_string(req.algorithm), req.seed, out.plan, error))
       I.fail("internal: the plan cannot be given robots: " + error);
   } catch (const formats::CacheError& e) {
     I.fail(e.what());

@@ -22,34 +22,25 @@ formats::Pose pose12(const double* P) {
 
 bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanResult& res, const std::string& algorithm,
                     std::uint64_t seed, formats::PlanFile& f, std::string& error) {
-  using namespace formats::cache;
+  return make_plan_file(formats::CacheView(r), csp, res, algorithm, seed, f, error);
+}
+
+bool make_plan_file(const formats::CacheView& view, const Csp& csp, const PlanResult& res, const std::string& algorithm,
+                    std::uint64_t seed, formats::PlanFile& f, std::string& error) {
   // A cache that does not hold together is bad input (formats::CacheError,
-  // exit 2), never an internal error: the reader validated it, and what it
-  // did not cover is checked here.
-  r.require_valid();
-  const formats::cache::Names names = r.names();
+  // exit 2), never an internal error: the view checked every array against
+  // the others, and what it could not (the CSP is another's) is checked here.
+  const formats::CacheReader& r = view.reader();
+  const auto& names = view.names();
   const auto& parts = names.parts;
   const auto& outputs = names.outputs;
-  const auto vars = r.array<VariableRecord>(Section::Variables);
-  const auto vpart = r.array<std::uint32_t>(Section::ValuePart);
-  const auto vgrasp = r.array<std::uint32_t>(Section::ValueGrasp);
-  const auto base = r.array<double>(Section::ValueBase);
-  const auto vjoints = r.array<double>(Section::ValueJoints);
-  const auto vopen = r.array<double>(Section::ValueOpening);
-  const auto gpose = r.array<double>(Section::GraspPose);
-  const auto gwidth = r.array<double>(Section::GraspWidth);
-  const std::size_t N = vpart.size();
-  std::vector<std::vector<std::string>> joints(csp.type_count());
-  if (names.joints.size() != static_cast<std::size_t>(csp.type_count()))
-    throw formats::CacheError(r.path() + ": section names holds the joints of " + std::to_string(names.joints.size()) +
-                              " robot types, not " + std::to_string(csp.type_count()));
-  for (int t = 0; t < csp.type_count(); ++t) joints[t] = names.joints[t];
-  std::size_t stride = 0;
-  for (const auto& j : joints) stride = std::max(stride, j.size());
-  if (!r.meta("joint_stride").empty()) stride = static_cast<std::size_t>(std::stoul(r.meta("joint_stride")));  // validated: 0..64
+  const auto vars = view.variables();
+  const std::size_t N = view.value_count();
+  const std::size_t stride = view.joint_stride();
+  const auto& joints = names.joints;
   auto fail = [&](const std::string& what) -> bool { throw formats::CacheError(r.path() + ": " + what); };
-  if (base.size() != 3 * N || vjoints.size() != N * stride || vopen.size() != N || gwidth.size() * 12 != gpose.size())
-    return fail("value or grasp arrays of inconsistent sizes");
+  if (static_cast<std::size_t>(csp.type_count()) != view.team().size() || static_cast<std::size_t>(csp.variable_count()) != vars.size())
+    return fail("the CSP is not this cache's");
 
   f = formats::PlanFile{};
   f.cache = r.path();
@@ -97,7 +88,8 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
         return fail("value beyond the arrays");
       const std::size_t g = value_of(v);
       const int type = static_cast<int>(csp.variable(v).type[plan.values[v]]);
-      if (g >= N || vpart[g] >= parts.size() || vgrasp[g] >= gwidth.size()) return fail("value beyond the arrays");
+      if (g >= N || view.value_part(g) >= parts.size()) return fail("value beyond the arrays");
+      const std::uint32_t grasp = view.value_grasp(g);
       const std::string name = csp.variable(v).name;
       formats::PlanInput in;
       // "operation/input": the operation's name may itself hold a '/'.
@@ -108,16 +100,16 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
       in.robot_name = name_of(ra.robot_of[v]);
       in.robot_type = csp.team_type(type).name;
       in.value = csp.cache_value(v, static_cast<std::uint32_t>(plan.values[v]));
-      in.part = parts[vpart[g]];
-      in.grasp = vgrasp[g];
-      in.grasp_pose = pose12(&gpose[12 * vgrasp[g]]);
-      in.width = gwidth[vgrasp[g]];
-      in.base[0] = base[g];
-      in.base[1] = base[N + g];
-      in.base[2] = base[2 * N + g];
+      in.part = parts[view.value_part(g)];
+      in.grasp = grasp;
+      in.grasp_pose = pose12(view.grasp_pose(grasp));
+      in.width = view.grasp_width(grasp);
+      in.base[0] = view.value_x(g);
+      in.base[1] = view.value_y(g);
+      in.base[2] = view.value_yaw(g);
       for (std::size_t d = 0; d < joints[type].size() && d < stride; ++d)
-        in.joints.emplace_back(joints[type][d], vjoints[g * stride + d]);
-      in.opening = vopen[g];
+        in.joints.emplace_back(joints[type][d], view.value_joints(g)[d]);
+      in.opening = view.value_opening(g);
       po.inputs.push_back(std::move(in));
     }
     f.operations.push_back(std::move(po));
@@ -126,7 +118,7 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
     const int p = csp.variable(t.source).operation, c = csp.variable(t.consumer).operation;
     const std::size_t g = value_of(t.source);
     f.transfers.push_back({outputs.at(p), csp.operation(p).name, csp.operation(c).name, csp.variable(t.source).name,
-                           csp.variable(t.consumer).name, parts.at(vpart[g]), team_index(ra.robot_of[t.source]), vgrasp[g],
+                           csp.variable(t.consumer).name, parts.at(view.value_part(g)), team_index(ra.robot_of[t.source]), view.value_grasp(g),
                            name_of(ra.robot_of[t.source])});
   }
   for (const auto& c : ra.carries) {
@@ -146,15 +138,15 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
     rg.assembly = outputs.at(p);
     rg.from_operation = csp.operation(p).name;
     rg.to_operation = csp.operation(csp.variable(c).operation).name;
-    rg.to_grasp = vgrasp[value_of(c)];
+    rg.to_grasp = view.value_grasp(value_of(c));
     rg.robot_after = team_index(ra.robot_of[c]);
-    const auto graph = RegraspGraphView::find(r, static_cast<std::uint32_t>(p));
+    const auto graph = RegraspGraphView::find(view, static_cast<std::uint32_t>(p));
     std::optional<std::vector<RegraspStep>> best;
     int best_src = -1;
     if (graph)
       for (int k = 0; k < csp.operation(p).variable_count; ++k) {
         const int s = csp.operation(p).first_variable + k;
-        const std::uint32_t from = vgrasp[value_of(s)];
+        const std::uint32_t from = view.value_grasp(value_of(s));
         auto path = graph->path(from, static_cast<std::uint32_t>(rg.to_grasp));
         if (path && (!best || path->size() < best->size())) {
           best = std::move(path);
@@ -164,7 +156,7 @@ bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanRes
     if (best) {
       rg.feasible = true;
       rg.robot_before = team_index(ra.robot_of[best_src]);
-      rg.from_grasp = vgrasp[value_of(best_src)];
+      rg.from_grasp = view.value_grasp(value_of(best_src));
       for (const auto& st : *best)
         rg.steps.push_back({st.placement, pose12(graph->placement_pose(st.placement)), st.release_grasp, st.pick_grasp});
     } else {

@@ -19,6 +19,9 @@ namespace teamgrasp::planner {
 /// Builds the plan file. Returns false with `error` when the plan cannot be
 /// given robots (never for a plan that check_plan accepts); throws
 /// formats::CacheError when the cache's arrays do not hold together.
+bool make_plan_file(const formats::CacheView& view, const Csp& csp, const PlanResult& res, const std::string& algorithm,
+                    std::uint64_t seed, formats::PlanFile& out, std::string& error);
+/// The same, making the view of the reader first.
 bool make_plan_file(const formats::CacheReader& r, const Csp& csp, const PlanResult& res, const std::string& algorithm,
                     std::uint64_t seed, formats::PlanFile& out, std::string& error);
 

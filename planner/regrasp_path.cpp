@@ -5,24 +5,20 @@
 
 namespace teamgrasp::planner {
 
-namespace fc = formats::cache;
-
 std::optional<RegraspGraphView> RegraspGraphView::find(const formats::CacheReader& r, std::uint32_t producer) {
-  r.require_valid();  // offsets, CSR order, indices (CacheReader::validate)
-  if (!r.has(fc::Section::RegraspGraphs)) return std::nullopt;
-  const auto h = r.at<fc::RegraspHeader>(fc::Section::RegraspGraphs, 0, 1)[0];
-  const auto recs = r.at<fc::RegraspGraphRecord>(fc::Section::RegraspGraphs, sizeof(fc::RegraspHeader), h.graph_count);
-  for (const auto& g : recs) {
-    if (g.producer_operation != producer) continue;
-    RegraspGraphView v;
-    v.rec_ = g;
-    v.placements_ = r.at<double>(fc::Section::RegraspGraphs, g.placements_offset, 13ull * g.placements).data();
-    v.node_grasp_ = r.at<std::uint32_t>(fc::Section::RegraspGraphs, g.node_grasp_offset, g.nodes).data();
-    v.node_first_ = r.at<std::uint32_t>(fc::Section::RegraspGraphs, g.node_first_offset, g.nodes + 1ull).data();
-    v.inc_placement_ = r.at<std::uint32_t>(fc::Section::RegraspGraphs, g.inc_placement_offset, g.incidences).data();
-    return v;
-  }
-  return std::nullopt;
+  return find(formats::CacheView(r), producer);
+}
+
+std::optional<RegraspGraphView> RegraspGraphView::find(const formats::CacheView& view, std::uint32_t producer) {
+  const auto* g = view.graph(producer);  // offsets, CSR order, indices: checked by the reader and the view
+  if (!g) return std::nullopt;
+  RegraspGraphView v;
+  v.rec_ = *g->record;
+  v.placements_ = g->placements;
+  v.node_grasp_ = g->node_grasp;
+  v.node_first_ = g->node_first;
+  v.inc_placement_ = g->inc_placement;
+  return v;
 }
 
 std::optional<std::vector<RegraspStep>> RegraspGraphView::path(std::uint32_t from, std::uint32_t to) const {

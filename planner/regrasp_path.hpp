@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "formats/cache.hpp"
+#include "formats/cache_view.hpp"
 
 namespace teamgrasp::planner {
 
@@ -18,6 +19,7 @@ struct RegraspStep {
 /// The regrasp graph of the output of `producer_operation`, read from a cache.
 class RegraspGraphView {
  public:
+  static std::optional<RegraspGraphView> find(const formats::CacheView& view, std::uint32_t producer_operation);
   static std::optional<RegraspGraphView> find(const formats::CacheReader& r, std::uint32_t producer_operation);
   /// Shortest sequence of set-downs from grasp `from` to grasp `to` (global
   /// ids); empty when from == to; nullopt when the graph holds no path (or one

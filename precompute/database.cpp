@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "formats/cache.hpp"
+#include "formats/cache_view.hpp"
 #include "formats/input_hash.hpp"
 #include "formats/temporaries.hpp"
 #include "precompute/cell.hpp"
@@ -694,40 +695,30 @@ namespace {
 
 // What an older cache holds, by key.
 struct ReuseSource {
-  formats::CacheReader r;
+  // On the heap, so that the view's pointer to its reader survives a move.
+  std::unique_ptr<formats::CacheReader> r;
+  std::unique_ptr<formats::CacheView> view;
   std::map<std::uint64_t, std::uint32_t> values, tables, graphs;  // key -> index in the old cache
   std::uint32_t dof = 0;
 
   static std::optional<ReuseSource> open(const std::string& path, std::uint32_t dof, std::string& why) {
     ReuseSource s;
     try {
-      s.r = formats::CacheReader::open(path);
-      if (!s.r.has(Section::Keys)) {
-        why = "it has no keys section";
+      s.r = std::make_unique<formats::CacheReader>(formats::CacheReader::open(path));
+      s.view = std::make_unique<formats::CacheView>(*s.r);  // every check plan makes
+      const auto& v = *s.view;
+      if (!v.has_keys()) {
+        why = s.r->has(Section::Keys) ? "its keys do not match its variables, tables and graphs" : "it has no keys section";
         return std::nullopt;
       }
-      const auto& sec = s.r.section(Section::Keys);
-      KeysHeader h;
-      std::memcpy(&h, sec.data, sizeof h);
-      const auto vk = s.r.at<std::uint64_t>(Section::Keys, h.values_offset, h.value_keys);
-      const auto tk = s.r.at<std::uint64_t>(Section::Keys, h.tables_offset, h.table_keys);
-      const auto gk = s.r.at<std::uint64_t>(Section::Keys, h.graphs_offset, h.graph_keys);
-      for (std::uint32_t i = 0; i < vk.size(); ++i) s.values.emplace(vk[i], i);
-      for (std::uint32_t i = 0; i < tk.size(); ++i) s.tables.emplace(tk[i], i);
-      for (std::uint32_t i = 0; i < gk.size(); ++i) s.graphs.emplace(gk[i], i);
-      for (const Section k : {Section::Variables, Section::ValuePart, Section::ValueGrasp, Section::ValueBase,
-                              Section::ValueJoints, Section::ValueOpening, Section::ValueQuality, Section::GraspType,
-                              Section::PairTables, Section::RegraspGraphs})
-        if (!s.r.has(k)) {
-          why = std::string("it has no ") + to_string(k) + " section";
-          return std::nullopt;
-        }
-      const std::string stride = s.r.meta("joint_stride");
-      if (stride.empty() || stride.find_first_not_of("0123456789") != std::string::npos || stride.size() > 2) {
-        why = "its meta has no joint_stride";
+      if (!s.r->has(Section::GraspType) || !s.r->has(Section::RegraspGraphs)) {
+        why = std::string("it has no ") + (s.r->has(Section::GraspType) ? "regrasp_graphs" : "grasp_type") + " section";
         return std::nullopt;
       }
-      s.dof = static_cast<std::uint32_t>(std::stoul(stride));
+      for (std::uint32_t i = 0; i < v.value_keys().size(); ++i) s.values.emplace(v.value_keys()[i], i);
+      for (std::uint32_t i = 0; i < v.table_keys().size(); ++i) s.tables.emplace(v.table_keys()[i], i);
+      for (std::uint32_t i = 0; i < v.graph_keys().size(); ++i) s.graphs.emplace(v.graph_keys()[i], i);
+      s.dof = v.joint_stride();
       if (s.dof != dof) {
         why = "its joint stride differs";
         return std::nullopt;
@@ -740,29 +731,26 @@ struct ReuseSource {
   }
 
   VariableValues values_of(std::uint32_t ov) const {
-    const auto vars = r.array<VariableRecord>(Section::Variables);
-    const auto& rec = vars[ov];
-    const auto total = r.array<std::uint32_t>(Section::ValuePart).size();
-    const auto gtype = r.array<std::uint32_t>(Section::GraspType);
-    VariableValues v;
-    const auto n = rec.value_count, f = rec.first_value;
-    auto slice = [&](auto span, std::uint64_t at, auto& out) { out.assign(span.begin() + at, span.begin() + at + n); };
-    slice(r.array<std::uint32_t>(Section::ValuePart), f, v.part);
-    slice(r.array<std::uint32_t>(Section::ValueGrasp), f, v.grasp);
-    const auto base = r.array<double>(Section::ValueBase);
-    slice(base, f, v.x);
-    slice(base, total + f, v.y);
-    slice(base, 2 * total + f, v.yaw);
-    const auto joints = r.array<double>(Section::ValueJoints);
-    v.joints.assign(joints.begin() + f * dof, joints.begin() + (f + n) * dof);
-    slice(r.array<double>(Section::ValueOpening), f, v.opening);
-    slice(r.array<double>(Section::ValueQuality), f, v.quality);
-    for (const auto g : v.grasp) v.type.push_back(g < gtype.size() ? gtype[g] : 0);
-    return v;
+    const auto& v = *view;
+    const auto& rec = v.variables()[ov];
+    VariableValues out;
+    for (std::uint64_t i = rec.first_value; i < rec.first_value + rec.value_count; ++i) {
+      out.part.push_back(v.value_part(i));
+      out.grasp.push_back(v.value_grasp(i));
+      out.x.push_back(v.value_x(i));
+      out.y.push_back(v.value_y(i));
+      out.yaw.push_back(v.value_yaw(i));
+      out.joints.insert(out.joints.end(), v.value_joints(i), v.value_joints(i) + dof);
+      out.opening.push_back(v.value_opening(i));
+      out.quality.push_back(v.value_quality(i));
+      out.type.push_back(v.value_type(i));
+    }
+    return out;
   }
 
   PairTable table_of(std::uint32_t oi) const {
-    const auto& rec = r.at<PairTableRecord>(Section::PairTables, sizeof(PairTablesHeader), oi + 1ull)[oi];
+    const auto& pt = view->pair_tables().at(oi);
+    const auto& rec = *pt.record;
     PairTable t;
     t.operation = static_cast<int>(rec.operation);
     t.var_a = static_cast<int>(rec.var_a);
@@ -772,15 +760,14 @@ struct ReuseSource {
     t.row_words = rec.row_words;
     t.col_words = rec.col_words;
     t.compatible = rec.compatible;
-    const auto ab = r.at<std::uint64_t>(Section::PairTables, rec.ab_offset, std::uint64_t{rec.rows} * rec.row_words);
-    const auto ba = r.at<std::uint64_t>(Section::PairTables, rec.ba_offset, std::uint64_t{rec.cols} * rec.col_words);
-    t.ab.assign(ab.begin(), ab.end());
-    t.ba.assign(ba.begin(), ba.end());
+    t.ab.assign(pt.ab, pt.ab + std::uint64_t{rec.rows} * rec.row_words);
+    t.ba.assign(pt.ba, pt.ba + std::uint64_t{rec.cols} * rec.col_words);
     return t;
   }
 
   GraphData graph_of(std::uint32_t oi) const {
-    const auto& g = r.at<RegraspGraphRecord>(Section::RegraspGraphs, sizeof(RegraspHeader), oi + 1ull)[oi];
+    const auto& gv = view->graphs().at(oi);
+    const auto& g = *gv.record;
     GraphData d;
     d.producer = g.producer_operation;
     d.nodes = g.nodes;
@@ -789,17 +776,12 @@ struct ReuseSource {
     d.unreachable = g.unreachable;
     d.incidences = g.incidences;
     d.edges = g.edges;
-    auto copy = [&](auto& out, std::uint64_t off, std::uint64_t count) {
-      using T = typename std::decay_t<decltype(out)>::value_type;
-      const auto s = r.at<T>(Section::RegraspGraphs, off, count);
-      out.assign(s.begin(), s.end());
-    };
-    copy(d.placement, g.placements_offset, 13ull * g.placements);
-    copy(d.node_grasp, g.node_grasp_offset, g.nodes);
-    copy(d.node_first, g.node_first_offset, g.nodes + 1ull);
-    copy(d.inc_placement, g.inc_placement_offset, g.incidences);
-    copy(d.inc_witness, g.inc_witness_offset, std::uint64_t{g.incidences} * (3 + dof));
-    copy(d.component, g.component_offset, g.nodes);
+    d.placement.assign(gv.placements, gv.placements + 13ull * g.placements);
+    d.node_grasp.assign(gv.node_grasp, gv.node_grasp + g.nodes);
+    d.node_first.assign(gv.node_first, gv.node_first + g.nodes + 1ull);
+    d.inc_placement.assign(gv.inc_placement, gv.inc_placement + g.incidences);
+    d.inc_witness.assign(gv.witness, gv.witness + std::uint64_t{g.incidences} * (3 + dof));
+    d.component.assign(gv.component, gv.component + g.nodes);
     return d;
   }
 };

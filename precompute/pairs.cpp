@@ -1,5 +1,7 @@
 #include "precompute/pairs.hpp"
 
+#include "formats/cache.hpp"
+
 #include <tbb/parallel_for.h>
 
 #include <array>
@@ -155,7 +157,7 @@ bool values_collide(const ValueGeometry& A, std::size_t a, const ValueGeometry& 
   return false;
 }
 
-std::uint32_t padded_words(std::uint32_t n) { return (n + 511) / 512 * 8; }
+std::uint32_t padded_words(std::uint32_t n) { return formats::cache::padded_words(n); }
 
 PairTable build_pair_table(const ValueGeometry& A, const ValueGeometry& B, int operation, int var_a, int var_b) {
   const auto t0 = std::chrono::steady_clock::now();

@@ -267,8 +267,9 @@ void check_obstacles(const std::string& problem, const std::string& cache, std::
   const Oracle oracle(problem, cache);
   const Planner planner(cache);
   ASSERT_TRUE(planner.has_geometry());
-  const auto csp = planner::Csp::from_cache(oracle.r);
-  const auto geo = planner::CellGeometry::from_cache(oracle.r, csp);
+  const formats::CacheView view(oracle.r);
+  const auto csp = planner::Csp::from_cache(view);
+  const auto geo = planner::CellGeometry::from_cache(view, csp);
   ASSERT_TRUE(geo.has_value());
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
