@@ -25,7 +25,7 @@ std::function<int()> add_inspect(CLI::App& app) {
   auto a = std::make_shared<InspectArgs>();
   auto* cmd = app.add_subcommand("inspect", "Print the header, sections and per-variable value counts of a cache file");
   cmd->add_option("cache", a->cache, "cache file (.tgc)")->required();
-  cmd->add_flag("--verify", a->verify, "recompute every section checksum and run every check plan makes; fail naming each corrupt section or what does not hold together");
+  cmd->add_flag("--verify", a->verify, "recompute every section checksum; fail naming each corrupt section (every check plan makes on the contents runs either way)");
   cmd->add_flag("--json", a->json, "print one JSON object");
   return [a]() -> int {
     using namespace formats::cache;
@@ -264,12 +264,10 @@ std::function<int()> add_inspect(CLI::App& app) {
     // message names the section, so it goes before the summary's own.
     try {
       r.validate();
-      // With --verify, every check `plan` makes: the view across sections
-      // (every section plan needs present and agreeing) and the CSP built.
-      if (a->verify) {
-        const formats::CacheView view(r);
-        (void)planner::Csp::from_cache(view);
-      }
+      // Every check `plan` makes: the view across sections (every section
+      // plan needs present and agreeing) and the CSP built.
+      const formats::CacheView view(r);
+      (void)planner::Csp::from_cache(view);
     } catch (const formats::CacheError& e) {
       std::cerr << "teamgrasp: error: " << e.what() << "\n";
       return kBadInput;

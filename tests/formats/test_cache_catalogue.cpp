@@ -180,8 +180,22 @@ std::vector<Case> cache_cases() {
   c.push_back({"section_checksum_unchecked", "checksum mismatch in section(s) value_base", [](Image& im) {
                  im.get<double>(Section::ValueBase, 0) += 1;
                }, false});
-  c.push_back({"missing_pair_tables", "missing section pair_tables", [](Image& im) { im.drop_section(Section::PairTables); }, true, false});
-  c.push_back({"missing_names", "missing section names", [](Image& im) { im.drop_section(Section::Names); }, true, false});
+  // Every section a plan needs, dropped in turn: refused by plan and by
+  // inspect --verify alike (both read the cache through CacheView).
+  for (const Section k : {Section::Meta, Section::Names, Section::Operations, Section::Variables, Section::GraspPart,
+                          Section::GraspPose, Section::GraspWidth, Section::ValuePart, Section::ValueGrasp,
+                          Section::ValueBase, Section::ValueJoints, Section::ValueOpening, Section::ValueQuality,
+                          Section::PairTables})
+    c.push_back({std::string("missing_") + fc::to_string(k), fc::to_string(k),
+                 [k](Image& im) { im.drop_section(k); }});
+  // The geometry of obstacle boxes: the two sections come together and decode.
+  c.push_back({"missing_value_boxes", "without section value_boxes", [](Image& im) { im.drop_section(Section::ValueBoxes); }});
+  c.push_back({"missing_geometry", "without section geometry", [](Image& im) { im.drop_section(Section::Geometry); }});
+  c.push_back({"geometry_bad_magic", "section geometry: bad magic", [](Image& im) { im.at(Section::Geometry)[0] ^= 0xFF; }});
+  c.push_back({"geometry_hull_link_out_of_range", "section geometry", [](Image& im) {
+                 // The first type's first joint: its child link beyond the tree.
+                 im.get<std::int32_t>(Section::Geometry, 16 + 16 + 4) = 1 << 20;
+               }});
   // ---- meta ----
   auto meta_edit = [](const std::string& from, const std::string& to) {
     return [from, to](Image& im) {
@@ -198,6 +212,7 @@ std::vector<Case> cache_cases() {
   c.push_back({"meta_type_count_zero", "section meta", meta_edit("\ntype_count=1", "\ntype_count=0")});
   c.push_back({"meta_type_count_two", "type_count", meta_edit("\ntype_count=1", "\ntype_count=2\ntype.1.count=1")});
   c.push_back({"meta_type_robots_65", "section meta", meta_edit("\ntype.0.count=4", "\ntype.0.count=65")});
+  c.push_back({"meta_type_count_not_robot_count", "add up to", meta_edit("\ntype.0.count=4", "\ntype.0.count=3")});
   c.push_back({"meta_first_index_wrong", "section meta", meta_edit("\ntype.0.first_index=0", "\ntype.0.first_index=3")});
   c.push_back({"meta_not_utf8", "section meta", meta_edit("\nseed=", "\nseed=\xff\xfe")});
   c.push_back({"meta_line_without_equals", "section meta", meta_edit("\nseed=", "\njunk\nseed=")});
