@@ -186,11 +186,18 @@ PlanFile read_plan(const std::string& path) {
   p.hash_parameters = str(root, "hash_parameters");
   p.algorithm = str(root, "algorithm");
   p.status = str(root, "status");
+  if (p.status != "optimal" && p.status != "best_found" && p.status != "infeasible" && p.status != "no_plan")
+    root.at("status").fail("status must be optimal, best_found, infeasible or no_plan, got " + root.at("status").quoted());
   if (auto r = root.find("reason")) p.reason = r->as_string();
   p.seed = static_cast<std::uint64_t>(root.at("seed").as_int());
   if (auto c = root.find("changes")) p.changes = read_changes(*c);
   p.has_plan = root.has("operations");
+  const bool solved = p.status == "optimal" || p.status == "best_found";
+  if (p.has_plan != solved)
+    root.at("status").fail(p.has_plan ? "a plan with operations has status " + root.at("status").quoted() + " (optimal or best_found)"
+                                      : "status " + root.at("status").quoted() + " but no operations");
   if (!p.has_plan) return p;
+  (void)root.at("regrasp_steps");  // required with a plan (every consumed output without a transfer has an entry)
   p.regrasps = small_int(root.at("regrasps"));
   const JsonReader robots = root.at("robots");
   for (std::size_t i = 0; i < robots.array_size(); ++i) {

@@ -4,6 +4,7 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <set>
@@ -308,6 +309,31 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
             q[d] = it->second;
           }
         }
+        // Every joint named is an arm joint of the type, once (a finger
+        // joint comes from the opening, not from the joints).
+        {
+          std::set<std::string> seen;
+          for (const auto& [name, value] : in.joints) {
+            ++checks;
+            if (!seen.insert(name).second) violate(where + ": joint \"" + name + "\" is given twice");
+            bool arm = false;
+            for (int d = 0; d < robot.dof(); ++d) arm = arm || robot.joints[robot.arm_joints[d]].name == name;
+            if (arm) continue;
+            bool finger = false;
+            for (int f : robot.finger_joints) finger = finger || robot.joints[f].name == name;
+            violate(where + ": joint \"" + name + "\" is " +
+                    (finger ? std::string("a finger joint (set by the opening)") : robot.find_joint(name) >= 0 ? "not an arm joint" : "not a joint") +
+                    " of type \"" + pb.types[type].name + "\"");
+          }
+        }
+        // The opening is the grasp's jaw width (formats/README.md, "Plan file").
+        ++checks;
+        if (std::abs(in.width - in.opening) > 1e-9)
+          violate(where + ": width " + std::to_string(in.width) + " and opening " + std::to_string(in.opening) +
+                  " differ (the opening is the grasp's jaw width)");
+        ++checks;
+        if (in.input != op.inputs[k])
+          violate(where + ": the plan's input " + std::to_string(k) + " of " + op.name + " is labelled \"" + in.input + "\"");
         // The grasp holds what it carries here (formats/README.md, "Grasp wrench").
         {
           ++checks;
@@ -493,6 +519,47 @@ Report validate_plan(const formats::Problem& pb, const formats::PlanFile& plan, 
       if (std::find(listed.begin(), listed.end(), c) == listed.end())
         violate("carrying: the plan does not say that " + team_name(std::get<0>(c)) + " holds its assembly from " +
                 std::get<2>(c) + " to " + std::get<3>(c));
+    }
+    // The regrasp steps: one entry per consumed output that no transfer
+    // keeps, none for one that a transfer keeps; a feasible sequence goes
+    // from the producer's grasp to the consumer's, each pick the next release.
+    {
+      std::map<std::tuple<std::string, std::string, std::string>, int> expected;  // assembly, from, to -> entries seen
+      for (const auto& t : pb.transfers) {
+        const auto& cons = pb.operations[t.consumer];
+        const std::string consumer = cons.name + "/" + cons.inputs[t.consumer_input];
+        if (!consumers.count(consumer)) expected[{pb.operations[t.producer].output, pb.operations[t.producer].name, cons.name}] = 0;
+      }
+      for (const auto& rg : plan.regrasp_steps) {
+        ++checks;
+        const auto key = std::make_tuple(rg.assembly, rg.from_operation, rg.to_operation);
+        const auto it = expected.find(key);
+        if (it == expected.end()) {
+          violate("regrasp_steps: " + rg.assembly + " from " + rg.from_operation + " to " + rg.to_operation +
+                  " is no regrasp of this plan (a transfer keeps it, or no such output)");
+          continue;
+        }
+        if (++it->second > 1) violate("regrasp_steps: " + rg.assembly + " from " + rg.from_operation + " listed twice");
+        if (!rg.feasible) continue;
+        std::int64_t at = rg.from_grasp;
+        for (const auto& st : rg.steps) {
+          if (st.release_grasp != at)
+            violate("regrasp_steps: " + rg.assembly + ": a set-down releases grasp " + std::to_string(st.release_grasp) +
+                    ", the robot holds grasp " + std::to_string(at));
+          at = st.pick_grasp;
+        }
+        if (at != rg.to_grasp)
+          violate("regrasp_steps: " + rg.assembly + ": the set-downs end at grasp " + std::to_string(at) + ", not at " +
+                  std::to_string(rg.to_grasp));
+        if (team_name(rg.robot_before).rfind("robot ", 0) == 0 || team_name(rg.robot_after).rfind("robot ", 0) == 0)
+          violate("regrasp_steps: " + rg.assembly + ": a robot outside the team");
+      }
+      for (const auto& [key, n] : expected) {
+        ++checks;
+        if (n == 0)
+          violate("regrasp_steps: no entry for " + std::get<0>(key) + " from " + std::get<1>(key) + " to " + std::get<2>(key) +
+                  ", which no transfer keeps");
+      }
     }
     ++checks;
     if (plan.regrasps != static_cast<int>(pb.transfers.size() - consumers.size()))

@@ -456,3 +456,68 @@ TEST(PlanCommand, PlansUnderChangesValidateAgainstTheProblemPlusThem) {
 
 }  // namespace
 }  // namespace teamgrasp
+
+namespace teamgrasp {
+namespace {
+
+TEST(PlanFileConsistency, ValidateRefusesSelfInconsistentPlans) {
+  // A valid plan of the tree (one regrasp), then one change at a time: a
+  // status outside the vocabulary or against the plan's content and the
+  // regrasp steps missing are malformed (exit 2, naming the pointer); the
+  // rest are plans that contradict themselves or the model (exit 1, named).
+  const std::string dir = test::make_temp_dir("plan_consistency");
+  const std::string problem = test::source_path("examples/tree/problem.json");
+  const auto made = test::run_cli("plan " + coarse_tree_cache() + " -o " + dir + "/plan.json --algorithm exact");
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  ASSERT_EQ(test::run_cli("validate " + problem + " " + dir + "/plan.json").exit_code, 0);
+  const nlohmann::json good = test::read_json(dir + "/plan.json");
+  ASSERT_EQ(good["regrasps"], 1);
+  ASSERT_EQ(good["regrasp_steps"].size(), 1u);
+  struct Case {
+    std::string name;
+    int exit_code;
+    std::string expect;
+    std::function<void(nlohmann::json&)> change;
+  };
+  const std::vector<Case> cases = {
+      {"status_great", 2, "/status", [](nlohmann::json& p) { p["status"] = "great"; }},
+      {"status_infeasible_with_plan", 2, "/status", [](nlohmann::json& p) { p["status"] = "infeasible"; }},
+      {"regrasp_steps_removed", 2, "regrasp_steps", [](nlohmann::json& p) { p.erase("regrasp_steps"); }},
+      {"regrasp_steps_emptied", 1, "no entry for", [](nlohmann::json& p) { p["regrasp_steps"] = nlohmann::json::array(); }},
+      {"regrasp_step_wrong_grasp", 1, "regrasp_steps", [](nlohmann::json& p) { p["regrasp_steps"][0]["to_grasp"] = 123456789; }},
+      {"regrasp_for_a_transfer", 1, "is no regrasp of this plan",
+       [](nlohmann::json& p) {
+         auto extra = p["regrasp_steps"][0];
+         extra["assembly"] = p["transfers"][0]["assembly"];
+         extra["from_operation"] = p["transfers"][0]["from_operation"];
+         extra["to_operation"] = p["transfers"][0]["to_operation"];
+         p["regrasp_steps"].push_back(extra);
+       }},
+      {"unknown_joint", 1, "not a joint", [](nlohmann::json& p) { p["operations"][0]["inputs"][0]["joints"]["no_such_joint"] = 0.1; }},
+      {"finger_joint", 1, "a finger joint",
+       [](nlohmann::json& p) { p["operations"][0]["inputs"][0]["joints"]["gripper_finger_joint_l"] = 0.01; }},
+      {"width_not_opening", 1, "differ", [](nlohmann::json& p) {
+         auto& in = p["operations"][0]["inputs"][0];
+         in["width"] = in["opening"].get<double>() + 0.004;
+       }},
+      {"input_twice", 1, "is labelled",
+       [](nlohmann::json& p) {
+         auto& ins = p["operations"][1]["inputs"];
+         ins[1]["input"] = ins[0]["input"];
+       }},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    nlohmann::json p = good;
+    c.change(p);
+    const std::string path = dir + "/" + c.name + ".json";
+    test::write_text(path, p.dump(2));
+    const auto r = test::run_cli("validate " + problem + " " + path);
+    EXPECT_EQ(r.exit_code, c.exit_code) << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace teamgrasp
