@@ -10,6 +10,7 @@
 #include "cli/common.hpp"
 #include "formats/atomic_write.hpp"
 #include "formats/error.hpp"
+#include "formats/input_file.hpp"
 #include "formats/input_hash.hpp"
 #include "formats/output_path.hpp"
 #include "formats/plan.hpp"
@@ -62,6 +63,16 @@ std::function<int()> add_render(CLI::App& app) {
     const auto pb = formats::load_problem(a->problem, lo);
     print_mesh_repairs(pb);  // and the visual meshes drawn with collision geometry instead
     const auto plan = formats::read_plan(a->plan);
+    // Bounded work: one picture per operation, the overview and one per
+    // regrasp set-down, at most limits::kPictures (formats/README.md, "Limits").
+    {
+      std::size_t pictures = plan.operations.size() + 1;
+      for (const auto& rg : plan.regrasp_steps) pictures += rg.steps.size();
+      if (pictures > formats::limits::kPictures)
+        throw formats::InputError(a->plan, "/regrasp_steps",
+                                  "the plan asks for " + std::to_string(pictures) + " pictures; render draws at most " +
+                                      std::to_string(formats::limits::kPictures) + " (formats/README.md, \"Limits\")");
+    }
     std::error_code ec;
     std::filesystem::create_directories(a->dir, ec);
     if (!std::filesystem::is_directory(a->dir))

@@ -27,6 +27,7 @@ inline constexpr std::size_t kPlanJsonArray = 1000000; ///< elements of one arra
 inline constexpr std::size_t kJsonObjectKeys = 10000;  ///< members of one object
 inline constexpr std::size_t kXmlDepth = 64;           ///< nesting of URDF elements
 // Counts.
+inline constexpr std::size_t kPictures = 1000;  ///< pictures of one `render` (operations, overview, regrasp set-downs)
 inline constexpr std::size_t kParts = 1000;
 inline constexpr std::size_t kOperations = 1000;
 inline constexpr std::size_t kInputsPerOperation = 1000;

@@ -460,6 +460,8 @@ TEST(PlanCommand, PlansUnderChangesValidateAgainstTheProblemPlusThem) {
 namespace teamgrasp {
 namespace {
 
+bool fs_exists(const std::string& p) { return std::ifstream(p).good(); }
+
 TEST(PlanFileConsistency, ValidateRefusesSelfInconsistentPlans) {
   // A valid plan of the tree (one regrasp), then one change at a time: a
   // status outside the vocabulary or against the plan's content and the
@@ -506,6 +508,20 @@ TEST(PlanFileConsistency, ValidateRefusesSelfInconsistentPlans) {
          ins[1]["input"] = ins[0]["input"];
        }},
   };
+  // A plan asking for 10,000 regrasp pictures: render refuses it up front.
+  {
+    nlohmann::json p = good;
+    auto& steps = p["regrasp_steps"][0]["steps"];
+    ASSERT_FALSE(steps.empty());
+    const auto one = steps[0];
+    while (steps.size() < 10000) steps.push_back(one);
+    test::write_text(dir + "/many.json", p.dump());
+    const auto r = test::run_cli("render " + problem + " " + dir + "/many.json -o " + dir + "/pictures");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("10004 pictures"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("/regrasp_steps"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs_exists(dir + "/pictures/overview.png"));
+  }
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
     nlohmann::json p = good;
