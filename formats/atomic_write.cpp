@@ -28,9 +28,10 @@ void write_file_atomically(const std::string& path, const std::string& text, Flu
     ::unlink(tmp.c_str());
     throw InputError(path, "", what + ": " + why);
   };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = open_temporary(tmp);
   if (fd < 0) {
-    const std::string why = std::strerror(errno);
+    const std::string why = errno == EWOULDBLOCK ? "another writer holds it (a process of the same PID in another PID namespace)"
+                                                 : std::strerror(errno);
     throw InputError(path, "", "cannot create the temporary file " + tmp + ": " + why);
   }
   const char* p = text.data();

@@ -168,8 +168,11 @@ CacheFileWriter::CacheFileWriter(std::string path, std::uint32_t section_count)
     : path_(std::move(path)), count_(section_count) {
   remove_stale_temporaries(path_);  // leftovers of killed precomputes
   tmp_ = path_ + ".tmp." + std::to_string(::getpid());
-  fd_ = ::open(tmp_.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw CacheError(tmp_ + ": cannot create file: " + std::strerror(errno));
+  fd_ = open_temporary(tmp_, true);  // locked until the rename: never swept while alive
+  if (fd_ < 0)
+    throw CacheError(tmp_ + ": cannot create file: " +
+                     (errno == EWOULDBLOCK ? std::string("another writer holds it (a process of the same PID in another PID namespace)")
+                                           : std::string(std::strerror(errno))));
   at_ = align_up(sizeof(Header) + std::size_t{count_} * sizeof(SectionEntry));
 }
 

@@ -935,7 +935,7 @@ class ShardWriter {
   ShardWriter(const std::string& path) : path_(path) {
     formats::remove_stale_temporaries(path);
     tmp_ = path + ".tmp." + std::to_string(::getpid());
-    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    fd_ = formats::open_temporary(tmp_);  // locked until the rename: never swept while alive
     if (fd_ < 0) throw CacheError(tmp_ + ": cannot create file: " + std::strerror(errno));
     st_ = XXH3_createState();
     XXH3_64bits_reset_withSeed(st_, 0);
