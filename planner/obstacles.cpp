@@ -199,13 +199,13 @@ bool box_touches_hull(const ObstacleBox& b, const double* points, std::size_t co
 std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheView& view, const Csp& csp) {
   if (!view.geometry()) return std::nullopt;
   CellGeometry g;
-  g.geo_ = *view.geometry();
+  g.geo_ = view.geometry();
   g.view_ = &view;
   const auto vars = view.variables();
-  if (vars.size() != static_cast<std::size_t>(csp.variable_count()) || g.geo_.types.size() != static_cast<std::size_t>(csp.type_count()))
+  if (vars.size() != static_cast<std::size_t>(csp.variable_count()) || g.geo_->types.size() != static_cast<std::size_t>(csp.type_count()))
     throw formats::CacheError(view.path() + ": the CSP is not this cache's");
   g.boxes_ = view.value_boxes().data();
-  for (const auto& t : g.geo_.types) {
+  for (const auto& t : g.geo_->types) {
     // The joint that places each link; a hull needs every joint up to the
     // latest one on its link's chain (parents come first).
     std::vector<std::size_t> end_of_link(t.links, 0);
@@ -248,7 +248,7 @@ std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list)
     const Var& var = vars_[v];
     // The parts of the input, at the operation: a box that touches them
     // leaves the variable no value.
-    const auto& tri = geo_.triangles[v];
+    const auto& tri = geo_->triangles[v];
     bool parts_hit = false;
     for (const Box& box : boxes) {
       for (std::size_t t = 0; t + 8 < tri.size() && !parts_hit; t += 9) {
@@ -275,7 +275,7 @@ std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list)
         if (vb[3] < box.lo[0] || vb[0] > box.hi[0] || vb[4] < box.lo[1] || vb[1] > box.hi[1] || vb[5] < box.lo[2] ||
             vb[2] > box.hi[2])
           continue;
-        const auto& type = geo_.types[var.type[i]];
+        const auto& type = geo_->types[var.type[i]];
         if (!computed) {
           // Link poses on demand: only as far along the tree as the hulls tested need.
           poses.resize(type.links);

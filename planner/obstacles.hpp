@@ -44,7 +44,7 @@ class CellGeometry {
   std::vector<Bitset> touching(const std::vector<ObstacleBox>& boxes) const;
 
  private:
-  formats::cell::Geometry geo_;
+  const formats::cell::Geometry* geo_ = nullptr;  // the view's
   struct Var {
     std::uint64_t first = 0, count = 0;
     const std::uint32_t* type = nullptr;

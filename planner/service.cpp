@@ -357,19 +357,6 @@ void Service::stop() {
   [[maybe_unused]] auto n = ::write(impl_->wake[1], &c, 1);
 }
 
-std::string Service::answer(const std::string& line) {
-  std::optional<Impl::Task> task;
-  json reply = impl_->dispatch(line, nullptr, task);
-  if (task) {
-    try {
-      reply = impl_->run_task(*task);
-    } catch (const Error& e) {
-      reply = Impl::error_reply(task->id, e.reason());
-    }
-  }
-  return reply.dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
 void Service::run(bool handle_signals) {
   Impl& I = *impl_;
   struct sigaction old_term {}, old_int {};

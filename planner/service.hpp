@@ -39,10 +39,6 @@ class Service {
   /// Thread-safe and async-signal-safe.
   void stop();
 
-  /// One request line's reply (without the newline), as a connection would
-  /// send it; for tests. Plan requests run to their end here.
-  std::string answer(const std::string& line);
-
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
