@@ -50,6 +50,12 @@ else()
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# The build is warning-free; CI keeps it so (scripts/build.sh turns this on
+# when CI=true).
+option(TEAMGRASP_WERROR "Treat compiler warnings as errors" OFF)
+if(TEAMGRASP_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 add_subdirectory(formats)
 add_subdirectory(precompute)

@@ -11,7 +11,7 @@ class App;
 
 namespace teamgrasp::cli {
 
-/// Exit codes of every subcommand (DESIGN.md).
+/// Exit codes of every subcommand (README.md, "Exit codes").
 enum ExitCode : int { kOk = 0, kNoSolution = 1, kBadInput = 2, kInternal = 3 };
 
 /// Registers `check` on app; the returned callback runs it.

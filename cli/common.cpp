@@ -75,10 +75,17 @@ std::string team_shortfall(const formats::Problem& pb, int op) {
   if (matched == n) return "";
   std::string msg = "operation \"" + o.name + "\" needs " + std::to_string(n) + " robots (one per input: ";
   for (int k = 0; k < n; ++k) {
-    msg += (k ? ", " : "") + ("\"" + o.inputs[k] + "\"");
+    if (k) msg += ", ";
+    msg += '"';
+    msg += o.inputs[k];
+    msg += '"';
     bool any_payload = false;
     for (const auto& rt : pb.types) any_payload = any_payload || rt.payload.has_value();
-    if (any_payload) msg += " " + num(pb.input_mass(op, k)) + " kg";
+    if (any_payload) {
+      msg += ' ';
+      msg += num(pb.input_mass(op, k));
+      msg += " kg";
+    }
     if (can[k].empty()) msg += " no type can hold it";
     else if (static_cast<int>(can[k].size()) < T) {
       msg += " by ";

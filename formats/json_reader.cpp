@@ -106,8 +106,9 @@ class LimitSax {
       const Frame& f = stack_[i];
       if (p.size() > 200) return p + "/...";
       const bool last = i + 1 == stack_.size();
-      if (f.array) p += "/" + std::to_string(next && last ? f.count : (f.count == 0 ? 0 : f.count - 1));
-      else p += "/" + escape_pointer_token(f.key);
+      p += '/';
+      if (f.array) p += std::to_string(next && last ? f.count : (f.count == 0 ? 0 : f.count - 1));
+      else p += escape_pointer_token(f.key);
     }
     return p;
   }

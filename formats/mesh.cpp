@@ -89,7 +89,7 @@ std::shared_ptr<TriangleMesh> read_mesh_file(const std::string& path, const Eige
   // transforms inside the file.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_PreTransformVertices | (join ? aiProcess_JoinIdenticalVertices : 0));
+      path, aiProcess_Triangulate | aiProcess_PreTransformVertices | (join ? static_cast<unsigned>(aiProcess_JoinIdenticalVertices) : 0u));
   if (!scene || !scene->mRootNode) throw std::runtime_error(importer.GetErrorString());
   auto mesh = std::make_shared<TriangleMesh>();
   mesh->source = path;

@@ -7,7 +7,7 @@
 /// the fewest regrasps in o's subtree when o's output is not transferred and
 /// when it is held by each grasp key (a key implies the robot type); each
 /// entry comes from complete searches of o alone with its children's values
-/// restricted by a budget of regrasps (tables.cpp in the comments below).
+/// restricted by a budget of regrasps (the operation tables of exact.cpp).
 ///
 /// Team limits couple the subtrees in time: a robot that carries the output
 /// of p to its consumer c is busy at every operation between them, which may

@@ -63,6 +63,7 @@ double mean_of(const std::vector<double>& v) { return summarize(v).mean; }
 // One side's results over the repetitions: per repetition the success rate
 // and the mean and median time per solve (over the poses).
 struct IkSide {
+  IkSide(std::string n, std::string c) : name(std::move(n)), config(std::move(c)) {}
   std::string name, config;
   std::vector<double> rate, mean_us, median_us, seeds;
   void add(const std::vector<double>& us, std::size_t ok, double mean_seeds = 0) {

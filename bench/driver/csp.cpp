@@ -47,11 +47,6 @@ double secs(Clock::time_point t0) { return std::chrono::duration<double>(Clock::
 
 std::string quote(const std::string& s) { return "'" + s + "'"; }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 // fzn-gecode prints the output variables of each solution (`t = array1d(1..K,
 // [...]);`), `----------` after each and `==========` once the last is proven
 // optimal: the regrasps of the last solution are the zeros of its t.

@@ -70,7 +70,7 @@ std::string write_chain_problem(const std::string& dir, int joints, const std::s
                      "<origin xyz=\"0 0 0.3\"/></joint>\n";
   std::string parent = "base_link";
   for (int k = 0; k < joints; ++k) {
-    const std::string child = "l" + std::to_string(k);
+    const std::string child = std::string("l").append(std::to_string(k));
     urdf += "  <link name=\"" + child + "\"/>\n  <joint name=\"j" + std::to_string(k) + "\" type=\"revolute\"><parent link=\"" +
             parent + "\"/><child link=\"" + child + "\"/><origin xyz=\"0 0 0.06\"/><axis xyz=\"" +
             (k % 2 ? "0 1 0" : "0 0 1") + "\"/><limit lower=\"-2\" upper=\"2\" effort=\"1\" velocity=\"1\"/></joint>\n";

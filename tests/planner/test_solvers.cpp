@@ -225,7 +225,9 @@ TEST(Solvers, ThousandRandomTreeCsps) {
     // Anytime: never worse than the optimum's bound, never getting worse.
     EXPECT_GE(any.plan.regrasps, optimum);
     for (std::size_t i = 1; i < any.trace.size(); ++i) EXPECT_LT(any.trace[i].regrasps, any.trace[i - 1].regrasps);
-    if (any.status == PlanStatus::Optimal) EXPECT_EQ(any.plan.regrasps, 0);
+    if (any.status == PlanStatus::Optimal) {
+      EXPECT_EQ(any.plan.regrasps, 0);
+    }
   }
   std::printf("random CSPs: %d feasible (%d keep at least one transfer), %d with an infeasible operation\n", feasible,
               with_transfers, infeasible);

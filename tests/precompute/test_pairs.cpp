@@ -140,7 +140,9 @@ TEST(MixedTeam, GraspIdsAreTypeMajorAndValuesOfATypeContiguous) {
   // Type-major: all grasps of type 0 in part order, then type 1.
   for (std::size_t g = 1; g < gtype.size(); ++g) {
     ASSERT_LE(gtype[g - 1], gtype[g]) << g;
-    if (gtype[g - 1] == gtype[g]) ASSERT_LE(gpart[g - 1], gpart[g]) << g;
+    if (gtype[g - 1] == gtype[g]) {
+      ASSERT_LE(gpart[g - 1], gpart[g]) << g;
+    }
   }
   ASSERT_EQ(gtype.back(), 1u);
   const auto vars = r.array<formats::cache::VariableRecord>(S::Variables);
@@ -163,11 +165,14 @@ TEST(MixedTeam, GraspIdsAreTypeMajorAndValuesOfATypeContiguous) {
     std_values += of_std;
     // The standard gripper (23 mm) fits neither the sides (25-30 mm) nor the
     // seat, and its payload (0.5 kg) excludes the seat and A1, A2.
-    if (in == "left_side" || in == "right_side" || in == "seat" || in == "A1" || in == "A2")
+    if (in == "left_side" || in == "right_side" || in == "seat" || in == "A1" || in == "A2") {
       EXPECT_EQ(of_std, 0u) << in;
-    else
+    } else {
       EXPECT_GT(of_std, 0u) << in;  // the back and the screws: both types
-    if (in == "back" || in.rfind("screw", 0) == 0) EXPECT_LT(of_std, var.value_count) << in;
+    }
+    if (in == "back" || in.rfind("screw", 0) == 0) {
+      EXPECT_LT(of_std, var.value_count) << in;
+    }
   }
   EXPECT_GT(std_values, 0u);
 }

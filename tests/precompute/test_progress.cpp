@@ -81,8 +81,9 @@ TEST(Progress, PrecomputeIntoALogWritesStagesAndEstimates) {
   std::istringstream in(log.output);
   std::string line;
   while (std::getline(in, line))
-    if (line.rfind("progress   ", 0) == 0 && line.rfind("progress   stage ", 0) != 0)
+    if (line.rfind("progress   ", 0) == 0 && line.rfind("progress   stage ", 0) != 0) {
       EXPECT_NE(line.find(" %"), std::string::npos) << line;
+    }
   EXPECT_EQ(log.output.find("\r"), std::string::npos) << "terminal control characters in a log";
   const auto quiet = test::run_cli("precompute " + problem + " -o " + dir + "/b.tgc --resolution coarse --quiet");
   ASSERT_EQ(quiet.exit_code, 0) << quiet.output;

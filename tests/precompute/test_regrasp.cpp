@@ -379,7 +379,9 @@ void compare_with_brute_force(const formats::Problem& pb, const std::vector<form
   const auto bf_all = brute_force_placements(pb, parts, {0.3, -0.2}, -1e9, &bf_faces);
   EXPECT_FALSE(hs.degenerate) << what;
   EXPECT_EQ(hs.faces, bf_faces) << what;
-  if (expect_faces) EXPECT_EQ(hs.faces, expect_faces) << what;
+  if (expect_faces) {
+    EXPECT_EQ(hs.faces, expect_faces) << what;
+  }
   expect_same_placements(all, bf_all, what + " (all faces)");
   const auto stable = precompute::stable_placements(pb, parts, {0.3, -0.2});
   expect_same_placements(stable, brute_force_placements(pb, parts, {0.3, -0.2}, 0.002), what + " (stable)");
@@ -390,7 +392,9 @@ void compare_with_brute_force(const formats::Problem& pb, const std::vector<form
     EXPECT_EQ(again[i].normal, stable[i].normal) << what;
     EXPECT_EQ(again[i].stability, stable[i].stability) << what;
     EXPECT_EQ(again[i].pose.matrix(), stable[i].pose.matrix()) << what;
-    if (i > 0) EXPECT_GE(stable[i - 1].stability, stable[i].stability) << what;
+    if (i > 0) {
+      EXPECT_GE(stable[i - 1].stability, stable[i].stability) << what;
+    }
   }
 }
 
