@@ -164,42 +164,30 @@ void CacheWriter::add_text(Section kind, const std::string& text) {
   add(kind, std::vector<std::uint8_t>(text.begin(), text.end()));
 }
 
+namespace {
+
+// TemporaryFile's failures as the cache writer's.
+template <class F>
+void as_cache_error(F&& f) {
+  try {
+    f();
+  } catch (const WriteError& e) {
+    throw CacheError(e.what());
+  }
+}
+
+}  // namespace
+
 CacheFileWriter::CacheFileWriter(std::string path, std::uint32_t section_count)
-    : path_(std::move(path)), count_(section_count) {
-  remove_stale_temporaries(path_);  // leftovers of killed precomputes
-  tmp_ = path_ + ".tmp." + std::to_string(::getpid());
-  fd_ = open_temporary(tmp_, true);  // locked until the rename: never swept while alive
-  if (fd_ < 0)
-    throw CacheError(tmp_ + ": cannot create file: " +
-                     (errno == EWOULDBLOCK ? std::string("another writer holds it (a process of the same PID in another PID namespace)")
-                                           : std::string(std::strerror(errno))));
+    : path_(std::move(path)), tmp_(TemporaryFile::name_for(path_)), count_(section_count) {
+  as_cache_error([&] { file_ = std::make_unique<TemporaryFile>(path_, true); });
   at_ = align_up(sizeof(Header) + std::size_t{count_} * sizeof(SectionEntry));
 }
 
-CacheFileWriter::~CacheFileWriter() {
-  if (fd_ >= 0) ::close(fd_);
-  if (!committed_) ::unlink(tmp_.c_str());
-}
-
-void CacheFileWriter::fail(const std::string& what, int err) {
-  const std::string why = std::strerror(err);
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  ::unlink(tmp_.c_str());
-  committed_ = true;  // nothing left to remove
-  throw CacheError(tmp_ + ": " + what + ": " + why);
-}
+CacheFileWriter::~CacheFileWriter() = default;
 
 void CacheFileWriter::pwrite_all(const void* data, std::size_t size, std::uint64_t offset) {
-  const char* p = static_cast<const char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::pwrite(fd_, p, size, static_cast<off_t>(offset));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) fail("write failed", n < 0 ? errno : ENOSPC);
-    p += n;
-    size -= static_cast<std::size_t>(n);
-    offset += static_cast<std::uint64_t>(n);
-  }
+  as_cache_error([&] { file_->write_at(data, size, offset); });
 }
 
 void CacheFileWriter::flush() {
@@ -209,7 +197,6 @@ void CacheFileWriter::flush() {
 }
 
 void CacheFileWriter::write_at(const void* data, std::size_t size, std::uint64_t offset) {
-  if (fd_ < 0) throw CacheError(tmp_ + ": write after a failed write");
   // Sections are written front to back: appends gather in an 8 MB buffer
   // that goes to the file in one write, so that every byte is written once
   // and in large writes. A patch of bytes still in the buffer goes there;
@@ -283,11 +270,12 @@ void CacheFileWriter::end() {
     const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(buf.size(), section_size_ - off));
     std::size_t got = 0;
     while (got < want) {
-      const ssize_t n = ::pread(fd_, buf.data() + got, want - got, static_cast<off_t>(section_start_ + off + got));
+      const ssize_t n = ::pread(file_->fd(), buf.data() + got, want - got, static_cast<off_t>(section_start_ + off + got));
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) {
+        const int e = n < 0 ? errno : EIO;
         XXH3_freeState(st);
-        fail("cannot read back", n < 0 ? errno : EIO);
+        throw CacheError(tmp_ + ": cannot read back: " + std::strerror(e));
       }
       got += static_cast<std::size_t>(n);
     }
@@ -323,21 +311,10 @@ void CacheFileWriter::commit(std::uint64_t input_hash, const std::function<void(
   write_at(&h, sizeof h, 0);
   flush();
   // The padding after the last section, as zeros.
-  if (::ftruncate(fd_, static_cast<off_t>(at_)) != 0) fail("cannot size the file", errno);
-  if (::fsync(fd_) != 0) fail("fsync failed", errno);
-  if (::close(fd_) != 0) {
-    fd_ = -1;
-    fail("close failed", errno);
-  }
-  fd_ = -1;
-  if (check) check(tmp_);  // throws to refuse it; the destructor removes the file
-  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    ::unlink(tmp_.c_str());
-    committed_ = true;
-    throw CacheError(path_ + ": cannot rename the temporary file into place: " + why);
-  }
-  committed_ = true;
+  as_cache_error([&] {
+    file_->truncate(at_);
+    file_->commit(Flush::ToDisk, check);  // check throws to refuse it; the file is removed
+  });
 }
 
 void CacheWriter::write(const std::string& path, std::uint64_t input_hash) const {

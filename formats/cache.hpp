@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <cstdint>
 #include <span>
@@ -21,15 +22,20 @@
 
 namespace teamgrasp::formats {
 
+class TemporaryFile;
+
 namespace cache {
 
 inline constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
 inline constexpr std::uint32_t kVersion = 7;
 inline constexpr std::size_t kAlignment = 64;
-/// Most operations and variables a cache may hold (the planner's tables grow
-/// with their squares); the problem loader's limits are below these.
-inline constexpr std::uint64_t kMaxOperations = 1000;
-inline constexpr std::uint64_t kMaxVariables = 2048;
+/// Most operations and variables a cache may hold. The planner's table index
+/// is block-diagonal by operation (planner/csp.hpp), so its memory grows with
+/// the pair tables a file holds, not with the square of the variables; these
+/// bound the header's counts before any record is read, above the problem
+/// loader's limits (formats/input_file.hpp).
+inline constexpr std::uint64_t kMaxOperations = 100000;
+inline constexpr std::uint64_t kMaxVariables = 1000000;
 
 /// Section kinds. Numbers are part of the format; never reuse one.
 enum class Section : std::uint32_t {
@@ -216,8 +222,8 @@ class SectionBuilder {
   std::vector<std::uint8_t> bytes_;
 };
 
-/// Writes a cache file section by section, straight to PATH.tmp.PID, then
-/// renames it over PATH (commit). Sections are written in the order they are
+/// Writes a cache file section by section, straight to PATH.tmp.PID (a
+/// TemporaryFile, formats/temporaries.hpp), then renames it over PATH (commit). Sections are written in the order they are
 /// added; a section may be streamed (begin, append/patch, end) so that its
 /// bytes never have to be in memory at once: its checksum is computed by
 /// reading it back from the file. The number of sections is fixed up front
@@ -253,9 +259,8 @@ class CacheFileWriter {
   void write_at(const void* data, std::size_t size, std::uint64_t offset);
   void pwrite_all(const void* data, std::size_t size, std::uint64_t offset);
   void flush();
-  [[noreturn]] void fail(const std::string& what, int err);
   std::string path_, tmp_;
-  int fd_ = -1;
+  std::unique_ptr<TemporaryFile> file_;  // formats/temporaries.hpp
   std::uint32_t count_ = 0;
   std::vector<cache::SectionEntry> table_;
   std::uint64_t at_ = 0;             // end of what is written, file offset
@@ -263,7 +268,6 @@ class CacheFileWriter {
   std::uint64_t buf_start_ = 0;
   bool streaming_ = false;
   std::uint64_t section_start_ = 0, section_size_ = 0;
-  bool committed_ = false;
 };
 
 /// Collects sections and writes them atomically (temporary file + rename).

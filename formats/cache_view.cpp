@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <unordered_set>
 
 namespace teamgrasp::formats {
 
@@ -116,25 +117,34 @@ CacheView::CacheView(const CacheReader& r) : r_(&r) {
   const std::size_t V = vars_.size();
   const auto h = r.at<PairTablesHeader>(Section::PairTables, 0, 1)[0];
   const auto recs = r.at<PairTableRecord>(Section::PairTables, sizeof(PairTablesHeader), h.table_count);
-  std::vector<char> have(V * V, 0);
+  // Unordered pairs seen, and tables per operation: an operation of n
+  // variables needs n (n - 1) / 2 distinct tables (no index of V x V).
+  std::unordered_set<std::uint64_t> have;
+  have.reserve(recs.size());
+  auto pair_key = [](std::uint64_t a, std::uint64_t b) { return a < b ? a << 32 | b : b << 32 | a; };
+  std::vector<std::uint64_t> per_op(ops_.size(), 0), vars_of(ops_.size(), 0);
+  for (const auto& rec : vars_) ++vars_of[rec.operation];
   for (const auto& t : recs) {
     if (t.var_a >= V || t.var_b >= V || t.var_a == t.var_b || vars_[t.var_a].operation != vars_[t.var_b].operation ||
         t.rows != vars_[t.var_a].value_count || t.cols != vars_[t.var_b].value_count || t.row_words != padded_words(t.cols) ||
         t.col_words != padded_words(t.rows))
       fail("pair table " + std::to_string(t.var_a) + " x " + std::to_string(t.var_b) + " does not match its variables");
-    if (have[t.var_a * V + t.var_b] || have[t.var_b * V + t.var_a])
+    if (!have.insert(pair_key(t.var_a, t.var_b)).second)
       fail("pair table " + std::to_string(t.var_a) + " x " + std::to_string(t.var_b) + " appears twice");
-    have[t.var_a * V + t.var_b] = 1;
+    ++per_op[vars_[t.var_a].operation];
     PairTable pt;
     pt.record = &t;
     pt.ab = r.at<std::uint64_t>(Section::PairTables, t.ab_offset, std::uint64_t{t.rows} * t.row_words).data();
     pt.ba = r.at<std::uint64_t>(Section::PairTables, t.ba_offset, std::uint64_t{t.cols} * t.col_words).data();
     tables_.push_back(pt);
   }
-  for (std::size_t a = 0; a < V; ++a)
-    for (std::size_t b = a + 1; b < V; ++b)
-      if (vars_[a].operation == vars_[b].operation && !have[a * V + b] && !have[b * V + a])
-        fail("no pair table for variables " + std::to_string(a) + " and " + std::to_string(b));
+  for (std::size_t o = 0; o < ops_.size(); ++o) {
+    if (per_op[o] == vars_of[o] * (vars_of[o] - (vars_of[o] > 0)) / 2) continue;
+    for (std::size_t a = 0; a < V; ++a)
+      for (std::size_t b = a + 1; b < V && vars_[a].operation == o; ++b)
+        if (vars_[b].operation == o && !have.count(pair_key(a, b)))
+          fail("no pair table for variables " + std::to_string(a) + " and " + std::to_string(b));
+  }
 
   // The regrasp graphs (offsets, CSR and indices were checked by validate()).
   if (r.has(Section::RegraspGraphs)) {

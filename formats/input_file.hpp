@@ -28,11 +28,11 @@ inline constexpr std::size_t kJsonObjectKeys = 10000;  ///< members of one objec
 inline constexpr std::size_t kXmlDepth = 64;           ///< nesting of URDF elements
 // Counts.
 inline constexpr std::size_t kPictures = 1000;  ///< pictures of one `render` (operations, overview, regrasp set-downs)
-inline constexpr std::size_t kParts = 1000;
-inline constexpr std::size_t kOperations = 1000;
+inline constexpr std::size_t kParts = 10000;
+inline constexpr std::size_t kOperations = 5000;
 inline constexpr std::size_t kInputsPerOperation = 1000;
 inline constexpr std::size_t kShapesPerPart = 1000;
-inline constexpr std::size_t kShapes = 10000;          ///< shapes of all parts together
+inline constexpr std::size_t kShapes = 100000;         ///< shapes of all parts together
 inline constexpr std::size_t kEnvironmentBoxes = 10000;
 inline constexpr std::size_t kNames = 64;              ///< finger joints, package_path entries
 inline constexpr std::size_t kNameBytes = 4096;        ///< bytes of one name

@@ -5,13 +5,101 @@
 #include <unistd.h>
 
 #include <cerrno>
-
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <system_error>
 
 namespace fs = std::filesystem;
 
 namespace teamgrasp::formats {
+
+WriteError::WriteError(std::string f, std::string r)
+    : std::runtime_error(f + ": " + r), file(std::move(f)), reason(std::move(r)) {}
+
+std::string TemporaryFile::name_for(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+
+TemporaryFile::TemporaryFile(std::string path, bool read_too) : path_(std::move(path)), tmp_(name_for(path_)) {
+  remove_stale_temporaries(path_);  // leftovers of killed writers
+  fd_ = open_temporary(tmp_, read_too);
+  if (fd_ < 0)
+    throw WriteError(tmp_, std::string("cannot create the temporary file: ") +
+                               (errno == EWOULDBLOCK ? "another writer holds it (a process of the same PID in another PID namespace)"
+                                                     : std::strerror(errno)));
+}
+
+TemporaryFile::~TemporaryFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!done_) ::unlink(tmp_.c_str());
+}
+
+void TemporaryFile::fail(const std::string& what, int err) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  done_ = true;  // nothing left to remove
+  throw WriteError(tmp_, what + ": " + std::strerror(err));
+}
+
+void TemporaryFile::write(const void* data, std::size_t size) {
+  if (fd_ < 0) throw WriteError(tmp_, "write after a failed write");
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::write(fd_, p, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail("write failed", n < 0 ? errno : ENOSPC);
+    p += n;
+    size -= static_cast<std::size_t>(n);
+  }
+}
+
+void TemporaryFile::write_at(const void* data, std::size_t size, std::uint64_t offset) {
+  if (fd_ < 0) throw WriteError(tmp_, "write after a failed write");
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::pwrite(fd_, p, size, static_cast<off_t>(offset));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail("write failed", n < 0 ? errno : ENOSPC);
+    p += n;
+    size -= static_cast<std::size_t>(n);
+    offset += static_cast<std::uint64_t>(n);
+  }
+}
+
+void TemporaryFile::truncate(std::uint64_t size) {
+  if (fd_ < 0) throw WriteError(tmp_, "write after a failed write");
+  if (::ftruncate(fd_, static_cast<off_t>(size)) != 0) fail("cannot size the file", errno);
+}
+
+void TemporaryFile::commit(Flush flush, const std::function<void(const std::string&)>& check) {
+  if (fd_ < 0) throw WriteError(tmp_, "commit after a failed write");
+  // fsync where the file system has it (not on some pseudo file systems).
+  if (flush == Flush::ToDisk && ::fsync(fd_) != 0 && errno != EINVAL && errno != EROFS) fail("cannot flush to disk", errno);
+  const int rc = ::close(fd_);
+  fd_ = -1;
+  if (rc != 0) fail("cannot close", errno);
+  if (check) check(tmp_);  // throws to refuse it; the destructor removes the file
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp_.c_str());
+    done_ = true;
+    throw WriteError(path_, std::string("cannot rename the temporary file into place: ") + std::strerror(e));
+  }
+  done_ = true;
+  if (flush == Flush::ToDisk) {
+    // The rename itself reaches the disk with the folder's own flush.
+    fs::path dir = fs::path(path_).parent_path();
+    if (dir.empty()) dir = ".";
+    const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+      const int r = ::fsync(dfd);
+      const int e = errno;
+      ::close(dfd);
+      if (r != 0 && e != EINVAL && e != EROFS)
+        throw WriteError(path_, std::string("cannot flush its folder to disk: ") + std::strerror(e));
+    }
+  }
+}
 
 int open_temporary(const std::string& tmp, bool read_too) {
   const int fd = ::open(tmp.c_str(), (read_too ? O_RDWR : O_WRONLY) | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);

@@ -30,6 +30,34 @@ int Csp::team_size() const {
   return n;
 }
 
+void Csp::make_index() {
+  const std::size_t V = vars_.size();
+  row_block_.assign(V, 0);
+  local_.assign(V, 0);
+  std::vector<char> seen(V, 0);
+  std::size_t at = 0;
+  for (std::size_t o = 0; o < ops_.size(); ++o) {
+    const auto& op = ops_[o];
+    if (op.first_variable < 0 || op.variable_count < 0 || static_cast<std::size_t>(op.first_variable) > V ||
+        static_cast<std::size_t>(op.variable_count) > V - static_cast<std::size_t>(op.first_variable))
+      throw std::invalid_argument("Csp: operation " + std::to_string(o) + " refers to variables beyond the table");
+    const auto k = static_cast<std::size_t>(op.variable_count);
+    for (std::size_t l = 0; l < k; ++l) {
+      const std::size_t v = static_cast<std::size_t>(op.first_variable) + l;
+      if (seen[v] || vars_[v].operation != static_cast<int>(o))
+        throw std::invalid_argument("Csp: variable " + std::to_string(v) + " is not operation " + std::to_string(o) +
+                                    "'s alone (its operation is " + std::to_string(vars_[v].operation) + ")");
+      seen[v] = 1;
+      local_[v] = static_cast<std::uint32_t>(l);
+      row_block_[v] = at + l * k;
+    }
+    at += k * k;
+  }
+  for (std::size_t v = 0; v < V; ++v)
+    if (!seen[v]) throw std::invalid_argument("Csp: variable " + std::to_string(v) + " belongs to no operation's range");
+  tables_.assign(at, Table{});
+}
+
 void Csp::finish() {
   // Producers, operations and types come from a file or a Spec: an index out
   // of range is refused here, whatever checked them before.
@@ -108,13 +136,12 @@ Csp Csp::from_cache(const formats::CacheView& view) {
     var.name = names.variables[v];
     csp.vars_.push_back(var);
   }
-  const std::size_t V = vars.size();
-  csp.tables_.assign(V * V, Table{});
-  for (const auto& t : view.pair_tables()) {
-    csp.tables_[t.record->var_a * V + t.record->var_b] = {t.ab, t.record->row_words};
-    csp.tables_[t.record->var_b * V + t.record->var_a] = {t.ba, t.record->col_words};
-  }
   try {
+    csp.make_index();
+    for (const auto& t : view.pair_tables()) {
+      csp.table(t.record->var_a, t.record->var_b) = {t.ab, t.record->row_words};
+      csp.table(t.record->var_b, t.record->var_a) = {t.ba, t.record->col_words};
+    }
     csp.finish();
   } catch (const std::invalid_argument& e) {
     throw CacheError(view.path() + ": " + e.what());
@@ -241,14 +268,19 @@ Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vect
   // Tables with a cut variable on either side.
   std::vector<std::uint64_t> all;
   const bool bmi2 = __builtin_cpu_supports("bmi2");
+  // The pairs (a, b) of one operation's variables, a != b, with a cut side.
+  auto for_each_cut_pair = [&](auto&& f) {
+    for (const auto& op : ops_)
+      for (int a = op.first_variable; a < op.first_variable + op.variable_count; ++a)
+        for (int b = op.first_variable; b < op.first_variable + op.variable_count; ++b)
+          if (a != b && (cut(static_cast<std::size_t>(a)) || cut(static_cast<std::size_t>(b))))
+            f(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
+  };
   std::size_t count = 0;
-  for (std::size_t a = 0; a < V; ++a)
-    for (std::size_t b = 0; b < V; ++b) count += linked(static_cast<int>(a), static_cast<int>(b)) && (cut(a) || cut(b));
+  for_each_cut_pair([&](std::size_t, std::size_t) { ++count; });
   if (tables->size() < count) tables->resize(count);  // vectors already there keep their memory
   std::size_t next = 0;
-  for (std::size_t a = 0; a < V; ++a)
-    for (std::size_t b = 0; b < V; ++b) {
-      if (!linked(static_cast<int>(a), static_cast<int>(b)) || (!cut(a) && !cut(b))) continue;
+  for_each_cut_pair([&](std::size_t a, std::size_t b) {
       const std::uint32_t stride = padded_words(out.vars_[b].size);
       std::vector<std::uint64_t>& t = (*tables)[next++];
       t.assign(static_cast<std::size_t>(out.vars_[a].size) * stride, 0);
@@ -265,8 +297,8 @@ Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vect
         if (bmi2) pack_row_bmi2(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
         else pack_row_portable(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
       }
-      out.tables_[a * V + b] = {t.data(), stride};
-    }
+      out.table(a, b) = {t.data(), stride};
+  });
   out.keep_alive_.push_back(keys);
   out.keep_alive_.push_back(types);
   out.keep_alive_.push_back(tables);
@@ -318,25 +350,26 @@ Csp Csp::from_spec(const Spec& spec) {
     csp.vars_[v].grasp = (*csp.owned_keys_)[v].data();
     csp.vars_[v].type = (*csp.owned_types_)[v].data();
   }
-  const std::size_t V = csp.vars_.size();
-  csp.tables_.assign(V * V, Table{});
-  csp.owned_tables_->reserve(V * V);
-  for (std::size_t a = 0; a < V; ++a)
-    for (std::size_t b = 0; b < V; ++b) {
-      if (!csp.linked(static_cast<int>(a), static_cast<int>(b))) continue;
-      const auto& va = csp.vars_[a];
-      const auto& vb = csp.vars_[b];
-      const std::uint32_t stride = padded_words(vb.size);
-      std::vector<std::uint64_t> t(static_cast<std::size_t>(va.size) * stride, 0);
-      for (std::uint32_t i = 0; i < va.size; ++i)
-        for (std::uint32_t j = 0; j < vb.size; ++j) {
-          const bool ok = va.input < vb.input ? spec.compatible(va.operation, va.input, i, vb.input, j)
-                                              : spec.compatible(va.operation, vb.input, j, va.input, i);
-          if (ok) t[i * stride + j / 64] |= std::uint64_t{1} << (j % 64);
-        }
-      csp.owned_tables_->push_back(std::move(t));
-      csp.tables_[a * V + b] = {csp.owned_tables_->back().data(), stride};
-    }
+  csp.make_index();
+  for (const auto& op : csp.ops_) {
+    const auto first = static_cast<std::size_t>(op.first_variable), end = first + static_cast<std::size_t>(op.variable_count);
+    for (std::size_t a = first; a < end; ++a)
+      for (std::size_t b = first; b < end; ++b) {
+        if (a == b) continue;
+        const auto& va = csp.vars_[a];
+        const auto& vb = csp.vars_[b];
+        const std::uint32_t stride = padded_words(vb.size);
+        std::vector<std::uint64_t> t(static_cast<std::size_t>(va.size) * stride, 0);
+        for (std::uint32_t i = 0; i < va.size; ++i)
+          for (std::uint32_t j = 0; j < vb.size; ++j) {
+            const bool ok = va.input < vb.input ? spec.compatible(va.operation, va.input, i, vb.input, j)
+                                                : spec.compatible(va.operation, vb.input, j, va.input, i);
+            if (ok) t[i * stride + j / 64] |= std::uint64_t{1} << (j % 64);
+          }
+        csp.owned_tables_->push_back(std::move(t));
+        csp.table(a, b) = {csp.owned_tables_->back().data(), stride};
+      }
+  }
   csp.finish();
   return csp;
 }

@@ -4,7 +4,7 @@
 /// packed collision rows and the possible transfers.
 ///
 /// A Csp is immutable and safe to share between threads; solvers keep their
-/// mutable state in their own workspaces (STYLE.md item 1).
+/// mutable state in their own workspaces.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -91,7 +91,7 @@ class Csp {
   /// Row i of the table of (a, b): bit j set when a = i and b = j are compatible.
   /// \pre linked(a, b); the row has words(b) words.
   const std::uint64_t* row(int a, int b, std::uint32_t i) const {
-    const Table& t = tables_[a * vars_.size() + b];
+    const Table& t = tables_[row_block_[a] + local_[b]];
     return t.base + static_cast<std::size_t>(i) * t.stride;
   }
   bool compatible(int a, std::uint32_t i, int b, std::uint32_t j) const {
@@ -170,9 +170,20 @@ class Csp {
     std::uint32_t stride = 0;
   };
   void finish();
+  /// Sizes the table index from ops_ and vars_ (each operation's variables
+  /// contiguous, in order). Throws std::invalid_argument otherwise.
+  void make_index();
+  Table& table(std::size_t a, std::size_t b) { return tables_[row_block_[a] + local_[b]]; }
   std::vector<CspVariable> vars_;
   std::vector<CspOperation> ops_;
-  std::vector<Table> tables_;  // V x V
+  // The table index, block-diagonal by operation (only variables of one
+  // operation share a table): operation o with k variables has a k x k block;
+  // variable a's row of its block starts at row_block_[a], and b's column in
+  // it is local_[b], its place within its operation. Its size is the sum of
+  // k^2 over the operations, which the tables themselves outgrow.
+  std::vector<Table> tables_;
+  std::vector<std::size_t> row_block_;
+  std::vector<std::uint32_t> local_;
   std::vector<int> targets_;
   std::vector<TeamType> team_;
   std::vector<Bitset> masks_;                 // V x types

@@ -10,6 +10,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "formats/temporaries.hpp"
+
 namespace teamgrasp::planner {
 
 namespace {
@@ -43,6 +45,13 @@ struct Out {
 
 // A two- or three-column table literal, [| a, b | c, d |]; an empty one
 // as array2d, so that its index sets stay well formed.
+// "T12": a table's name in the data file.
+std::string table_name(char kind, std::size_t k) {
+  std::string s(1, kind);
+  s += std::to_string(k);
+  return s;
+}
+
 void table_rows(Out& d, const std::string& name, int cols, const std::vector<std::uint32_t>& flat) {
   if (flat.empty()) {
     d << name << " = array2d(1..0, 1.." << cols << ", []);\n";
@@ -54,26 +63,6 @@ void table_rows(Out& d, const std::string& name, int cols, const std::vector<std
     d << flat[i];
   }
   d << " |];\n";
-}
-
-void write_through_temporary(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f.write(text.data(), static_cast<std::streamsize>(text.size()));
-    f.close();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write " + tmp);
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
-  }
 }
 
 std::vector<std::uint32_t> distinct(std::vector<std::uint32_t> v) {
@@ -126,7 +115,7 @@ MiniZincExport minizinc_export(const Csp& csp) {
             flat.push_back(j + 1);
           }
       ex.stats.collision_tuples += flat.size() / 2;
-      table_rows(d, "T" + std::to_string(table), 2, flat);
+      table_rows(d, table_name('T', table), 2, flat);
     }
   ex.stats.collision_tables = table;
   // Grasp keys renumbered 1..NG in ascending order (cache keys are 32-bit
@@ -188,12 +177,12 @@ MiniZincExport minizinc_export(const Csp& csp) {
       for (std::uint32_t k : ks) flat.insert(flat.end(), {k, 0u, 0u});
       for (std::uint32_t k : shared) flat.insert(flat.end(), {k, k, 1u});
       ex.stats.transfer_tuples += flat.size() / 3;
-      table_rows(d, "S" + std::to_string(j), 3, flat);
+      table_rows(d, table_name('S', j), 3, flat);
       flat.clear();
       for (std::uint32_t k : kc) flat.insert(flat.end(), {k, 0u});
       for (std::uint32_t k : shared) flat.insert(flat.end(), {k, k});
       ex.stats.transfer_tuples += flat.size() / 2;
-      table_rows(d, "C" + std::to_string(j), 2, flat);
+      table_rows(d, table_name('C', j), 2, flat);
     }
   }
   // The team: the type of every value; at every operation, per type, its
@@ -244,14 +233,13 @@ MiniZincExport minizinc_export(const Csp& csp) {
 
 MiniZincStats write_minizinc(const Csp& csp, const std::string& dir) {
   const auto ex = minizinc_export(csp);
-  const std::string dzn = dir + "/teamgrasp.dzn";
-  write_through_temporary(dzn, ex.data);
-  try {
-    write_through_temporary(dir + "/teamgrasp.mzn", ex.model);
-  } catch (...) {
-    std::remove(dzn.c_str());
-    throw;
-  }
+  // Both files through temporaries (formats/temporaries.hpp), renamed once
+  // both are whole; a failure leaves neither. Throws formats::WriteError.
+  formats::TemporaryFile dzn(dir + "/teamgrasp.dzn"), mzn(dir + "/teamgrasp.mzn");
+  dzn.write(ex.data.data(), ex.data.size());
+  mzn.write(ex.model.data(), ex.model.size());
+  dzn.commit(formats::Flush::Rename);
+  mzn.commit(formats::Flush::Rename);
   return ex.stats;
 }
 

@@ -14,8 +14,8 @@
 ///  - transfers: for every consumer variable c (k-th target) and every
 ///    variable s of its producing operation (option j), a 0/1 flag keep[j],
 ///    h[j] in 0..NG the key kept (0: none), and `transfer(g[s], g[c], h[j],
-///    keep[j], S<j>, C<j>)` = `table([g[s], h[j], keep[j]], S<j>) /\
-///    table([g[c], h[j]], C<j>)`: S<j> holds (k, 0, 0) for every key k of s
+///    keep[j], S<j>, C<j>)`, the conjunction of `table([g[s], h[j], keep[j]],
+///    S<j>)` and `table([g[c], h[j]], C<j>)`: S<j> holds (k, 0, 0) for every key k of s
 ///    and (k, k, 1) for every key s and c share, C<j> (k, 0) for every key of
 ///    c and (k, k) for the shared keys. keep[j] = 1 is removed as soon as the
 ///    two domains share no key, and once keep[j] = 1 both variables are
@@ -59,9 +59,10 @@ struct MiniZincExport {
 /// The model and data of a CSP.
 MiniZincExport minizinc_export(const Csp& csp);
 
-/// Writes DIR/teamgrasp.mzn and DIR/teamgrasp.dzn (each through a temporary
-/// file renamed into place; the data first, removed again when the model
-/// cannot be written). Throws std::runtime_error when a file cannot be written.
+/// Writes DIR/teamgrasp.mzn and DIR/teamgrasp.dzn, each through a temporary
+/// file (formats::TemporaryFile) renamed into place once both are written.
+/// Throws formats::WriteError (a std::runtime_error) when a file cannot be
+/// written.
 MiniZincStats write_minizinc(const Csp& csp, const std::string& dir);
 
 /// What a MiniZinc run printed.

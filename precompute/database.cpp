@@ -6,6 +6,7 @@
 #include <xxhash.h>
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -929,70 +930,107 @@ std::uint64_t shard_header_checksum(ShardHeader h) {
   return checksum(&h, sizeof h);
 }
 
-// Appends bytes to a shard file as they come, hashing them in order.
+// Appends bytes to a shard file (a TemporaryFile) as they come, hashing them in order.
 class ShardWriter {
  public:
-  ShardWriter(const std::string& path) : path_(path) {
-    formats::remove_stale_temporaries(path);
-    tmp_ = path + ".tmp." + std::to_string(::getpid());
-    fd_ = formats::open_temporary(tmp_);  // locked until the rename: never swept while alive
-    if (fd_ < 0) throw CacheError(tmp_ + ": cannot create file: " + std::strerror(errno));
+  explicit ShardWriter(const std::string& path) {
+    try {
+      file_ = std::make_unique<formats::TemporaryFile>(path);
+    } catch (const formats::WriteError& e) {
+      throw CacheError(e.what());
+    }
     st_ = XXH3_createState();
     XXH3_64bits_reset_withSeed(st_, 0);
     ShardHeader h{};
-    try {
-      put(&h, sizeof h, false);
-    } catch (...) {
-      XXH3_freeState(st_);
-      ::close(fd_);
-      ::unlink(tmp_.c_str());
-      throw;
-    }
+    put(&h, sizeof h, false);
   }
-  ~ShardWriter() {
-    if (st_) XXH3_freeState(st_);
-    if (fd_ >= 0) ::close(fd_);
-    if (!done_) ::unlink(tmp_.c_str());
-  }
+  ~ShardWriter() { XXH3_freeState(st_); }
+  ShardWriter(const ShardWriter&) = delete;
+  ShardWriter& operator=(const ShardWriter&) = delete;
   void put(const void* p, std::size_t n, bool hashed = true) {
     if (hashed) XXH3_64bits_update(st_, p, n);
-    const char* c = static_cast<const char*>(p);
-    while (n > 0) {
-      const ssize_t k = ::write(fd_, c, n);
-      if (k < 0 && errno == EINTR) continue;
-      if (k <= 0) {
-        const std::string why = std::strerror(k < 0 ? errno : ENOSPC);
-        throw CacheError(tmp_ + ": write failed: " + why);
-      }
-      c += k;
-      n -= static_cast<std::size_t>(k);
-    }
+    io([&] { file_->write(p, n); });
   }
   void finish(ShardHeader h) {
     h.checksum = XXH3_64bits_digest(st_);
     h.header_checksum = shard_header_checksum(h);
-    if (::pwrite(fd_, &h, sizeof h, 0) != static_cast<ssize_t>(sizeof h))
-      throw CacheError(tmp_ + ": write failed: " + std::strerror(errno));
-    if (::fsync(fd_) != 0) throw CacheError(tmp_ + ": fsync failed: " + std::strerror(errno));
-    ::close(fd_);
-    fd_ = -1;
-    if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
-      throw CacheError(path_ + ": cannot rename the temporary file into place: " + std::strerror(errno));
-    done_ = true;
+    io([&] {
+      file_->write_at(&h, sizeof h, 0);
+      file_->commit(formats::Flush::ToDisk);
+    });
   }
 
  private:
-  std::string path_, tmp_;
-  int fd_ = -1;
+  template <class F>
+  static void io(F&& f) {
+    try {
+      f();
+    } catch (const formats::WriteError& e) {
+      throw CacheError(e.what());
+    }
+  }
+  std::unique_ptr<formats::TemporaryFile> file_;
   XXH3_state_t* st_ = nullptr;
-  bool done_ = false;
 };
 
-struct ShardFile {
-  ShardHeader h;
-  std::vector<std::uint8_t> bytes;  // frame, then units
+// A shard file mapped read-only: its bytes are read where they lie, and the
+// pages of what has been read are handed back as the merge goes (release), so
+// that the merge's memory holds one table at a time, not the shards.
+class ShardFile {
+ public:
+  ShardFile() = default;
+  ShardFile(ShardFile&& o) noexcept { *this = std::move(o); }
+  ShardFile& operator=(ShardFile&& o) noexcept {
+    std::swap(map_, o.map_);
+    std::swap(map_size_, o.map_size_);
+    h = o.h;
+    frame = std::move(o.frame);
+    return *this;
+  }
+  ~ShardFile() {
+    if (map_) ::munmap(map_, map_size_);
+  }
+  ShardHeader h{};
   Frame frame;
+  // The frame, then the units (after the header).
+  const std::uint8_t* bytes() const { return static_cast<const std::uint8_t*>(map_) + sizeof(ShardHeader); }
+  const std::uint8_t* units() const { return bytes() + h.frame_bytes; }
+  // Drops the pages of bytes [from, to) of the units from this process's
+  // memory (they stay in the page cache; a later read faults them back).
+  void release(std::uint64_t from, std::uint64_t to) const {
+    const auto page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+    const std::uint64_t base = sizeof(ShardHeader) + h.frame_bytes;
+    const std::uint64_t a = (base + from + page - 1) / page * page, b = (base + to) / page * page;
+    if (b > a) ::madvise(static_cast<char*>(map_) + a, static_cast<std::size_t>(b - a), MADV_DONTNEED);
+  }
+  void map(int fd, std::size_t size, const std::string& path) {
+    map_size_ = size;
+    map_ = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
+    if (map_ == MAP_FAILED) {
+      map_ = nullptr;
+      throw CacheError(path + ": cannot map the shard file: " + std::strerror(errno));
+    }
+  }
+
+ private:
+  void* map_ = nullptr;
+  std::size_t map_size_ = 0;
 };
+
+// XXH3 of `size` bytes at `p`, handing each 64 MiB back once hashed.
+std::uint64_t checksum_releasing(const ShardFile& s, const std::uint8_t* p, std::uint64_t size) {
+  XXH3_state_t* st = XXH3_createState();
+  XXH3_64bits_reset_withSeed(st, 0);
+  constexpr std::uint64_t kChunk = std::uint64_t{64} << 20;
+  for (std::uint64_t at = 0; at < size; at += kChunk) {
+    const std::uint64_t n = std::min(kChunk, size - at);
+    XXH3_64bits_update(st, p + at, static_cast<std::size_t>(n));
+    if (at + n > s.h.frame_bytes) s.release(at > s.h.frame_bytes ? at - s.h.frame_bytes : 0, at + n - s.h.frame_bytes);
+  }
+  const std::uint64_t h = XXH3_64bits_digest(st);
+  XXH3_freeState(st);
+  return h;
+}
 
 ShardFile read_shard(const std::string& path) {
   ShardFile s;
@@ -1001,10 +1039,14 @@ ShardFile read_shard(const std::string& path) {
   if (!S_ISREG(st.st_mode))
     throw CacheError(path + ": not a regular file (" + (S_ISDIR(st.st_mode) ? "a directory" : "a device, pipe or socket") +
                      "); expected a shard file from teamgrasp precompute --shard I/K");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CacheError(path + ": cannot open shard file: " + std::strerror(errno));
-  in.read(reinterpret_cast<char*>(&s.h), sizeof s.h);
-  if (in.gcount() != sizeof s.h || std::memcmp(s.h.magic, kShardMagic, 8) != 0)
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw CacheError(path + ": cannot open shard file: " + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) throw CacheError(path + ": cannot open shard file: not a regular file");
+  if (::pread(fd, &s.h, sizeof s.h, 0) != static_cast<ssize_t>(sizeof s.h) || std::memcmp(s.h.magic, kShardMagic, 8) != 0)
     throw CacheError(path + ": not a teamgrasp shard (wrong magic or shorter than the header); shards come from teamgrasp precompute --shard I/K");
   if (shard_header_checksum(s.h) != s.h.header_checksum) throw CacheError(path + ": shard header checksum mismatch (the file is corrupt)");
   if (s.h.version != kVersion)
@@ -1018,12 +1060,10 @@ ShardFile read_shard(const std::string& path) {
   if (s.h.count == 0 || s.h.count > 4096 || s.h.index >= s.h.count)
     throw CacheError(path + ": shard " + std::to_string(s.h.index) + " of " + std::to_string(s.h.count) +
                      " (need index < count <= 4096)");
-  s.bytes.resize(static_cast<std::size_t>(s.h.frame_bytes + s.h.units_bytes));
-  in.read(reinterpret_cast<char*>(s.bytes.data()), static_cast<std::streamsize>(s.bytes.size()));
-  if (static_cast<std::size_t>(in.gcount()) != s.bytes.size() || in.peek() != EOF)
-    throw CacheError(path + ": truncated or padded shard (the header says " + std::to_string(sizeof s.h + s.bytes.size()) + " bytes)");
-  if (checksum(s.bytes.data(), s.bytes.size()) != s.h.checksum) throw CacheError(path + ": shard checksum mismatch (the file is corrupt)");
-  s.frame = decode_frame(s.bytes.data(), static_cast<std::size_t>(s.h.frame_bytes), path);
+  s.map(fd, static_cast<std::size_t>(file_size), path);
+  if (checksum_releasing(s, s.bytes(), s.h.frame_bytes + s.h.units_bytes) != s.h.checksum)
+    throw CacheError(path + ": shard checksum mismatch (the file is corrupt)");
+  s.frame = decode_frame(s.bytes(), static_cast<std::size_t>(s.h.frame_bytes), path);
   if (s.frame.shard_index != s.h.index || s.frame.shard_count != s.h.count || s.frame.input_hash != s.h.input_hash)
     throw CacheError(path + ": the shard's header and its frame disagree (the file is corrupt)");
   return s;
@@ -1169,9 +1209,9 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   const auto type_count = static_cast<int>(decode_names(f.names.data(), f.names.size(), paths[0]).types.size());
   for (std::size_t i = 0; i < shards.size(); ++i) {
     const auto& s = shards[i];
-    const std::uint8_t* units = s.bytes.data() + s.h.frame_bytes;
-    UnitReader r(units, static_cast<std::size_t>(s.h.units_bytes), paths[i]);
+    UnitReader r(s.units(), static_cast<std::size_t>(s.h.units_bytes), paths[i]);
     while (!r.done()) {
+      const std::size_t unit_at = r.offset();
       const std::uint8_t tag = r.tag();
       const std::uint32_t idx = r.index();
       if (tag == kValuesUnit) {
@@ -1183,7 +1223,7 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
       } else if (tag == kTableUnit) {
         if (idx >= f.tables.size() || table_at[idx].first != SIZE_MAX)
           throw CacheError(paths[i] + ": pair table " + std::to_string(idx) + " out of range or repeated");
-        table_at[idx] = {i, 0};
+        table_at[idx] = {i, unit_at};
         r.table();  // checked now, read again when it is written (one table in memory at a time)
       } else if (tag == kGraphUnit) {
         if (idx >= f.graphs.size() || have_graph[idx]) throw CacheError(paths[i] + ": regrasp graph " + std::to_string(idx) + " out of range or repeated");
@@ -1195,6 +1235,7 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
       } else {
         throw CacheError(paths[i] + ": unknown unit tag " + std::to_string(tag));
       }
+      s.release(unit_at, r.offset());
     }
   }
   for (std::size_t v = 0; v < V; ++v)
@@ -1203,28 +1244,21 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
     if (table_at[t].first == SIZE_MAX) throw CacheError(path + ": no shard holds pair table " + std::to_string(t));
   for (std::size_t g = 0; g < f.graphs.size(); ++g)
     if (!have_graph[g]) throw CacheError(path + ": no shard holds regrasp graph " + std::to_string(g));
-  // Tables in order, read again from their shards one at a time.
-  std::vector<std::unique_ptr<UnitReader>> readers;
-  for (std::size_t i = 0; i < shards.size(); ++i)
-    readers.push_back(std::make_unique<UnitReader>(shards[i].bytes.data() + shards[i].h.frame_bytes,
-                                                   static_cast<std::size_t>(shards[i].h.units_bytes), paths[i]));
+  // Tables in order, read again from their shards one at a time, each
+  // handed back once copied out.
   auto table = [&](std::size_t want) -> PairTable {
-    UnitReader& r = *readers[table_at[want].first];
-    for (;;) {
-      const std::uint8_t tag = r.tag();
-      const std::uint32_t idx = r.index();
-      if (tag == kValuesUnit) r.values(type_count);
-      else if (tag == kGraphUnit) r.graph();
-      else {
-        PairTable t = r.table();
-        if (idx == want && t.operation == static_cast<int>(f.tables[want][0]) && t.var_a == static_cast<int>(f.tables[want][1]) &&
-            t.var_b == static_cast<int>(f.tables[want][2]) && t.rows == values[t.var_a].size() && t.cols == values[t.var_b].size() &&
-            t.row_words == padded_words(t.cols) && t.col_words == padded_words(t.rows))
-          return t;
-        if (idx == want) throw CacheError(paths[table_at[want].first] + ": pair table " + std::to_string(want) + " is not the frame's (variables or sizes)");
-        throw CacheError(paths[table_at[want].first] + ": pair tables out of order");
-      }
-    }
+    const auto [i, at] = table_at[want];
+    const ShardFile& s = shards[i];
+    UnitReader r(s.units() + at, static_cast<std::size_t>(s.h.units_bytes - at), paths[i]);
+    r.tag();
+    r.index();
+    PairTable t = r.table();
+    s.release(at, at + r.offset());
+    if (t.operation == static_cast<int>(f.tables[want][0]) && t.var_a == static_cast<int>(f.tables[want][1]) &&
+        t.var_b == static_cast<int>(f.tables[want][2]) && t.rows == values[t.var_a].size() && t.cols == values[t.var_b].size() &&
+        t.row_words == padded_words(t.cols) && t.col_words == padded_words(t.rows))
+      return t;
+    throw CacheError(paths[i] + ": pair table " + std::to_string(want) + " is not the frame's (variables or sizes)");
   };
   MergeReport rep;
   rep.input_hash = f.input_hash;

@@ -94,6 +94,8 @@ class UnitReader {
   UnitReader(const std::uint8_t* data, std::size_t size, std::string source)
       : p_(data), n_(size), source_(std::move(source)) {}
   bool done() const { return at_ == n_; }
+  /// Bytes read so far.
+  std::size_t offset() const { return at_; }
   std::uint8_t tag();
   std::uint32_t index();
   ValuesUnit values(int type_count);

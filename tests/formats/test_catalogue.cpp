@@ -21,12 +21,21 @@
 #include <regex>
 
 #include "formats/atomic_write.hpp"
+#include "formats/input_file.hpp"
 #include "testutil.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// "p12": a generated name. (Built by appending: GCC 12 warns of an overlap in
+// the inlined `"p" + std::to_string(i)`, which there is not.)
+std::string numbered(const char* stem, std::size_t i) {
+  std::string s(stem);
+  s += std::to_string(i);
+  return s;
+}
 
 enum class Kind { Problem, Urdf, Mesh, Octomap };
 
@@ -288,15 +297,16 @@ std::vector<Case> catalogue() {
             w.doc["operations"][0]["inputs"].push_back("A2");
             w.doc["operations"][0]["part_poses"]["A2"] = {0, 0, 0, 0, 0, 0};
           }, {P, "/operations/0/inputs/3", "later operation"});
-  problem("parts_1001", [](W& w) {
-            for (int i = 0; i < 1001; ++i) w.doc["parts"].push_back({{"name", "p" + std::to_string(i)}, {"boxes", {{{"size", {0.1, 0.1, 0.1}}}}}});
-          }, {P, "/parts", "at most 1000 parts"});
+  problem("parts_over_the_limit", [](W& w) {
+            for (std::size_t i = 0; i <= teamgrasp::formats::limits::kParts; ++i) w.doc["parts"].push_back({{"name", numbered("p", i)}, {"boxes", {{{"size", {0.1, 0.1, 0.1}}}}}});
+          }, {P, "/parts", "at most " + std::to_string(teamgrasp::formats::limits::kParts) + " parts"});
   problem("shapes_1001", [](W& w) {
             json boxes = json::array();
             for (int i = 0; i < 1001; ++i) boxes.push_back({{"size", {0.1, 0.1, 0.1}}});
             w.doc["parts"][3]["boxes"] = boxes;
           }, {P, "/parts/3", "at most 1000"});
-  problem("shapes_10001_in_all", [](W& w) {
+  static_assert(teamgrasp::formats::limits::kShapes == 100000, "shapes_100001_in_all counts on 100,000 shapes in all");
+  problem("shapes_100001_in_all", [](W& w) {
             json boxes = json::array();
             for (int i = 0; i < 1000; ++i) boxes.push_back({{"size", {0.1, 0.1, 0.1}}});
             for (int k = 0; k < 8; ++k) {
@@ -304,15 +314,13 @@ std::vector<Case> catalogue() {
               w.doc["parts"][k]["boxes"] = boxes;
             }
             for (int i = 0; i < 3; ++i) w.doc["parts"][7]["boxes"].erase(w.doc["parts"][7]["boxes"].size() - 1);  // 7997 so far
-            w.doc["parts"].push_back({{"name", "extra"}, {"boxes", boxes}});
-            w.doc["parts"].push_back({{"name", "extra2"}, {"boxes", boxes}});
-            w.doc["parts"].push_back({{"name", "extra3"}, {"boxes", boxes}});
-          }, {P, "/parts/10", "at most 10000"});
-  problem("operations_1001", [](W& w) {
-            for (int i = 0; i < 1001; ++i) w.doc["operations"].push_back(w.doc["operations"][0]);
-          }, {P, "/operations", "at most 1000 operations"});
+            for (int k = 0; k < 93; ++k) w.doc["parts"].push_back({{"name", numbered("extra", k)}, {"boxes", boxes}});  // 100,997
+          }, {P, "/parts/100", "at most 100000"});
+  problem("operations_over_the_limit", [](W& w) {
+            for (std::size_t i = 0; i <= teamgrasp::formats::limits::kOperations; ++i) w.doc["operations"].push_back(w.doc["operations"][0]);
+          }, {P, "/operations", "at most " + std::to_string(teamgrasp::formats::limits::kOperations) + " operations"});
   problem("inputs_1001", [](W& w) {
-            for (int i = 0; i < 1001; ++i) w.doc["operations"][0]["inputs"].push_back("x" + std::to_string(i));
+            for (int i = 0; i < 1001; ++i) w.doc["operations"][0]["inputs"].push_back(numbered("x", i));
           }, {P, "/operations/0/inputs", "at most 1000 inputs"});
   problem("obstacles_10001", [](W& w) {
             json boxes = json::array();
@@ -326,7 +334,7 @@ std::vector<Case> catalogue() {
             json t = w.doc["robots"];
             t["count"] = 1;
             w.doc["robots"] = json::array();
-            for (int i = 0; i < 65; ++i) { t["name"] = "t" + std::to_string(i); w.doc["robots"].push_back(t); }
+            for (int i = 0; i < 65; ++i) { t["name"] = numbered("t", i); w.doc["robots"].push_back(t); }
           }, {P, "/robots", "at most 64"});
   // -- problem files: the work they imply (precompute's map) -----------------------------
   problem("obstacle_of_900_m", [](W& w) { w.doc["environment"]["boxes"] = {{{"size", {900, 900, 900}}, {"pose", {0, 0, -460, 0, 0, 0}}}}; },
