@@ -10,7 +10,9 @@
 
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
+#include "formats/error.hpp"
 #include "formats/problem.hpp"
+#include "precompute/estimate.hpp"
 #include "precompute/pipeline.hpp"
 
 namespace teamgrasp::cli {
@@ -20,6 +22,7 @@ namespace {
 struct CheckArgs {
   std::string problem;
   bool json = false;
+  std::string resolution = "default", max_memory;
   std::vector<std::string> package_path;
 };
 
@@ -207,12 +210,40 @@ std::function<int()> add_check(CLI::App& app) {
   cmd->add_flag("--json", args->json, "print the summary as one JSON object");
   cmd->add_option("--package-path", args->package_path,
                   "directory searched for package:// URIs (repeatable; TEAMGRASP_PACKAGE_PATH too)");
+  cmd->add_option("--resolution", args->resolution, "the precompute's sampling preset the estimate is for")
+      ->check(CLI::IsMember({"coarse", "default", "fine"}));
+  cmd->add_option("--max-memory", args->max_memory,
+                  "refuse (exit 2) when the precompute's memory estimate is above SIZE (800M, 4G; default: the memory "
+                  "available and the process's ulimit)");
   return [args]() {
     formats::LoadOptions opt;
     opt.package_path = args->package_path;
     const formats::Problem pb = formats::load_problem(args->problem, opt);
-    if (args->json) std::cout << summary_json(pb).dump(2) << "\n";
-    else print_text(pb);
+    // The precompute's work and memory, before anything samples.
+    precompute::PrecomputeOptions popt;
+    popt.resolution = precompute::parse_resolution(args->resolution);
+    const auto est = precompute::estimate_work(pb, popt);
+    std::uint64_t max = 0;
+    if (!args->max_memory.empty()) {
+      try {
+        max = precompute::parse_bytes(args->max_memory);
+      } catch (const std::invalid_argument& e) {
+        throw formats::InputError("--max-memory", "", e.what());
+      }
+    }
+    if (args->json) {
+      auto j = summary_json(pb);
+      j["estimate"] = {{"resolution", args->resolution},     {"memory_bytes", est.memory_bytes},
+                       {"cache_bytes", est.cache_bytes},     {"grasp_samples", est.grasp_samples},
+                       {"grasp_candidates", est.grasp_candidates}, {"base_poses_per_grasp", est.base_candidates},
+                       {"values", est.values},               {"pair_tables", est.tables},
+                       {"seconds", est.seconds},             {"threads", est.threads}};
+      std::cout << j.dump(2) << "\n";
+    } else {
+      print_text(pb);
+      std::cout << "estimate    precompute --resolution " << args->resolution << ": " << precompute::describe(est) << "\n";
+    }
+    precompute::check_memory(pb, est, precompute::memory_limit(max, est.threads), max != 0);
     print_mesh_repairs(pb);
     for (const auto& rt : pb.types) {
       const auto below = formats::base_shapes_below_floor(rt.model);

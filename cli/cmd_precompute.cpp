@@ -19,6 +19,7 @@
 #include "formats/output_path.hpp"
 #include "formats/problem.hpp"
 #include "precompute/database.hpp"
+#include "precompute/estimate.hpp"
 #include "precompute/progress.hpp"
 
 namespace teamgrasp::cli {
@@ -35,9 +36,26 @@ void add_precompute_options(CLI::App& cmd, PrecomputeArgs& a) {
   cmd.add_flag("--skip-regrasp", a.skip_regrasp, "do not build the regrasp graphs (planning does not need them)");
   cmd.add_option("--package-path", a.package_path, "directory searched for package:// URIs (repeatable)");
   cmd.add_flag("-q,--quiet", a.quiet, "no progress display on stderr (the report on stdout stays)");
+  cmd.add_option("--max-memory", a.max_memory,
+                 "refuse up front when the memory estimate is above SIZE (800M, 4G; default: the memory available "
+                 "and the process's ulimit)");
   cmd.add_option("--progress-interval", a.progress_interval,
                  "seconds between progress lines when stderr is not a terminal (a log), default 5")
       ->check(CLI::Range(0.05, 3600.0));
+}
+
+void check_estimate(const PrecomputeArgs& a, const formats::Problem& pb, const precompute::DatabaseOptions& opt) {
+  std::uint64_t max = 0;
+  if (!a.max_memory.empty()) {
+    try {
+      max = precompute::parse_bytes(a.max_memory);
+    } catch (const std::invalid_argument& e) {
+      throw formats::InputError("--max-memory", "", e.what());
+    }
+  }
+  const auto e = precompute::estimate_work(pb, opt.pre);
+  if (!a.quiet) std::cerr << "estimate   " << precompute::describe(e) << "\n";
+  precompute::check_memory(pb, e, precompute::memory_limit(max, e.threads), max != 0);
 }
 
 formats::Problem load_for_precompute(const PrecomputeArgs& a, const std::vector<std::string>& also_inputs) {
@@ -259,6 +277,7 @@ std::function<int()> add_precompute(CLI::App& app) {
       return kNoSolution;
     }
     auto opt = database_options(*a);
+    check_estimate(*a, pb, opt);
     PrecomputeProgress progress(*a, opt);
     const auto t0 = std::chrono::steady_clock::now();
     precompute::DatabaseReport rep;

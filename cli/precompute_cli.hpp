@@ -25,6 +25,7 @@ struct PrecomputeArgs {
   double progress_interval = 5;    // s between a log's progress lines
   std::vector<std::string> package_path;
   std::string shard, reuse;  // `precompute` only
+  std::string max_memory;    // --max-memory, "" for the machine's (precompute::memory_limit)
 };
 
 /// Registers the options both programs take on `cmd`.
@@ -35,6 +36,10 @@ formats::Problem load_for_precompute(const PrecomputeArgs& a, const std::vector<
 /// "" when the team can staff every operation, else the message (exit 1).
 std::string team_problem(const formats::Problem& pb);
 precompute::DatabaseOptions database_options(const PrecomputeArgs& a);
+/// The work and memory estimate (precompute/estimate.hpp), printed on stderr
+/// unless --quiet; throws formats::InputError (exit 2) when the memory
+/// estimate exceeds --max-memory or what the process may take.
+void check_estimate(const PrecomputeArgs& a, const formats::Problem& pb, const precompute::DatabaseOptions& opt);
 
 /// The progress display of one precompute, for as long as it lives: on a
 /// terminal a line rewritten in place; otherwise (a log) a line when each

@@ -18,6 +18,7 @@
 #include "cli/guard.hpp"
 #include "cli/precompute_cli.hpp"
 #include "formats/error.hpp"
+#include "formats/temporaries.hpp"
 #include "precompute/distributed.hpp"
 
 namespace {
@@ -80,9 +81,27 @@ int main(int argc, char** argv) {
       return kNoSolution;
     }
     auto opt = database_options(a);
+    {
+      // The estimate against each rank's memory: a rank on a smaller node
+      // refuses for all, and every rank learns of it before any waits.
+      PrecomputeArgs quiet_args = a;
+      quiet_args.quiet = a.quiet || rank != 0;
+      int est_code = kOk, worst_est = kOk;
+      std::string est_error;
+      try {
+        check_estimate(quiet_args, pb, opt);
+      } catch (const formats::InputError& e) {
+        est_code = kBadInput, est_error = e.what();
+      }
+      MPI_Allreduce(&est_code, &worst_est, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+      if (worst_est != kOk) {
+        if (est_code != kOk) std::cerr << "teamgrasp-precompute-mpi: rank " << rank << ": error: " << est_error << "\n";
+        return worst_est;
+      }
+    }
     PrecomputeProgress progress(a, opt, rank == 0);
     if (rank == 0) {
-      const std::string tmp = a.output + ".tmp." + std::to_string(::getpid());
+      const std::string tmp = formats::TemporaryFile::name_for(a.output);  // the cache writer's
       std::strncpy(g_temporary, tmp.c_str(), sizeof g_temporary - 1);
       for (const int sig : {SIGTERM, SIGINT, SIGHUP}) std::signal(sig, on_signal);
     }

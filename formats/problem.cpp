@@ -487,6 +487,12 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
 
 }  // namespace
 
+double surface_area(const Part& part) {
+  double a = 0;
+  for (const auto& sh : part.shapes) a += shape_area(sh);
+  return a;
+}
+
 Problem load_problem(const std::string& path, const LoadOptions& options) {
   const nlohmann::json doc = detail::read_json_file(path);
   const JsonReader root(doc, path, "");
@@ -727,8 +733,7 @@ Problem load_problem(const std::string& path, const LoadOptions& options) {
     const double cell = pb.sampling.grasp_spacing * pb.sampling.grasp_spacing;
     double total = 0;
     for (std::size_t i = 0; i < pb.parts.size(); ++i) {
-      double area = 0;
-      for (const auto& sh : pb.parts[i].shapes) area += shape_area(sh);
+      const double area = surface_area(pb.parts[i]);
       const double samples = area / cell;
       total += samples;
       if (samples > limits::kSurfaceSamplesPerPart)

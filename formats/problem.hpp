@@ -95,6 +95,10 @@ struct RobotType {
   std::string pointer;            ///< JSON pointer of its definition ("/robots" or "/robots/1")
 };
 
+/// Surface area of a part's shapes (m^2; overlaps counted twice): what the
+/// grasp sampling covers at /sampling/grasp_spacing.
+double surface_area(const Part& part);
+
 struct Problem {
   std::string path;  ///< the problem file as given
   std::string name;  ///< /name, or empty (titles of pictures and pages)

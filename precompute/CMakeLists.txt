@@ -13,6 +13,7 @@ add_library(teamgrasp_precompute STATIC
   pairs.cpp
   regrasp.cpp
   cell.cpp
+  estimate.cpp
 )
 # Qhull's reentrant C library (Debian's libqhull-dev); found by name because
 # its CMake package is not shipped everywhere.

@@ -300,10 +300,16 @@ std::vector<Grasp> find_grasps(const formats::Part& part, const GripperModel& gr
       }
     }
   });
+  // Gathered into one vector of the exact size, each sample's freed once
+  // copied: at most the samples' grasps and the gathered ones at once.
+  std::size_t n = 0;
+  for (const auto& r : results) n += r.grasps.size();
   std::vector<Grasp> out;
+  out.reserve(n);
   GraspStats total;
-  for (const auto& r : results) {
+  for (auto& r : results) {
     out.insert(out.end(), r.grasps.begin(), r.grasps.end());
+    std::vector<Grasp>().swap(r.grasps);
     total.samples += r.stats.samples;
     total.antipodal += r.stats.antipodal;
     total.width_rejected += r.stats.width_rejected;

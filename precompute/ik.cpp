@@ -387,6 +387,18 @@ void WholeBodyIk::base_candidates(const Pose& tw, double spacing, double yaw_ste
     }
 }
 
+std::size_t WholeBodyIk::base_candidate_bound(double spacing, double yaw_step) const {
+  const auto n_yaw = static_cast<std::size_t>(std::max(1, static_cast<int>(std::lround(2 * M_PI / yaw_step))));
+  if (analytic_) {
+    // A vertical approach: every heading of the arm plane (the most directions).
+    const auto steps = static_cast<std::size_t>(std::max(0.0, std::floor((reach_ - 0.5 * spacing) / spacing) + 1));
+    return n_yaw * steps * n_yaw;
+  }
+  const double rmax = reach_ + p1_.head<2>().norm();
+  const auto side = static_cast<std::size_t>(std::floor(2 * rmax / spacing) + 1);
+  return side * side * n_yaw;
+}
+
 bool WholeBodyIk::refine(const Pose& tool_in_world, BasePose& base, double* q, bool move_base, double* pe,
                          double* re) const {
   const int n = dof();

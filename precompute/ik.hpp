@@ -76,6 +76,8 @@ class WholeBodyIk {
   /// `spacing` (m) and `yaw_step` (rad) restricted to where the arm can reach.
   void base_candidates(const Pose& tool_in_world, double spacing, double yaw_step,
                        std::vector<BasePose>& out) const;
+  /// The most base_candidates gives for any tool pose (counted, not made).
+  std::size_t base_candidate_bound(double spacing, double yaw_step) const;
 
   /// Ceres refinement of the arm (and of the base when `move_base`) towards the
   /// tool pose; joint limits are bounds. Returns whether the final error is

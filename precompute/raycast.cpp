@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <mutex>
+#include <new>
 #include <stdexcept>
 
 namespace teamgrasp::precompute {
@@ -19,7 +20,11 @@ RTCDevice shared_device() {
     // arena instead, so that their BVH (and every query result) is the same
     // at any thread count.
     RTCDevice d = rtcNewDevice("set_affinity=0");
-    if (!d) throw std::runtime_error("Embree: cannot create a device");
+    if (!d) {
+      // Out of memory (as under a small ulimit -v) is said as such (exit 2).
+      if (rtcGetDeviceError(nullptr) == RTC_ERROR_OUT_OF_MEMORY) throw std::bad_alloc();
+      throw std::runtime_error("Embree: cannot create a device");
+    }
     return d;
   }();
   return device;

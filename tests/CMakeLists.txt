@@ -117,6 +117,9 @@ target_compile_definitions(test_viewer PRIVATE
   TEAMGRASP_NODE="${TEAMGRASP_NODE}"
   TEAMGRASP_VIEWER_NODE_MODULES="${TEAMGRASP_VIEWER_NODE_MODULES}")
 
+# The precompute's estimate: refused up front, allocation failure as exit 2.
+teamgrasp_test(test_estimate examples/test_estimate.cpp)
+
 # Faults while writing: full disk and read-only folders (tmpfs mounts; root only).
 teamgrasp_test(test_faults faults/test_faults.cpp precompute/chair_cache.cpp)
 
