@@ -32,7 +32,12 @@ target_link_libraries(teamgrasp_plan_io PUBLIC Eigen3::Eigen teamgrasp_cache PRI
 # The joint-tree check before urdfdom reads the URDF with tinyxml, the parser
 # urdfdom itself uses (libtinyxml-dev, a dependency of liburdfdom-dev).
 find_library(TINYXML_LIBRARY tinyxml REQUIRED)
+# Qhull's reentrant C library (Debian's libqhull-dev), the project's one
+# convex hull; found by name because its CMake package is not shipped everywhere.
+find_path(QHULL_R_INCLUDE_DIR libqhull_r/qhull_ra.h REQUIRED)
+find_library(QHULL_R_LIBRARY NAMES qhull_r REQUIRED)
 add_library(teamgrasp_formats STATIC
+  convex_hull.cpp
   mesh.cpp
   robot_model.cpp
   problem.cpp
@@ -42,4 +47,5 @@ add_library(teamgrasp::formats ALIAS teamgrasp_formats)
 target_include_directories(teamgrasp_formats PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teamgrasp_formats
   PUBLIC Eigen3::Eigen teamgrasp_cache teamgrasp_plan_io
-  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp ${TINYXML_LIBRARY})
+  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp ${TINYXML_LIBRARY} ${QHULL_R_LIBRARY})
+target_include_directories(teamgrasp_formats PRIVATE ${QHULL_R_INCLUDE_DIR})

@@ -413,7 +413,7 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
   if (h.version < kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) +
                      " is older than this program's (version " + std::to_string(kVersion) +
-                     ": the robots' and parts' geometry for obstacle boxes online); make a new cache: run teamgrasp precompute again");
+                     ": the parts' geometry stored once per part, placed per variable, for long sequences); make a new cache: run teamgrasp precompute again");
   if (h.version != kVersion)
     throw CacheError(path + ": cache format version " + std::to_string(h.version) + ", this program reads version " +
                      std::to_string(kVersion) + "; run teamgrasp precompute again");
@@ -1106,8 +1106,8 @@ class Validator {
     const auto geo = cell::decode_geometry(g->data, g->size, r_.path());
     if (types_ != kUnknown && geo.types.size() != types_)
       fail(Section::Geometry, std::to_string(geo.types.size()) + " robot types for a team of " + std::to_string(types_));
-    if (vars_ != kUnknown && geo.triangles.size() != vars_)
-      fail(Section::Geometry, "parts of " + std::to_string(geo.triangles.size()) + " variables for " + std::to_string(vars_));
+    if (vars_ != kUnknown && geo.placements.size() != vars_)
+      fail(Section::Geometry, "parts of " + std::to_string(geo.placements.size()) + " variables for " + std::to_string(vars_));
     for (std::size_t t = 0; t < geo.types.size(); ++t)
       for (const auto& j : geo.types[t].joints)
         if (j.arm_index >= 0 && t < dofs_.size() && static_cast<std::uint64_t>(j.arm_index) >= dofs_[t])

@@ -27,7 +27,7 @@ class TemporaryFile;
 namespace cache {
 
 inline constexpr char kMagic[8] = {'T', 'G', 'C', 'A', 'C', 'H', 'E', '\0'};
-inline constexpr std::uint32_t kVersion = 7;
+inline constexpr std::uint32_t kVersion = 8;
 inline constexpr std::size_t kAlignment = 64;
 /// Most operations and variables a cache may hold. The planner's table index
 /// is block-diagonal by operation (planner/csp.hpp), so its memory grows with

@@ -179,7 +179,7 @@ CacheView::CacheView(const CacheReader& r) : r_(&r) {
   if (r.has(Section::Geometry)) {
     const auto& sec = r.section(Section::Geometry);
     auto geo = std::make_shared<cell::Geometry>(cell::decode_geometry(sec.data, sec.size, r.path()));
-    if (geo->types.size() != team_.size() || geo->triangles.size() != V)
+    if (geo->types.size() != team_.size() || geo->placements.size() != V)
       fail("section geometry does not match the team and the variables");
     value_boxes_ = r.array<float>(Section::ValueBoxes);  // validate(): present with geometry, 6 per value
     if (value_boxes_.size() != 6 * N) fail("section value_boxes does not match the values");

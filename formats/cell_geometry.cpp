@@ -11,11 +11,17 @@ namespace teamgrasp::formats::cell {
 namespace {
 
 // Section Geometry: GeometryHeader, then per type a TypeRecord, its
-// JointRecords, HullRecords and vertices; then per variable a u64 triangle
-// count and its triangles. Every block starts at a multiple of 8 bytes.
+// JointRecords, HullRecords and vertices; then per part a u64 triangle count
+// and its triangles (part frame); then per variable a u64 placement count and
+// its PlacementRecords. Every block starts at a multiple of 8 bytes.
 struct GeometryHeader {
-  char magic[8];  // "TGGEOM1\0"
+  char magic[8];  // "TGGEOM2\0"
   std::uint32_t type_count, variable_count;
+  std::uint32_t part_count, reserved;
+};
+struct PlacementRecord {
+  std::uint32_t part, reserved;
+  double pose[12];
 };
 struct TypeRecord {
   std::uint32_t links, joints, hulls, reserved;
@@ -31,7 +37,8 @@ struct JointRecord {
 struct HullRecord {
   std::uint32_t link, vertex_count;
 };
-static_assert(sizeof(GeometryHeader) == 16 && sizeof(TypeRecord) == 16 && sizeof(JointRecord) == 152 && sizeof(HullRecord) == 8);
+static_assert(sizeof(PlacementRecord) == 104);
+static_assert(sizeof(GeometryHeader) == 24 && sizeof(TypeRecord) == 16 && sizeof(JointRecord) == 152 && sizeof(HullRecord) == 8);
 
 template <class T>
 void put(std::vector<std::uint8_t>& out, const T& v) {
@@ -66,6 +73,7 @@ class Reader {
     return v;
   }
   bool done() const { return at_ == n_; }
+  std::size_t left() const { return n_ - at_; }
   [[noreturn]] void fail(const std::string& what) const {
     throw CacheError(path_ + ": section geometry: " + what + " (the file is corrupt or not from this program)");
   }
@@ -79,6 +87,7 @@ class Reader {
 // Limits that keep a hostile section from asking for unbounded work.
 constexpr std::uint32_t kMaxTypes = 64, kMaxLinks = 4096, kMaxHulls = 4096;
 constexpr std::uint64_t kMaxVertices = 1u << 22, kMaxTriangles = 1u << 22;
+constexpr std::uint64_t kMaxParts = 1u << 20, kMaxPlacements = 1u << 26;
 
 }  // namespace
 
@@ -101,9 +110,10 @@ std::array<double, 3> apply(const Pose12& p, const std::array<double, 3>& x) {
 std::vector<std::uint8_t> encode_geometry(const Geometry& g) {
   std::vector<std::uint8_t> out;
   GeometryHeader h{};
-  std::memcpy(h.magic, "TGGEOM1", 8);
+  std::memcpy(h.magic, "TGGEOM2", 8);
   h.type_count = static_cast<std::uint32_t>(g.types.size());
-  h.variable_count = static_cast<std::uint32_t>(g.triangles.size());
+  h.variable_count = static_cast<std::uint32_t>(g.placements.size());
+  h.part_count = static_cast<std::uint32_t>(g.part_triangles.size());
   put(out, h);
   for (const auto& t : g.types) {
     put(out, TypeRecord{t.links, static_cast<std::uint32_t>(t.joints.size()), static_cast<std::uint32_t>(t.hulls.size()), 0});
@@ -122,9 +132,18 @@ std::vector<std::uint8_t> encode_geometry(const Geometry& g) {
     for (const auto& hull : t.hulls) put(out, HullRecord{hull.link, static_cast<std::uint32_t>(hull.vertices.size() / 3)});
     for (const auto& hull : t.hulls) put_doubles(out, hull.vertices);
   }
-  for (const auto& tri : g.triangles) {
+  for (const auto& tri : g.part_triangles) {
     put(out, static_cast<std::uint64_t>(tri.size() / 9));
     put_doubles(out, tri);
+  }
+  for (const auto& list : g.placements) {
+    put(out, static_cast<std::uint64_t>(list.size()));
+    for (const auto& pl : list) {
+      PlacementRecord r{};
+      r.part = pl.part;
+      std::memcpy(r.pose, pl.pose.data(), sizeof r.pose);
+      put(out, r);
+    }
   }
   return out;
 }
@@ -132,9 +151,10 @@ std::vector<std::uint8_t> encode_geometry(const Geometry& g) {
 Geometry decode_geometry(const std::uint8_t* data, std::size_t size, const std::string& path) {
   Reader r(data, size, path);
   const auto h = r.get<GeometryHeader>();
-  if (std::memcmp(h.magic, "TGGEOM1", 8) != 0) r.fail("bad magic");
+  if (std::memcmp(h.magic, "TGGEOM2", 8) != 0) r.fail("bad magic");
   if (h.type_count < 1 || h.type_count > kMaxTypes) r.fail("type count " + std::to_string(h.type_count));
   if (h.variable_count > cache::kMaxVariables) r.fail("variable count " + std::to_string(h.variable_count));
+  if (h.part_count > kMaxParts || h.reserved != 0) r.fail("part count " + std::to_string(h.part_count));
   Geometry g;
   std::uint64_t vertices = 0, triangles = 0;
   for (std::uint32_t k = 0; k < h.type_count; ++k) {
@@ -177,11 +197,30 @@ Geometry decode_geometry(const std::uint8_t* data, std::size_t size, const std::
     for (const auto& hr : hulls) t.hulls.push_back({hr.link, r.doubles(3ull * hr.vertex_count)});
     g.types.push_back(std::move(t));
   }
-  for (std::uint32_t v = 0; v < h.variable_count; ++v) {
+  for (std::uint32_t p = 0; p < h.part_count; ++p) {
     const auto n = r.get<std::uint64_t>();
     triangles += n;
     if (n > kMaxTriangles || triangles > kMaxTriangles) r.fail("more than " + std::to_string(kMaxTriangles) + " part triangles");
-    g.triangles.push_back(r.doubles(9 * n));
+    g.part_triangles.push_back(r.doubles(9 * n));
+  }
+  std::uint64_t placements = 0;
+  for (std::uint32_t v = 0; v < h.variable_count; ++v) {
+    const auto n = r.get<std::uint64_t>();
+    placements += n;
+    if (n > kMaxPlacements || placements > kMaxPlacements)
+      r.fail("more than " + std::to_string(kMaxPlacements) + " part placements");
+    auto& list = g.placements.emplace_back();
+    list.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(n, r.left() / sizeof(PlacementRecord))));
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const auto rec = r.get<PlacementRecord>();
+      Placement pl;
+      pl.part = rec.part;
+      std::memcpy(pl.pose.data(), rec.pose, sizeof rec.pose);
+      bool finite = rec.reserved == 0 && rec.part < h.part_count;
+      for (double x : pl.pose) finite = finite && std::isfinite(x) && std::abs(x) <= 1e7;
+      if (!finite) r.fail("variable " + std::to_string(v) + ", placement " + std::to_string(k) + " (part or pose)");
+      list.push_back(pl);
+    }
   }
   if (!r.done()) r.fail("bytes follow its end");
   return g;

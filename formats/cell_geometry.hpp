@@ -3,7 +3,7 @@
 /// work cell after the precompute, without any geometry library: section
 /// Geometry (each robot type's kinematic tree with its collision shapes as
 /// convex hulls, and each variable's parts as triangles in the world at its
-/// operation) and section ValueBoxes (each value's world bounds of its
+/// operation, as placements of each part's triangles) and section ValueBoxes (each value's world bounds of its
 /// robot's shapes). Byte layouts in formats/README.md, "Geometry".
 ///
 /// Standard library only (part of teamgrasp_cache).
@@ -45,11 +45,21 @@ struct TypeGeometry {
   std::vector<Hull> hulls;
 };
 
+/// A part placed in the world: part index and the part frame's world pose.
+struct Placement {
+  std::uint32_t part = 0;
+  Pose12 pose{};
+};
+
 struct Geometry {
   std::vector<TypeGeometry> types;
-  /// Per variable: its input's parts at the operation, as triangles in the
-  /// world (9 numbers each), conservative (cylinders and spheres circumscribed).
-  std::vector<std::vector<double>> triangles;
+  /// Per part: its shapes as triangles in the part frame (9 numbers each),
+  /// conservative (cylinders and spheres circumscribed).
+  std::vector<std::vector<double>> part_triangles;
+  /// Per variable: its input's parts at the operation, as placements of the
+  /// parts' triangles (a sequence's assemblies grow with it, and each part's
+  /// triangles are stored once).
+  std::vector<std::vector<Placement>> placements;
 };
 
 std::vector<std::uint8_t> encode_geometry(const Geometry& g);

@@ -14,6 +14,8 @@
 
 #include "formats/geometry.hpp"
 #include "formats/mesh.hpp"
+
+#include "formats/convex_hull.hpp"
 #include "formats/input_file.hpp"
 
 namespace teamgrasp::formats {
@@ -282,175 +284,26 @@ std::shared_ptr<TriangleMesh> repair_mesh(const TriangleMesh& in, MeshReport& re
 }
 
 std::shared_ptr<TriangleMesh> convex_hull_mesh(const std::vector<Eigen::Vector3d>& pts) {
-  const std::size_t n = pts.size();
-  if (n < 4) throw std::runtime_error("a convex hull needs at least 4 points, got " + std::to_string(n));
-  Eigen::Vector3d lo = pts[0], hi = pts[0];
-  for (const auto& p : pts) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double diag = (hi - lo).norm();
-  const double eps = 1e-10 * std::max(diag, 1e-300);
-  // Initial simplex: the farthest pair of axis extremes, the point farthest
-  // from their line, the point farthest from their plane.
-  std::size_t ext[6] = {0, 0, 0, 0, 0, 0};
-  for (std::size_t i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) {
-      if (pts[i][k] < pts[ext[2 * k]][k]) ext[2 * k] = i;
-      if (pts[i][k] > pts[ext[2 * k + 1]][k]) ext[2 * k + 1] = i;
-    }
-  std::size_t i0 = ext[0], i1 = ext[1];
-  double best = -1;
-  for (int a = 0; a < 6; ++a)
-    for (int b = a + 1; b < 6; ++b) {
-      const double d = (pts[ext[a]] - pts[ext[b]]).squaredNorm();
-      if (d > best) best = d, i0 = ext[a], i1 = ext[b];
-    }
-  const Eigen::Vector3d dir = (pts[i1] - pts[i0]).normalized();
-  std::size_t i2 = i0;
-  best = -1;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d v = pts[i] - pts[i0];
-    const double d = (v - dir * v.dot(dir)).squaredNorm();
-    if (d > best) best = d, i2 = i;
-  }
-  if (std::sqrt(std::max(best, 0.0)) <= eps || std::sqrt((pts[i1] - pts[i0]).squaredNorm()) <= eps)
-    throw std::runtime_error("the points are collinear: no convex hull");
-  const Eigen::Vector3d nrm = (pts[i1] - pts[i0]).cross(pts[i2] - pts[i0]).normalized();
-  std::size_t i3 = i0;
-  best = -1;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double d = std::abs(nrm.dot(pts[i] - pts[i0]));
-    if (d > best) best = d, i3 = i;
-  }
-  if (best <= eps) throw std::runtime_error("the points are coplanar: no convex hull");
-
-  struct Face {
-    std::uint32_t v[3];
-    Eigen::Vector3d n;
-    double d = 0;
-    std::vector<std::uint32_t> outside;
-    bool alive = true;
-  };
-  std::vector<Face> faces;
-  std::unordered_map<std::uint64_t, std::uint32_t> edge_face;  // directed edge -> face
-  auto dist = [&](const Face& f, std::size_t p) { return f.n.dot(pts[p]) - f.d; };
-  auto make = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-    Face f;
-    f.v[0] = a, f.v[1] = b, f.v[2] = c;
-    f.n = (pts[b] - pts[a]).cross(pts[c] - pts[a]);
-    const double len = f.n.norm();
-    f.n = len > 0 ? Eigen::Vector3d(f.n / len) : Eigen::Vector3d::Zero();
-    f.d = f.n.dot(pts[a]);
-    const auto id = static_cast<std::uint32_t>(faces.size());
-    for (int e = 0; e < 3; ++e) edge_face[edge_key(f.v[e], f.v[(e + 1) % 3])] = id;
-    faces.push_back(std::move(f));
-    return id;
-  };
-  {
-    const Eigen::Vector3d centre = (pts[i0] + pts[i1] + pts[i2] + pts[i3]) / 4.0;
-    const std::uint32_t s[4] = {static_cast<std::uint32_t>(i0), static_cast<std::uint32_t>(i1),
-                                static_cast<std::uint32_t>(i2), static_cast<std::uint32_t>(i3)};
-    const int tri[4][3] = {{0, 1, 2}, {0, 3, 1}, {1, 3, 2}, {2, 3, 0}};
-    // Orient the tetrahedron outwards: flip all four when the first faces in.
-    const bool flip = ((pts[s[1]] - pts[s[0]]).cross(pts[s[2]] - pts[s[0]])).dot(centre - pts[s[0]]) > 0;
-    for (const auto& t : tri) {
-      if (flip) make(s[t[0]], s[t[2]], s[t[1]]);
-      else make(s[t[0]], s[t[1]], s[t[2]]);
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (i == i0 || i == i1 || i == i2 || i == i3) continue;
-      int arg = -1;
-      double far = eps;
-      for (int f = 0; f < 4; ++f)
-        if (const double d = dist(faces[f], i); d > far) far = d, arg = f;
-      if (arg >= 0) faces[arg].outside.push_back(static_cast<std::uint32_t>(i));
-    }
-  }
-  std::vector<std::uint32_t> stack = {0, 1, 2, 3};
-  std::vector<std::uint32_t> visible, new_faces;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> horizon;
-  std::unordered_set<std::uint32_t> is_visible;
-  while (!stack.empty()) {
-    const std::uint32_t f0 = stack.back();
-    stack.pop_back();
-    if (!faces[f0].alive || faces[f0].outside.empty()) continue;
-    // The farthest outside point of the face is a hull vertex.
-    std::uint32_t p = faces[f0].outside[0];
-    double far = -1;
-    for (auto q : faces[f0].outside)
-      if (const double d = dist(faces[f0], q); d > far) far = d, p = q;
-    // The faces p sees, flooding from f0; their boundary is the horizon.
-    visible.assign(1, f0);
-    is_visible.clear();
-    is_visible.insert(f0);
-    horizon.clear();
-    for (std::size_t k = 0; k < visible.size(); ++k) {
-      const Face& f = faces[visible[k]];
-      for (int e = 0; e < 3; ++e) {
-        const std::uint32_t a = f.v[e], b = f.v[(e + 1) % 3];
-        const auto it = edge_face.find(edge_key(b, a));
-        if (it == edge_face.end()) throw std::runtime_error("convex hull: lost an edge (numerical failure)");
-        const std::uint32_t g = it->second;
-        if (is_visible.count(g)) continue;
-        if (dist(faces[g], p) > eps) {
-          is_visible.insert(g);
-          visible.push_back(g);
-        }
-      }
-    }
-    for (auto fi : visible) {
-      const Face& f = faces[fi];
-      for (int e = 0; e < 3; ++e) {
-        const std::uint32_t a = f.v[e], b = f.v[(e + 1) % 3];
-        if (!is_visible.count(edge_face.at(edge_key(b, a)))) horizon.emplace_back(a, b);
-      }
-    }
-    std::vector<std::uint32_t> orphans;
-    for (auto fi : visible) {
-      Face& f = faces[fi];
-      f.alive = false;
-      for (int e = 0; e < 3; ++e) {
-        const auto it = edge_face.find(edge_key(f.v[e], f.v[(e + 1) % 3]));
-        if (it != edge_face.end() && it->second == fi) edge_face.erase(it);
-      }
-      for (auto q : f.outside)
-        if (q != p) orphans.push_back(q);
-      f.outside.clear();
-      f.outside.shrink_to_fit();
-    }
-    new_faces.clear();
-    for (const auto& [a, b] : horizon) new_faces.push_back(make(a, b, p));
-    for (auto q : orphans) {
-      int arg = -1;
-      double best_d = eps;
-      for (auto fi : new_faces)
-        if (const double d = dist(faces[fi], q); d > best_d) best_d = d, arg = static_cast<int>(fi);
-      if (arg >= 0) faces[arg].outside.push_back(q);
-    }
-    for (auto fi : new_faces)
-      if (!faces[fi].outside.empty()) stack.push_back(fi);
-  }
+  if (pts.size() < 4) throw std::runtime_error("a convex hull needs at least 4 points, got " + std::to_string(pts.size()));
+  // Qhull's triangulated hull (formats/convex_hull.hpp); each triangle turned
+  // to face along its facet's outward normal, its vertices renumbered in
+  // order of first use.
+  const ConvexHull hull = convex_hull(pts, true);
+  if (hull.degenerate) throw std::runtime_error("the points are coplanar or collinear: no convex hull");
   auto out = std::make_shared<TriangleMesh>();
-  std::vector<std::uint32_t> index(n, 0xFFFFFFFFu);
-  for (const auto& f : faces) {
-    if (!f.alive) continue;
-    std::array<std::uint32_t, 3> t{};
-    for (int e = 0; e < 3; ++e) {
-      if (index[f.v[e]] == 0xFFFFFFFFu) {
-        index[f.v[e]] = static_cast<std::uint32_t>(out->vertices.size());
-        out->vertices.push_back(pts[f.v[e]]);
-      }
-      t[e] = index[f.v[e]];
-    }
+  std::unordered_map<std::size_t, std::uint32_t> index;
+  auto vertex = [&](std::size_t id) {
+    const auto [it, fresh] = index.emplace(id, static_cast<std::uint32_t>(out->vertices.size()));
+    if (fresh) out->vertices.push_back(pts[id]);
+    return it->second;
+  };
+  for (const auto& f : hull.facets) {
+    if (f.vertices.size() != 3) throw std::runtime_error("convex hull: a facet of " + std::to_string(f.vertices.size()) + " vertices after triangulation");
+    std::array<std::uint32_t, 3> t{vertex(f.vertices[0]), vertex(f.vertices[1]), vertex(f.vertices[2])};
+    const Eigen::Vector3d& a = out->vertices[t[0]];
+    if ((out->vertices[t[1]] - a).cross(out->vertices[t[2]] - a).dot(f.normal) < 0) std::swap(t[1], t[2]);
     out->triangles.push_back(t);
   }
-  // Closed and consistently oriented, or the construction failed numerically.
-  for (const auto& f : faces)
-    if (f.alive)
-      for (int e = 0; e < 3; ++e)
-        if (!edge_face.count(edge_key(f.v[(e + 1) % 3], f.v[e])))
-          throw std::runtime_error("convex hull: the result is not closed (numerical failure)");
   return out;
 }
 

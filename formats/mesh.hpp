@@ -1,6 +1,6 @@
 #pragma once
 /// \file Checks and safe repairs of part meshes, and the convex hull of a
-/// point set (a self-contained 3-D quickhull).
+/// point set as a mesh (Qhull's, formats/convex_hull.hpp).
 ///
 /// A part's mesh must be closed (the inside test depends on it): after
 /// merging vertices at the same position, every edge is shared by exactly two
@@ -39,7 +39,7 @@ struct MeshReport {
 std::shared_ptr<TriangleMesh> repair_mesh(const TriangleMesh& in, MeshReport& report);
 
 /// Convex hull of the points as a closed, outward-oriented triangle mesh
-/// (coplanar facets triangulated). Throws std::runtime_error when the points
+/// (Qhull's facets triangulated). Throws std::runtime_error when the points
 /// span less than three dimensions.
 std::shared_ptr<TriangleMesh> convex_hull_mesh(const std::vector<Eigen::Vector3d>& points);
 

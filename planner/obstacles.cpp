@@ -229,6 +229,23 @@ std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheView& v
       boxes_of.push_back(b);
     }
   }
+  // The part-frame box of each part's triangles (vertices as the hulls').
+  auto box_of = [](const std::vector<double>& pts) {
+    std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (std::size_t k = 0; k + 2 < pts.size(); k += 3)
+      for (int c = 0; c < 3; ++c) {
+        lo[c] = std::min(lo[c], pts[k + c]);
+        hi[c] = std::max(hi[c], pts[k + c]);
+      }
+    HullBox b{};
+    if (pts.empty()) return b;
+    for (int c = 0; c < 3; ++c) {
+      b.c[c] = 0.5 * (lo[c] + hi[c]);
+      b.h[c] = 0.5 * (hi[c] - lo[c]) + 1e-9;
+    }
+    return b;
+  };
+  for (const auto& tri : g.geo_->part_triangles) g.part_boxes_.push_back(box_of(tri));
   for (std::size_t v = 0; v < vars.size(); ++v) {
     if (vars[v].value_count != csp.variable(static_cast<int>(v)).size)
       throw formats::CacheError(view.path() + ": variable " + std::to_string(v) + ": the CSP is not the cache's own");
@@ -248,17 +265,28 @@ std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list)
     const Var& var = vars_[v];
     // The parts of the input, at the operation: a box that touches them
     // leaves the variable no value.
-    const auto& tri = geo_->triangles[v];
     bool parts_hit = false;
-    for (const Box& box : boxes) {
-      for (std::size_t t = 0; t + 8 < tri.size() && !parts_hit; t += 9) {
-        bool apart = false;
-        for (int k = 0; k < 3 && !apart; ++k) {
-          const double lo = std::min({tri[t + k], tri[t + 3 + k], tri[t + 6 + k]});
-          const double hi = std::max({tri[t + k], tri[t + 3 + k], tri[t + 6 + k]});
-          apart = hi < box.lo[k] || lo > box.hi[k];
+    for (const auto& pl : geo_->placements[v]) {
+      const auto& local = geo_->part_triangles[pl.part];
+      const HullBox& pb = part_boxes_[pl.part];
+      for (const Box& box : boxes) {
+        if (local.empty() || !obb_overlap(box, pl.pose, pb.c, pb.h)) continue;
+        // The part's triangles in the world, one at a time.
+        for (std::size_t t = 0; t + 8 < local.size() && !parts_hit; t += 9) {
+          double tri[9];
+          for (int k = 0; k < 3; ++k) {
+            const auto w = formats::cell::apply(pl.pose, {local[t + 3 * k], local[t + 3 * k + 1], local[t + 3 * k + 2]});
+            for (int c = 0; c < 3; ++c) tri[3 * k + c] = w[c];
+          }
+          bool apart = false;
+          for (int k = 0; k < 3 && !apart; ++k) {
+            const double lo = std::min({tri[k], tri[3 + k], tri[6 + k]});
+            const double hi = std::max({tri[k], tri[3 + k], tri[6 + k]});
+            apart = hi < box.lo[k] || lo > box.hi[k];
+          }
+          if (!apart && gjk(box, tri, 3)) parts_hit = true;
         }
-        if (!apart && gjk(box, &tri[t], 3)) parts_hit = true;
+        if (parts_hit) break;
       }
       if (parts_hit) break;
     }

@@ -56,6 +56,9 @@ class CellGeometry {
     std::array<double, 3> c, h;
   };
   std::vector<std::vector<HullBox>> hull_boxes_;
+  // Per part: the part-frame box of its triangles, tested under each
+  // placement before the triangles are.
+  std::vector<HullBox> part_boxes_;
   // Per type and hull: the joints (in order) that must be stepped through
   // before the hull's link has its pose (hulls come in link order).
   std::vector<std::vector<std::size_t>> hull_joint_end_;

@@ -15,16 +15,11 @@ add_library(teamgrasp_precompute STATIC
   cell.cpp
   estimate.cpp
 )
-# Qhull's reentrant C library (Debian's libqhull-dev); found by name because
-# its CMake package is not shipped everywhere.
-find_path(QHULL_R_INCLUDE_DIR libqhull_r/qhull_ra.h REQUIRED)
-find_library(QHULL_R_LIBRARY NAMES qhull_r REQUIRED)
 add_library(teamgrasp::precompute ALIAS teamgrasp_precompute)
 target_include_directories(teamgrasp_precompute PUBLIC ${PROJECT_SOURCE_DIR} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(teamgrasp_precompute
   PUBLIC teamgrasp_formats Eigen3::Eigen
-  PRIVATE embree ${OCTOMAP_LIBRARIES} TBB::tbb Ceres::ceres ${QHULL_R_LIBRARY})
-target_include_directories(teamgrasp_precompute PRIVATE ${QHULL_R_INCLUDE_DIR})
+  PRIVATE embree ${OCTOMAP_LIBRARIES} TBB::tbb Ceres::ceres)
 
 # The database as a whole: the cache writer, shards, merge and --reuse
 # (nlohmann-json for the keys' canonical problem text, confined here).

@@ -65,21 +65,25 @@ formats::cell::Geometry make_cell_geometry(const formats::Problem& pb) {
       }
     g.types.push_back(std::move(t));
   }
+  // Each part's triangles once, in its frame; each variable's parts as
+  // placements of them at the operation.
+  for (const auto& part : pb.parts) {
+    std::vector<double> tri;
+    for (const auto& s : part.shapes) {
+      const formats::TriangleMesh m = tessellate(s);
+      for (const auto& t : m.triangles)
+        for (int k = 0; k < 3; ++k) {
+          const Eigen::Vector3d& p = m.vertices[t[k]];
+          tri.insert(tri.end(), {p.x(), p.y(), p.z()});
+        }
+    }
+    g.part_triangles.push_back(std::move(tri));
+  }
   for (const auto& var : pb.variables) {
     const auto& op = pb.operations[var.operation];
-    std::vector<double> tri;
+    auto& list = g.placements.emplace_back();
     for (const auto& placed : pb.input_parts(var.operation, var.input))
-      for (const auto& s : pb.parts[placed.part].shapes) {
-        formats::Shape w = s;
-        w.pose = op.pose * placed.pose * s.pose;
-        const formats::TriangleMesh m = tessellate(w);
-        for (const auto& t : m.triangles)
-          for (int k = 0; k < 3; ++k) {
-            const Eigen::Vector3d& p = m.vertices[t[k]];
-            tri.insert(tri.end(), {p.x(), p.y(), p.z()});
-          }
-      }
-    g.triangles.push_back(std::move(tri));
+      list.push_back({static_cast<std::uint32_t>(placed.part), pose12(op.pose * placed.pose)});
   }
   return g;
 }

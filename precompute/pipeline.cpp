@@ -295,9 +295,12 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
   Eigen::Vector2d lo, hi;
   workspace_bounds(pb, reach, opt.workspace_margin, lo, hi);
   const EnvironmentMap env(pb, es.env_resolution, lo, hi);
-  std::vector<std::unique_ptr<PartsScene>> scenes;
-  for (std::size_t o = 0; o < pb.operations.size(); ++o)
-    scenes.push_back(std::make_unique<PartsScene>(pb, static_cast<int>(o)));
+  // The parts of one operation at a time: variables come in operation order,
+  // so each operation's scene is built once and freed when the next begins
+  // (a long sequence's assemblies grow with it: all scenes at once would take
+  // memory quadratic in the operations).
+  std::unique_ptr<PartsScene> scene_of_op;
+  int scene_op = -1;
 
   // A fixed priority order of the grasps of each (type, part), shared by
   // every operation, so that the grasps tried for a transfer's two ends coincide.
@@ -344,7 +347,12 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
                           "\": no value: no robot type can hold it (input mass " + kg(mass) +
                           " kg exceeds every type's payload)");
     const int cap = es.cap_per_variable;
-    const PartsScene& scene = *scenes[var.operation];
+    if (scene_op != var.operation) {
+      scene_of_op.reset();
+      scene_of_op = std::make_unique<PartsScene>(pb, var.operation);
+      scene_op = var.operation;
+    }
+    const PartsScene& scene = *scene_of_op;
 
     struct TypeSearch {
       std::vector<GraspRef> refs;

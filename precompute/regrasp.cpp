@@ -4,8 +4,6 @@
 
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,15 +16,11 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "formats/convex_hull.hpp"
 #include "precompute/collision.hpp"
 #include "precompute/ik.hpp"
 #include "precompute/obb.hpp"
 #include "precompute/reach.hpp"
-
-// Last: Qhull's headers define macros (True, False, ...).
-extern "C" {
-#include <libqhull_r/qhull_ra.h>
-}
 
 namespace teamgrasp::precompute {
 
@@ -134,84 +128,16 @@ std::vector<Eigen::Vector3d> hull_input_points(const formats::Problem& pb, const
 std::vector<HullFace> convex_hull_faces(const std::vector<Eigen::Vector3d>& pts, HullStats* stats) {
   std::vector<HullFace> faces;
   if (stats) *stats = HullStats{pts.size(), 0, 0, 0, false};
-  if (pts.size() < 4) {
+  // Qhull (formats/convex_hull.hpp): facets coplanar within round-off merged.
+  const formats::ConvexHull hull = formats::convex_hull(pts);
+  if (hull.degenerate) {
     if (stats) stats->degenerate = true;
     return faces;
   }
-  // Qhull (reentrant): default options in 3-d merge facets that are coplanar
-  // within round-off (C-0); Qhull's messages go to a temporary file, quoted in
-  // the error when the input is not degenerate.
-  std::vector<coordT> coords(3 * pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i)
-    for (int a = 0; a < 3; ++a) coords[3 * i + a] = pts[i][a];
-  struct Qh {
-    qhT qh;
-    FILE* err = nullptr;
-    bool ran = false;
-    ~Qh() {
-      if (ran) {
-        int curlong = 0, totlong = 0;
-        qh_freeqhull(&qh, !qh_ALL);
-        qh_memfreeshort(&qh, &curlong, &totlong);
-      }
-      if (err) std::fclose(err);
-    }
-  };
-  auto holder = std::make_unique<Qh>();
-  qhT* qh = &holder->qh;
-  holder->err = std::tmpfile();
-  qh_zero(qh, holder->err);
-  char cmd[] = "qhull";
-  holder->ran = true;
-  const int code = qh_new_qhull(qh, 3, static_cast<int>(pts.size()), coords.data(), False, cmd, nullptr, holder->err);
-  if (code != 0) {
-    // Flat or collinear input (every point within round-off of one plane):
-    // no solid, no resting face.
-    Vector3d mean = Vector3d::Zero();
-    for (const auto& p : pts) mean += p;
-    mean /= static_cast<double>(pts.size());
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    double extent = 0;
-    for (const auto& p : pts) {
-      C += (p - mean) * (p - mean).transpose();
-      extent = std::max(extent, (p - mean).norm());
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-    const Vector3d thin = es.eigenvectors().col(0);
-    double thickness = 0;
-    for (const auto& p : pts) thickness = std::max(thickness, std::abs(thin.dot(p - mean)));
-    if (thickness <= 1e-9 * std::max(extent, 1e-3)) {
-      if (stats) stats->degenerate = true;
-      return faces;
-    }
-    std::string msg;
-    if (holder->err) {
-      std::rewind(holder->err);
-      char buf[512];
-      while (msg.size() < 2000 && std::fgets(buf, sizeof buf, holder->err)) msg += buf;
-    }
-    while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
-    throw std::runtime_error("convex hull of " + std::to_string(pts.size()) + " points failed (Qhull exit code " +
-                             std::to_string(code) + "): " + msg);
-  }
-  // The facets, their planes (outward normal n, n . x = d) and neighbours.
-  std::vector<facetT*> facets;
-  std::unordered_map<const facetT*, std::size_t> index;
-  {
-    facetT* facet;
-    FORALLfacets {
-      index.emplace(facet, facets.size());
-      facets.push_back(facet);
-    }
-  }
-  auto point_of = [&](const vertexT* v) { return static_cast<std::size_t>(qh_pointid(qh, v->point)); };
-  auto plane_of = [&](const facetT* f, Vector3d& n, double& d) {
-    n = Vector3d(f->normal[0], f->normal[1], f->normal[2]);
-    d = -f->offset;
-  };
+  const auto& facets = hull.facets;
   if (stats) {
     stats->hull_facets = facets.size();
-    stats->hull_vertices = static_cast<std::size_t>(qh->num_vertices);
+    stats->hull_vertices = hull.vertex_count;
   }
   // Faces: neighbouring facets merged while all their vertices lie within
   // kOnPlane of the seed facet's plane (a flat face tessellated into many
@@ -224,7 +150,8 @@ std::vector<HullFace> convex_hull_faces(const std::vector<Eigen::Vector3d>& pts,
     if (group[s] >= 0) continue;
     const int gi = static_cast<int>(faces.size());
     HullFace face;
-    plane_of(facets[s], face.normal, face.offset);
+    face.normal = facets[s].normal;
+    face.offset = facets[s].offset;
     group[s] = gi;
     stack.assign(1, s);
     std::vector<std::size_t> members;
@@ -232,46 +159,34 @@ std::vector<HullFace> convex_hull_faces(const std::vector<Eigen::Vector3d>& pts,
       const std::size_t f = stack.back();
       stack.pop_back();
       members.push_back(f);
-      facetT *neighbor, **neighborp;
-      FOREACHneighbor_(facets[f]) {
-        const auto it = index.find(neighbor);
-        if (it == index.end() || group[it->second] >= 0) continue;
-        Vector3d nn;
-        double dd;
-        plane_of(neighbor, nn, dd);
-        if (nn.dot(face.normal) <= 0.5) continue;
-        bool flat = true;
-        vertexT *vertex, **vertexp;
-        FOREACHvertex_(neighbor->vertices) {
-          if (std::abs(face.normal.dot(pts[point_of(vertex)]) - face.offset) > kOnPlane) {
-            flat = false;
+      for (const std::size_t n : facets[f].neighbours) {
+        if (group[n] >= 0 || facets[n].normal.dot(face.normal) <= 0.5) continue;
+        bool on_plane = true;
+        for (const std::size_t id : facets[n].vertices)
+          if (std::abs(face.normal.dot(pts[id]) - face.offset) > kOnPlane) {
+            on_plane = false;
             break;
           }
-        }
-        if (!flat) continue;
-        group[it->second] = gi;
-        stack.push_back(it->second);
+        if (!on_plane) continue;
+        group[n] = gi;
+        stack.push_back(n);
       }
     }
     // The face's points: vertices of its facets and of their neighbours
     // within kOnPlane of the plane (as the points of a face of the exact hull).
     std::vector<std::size_t> ids;
     for (const std::size_t f : members) {
-      vertexT *vertex, **vertexp;
-      FOREACHvertex_(facets[f]->vertices) ids.push_back(point_of(vertex));
-      facetT *neighbor, **neighborp;
-      FOREACHneighbor_(facets[f]) {
-        FOREACHvertex_(neighbor->vertices) ids.push_back(point_of(vertex));
-      }
+      ids.insert(ids.end(), facets[f].vertices.begin(), facets[f].vertices.end());
+      for (const std::size_t n : facets[f].neighbours) ids.insert(ids.end(), facets[n].vertices.begin(), facets[n].vertices.end());
     }
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
     double top = -1e300;
     for (const std::size_t id : ids) {
-      const double s = face.normal.dot(pts[id]) - face.offset;
-      if (std::abs(s) < kOnPlane) {
+      const double d = face.normal.dot(pts[id]) - face.offset;
+      if (std::abs(d) < kOnPlane) {
         face.points.push_back(id);
-        top = std::max(top, s);
+        top = std::max(top, d);
       }
     }
     // The plane through the face's outermost point: nothing of the hull

@@ -138,23 +138,26 @@ TEST(Cache, TruncatedWrongMagicWrongVersion) {
   // A cache from before robot types (format version 1) asks for a new precompute.
   auto v1 = bytes;
   v1[8] = 1;
-  expect_refused(v1, "cache format version 1 is older than this program's (version 7");
+  expect_refused(v1, "cache format version 1 is older than this program's (version 8");
   auto v2 = bytes;  // before length-prefixed names
   v2[8] = 2;
-  expect_refused(v2, "cache format version 2 is older than this program's (version 7");
+  expect_refused(v2, "cache format version 2 is older than this program's (version 8");
   auto v3 = bytes;  // before the header checksum
   v3[8] = 3;
-  expect_refused(v3, "cache format version 3 is older than this program's (version 7: the robots' and parts' geometry");
+  expect_refused(v3, "cache format version 3 is older than this program's (version 8: the parts' geometry");
   expect_refused(v3, "make a new cache: run teamgrasp precompute again");
   auto v4 = bytes;  // before XXH3 checksums
   v4[8] = 4;
-  expect_refused(v4, "cache format version 4 is older than this program's (version 7: the robots' and parts' geometry for obstacle boxes online); make a new cache: run teamgrasp precompute again");
+  expect_refused(v4, "cache format version 4 is older than this program's (version 8: the parts' geometry stored once per part, placed per variable, for long sequences); make a new cache: run teamgrasp precompute again");
   auto v5 = bytes;  // before the dependency keys of --reuse and the streamed layout
   v5[8] = 5;
-  expect_refused(v5, "cache format version 5 is older than this program's (version 7: the robots' and parts' geometry for obstacle boxes online); make a new cache: run teamgrasp precompute again");
+  expect_refused(v5, "cache format version 5 is older than this program's (version 8: the parts' geometry stored once per part, placed per variable, for long sequences); make a new cache: run teamgrasp precompute again");
   auto v6 = bytes;  // before the geometry for obstacle boxes
   v6[8] = 6;
-  expect_refused(v6, "cache format version 6 is older than this program's (version 7: the robots' and parts' geometry for obstacle boxes online); make a new cache: run teamgrasp precompute again");
+  expect_refused(v6, "cache format version 6 is older than this program's (version 8: the parts' geometry stored once per part, placed per variable, for long sequences); make a new cache: run teamgrasp precompute again");
+  auto v7 = bytes;  // the parts' triangles once per variable, in the world
+  v7[8] = 7;
+  expect_refused(v7, "cache format version 7 is older than this program's (version 8: the parts' geometry stored once per part");
   auto hash = bytes;  // the input hash is covered by the header checksum
   hash[16] ^= 1;
   expect_refused(hash, "header checksum mismatch");

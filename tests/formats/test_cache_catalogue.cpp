@@ -159,8 +159,9 @@ std::vector<Case> cache_cases() {
   c.push_back({"old_version_4", "make a new cache", [](Image& im) { im.header().version = 4; }});
   c.push_back({"old_version_3", "make a new cache", [](Image& im) { im.header().version = 3; }});
   c.push_back({"old_version_1", "make a new cache", [](Image& im) { im.header().version = 1; }});
-  c.push_back({"future_version", "format version 8", [](Image& im) { im.header().version = 8; }});
+  c.push_back({"future_version", "format version " + std::to_string(fc::kVersion + 1), [](Image& im) { im.header().version = fc::kVersion + 1; }});
   c.push_back({"old_version_6", "make a new cache", [](Image& im) { im.header().version = 6; }});
+  c.push_back({"old_version_7", "make a new cache", [](Image& im) { im.header().version = 7; }});
   c.push_back({"input_hash_changed_unchecked", "header checksum mismatch", [](Image& im) { im.header().input_hash ^= 1; }, false});
   c.push_back({"reserved_header_byte_unchecked", "header checksum mismatch", [](Image& im) { im.header().reserved[3] = 7; }, false});
   c.push_back({"file_size_field", "truncated or padded", [](Image& im) { im.header().file_size += 64; }});
@@ -194,7 +195,11 @@ std::vector<Case> cache_cases() {
   c.push_back({"geometry_bad_magic", "section geometry: bad magic", [](Image& im) { im.at(Section::Geometry)[0] ^= 0xFF; }});
   c.push_back({"geometry_hull_link_out_of_range", "section geometry", [](Image& im) {
                  // The first type's first joint: its child link beyond the tree.
-                 im.get<std::int32_t>(Section::Geometry, 16 + 16 + 4) = 1 << 20;
+                 im.get<std::int32_t>(Section::Geometry, 24 + 16 + 4) = 1 << 20;
+               }});
+  c.push_back({"geometry_placement_part_out_of_range", "section geometry", [](Image& im) {
+                 // The last variable's last part placement (the section's last 104 bytes) names a part beyond the parts.
+                 im.get<std::uint32_t>(Section::Geometry, im.entry(Section::Geometry).size - 104) = 1 << 20;
                }});
   // ---- meta ----
   auto meta_edit = [](const std::string& from, const std::string& to) {
