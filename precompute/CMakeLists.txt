@@ -23,7 +23,7 @@ target_link_libraries(teamgrasp_precompute
 
 # The database as a whole: the cache writer, shards, merge and --reuse
 # (nlohmann-json for the keys' canonical problem text, confined here).
-add_library(teamgrasp_database STATIC database.cpp)
+add_library(teamgrasp_database STATIC database.cpp keys.cpp frame.cpp shards.cpp)
 target_link_libraries(teamgrasp_database PUBLIC teamgrasp_precompute teamgrasp_formats PRIVATE nlohmann_json::nlohmann_json)
 
 # The offline stage on MPI ranks (only with MPI; see the top-level CMakeLists).

@@ -107,29 +107,59 @@ static bool wrench_load_exists(const formats::Problem& pb, std::size_t v) {
   return in_mass_of(pb, v) > 0 || (producer >= 0 && pb.output_mass(producer) > 0);
 }
 
-double needed_grip_force(const formats::Problem& pb, std::size_t v, int part, const Grasp& grasp,
-                         const formats::GripperMeasure& pads, double mu) {
+GripLoad grip_load(const formats::Problem& pb, std::size_t v) {
   const auto& var = pb.variables[v];
   const auto& op = pb.operations[var.operation];
-  const double e = formats::torsion_lever(pb.parts[part], grasp.pose, grasp.width, pads);
-  double need = 0;
+  GripLoad out;
+  auto add = [&](double mass, const Eigen::Vector3d& com, const formats::Pose& at, const std::vector<formats::PlacedPart>& parts) {
+    GripLoad::Load l;
+    l.mass = mass;
+    l.com = com;
+    for (const auto& pp : parts) l.parts.emplace_back(pp.part, at * pp.pose);
+    std::stable_sort(l.parts.begin(), l.parts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    out.loads.push_back(std::move(l));
+  };
   // The input at this operation.
-  const double m_in = pb.input_mass(var.operation, var.input);
-  const Eigen::Vector3d c_in = op.pose * pb.input_center_of_mass(var.operation, var.input);
-  for (const auto& pp : pb.input_parts(var.operation, var.input))
-    if (pp.part == part)
-      need = std::max(need, least_grip_force(gravity_load(op.pose * pp.pose * grasp.pose, m_in, c_in), grasp.width, mu, e));
+  add(pb.input_mass(var.operation, var.input), op.pose * pb.input_center_of_mass(var.operation, var.input), op.pose,
+      pb.input_parts(var.operation, var.input));
   // An assembly input: the producer's output at the producer's pose, where a
   // carrier holds it alone after the fastening.
-  if (const int p = op.input_operation[var.input]; p >= 0) {
-    const double m_out = pb.output_mass(p);
-    const Eigen::Vector3d c_out = pb.operations[p].pose * pb.output_center_of_mass(p);
-    for (const auto& pp : pb.output_parts(p))
-      if (pp.part == part)
-        need = std::max(need, least_grip_force(gravity_load(pb.operations[p].pose * pp.pose * grasp.pose, m_out, c_out),
-                                               grasp.width, mu, e));
+  if (const int p = op.input_operation[var.input]; p >= 0)
+    add(pb.output_mass(p), pb.operations[p].pose * pb.output_center_of_mass(p), pb.operations[p].pose, pb.output_parts(p));
+  return out;
+}
+
+namespace {
+
+// The least squeeze for a grasp whose torsion lever is e; with a finite
+// `bound`, a grasp that cannot hold some load at `bound` (the force needed
+// only grows with the load) returns infinity without the search.
+double needed_with_lever(const GripLoad& load, int part, const Grasp& grasp, double e, double mu,
+                         double bound = std::numeric_limits<double>::infinity()) {
+  std::vector<GraspLoad> loads;
+  for (const auto& l : load.loads) {
+    auto it = std::lower_bound(l.parts.begin(), l.parts.end(), part, [](const auto& a, int p) { return a.first < p; });
+    for (; it != l.parts.end() && it->first == part; ++it) {
+      loads.push_back(gravity_load(it->second * grasp.pose, l.mass, l.com));
+      if (std::isfinite(bound) && !grasp_holds(loads.back(), grasp.width, mu, e, bound))
+        return std::numeric_limits<double>::infinity();
+    }
   }
+  double need = 0;
+  for (const auto& g : loads) need = std::max(need, least_grip_force(g, grasp.width, mu, e));
   return need;
+}
+
+}  // namespace
+
+double needed_grip_force(const formats::Problem& pb, const GripLoad& load, int part, const Grasp& grasp,
+                         const formats::GripperMeasure& pads, double mu) {
+  return needed_with_lever(load, part, grasp, formats::torsion_lever(pb.parts[part], grasp.pose, grasp.width, pads), mu);
+}
+
+double needed_grip_force(const formats::Problem& pb, std::size_t v, int part, const Grasp& grasp,
+                         const formats::GripperMeasure& pads, double mu) {
+  return needed_grip_force(pb, grip_load(pb, v), part, grasp, pads, mu);
 }
 
 std::vector<std::vector<double>> least_grip_forces(const formats::Problem& pb, const PrecomputeResult& res) {
@@ -138,10 +168,22 @@ std::vector<std::vector<double>> least_grip_forces(const formats::Problem& pb, c
                                        std::vector<double>(pb.types.size(), std::numeric_limits<double>::infinity()));
   for (std::size_t t = 0; t < pb.types.size(); ++t) {
     const auto pads = formats::measure_gripper(pb.types[t].model);
-    for (std::size_t v = 0; v < pb.variables.size(); ++v)
-      for (const auto& pp : pb.input_parts(pb.variables[v].operation, pb.variables[v].input))
-        for (const auto& g : res.grasps[t * P + pp.part])
-          out[v][t] = std::min(out[v][t], needed_grip_force(pb, v, pp.part, g, pads, res.sampling.friction));
+    // Each grasp's torsion lever once (a part is an input of many variables
+    // in a long sequence), then each variable's loads, in parallel.
+    std::vector<std::vector<double>> lever(P);
+    tbb::parallel_for(std::size_t{0}, P, [&](std::size_t p) {
+      for (const auto& g : res.grasps[t * P + p])
+        lever[p].push_back(formats::torsion_lever(pb.parts[p], g.pose, g.width, pads));
+    });
+    tbb::parallel_for(std::size_t{0}, pb.variables.size(), [&](std::size_t v) {
+      const GripLoad load = grip_load(pb, v);
+      for (const auto& pp : pb.input_parts(pb.variables[v].operation, pb.variables[v].input)) {
+        const auto& grasps = res.grasps[t * P + pp.part];
+        for (std::size_t g = 0; g < grasps.size(); ++g)
+          out[v][t] = std::min(out[v][t],
+                               needed_with_lever(load, pp.part, grasps[g], lever[pp.part][g], res.sampling.friction, out[v][t]));
+      }
+    });
   }
   return out;
 }
@@ -401,6 +443,7 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
       // The grasp-wrench check (formats/README.md, "Grasp wrench").
       const auto& grip = pb.types[t].grip_force;
       ps.wrench_checked = grip && wrench_load_exists(pb, vi);
+      const GripLoad load = ps.wrench_checked ? grip_load(pb, vi) : GripLoad{};
       // One grasp: try its base poses in a seeded order until `quota` values.
       auto process = [&](std::size_t gi, int quota, std::size_t max_attempts, GraspOutcome& g) {
         g = GraspOutcome{};
@@ -409,7 +452,7 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
         const Pose tool_world = ref.part_world * grasp.pose;
         const std::uint32_t gid = res.grasp_offset[base_slot + ref.part] + static_cast<std::uint32_t>(ref.local);
         if (ps.wrench_checked) {
-          const double need = needed_grip_force(pb, vi, ref.part, grasp, pads[t], es.friction);
+          const double need = needed_grip_force(pb, load, ref.part, grasp, pads[t], es.friction);
           g.counts.least_force = need;
           if (need > *grip) {
             g.counts.wrench_rejected = 1;

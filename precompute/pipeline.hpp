@@ -139,6 +139,21 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
 /// "Grasp wrench"); infinity when no force does.
 double needed_grip_force(const formats::Problem& pb, std::size_t v, int part, const Grasp& grasp,
                          const formats::GripperMeasure& pads, double mu);
+/// Variable v's loads, gathered once for all its grasps (an assembly of k
+/// parts would cost k per grasp otherwise): per load (the input at the
+/// operation; an assembly input's producer output at the producer), its mass,
+/// centre of mass and the world pose of each of its parts.
+struct GripLoad {
+  struct Load {
+    double mass = 0;
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    std::vector<std::pair<int, formats::Pose>> parts;  ///< (part, world pose of the part frame), by part
+  };
+  std::vector<Load> loads;
+};
+GripLoad grip_load(const formats::Problem& pb, std::size_t v);
+double needed_grip_force(const formats::Problem& pb, const GripLoad& load, int part, const Grasp& grasp,
+                         const formats::GripperMeasure& pads, double mu);
 /// Per variable and robot type: the least force at which some grasp of the
 /// type on the input's parts holds the load (after run_grasp_stage; infinity
 /// when the type has no grasp there). What `teamgrasp check` reports.

@@ -120,6 +120,10 @@ target_compile_definitions(test_viewer PRIVATE
 # The precompute's estimate: refused up front, allocation failure as exit 2.
 teamgrasp_test(test_estimate examples/test_estimate.cpp)
 
+# 3,000 variables (a balanced tree of 1,500 operations) at the coarse
+# resolution: check, precompute, inspect, plan to a proven optimum, validate.
+teamgrasp_test(test_long_sequence examples/test_long_sequence.cpp)
+
 # Faults while writing: full disk and read-only folders (tmpfs mounts; root only).
 teamgrasp_test(test_faults faults/test_faults.cpp precompute/chair_cache.cpp)
 
