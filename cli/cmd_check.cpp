@@ -243,7 +243,6 @@ std::function<int()> add_check(CLI::App& app) {
       print_text(pb);
       std::cout << "estimate    precompute --resolution " << args->resolution << ": " << precompute::describe(est) << "\n";
     }
-    precompute::check_memory(pb, est, precompute::memory_limit(max, est.threads), max != 0);
     print_mesh_repairs(pb);
     for (const auto& rt : pb.types) {
       const auto below = formats::base_shapes_below_floor(rt.model);
@@ -284,6 +283,10 @@ std::function<int()> add_check(CLI::App& app) {
       for (const auto& w : g.warnings)
         std::cerr << "teamgrasp: warning: " << pb.path << ": robot type \"" << rt.name << "\": gripper: " << w << "\n";
     }
+    // Refused here, after the summary and the cheap checks, before the grip
+    // forces below sample the grasps (at a problem's documented minimum
+    // steps, the very work the estimate warns of).
+    precompute::check_memory(pb, est, precompute::memory_limit(max, est.threads), max != 0);
     // The grip force each input needs: per variable and type, the least
     // squeeze per pad at which some grasp holds its weight (formats/README.md,
     // "Grasp wrench"), from the grasps of the default resolution.

@@ -92,6 +92,10 @@ int main(int argc, char** argv) {
         check_estimate(quiet_args, pb, opt);
       } catch (const formats::InputError& e) {
         est_code = kBadInput, est_error = e.what();
+      } catch (const std::bad_alloc&) {
+        est_code = kBadInput, est_error = "out of memory while estimating the precompute";
+      } catch (const std::exception& e) {
+        est_code = kInternal, est_error = std::string("internal error: ") + e.what();
       }
       MPI_Allreduce(&est_code, &worst_est, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
       if (worst_est != kOk) {

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <unordered_set>
 
 namespace teamgrasp::formats {
 
@@ -910,7 +911,9 @@ class Validator {
     if (!find(Section::Variables)) fail(k, "present without section variables");
     const auto* v = data<VariableRecord>(Section::Variables);
     const auto* recs = reinterpret_cast<const PairTableRecord*>(s->data + sizeof h);
-    std::vector<char> have(vars_ * vars_, 0);  // per ordered pair (a < b) of one operation, by a * V + b
+    // Pairs (a < b) of one operation seen, as a << 32 | b (no V x V array).
+    std::unordered_set<std::uint64_t> have;
+    have.reserve(h.table_count);
     for (std::uint32_t i = 0; i < h.table_count; ++i) {
       const auto& t = recs[i];
       const std::string what = "table " + std::to_string(i);
@@ -925,9 +928,8 @@ class Validator {
         fail(k, what + " (" + std::to_string(t.rows) + " x " + std::to_string(t.cols) + ", " + std::to_string(t.row_words) + "/" +
                     std::to_string(t.col_words) + " words a row) does not match its variables' " +
                     std::to_string(v[t.var_a].value_count) + " and " + std::to_string(v[t.var_b].value_count) + " values");
-      char& seen = have[std::uint64_t{t.var_a} * vars_ + t.var_b];
-      if (seen) fail(k, what + " repeats the table of variables " + std::to_string(t.var_a) + " and " + std::to_string(t.var_b));
-      seen = 1;
+      if (!have.insert(std::uint64_t{t.var_a} << 32 | t.var_b).second)
+        fail(k, what + " repeats the table of variables " + std::to_string(t.var_a) + " and " + std::to_string(t.var_b));
       span(k, t.ab_offset, std::uint64_t{t.rows} * t.row_words, 8, what + "'s rows");
       span(k, t.ba_offset, std::uint64_t{t.cols} * t.col_words, 8, what + "'s columns");
       padding(reinterpret_cast<const std::uint64_t*>(s->data + t.ab_offset), t.rows, t.cols, t.row_words, what + "'s rows");
@@ -935,7 +937,7 @@ class Validator {
     }
     for (std::uint64_t a = 0; a < vars_; ++a)
       for (std::uint64_t b = a + 1; b < vars_ && v[b].operation == v[a].operation; ++b)
-        if (!have[a * vars_ + b])
+        if (!have.count(a << 32 | b))
           fail(k, "no table for variables " + std::to_string(a) + " and " + std::to_string(b) + " of operation " +
                       std::to_string(v[a].operation));
   }

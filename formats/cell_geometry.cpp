@@ -86,8 +86,7 @@ class Reader {
 
 // Limits that keep a hostile section from asking for unbounded work.
 constexpr std::uint32_t kMaxTypes = 64, kMaxLinks = 4096, kMaxHulls = 4096;
-constexpr std::uint64_t kMaxVertices = 1u << 22, kMaxTriangles = 1u << 22;
-constexpr std::uint64_t kMaxParts = 1u << 20, kMaxPlacements = 1u << 26;
+constexpr std::uint64_t kMaxVertices = 1u << 22;
 
 }  // namespace
 

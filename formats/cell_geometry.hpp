@@ -15,6 +15,10 @@
 
 namespace teamgrasp::formats::cell {
 
+/// Most part triangles, parts and part placements section Geometry holds
+/// (the precompute's estimate refuses a problem beyond them up front).
+inline constexpr std::uint64_t kMaxTriangles = 1u << 22, kMaxParts = 1u << 20, kMaxPlacements = 1u << 26;
+
 /// A rigid transform as 12 numbers: R row-major, then t.
 using Pose12 = std::array<double, 12>;
 Pose12 identity12();

@@ -75,17 +75,22 @@ void TemporaryFile::commit(Flush flush, const std::function<void(const std::stri
   if (fd_ < 0) throw WriteError(tmp_, "commit after a failed write");
   // fsync where the file system has it (not on some pseudo file systems).
   if (flush == Flush::ToDisk && ::fsync(fd_) != 0 && errno != EINVAL && errno != EROFS) fail("cannot flush to disk", errno);
-  const int rc = ::close(fd_);
-  fd_ = -1;
-  if (rc != 0) fail("cannot close", errno);
+  // The descriptor, and with it the lock, stays open through the check and
+  // the rename: no sweeper takes the file meanwhile.
   if (check) check(tmp_);  // throws to refuse it; the destructor removes the file
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const int e = errno;
     ::unlink(tmp_.c_str());
+    ::close(fd_);
+    fd_ = -1;
     done_ = true;
     throw WriteError(path_, std::string("cannot rename the temporary file into place: ") + std::strerror(e));
   }
   done_ = true;
+  const int rc = ::close(fd_);
+  const int close_errno = errno;
+  fd_ = -1;
+  if (rc != 0) throw WriteError(path_, std::string("cannot close: ") + std::strerror(close_errno));
   if (flush == Flush::ToDisk) {
     // The rename itself reaches the disk with the folder's own flush.
     fs::path dir = fs::path(path_).parent_path();

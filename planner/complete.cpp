@@ -44,9 +44,16 @@ class Complete {
     std::vector<int> local(csp.variable_count(), -1);
     for (int i = 0; i < n; ++i) local[vars[i]] = i;
     nbrs_.resize(n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        if (csp.linked(vars[i], vars[j])) nbrs_[i].push_back({j, 0});
+    // Collision neighbours: the variables of the same operation (contiguous)
+    // that are in the set, in the set's order.
+    for (int i = 0; i < n; ++i) {
+      const auto& op = csp.operation(csp.variable(vars[i]).operation);
+      std::vector<int> js;
+      for (int b = op.first_variable; b < op.first_variable + op.variable_count; ++b)
+        if (b != vars[i] && local[b] >= 0) js.push_back(local[b]);
+      std::sort(js.begin(), js.end());
+      for (int j : js) nbrs_[i].push_back({j, 0});
+    }
     for (const auto& t : T) {
       const int s = local[t.source], c = local[t.consumer];
       if (s < 0 || c < 0) continue;

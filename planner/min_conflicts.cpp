@@ -15,9 +15,11 @@ struct McNeighbor {
 
 std::vector<std::vector<McNeighbor>> mc_neighbors(const Csp& csp, const std::vector<TransferConstraint>& T) {
   std::vector<std::vector<McNeighbor>> n(csp.variable_count());
-  for (int a = 0; a < csp.variable_count(); ++a)
-    for (int b = 0; b < csp.variable_count(); ++b)
-      if (csp.linked(a, b)) n[a].push_back({b, 0});
+  for (int a = 0; a < csp.variable_count(); ++a) {
+    const auto& op = csp.operation(csp.variable(a).operation);  // its variables are contiguous
+    for (int b = op.first_variable; b < op.first_variable + op.variable_count; ++b)
+      if (b != a) n[a].push_back({b, 0});
+  }
   for (const auto& t : T) {
     n[t.source].push_back({t.consumer, 1});
     n[t.consumer].push_back({t.source, 2});
@@ -46,8 +48,8 @@ std::vector<CapacityGroup> binding_groups(const Csp& csp, const std::vector<Tran
 std::size_t violations(const Csp& csp, const std::vector<TransferConstraint>& T, const Assignment& a) {
   std::size_t n = 0;
   for (int u = 0; u < csp.variable_count(); ++u)
-    for (int v = u + 1; v < csp.variable_count(); ++v)
-      if (csp.linked(u, v) && !csp.compatible(u, a[u], v, a[v])) ++n;
+    for (int v = u + 1; v < csp.variable_count() && csp.linked(u, v); ++v)
+      if (!csp.compatible(u, a[u], v, a[v])) ++n;
   for (const auto& t : T)
     if (!csp.transfer_holds(t, a[t.source], a[t.consumer])) ++n;
   for (const auto& g : binding_groups(csp, T)) {

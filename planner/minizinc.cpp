@@ -102,8 +102,7 @@ MiniZincExport minizinc_export(const Csp& csp) {
   std::vector<std::uint32_t> flat;
   int table = 0;
   for (int a = 0; a < V; ++a)
-    for (int b = a + 1; b < V; ++b) {
-      if (!csp.linked(a, b)) continue;
+    for (int b = a + 1; b < V && csp.linked(a, b); ++b) {  // an operation's variables are contiguous
       ++table;
       m << "array[int, 1..2] of int: T" << table << ";\nconstraint table([x[" << a + 1 << "], x[" << b + 1 << "]], T"
         << table << ");  % " << csp.variable(a).name << " x " << csp.variable(b).name << "\n";
@@ -234,12 +233,18 @@ MiniZincExport minizinc_export(const Csp& csp) {
 MiniZincStats write_minizinc(const Csp& csp, const std::string& dir) {
   const auto ex = minizinc_export(csp);
   // Both files through temporaries (formats/temporaries.hpp), renamed once
-  // both are whole; a failure leaves neither. Throws formats::WriteError.
+  // both are whole; a failure leaves no new file (the data is removed again
+  // when the model cannot take its name). Throws formats::WriteError.
   formats::TemporaryFile dzn(dir + "/teamgrasp.dzn"), mzn(dir + "/teamgrasp.mzn");
   dzn.write(ex.data.data(), ex.data.size());
   mzn.write(ex.model.data(), ex.model.size());
   dzn.commit(formats::Flush::Rename);
-  mzn.commit(formats::Flush::Rename);
+  try {
+    mzn.commit(formats::Flush::Rename);
+  } catch (...) {
+    std::remove((dir + "/teamgrasp.dzn").c_str());  // not the data of one model beside another's
+    throw;
+  }
   return ex.stats;
 }
 

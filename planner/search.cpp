@@ -25,9 +25,10 @@ bool check_plan(const Csp& csp, const Plan& plan, std::string* why) {
   for (int v = 0; v < csp.variable_count(); ++v)
     if (plan.values[v] < 0 || static_cast<std::uint32_t>(plan.values[v]) >= csp.variable(v).size)
       return fail("variable " + csp.variable(v).name + " has no valid value");
+  // An operation's variables are contiguous: each pair of one operation once.
   for (int u = 0; u < csp.variable_count(); ++u)
-    for (int v = u + 1; v < csp.variable_count(); ++v)
-      if (csp.linked(u, v) && !csp.compatible(u, plan.values[u], v, plan.values[v]))
+    for (int v = u + 1; v < csp.variable_count() && csp.linked(u, v); ++v)
+      if (!csp.compatible(u, plan.values[u], v, plan.values[v]))
         return fail("robots of " + csp.variable(u).name + " and " + csp.variable(v).name + " collide");
   std::vector<int> per_target(csp.variable_count(), 0);
   for (const auto& t : plan.transfers) {

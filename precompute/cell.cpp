@@ -88,6 +88,14 @@ formats::cell::Geometry make_cell_geometry(const formats::Problem& pb) {
   return g;
 }
 
+PartGeometryCounts part_geometry_counts(const formats::Problem& pb) {
+  PartGeometryCounts c;
+  for (const auto& part : pb.parts)
+    for (const auto& s : part.shapes) c.triangles += tessellate(s).triangles.size();
+  for (const auto& var : pb.variables) c.placements += pb.input_parts(var.operation, var.input).size();
+  return c;
+}
+
 std::vector<float> value_boxes(const formats::cell::Geometry& g, const std::vector<VariableValues>& values, std::uint32_t dof) {
   std::vector<float> out;
   std::vector<formats::cell::Pose12> poses;

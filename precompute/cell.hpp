@@ -16,6 +16,12 @@ namespace teamgrasp::precompute {
 /// circumscribed, meshes by their hull), and each variable's input parts at
 /// its operation as triangles in the world.
 formats::cell::Geometry make_cell_geometry(const formats::Problem& pb);
+/// What make_cell_geometry would hold of the parts, counted, not made: the
+/// parts' triangles and the placements of the variables' parts.
+struct PartGeometryCounts {
+  std::uint64_t triangles = 0, placements = 0;
+};
+PartGeometryCounts part_geometry_counts(const formats::Problem& pb);
 
 /// f32[values][6]: each value's world bounds of its robot's hulls, in the
 /// cache's value order (variables in order; `dof` is the joint stride).

@@ -10,6 +10,8 @@
 #include <thread>
 
 #include "formats/error.hpp"
+#include "formats/cell_geometry.hpp"
+#include "precompute/cell.hpp"
 #include "precompute/ik.hpp"
 
 namespace teamgrasp::precompute {
@@ -115,16 +117,19 @@ WorkEstimate estimate_work(const formats::Problem& pb, const PrecomputeOptions& 
   // bytes while the cache is written.
   const double frame = e.grasp_candidates * 120;
   e.terms = {
-      {"grasps (" + count_text(e.grasp_candidates) + " candidates)", "/sampling/grasp_spacing or /sampling/approach_step_deg",
+      {"grasps (" + count_text(e.grasp_candidates) + " candidates)", "larger /sampling/grasp_spacing or /sampling/approach_step_deg",
        kept_grasps + frame + std::max(grasp_stage, frame)},
       {"base poses (" + count_text(e.base_candidates) + " per grasp, " + std::to_string(e.threads) + " threads)",
-       "/sampling/base_spacing or /sampling/base_yaw_step_deg", bases},
-      {"values (" + count_text(e.values) + ")", "--cap", value_stage - bases},
-      {"pair tables (" + count_text(e.tables) + ", the largest operation's at once)", "--cap", table_stage},
+       "larger /sampling/base_spacing or /sampling/base_yaw_step_deg", bases},
+      {"values (" + count_text(e.values) + ")", "smaller --cap", value_stage - bases},
+      {"pair tables (" + count_text(e.tables) + ", the largest operation's at once)", "smaller --cap", table_stage},
   };
   e.memory_bytes = kBaseBytes + kept_grasps + frame + std::max({grasp_stage, value_stage, table_stage, frame});
   std::sort(e.terms.begin(), e.terms.end(), [](const auto& a, const auto& b) { return a.bytes > b.bytes; });
-  e.cache_bytes = e.table_cells / 8 + e.values * value_bytes + e.grasp_candidates * 120;
+  const auto counts = part_geometry_counts(pb);
+  e.part_triangles = counts.triangles;
+  e.part_placements = counts.placements;
+  e.cache_bytes = static_cast<double>(counts.triangles) * 72 + static_cast<double>(counts.placements) * 104 + e.table_cells / 8 + e.values * value_bytes + e.grasp_candidates * 120;
   const double tries = e.values * kTriesPerValue;
   const double graph_pairs = static_cast<double>(pb.transfers.size()) * cap * cap;
   e.seconds = (e.grasp_candidates * kSecondsPerCandidate + tries * kSecondsPerBaseTry + e.table_cells * kSecondsPerCell +
@@ -186,13 +191,21 @@ std::uint64_t parse_bytes(const std::string& s) {
 }
 
 void check_memory(const formats::Problem& pb, const WorkEstimate& e, std::uint64_t limit, bool from_option) {
+  if (e.part_triangles > formats::cell::kMaxTriangles || e.part_placements > formats::cell::kMaxPlacements)
+    throw formats::InputError(pb.path, "/parts",
+                              "the parts' shapes make " + std::to_string(e.part_triangles) + " triangles and the operations " +
+                                  std::to_string(e.part_placements) + " part placements; a cache holds at most " +
+                                  std::to_string(formats::cell::kMaxTriangles) + " and " +
+                                  std::to_string(formats::cell::kMaxPlacements) +
+                                  " (formats/README.md, \"Geometry\"): give fewer or simpler shapes");
   if (e.memory_bytes <= static_cast<double>(limit)) return;
   const auto& top = e.terms.front();
-  const std::string pointer = top.parameter.rfind("/", 0) == 0 ? top.parameter.substr(0, top.parameter.find(' ')) : "";
+  const auto slash = top.parameter.find('/');
+  const std::string pointer = slash == std::string::npos ? "" : top.parameter.substr(slash, top.parameter.find(' ', slash) - slash);
   throw formats::InputError(pb.path, pointer,
                             "the precompute would take " + describe(e) + ", over the " + bytes_text(static_cast<double>(limit)) +
                                 (from_option ? " of --max-memory" : " this process may take (available memory, ulimit)") +
-                                "; give a larger " + top.parameter + ", --resolution coarse, or more --max-memory");
+                                "; give a " + top.parameter + ", --resolution coarse, or more --max-memory");
 }
 
 }  // namespace teamgrasp::precompute

@@ -35,6 +35,9 @@ struct WorkEstimate {
   /// the bundled chair (precompute/estimate.cpp): a rough guide, not a bound.
   double seconds = 0;
   int threads = 1;
+  /// The parts' triangles and placements of the cache's geometry section,
+  /// which has limits of its own (formats/cell_geometry.hpp).
+  std::uint64_t part_triangles = 0, part_placements = 0;
 };
 
 /// The estimate of `teamgrasp precompute` of `pb` with `opt` (resolution,
@@ -58,7 +61,8 @@ std::uint64_t parse_bytes(const std::string& s);
 
 /// Throws formats::InputError naming the problem file, the parameter of the
 /// largest memory term and both figures when the estimate exceeds `limit`
-/// (`from_option`: the limit came from --max-memory).
+/// (`from_option`: the limit came from --max-memory), or naming /parts when
+/// the parts' geometry exceeds the cache's limits.
 void check_memory(const formats::Problem& pb, const WorkEstimate& e, std::uint64_t limit, bool from_option);
 
 }  // namespace teamgrasp::precompute

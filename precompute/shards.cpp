@@ -60,12 +60,14 @@ class ShardWriter {
     } catch (const formats::WriteError& e) {
       throw CacheError(e.what());
     }
+    ShardHeader h{};
+    put(&h, sizeof h, false);  // the header, unhashed, before the state exists
     st_ = XXH3_createState();
     XXH3_64bits_reset_withSeed(st_, 0);
-    ShardHeader h{};
-    put(&h, sizeof h, false);
   }
-  ~ShardWriter() { XXH3_freeState(st_); }
+  ~ShardWriter() {
+    if (st_) XXH3_freeState(st_);
+  }
   ShardWriter(const ShardWriter&) = delete;
   ShardWriter& operator=(const ShardWriter&) = delete;
   void put(const void* p, std::size_t n, bool hashed = true) {

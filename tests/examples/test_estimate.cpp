@@ -80,6 +80,42 @@ TEST(Estimate, MinimumSamplingIsRefusedUpFront) {
   EXPECT_NE(r.output.find("/sampling/grasp_spacing"), std::string::npos) << r.output;
 }
 
+TEST(Estimate, PartGeometryBeyondTheCacheIsRefusedUpFront) {
+  // Nine parts of 1,000 small spheres each (528 triangles a sphere): 4.75
+  // million part triangles, beyond the geometry section's 2^22.
+  const std::string dir = make_temp_dir("estimate-spheres");
+  nlohmann::json pb = read_json(write_minimum_sampling(dir));
+  pb.erase("sampling");
+  pb["parts"] = nlohmann::json::array();
+  pb["operations"] = nlohmann::json::array();
+  nlohmann::json spheres = nlohmann::json::array();
+  for (int k = 0; k < 1000; ++k) spheres.push_back({{"radius", 0.01}, {"pose", {0.001 * k, 0, 0, 0, 0, 0}}});
+  std::string last;
+  for (int i = 0; i < 9; ++i) {
+    const std::string name = std::string("p").append(std::to_string(i));
+    pb["parts"].push_back({{"name", name}, {"mass", 0.1}, {"spheres", spheres}});
+    if (i == 0) {
+      last = name;
+      continue;
+    }
+    const std::string out = std::string("A").append(std::to_string(i));
+    pb["operations"].push_back({{"name", std::string("op").append(std::to_string(i))},
+                                {"pose", {0.6, 0, 0.3, 0, 0, 0}},
+                                {"inputs", {last, name}},
+                                {"output", out},
+                                {"part_poses", {{last, {0, 0, 0, 0, 0, 0}}, {name, {0, 0.05, 0, 0, 0, 0}}}}});
+    last = out;
+  }
+  const std::string p = dir + "/spheres.json";
+  write_text(p, pb.dump());
+  for (const std::string& cmd : {"check " + p, "precompute " + p + " -o " + dir + "/out.tgc"}) {
+    const auto r = run_cli(cmd);
+    EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.output.substr(0, 3000);
+    EXPECT_NE(r.output.find(p + ": /parts: the parts' shapes make"), std::string::npos) << cmd << "\n" << r.output.substr(0, 3000);
+  }
+  EXPECT_FALSE(fs::exists(dir + "/out.tgc"));
+}
+
 TEST(Estimate, BadMaxMemoryIsNamed) {
   for (const char* bad : {"12X", "-4G", "lots", "0"}) {
     const auto r = run_cli("check " + source_path("examples/chair/problem.json") + " --max-memory " + std::string(bad));
