@@ -33,6 +33,9 @@ find_package(assimp REQUIRED)
 find_library(TINYXML_LIBRARY tinyxml REQUIRED)  # the parser urdfdom uses (libtinyxml-dev)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+# Qhull's reentrant C library (formats/convex_hull.cpp), as the main build finds it.
+find_path(QHULL_R_INCLUDE_DIR libqhull_r/qhull_ra.h REQUIRED)
+find_library(QHULL_R_LIBRARY NAMES qhull_r REQUIRED)
 
 # Every .cpp of formats/ and planner/ (the libraries the targets reach).
 file(GLOB FORMATS_SOURCES CONFIGURE_DEPENDS ${ROOT}/formats/*.cpp)
@@ -42,7 +45,8 @@ target_include_directories(fuzz_libs PUBLIC ${ROOT} ${ROOT}/planner/include)
 target_compile_options(fuzz_libs PUBLIC ${SAN} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_libraries(fuzz_libs
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp ${TINYXML_LIBRARY})
+  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model assimp::assimp ${TINYXML_LIBRARY} ${QHULL_R_LIBRARY})
+target_include_directories(fuzz_libs PRIVATE ${QHULL_R_INCLUDE_DIR})
 target_link_options(fuzz_libs PUBLIC ${SAN})
 
 foreach(t fuzz_cache fuzz_problem)
