@@ -205,31 +205,7 @@ std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheView& v
   if (vars.size() != static_cast<std::size_t>(csp.variable_count()) || g.geo_->types.size() != static_cast<std::size_t>(csp.type_count()))
     throw formats::CacheError(view.path() + ": the CSP is not this cache's");
   g.boxes_ = view.value_boxes().data();
-  for (const auto& t : g.geo_->types) {
-    // The joint that places each link; a hull needs every joint up to the
-    // latest one on its link's chain (parents come first).
-    std::vector<std::size_t> end_of_link(t.links, 0);
-    for (std::size_t j = 0; j < t.joints.size(); ++j)
-      end_of_link[t.joints[j].child_link] = std::max(end_of_link[t.joints[j].parent_link], j + 1);
-    auto& ends = g.hull_joint_end_.emplace_back();
-    for (const auto& h : t.hulls) ends.push_back(end_of_link[h.link]);
-    auto& boxes_of = g.hull_boxes_.emplace_back();
-    for (const auto& h : t.hulls) {
-      std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-      for (std::size_t k = 0; k + 2 < h.vertices.size(); k += 3)
-        for (int c = 0; c < 3; ++c) {
-          lo[c] = std::min(lo[c], h.vertices[k + c]);
-          hi[c] = std::max(hi[c], h.vertices[k + c]);
-        }
-      HullBox b;
-      for (int c = 0; c < 3; ++c) {
-        b.c[c] = 0.5 * (lo[c] + hi[c]);
-        b.h[c] = 0.5 * (hi[c] - lo[c]) + 1e-9;
-      }
-      boxes_of.push_back(b);
-    }
-  }
-  // The part-frame box of each part's triangles (vertices as the hulls').
+  // The frame's box of points (x, y, z each): of each hull, and of each part's triangles.
   auto box_of = [](const std::vector<double>& pts) {
     std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
     for (std::size_t k = 0; k + 2 < pts.size(); k += 3)
@@ -245,6 +221,17 @@ std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheView& v
     }
     return b;
   };
+  for (const auto& t : g.geo_->types) {
+    // The joint that places each link; a hull needs every joint up to the
+    // latest one on its link's chain (parents come first).
+    std::vector<std::size_t> end_of_link(t.links, 0);
+    for (std::size_t j = 0; j < t.joints.size(); ++j)
+      end_of_link[t.joints[j].child_link] = std::max(end_of_link[t.joints[j].parent_link], j + 1);
+    auto& ends = g.hull_joint_end_.emplace_back();
+    for (const auto& h : t.hulls) ends.push_back(end_of_link[h.link]);
+    auto& boxes_of = g.hull_boxes_.emplace_back();
+    for (const auto& h : t.hulls) boxes_of.push_back(box_of(h.vertices));
+  }
   for (const auto& tri : g.geo_->part_triangles) g.part_boxes_.push_back(box_of(tri));
   for (std::size_t v = 0; v < vars.size(); ++v) {
     if (vars[v].value_count != csp.variable(static_cast<int>(v)).size)
