@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <array>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "formats/error.hpp"
@@ -34,6 +35,13 @@ struct UrdfRobot::Kdl {
   std::vector<double> finger_lower;
   std::vector<double> rest;         // every q at 0 clamped into its limits
   double opening_min = 0;
+
+  /// The joint tree of `model` (read from `file`), its solver, root and rest
+  /// values; returns the q index of each movable joint by name.
+  std::map<std::string, int> load(const urdf::ModelInterface& model, const std::string& file);
+  /// The declared arm and finger joints' q indices and the fingers' lower limits.
+  void declare_joints(const formats::RobotModel& declared, const urdf::ModelInterface& model,
+                      const std::map<std::string, int>& q_of, const std::string& file);
 };
 
 namespace {
@@ -54,7 +62,156 @@ Pose pose_of(const KDL::Frame& f) {
   return out;
 }
 
+int q_index(const std::map<std::string, int>& q_of, const std::string& joint, const std::string& file) {
+  auto it = q_of.find(joint);
+  if (it == q_of.end()) throw formats::InputError(file, "", "validate: joint \"" + joint + "\" is not a movable joint of the URDF");
+  return it->second;
+}
+
+std::set<std::string> joint_names(const formats::RobotModel& declared, const std::vector<int>& joints) {
+  std::set<std::string> names;
+  for (int j : joints) names.insert(declared.joints[j].name);
+  return names;
+}
+
+// The base's subtree, breadth first from the base link (parents before children).
+struct Subtree {
+  std::vector<std::string> links;
+  std::map<std::string, int> index;   // link name -> index in links
+  std::vector<std::string> body;      // per link: the last arm or finger joint above it ("" = the base's body)
+  std::vector<char> finger_link;
+  std::vector<Vector3d> closing_link;
+  std::vector<int> parent_link;
+};
+
+Subtree base_subtree(const urdf::ModelInterface& model, const std::string& base, const std::set<std::string>& arm_names,
+                     const std::set<std::string>& finger_names) {
+  Subtree t;
+  std::deque<std::string> todo{base};
+  while (!todo.empty()) {
+    const std::string name = todo.front();
+    todo.pop_front();
+    const auto link = model.getLink(name);
+    const int l = static_cast<int>(t.links.size());
+    t.index[name] = l;
+    t.links.push_back(name);
+    std::string b;
+    char f = 0;
+    Vector3d d = Vector3d::Zero();
+    int parent = -1;
+    if (l > 0) {
+      const auto& pj = link->parent_joint;
+      parent = t.index.at(pj->parent_link_name);
+      const bool is_arm = arm_names.count(pj->name) > 0, is_finger = finger_names.count(pj->name) > 0;
+      b = is_arm || is_finger ? pj->name : t.body[parent];
+      f = is_finger || t.finger_link[parent];
+      if (is_finger) {
+        d = -Vector3d(pj->axis.x, pj->axis.y, pj->axis.z).normalized();
+      } else if (t.closing_link[parent].squaredNorm() > 0) {
+        d = pose_of(pj->parent_to_joint_origin_transform).linear().transpose() * t.closing_link[parent];
+      }
+    }
+    t.body.push_back(b);
+    t.finger_link.push_back(f);
+    t.closing_link.push_back(d);
+    t.parent_link.push_back(parent);
+    for (const auto& child : link->child_links) todo.push_back(child->name);
+  }
+  return t;
+}
+
+// The shape of one <collision> element in its link frame (meshes resolved
+// against the URDF's folder `dir`); none for a geometry of another kind.
+std::optional<formats::Shape> collision_shape(const urdf::Collision& c, const std::string& dir,
+                                              const formats::RobotModel& declared, const std::string& file) {
+  formats::Shape s;
+  const Pose origin = pose_of(c.origin);
+  switch (c.geometry->type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(*c.geometry);
+      s = formats::Shape::box({b.dim.x, b.dim.y, b.dim.z}, origin);
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& cy = static_cast<const urdf::Cylinder&>(*c.geometry);
+      s = formats::Shape::cylinder(cy.radius, cy.length, origin);
+      break;
+    }
+    case urdf::Geometry::SPHERE:
+      s = formats::Shape::sphere(static_cast<const urdf::Sphere&>(*c.geometry).radius, origin);
+      break;
+    case urdf::Geometry::MESH: {
+      const auto& me = static_cast<const urdf::Mesh&>(*c.geometry);
+      const std::string path = formats::resolve_mesh_uri(me.filename, dir, declared.package_path);
+      if (path.empty()) throw formats::InputError(file, "", "validate: mesh \"" + me.filename + "\" not found");
+      s.kind = formats::Shape::Kind::Mesh;
+      s.mesh = formats::load_mesh(path, {me.scale.x, me.scale.y, me.scale.z});
+      s.pose = origin;
+      break;
+    }
+    default: return std::nullopt;
+  }
+  return s;
+}
+
+// Self-collision pairs: the model's definition (formats::self_collision_pairs,
+// the same for the precompute), mapped onto the shapes of `links`.
+std::vector<std::pair<int, int>> self_collision_shape_pairs(const formats::RobotModel& declared,
+                                                            const std::vector<std::string>& links,
+                                                            const std::vector<std::pair<int, formats::Shape>>& shapes,
+                                                            const std::string& file) {
+  std::map<std::pair<int, int>, int> shape_of;  // (declared link, collision index) -> shape
+  {
+    std::map<int, int> seen;  // per link of ours: shapes so far
+    for (std::size_t i = 0; i < shapes.size(); ++i) {
+      const int l = shapes[i].first;
+      shape_of[{declared.find_link(links[l]), seen[l]++}] = static_cast<int>(i);
+    }
+  }
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& [a, b] : formats::self_collision_pairs(declared)) {
+    const auto ia = shape_of.find({a.link, a.index}), ib = shape_of.find({b.link, b.index});
+    if (ia == shape_of.end() || ib == shape_of.end())
+      throw formats::InputError(file, "", "validate: the URDF's collision shapes do not match the loaded model's");
+    pairs.emplace_back(ia->second, ib->second);
+  }
+  return pairs;
+}
+
 }  // namespace
+
+std::map<std::string, int> UrdfRobot::Kdl::load(const urdf::ModelInterface& model, const std::string& file) {
+  if (!kdl_parser::treeFromUrdfModel(model, tree))
+    throw formats::InputError(file, "", "validate: kdl_parser cannot build the joint tree");
+  fk = std::make_unique<KDL::TreeFkSolverPos_recursive>(tree);
+  root = model.getRoot()->name;
+  nq = tree.getNrOfJoints();
+  rest.assign(nq, 0.0);
+  std::map<std::string, int> q_of;  // joint name -> q index
+  for (const auto& [name, el] : tree.getSegments()) {
+    const KDL::Segment& seg = GetTreeElementSegment(el);
+    if (seg.getJoint().getType() == KDL::Joint::None) continue;
+    q_of[seg.getJoint().getName()] = static_cast<int>(GetTreeElementQNr(el));
+  }
+  for (const auto& [name, joint] : model.joints_) {
+    auto it = q_of.find(name);
+    if (it == q_of.end() || !joint->limits || joint->type == urdf::Joint::CONTINUOUS) continue;
+    rest[it->second] = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
+  }
+  return q_of;
+}
+
+void UrdfRobot::Kdl::declare_joints(const formats::RobotModel& declared, const urdf::ModelInterface& model,
+                                    const std::map<std::string, int>& q_of, const std::string& file) {
+  for (int j : declared.arm_joints) arm_q.push_back(q_index(q_of, declared.joints[j].name, file));
+  for (int j : declared.finger_joints) {
+    const std::string& name = declared.joints[j].name;
+    finger_q.push_back(q_index(q_of, name, file));
+    const auto uj = model.getJoint(name);
+    finger_lower.push_back(uj && uj->limits ? uj->limits->lower : 0.0);
+  }
+  opening_min = declared.opening_min;
+}
 
 UrdfRobot::UrdfRobot(const formats::RobotModel& declared) : kdl_(std::make_unique<Kdl>()) {
   const std::string& file = declared.urdf_path;
@@ -62,82 +219,19 @@ UrdfRobot::UrdfRobot(const formats::RobotModel& declared) : kdl_(std::make_uniqu
   if (!model) throw formats::InputError(file, "", "validate: urdfdom cannot read the URDF again");
   // KDL has no place for the root link's inertia (kdl_parser warns about it); it is not needed here.
   for (auto& [name, link] : model->links_) link->inertial.reset();
-  if (!kdl_parser::treeFromUrdfModel(*model, kdl_->tree))
-    throw formats::InputError(file, "", "validate: kdl_parser cannot build the joint tree");
-  kdl_->fk = std::make_unique<KDL::TreeFkSolverPos_recursive>(kdl_->tree);
-  kdl_->root = model->getRoot()->name;
-  kdl_->nq = kdl_->tree.getNrOfJoints();
-  kdl_->rest.assign(kdl_->nq, 0.0);
-  std::map<std::string, int> q_of;  // joint name -> q index
-  for (const auto& [name, el] : kdl_->tree.getSegments()) {
-    const KDL::Segment& seg = GetTreeElementSegment(el);
-    if (seg.getJoint().getType() == KDL::Joint::None) continue;
-    q_of[seg.getJoint().getName()] = static_cast<int>(GetTreeElementQNr(el));
-  }
-  for (const auto& [name, joint] : model->joints_) {
-    auto it = q_of.find(name);
-    if (it == q_of.end() || !joint->limits || joint->type == urdf::Joint::CONTINUOUS) continue;
-    kdl_->rest[it->second] = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
-  }
-  auto q_index = [&](const std::string& joint) {
-    auto it = q_of.find(joint);
-    if (it == q_of.end()) throw formats::InputError(file, "", "validate: joint \"" + joint + "\" is not a movable joint of the URDF");
-    return it->second;
-  };
-  for (int j : declared.arm_joints) kdl_->arm_q.push_back(q_index(declared.joints[j].name));
-  std::set<std::string> arm_names, finger_names;
-  for (int j : declared.arm_joints) arm_names.insert(declared.joints[j].name);
-  for (int j : declared.finger_joints) {
-    const std::string& name = declared.joints[j].name;
-    finger_names.insert(name);
-    kdl_->finger_q.push_back(q_index(name));
-    const auto uj = model->getJoint(name);
-    kdl_->finger_lower.push_back(uj && uj->limits ? uj->limits->lower : 0.0);
-  }
-  kdl_->opening_min = declared.opening_min;
+  const std::map<std::string, int> q_of = kdl_->load(*model, file);
+  kdl_->declare_joints(declared, *model, q_of, file);
   tool_frame_ = declared.tool_frame;
   base_height_ = declared.base_height;
 
   // The base's subtree, breadth first from the declared base link.
   const std::string base = declared.links.at(0).name;
   if (!model->getLink(base)) throw formats::InputError(file, "", "validate: no link \"" + base + "\"");
-  std::map<std::string, int> index;
-  std::vector<std::string> body;      // per link: the last arm or finger joint above it ("" = the base's body)
-  std::vector<char> finger_link;
-  std::vector<Vector3d> closing_link;
-  std::vector<int> parent_link;
-  std::deque<std::string> todo{base};
-  while (!todo.empty()) {
-    const std::string name = todo.front();
-    todo.pop_front();
-    const auto link = model->getLink(name);
-    const int l = static_cast<int>(links_.size());
-    index[name] = l;
-    links_.push_back(name);
-    kdl_->segment.push_back(name);
-    std::string b;
-    char f = 0;
-    Vector3d d = Vector3d::Zero();
-    int parent = -1;
-    if (l > 0) {
-      const auto& pj = link->parent_joint;
-      parent = index.at(pj->parent_link_name);
-      const bool is_arm = arm_names.count(pj->name) > 0, is_finger = finger_names.count(pj->name) > 0;
-      b = is_arm || is_finger ? pj->name : body[parent];
-      f = is_finger || finger_link[parent];
-      if (is_finger) {
-        d = -Vector3d(pj->axis.x, pj->axis.y, pj->axis.z).normalized();
-      } else if (closing_link[parent].squaredNorm() > 0) {
-        d = pose_of(pj->parent_to_joint_origin_transform).linear().transpose() * closing_link[parent];
-      }
-    }
-    body.push_back(b);
-    finger_link.push_back(f);
-    closing_link.push_back(d);
-    parent_link.push_back(parent);
-    for (const auto& child : link->child_links) todo.push_back(child->name);
-  }
-  tip_ = index.count(declared.links.at(declared.tip_link).name) ? index[declared.links.at(declared.tip_link).name] : -1;
+  Subtree sub = base_subtree(*model, base, joint_names(declared, declared.arm_joints), joint_names(declared, declared.finger_joints));
+  links_ = std::move(sub.links);
+  kdl_->segment = links_;
+  const std::string& tip = declared.links.at(declared.tip_link).name;
+  tip_ = sub.index.count(tip) ? sub.index[tip] : -1;
   if (tip_ < 0) throw formats::InputError(file, "", "validate: the tip link is not below the base");
 
   // Collision geometry from the URDF's own <collision> elements.
@@ -146,56 +240,16 @@ UrdfRobot::UrdfRobot(const formats::RobotModel& declared) : kdl_(std::make_uniqu
     const auto link = model->getLink(links_[l]);
     for (const auto& c : link->collision_array) {
       if (!c || !c->geometry) continue;
-      formats::Shape s;
-      const Pose origin = pose_of(c->origin);
-      switch (c->geometry->type) {
-        case urdf::Geometry::BOX: {
-          const auto& b = static_cast<const urdf::Box&>(*c->geometry);
-          s = formats::Shape::box({b.dim.x, b.dim.y, b.dim.z}, origin);
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          const auto& cy = static_cast<const urdf::Cylinder&>(*c->geometry);
-          s = formats::Shape::cylinder(cy.radius, cy.length, origin);
-          break;
-        }
-        case urdf::Geometry::SPHERE:
-          s = formats::Shape::sphere(static_cast<const urdf::Sphere&>(*c->geometry).radius, origin);
-          break;
-        case urdf::Geometry::MESH: {
-          const auto& me = static_cast<const urdf::Mesh&>(*c->geometry);
-          const std::string path = formats::resolve_mesh_uri(me.filename, dir, declared.package_path);
-          if (path.empty()) throw formats::InputError(file, "", "validate: mesh \"" + me.filename + "\" not found");
-          s.kind = formats::Shape::Kind::Mesh;
-          s.mesh = formats::load_mesh(path, {me.scale.x, me.scale.y, me.scale.z});
-          s.pose = origin;
-          break;
-        }
-        default: continue;
-      }
-      shapes_.emplace_back(static_cast<int>(l), s);
-      is_finger_.push_back(finger_link[l]);
-      on_base_.push_back(body[l].empty());
-      closing_.push_back(finger_link[l] ? closing_link[l] : Vector3d::Zero());
+      const std::optional<formats::Shape> s = collision_shape(*c, dir, declared, file);
+      if (!s) continue;
+      shapes_.emplace_back(static_cast<int>(l), *s);
+      is_finger_.push_back(sub.finger_link[l]);
+      on_base_.push_back(sub.body[l].empty());
+      closing_.push_back(sub.finger_link[l] ? sub.closing_link[l] : Vector3d::Zero());
     }
   }
 
-  // Self-collision pairs: the model's definition (formats::self_collision_pairs,
-  // the same for the precompute), mapped onto this robot's shapes.
-  std::map<std::pair<int, int>, int> shape_of;  // (declared link, collision index) -> shape
-  {
-    std::map<int, int> seen;  // per link of ours: shapes so far
-    for (std::size_t i = 0; i < shapes_.size(); ++i) {
-      const int l = shapes_[i].first;
-      shape_of[{declared.find_link(links_[l]), seen[l]++}] = static_cast<int>(i);
-    }
-  }
-  for (const auto& [a, b] : formats::self_collision_pairs(declared)) {
-    const auto ia = shape_of.find({a.link, a.index}), ib = shape_of.find({b.link, b.index});
-    if (ia == shape_of.end() || ib == shape_of.end())
-      throw formats::InputError(file, "", "validate: the URDF's collision shapes do not match the loaded model's");
-    self_pairs_.emplace_back(ia->second, ib->second);
-  }
+  self_pairs_ = self_collision_shape_pairs(declared, links_, shapes_, file);
 }
 
 UrdfRobot::~UrdfRobot() = default;
