@@ -255,6 +255,12 @@ std::uint64_t CacheFileWriter::append(const void* data, std::size_t size) {
   return at;
 }
 
+void CacheFileWriter::extend(const void* data, std::size_t size) {
+  if (!streaming_) throw CacheError(tmp_ + ": extend outside a streamed section");
+  if (size) write_at(data, size, section_start_ + section_size_);
+  section_size_ += size;
+}
+
 void CacheFileWriter::patch(std::uint64_t offset, const void* data, std::size_t size) {
   if (!streaming_ || offset + size > section_size_) throw CacheError(tmp_ + ": patch beyond the streamed section");
   write_at(data, size, section_start_ + offset);
@@ -331,22 +337,30 @@ std::size_t held_length(std::size_t size) { return (size + kHugePage - 1) / kHug
 }  // namespace
 
 CacheReader::~CacheReader() {
-  if (base_) ::munmap(const_cast<std::uint8_t*>(base_), held_length(size_));
+  if (base_) ::munmap(const_cast<std::uint8_t*>(base_), held_);
 }
 
 CacheReader::CacheReader(CacheReader&& o) noexcept
-    : path_(std::move(o.path_)), validated_(o.validated_), base_(o.base_), size_(o.size_), sections_(std::move(o.sections_)) {
+    : path_(std::move(o.path_)),
+      validated_(o.validated_),
+      mapped_(o.mapped_),
+      base_(o.base_),
+      size_(o.size_),
+      held_(o.held_),
+      sections_(std::move(o.sections_)) {
   o.base_ = nullptr;
   o.size_ = 0;
 }
 
 CacheReader& CacheReader::operator=(CacheReader&& o) noexcept {
   if (this != &o) {
-    if (base_) ::munmap(const_cast<std::uint8_t*>(base_), held_length(size_));
+    if (base_) ::munmap(const_cast<std::uint8_t*>(base_), held_);
     path_ = std::move(o.path_);
     validated_ = o.validated_;
+    mapped_ = o.mapped_;
     base_ = o.base_;
     size_ = o.size_;
+    held_ = o.held_;
     sections_ = std::move(o.sections_);
     o.base_ = nullptr;
     o.size_ = 0;
@@ -354,25 +368,59 @@ CacheReader& CacheReader::operator=(CacheReader&& o) noexcept {
   return *this;
 }
 
-CacheReader CacheReader::open(const std::string& path, bool verify) {
+namespace {
+
+// The file's descriptor, closed on every way out.
+struct Fd {
+  int fd;
+  ~Fd() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+}  // namespace
+
+CacheReader CacheReader::open(const std::string& path, bool verify) { return open_as(path, verify, false); }
+
+void CacheReader::check_file(const std::string& path) { open_as(path, true, true); }
+
+CacheReader CacheReader::open_as(const std::string& path, bool verify, bool mapped) {
   CacheReader r;
   r.path_ = path;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);  // a FIFO must not block
-  if (fd < 0) throw CacheError(path + ": cannot open cache file: " + std::strerror(errno));
+  r.hold(mapped);
+  r.check_container();
+  if (verify) {
+    const auto bad = r.failed_checksums();
+    if (!bad.empty()) {
+      std::string list;
+      for (const auto& b : bad) list += (list.empty() ? "" : ", ") + b;
+      throw CacheError(path + ": checksum mismatch in section(s) " + list + " (the file is corrupt)");
+    }
+    r.validate();
+    r.validated_ = true;
+  }
+  return r;
+}
+
+void CacheReader::hold(bool mapped) {
+  const Fd f{::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)};  // a FIFO must not block
+  if (f.fd < 0) throw CacheError(path_ + ": cannot open cache file: " + std::strerror(errno));
   struct stat st;
-  if (::fstat(fd, &st) != 0) {
-    ::close(fd);
-    throw CacheError(path + ": cannot stat cache file");
-  }
-  if (!S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw CacheError(path + ": not a regular file (" + (S_ISDIR(st.st_mode) ? "a directory" : "a device, pipe or socket") +
+  if (::fstat(f.fd, &st) != 0) throw CacheError(path_ + ": cannot stat cache file");
+  if (!S_ISREG(st.st_mode))
+    throw CacheError(path_ + ": not a regular file (" + (S_ISDIR(st.st_mode) ? "a directory" : "a device, pipe or socket") +
                      "); expected a cache file from teamgrasp precompute");
-  }
   const std::size_t size = static_cast<std::size_t>(st.st_size);
-  if (size < sizeof(Header)) {
-    ::close(fd);
-    throw CacheError(path + ": not a teamgrasp cache (file of " + std::to_string(size) + " bytes is shorter than the header)");
+  if (size < sizeof(Header))
+    throw CacheError(path_ + ": not a teamgrasp cache (file of " + std::to_string(size) + " bytes is shorter than the header)");
+  if (mapped) {
+    // check_file: the file's own pages, handed back as the check goes (release).
+    void* m = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, f.fd, 0);
+    if (m == MAP_FAILED) throw CacheError(path_ + ": cannot map the cache file: " + std::strerror(errno));
+    base_ = static_cast<const std::uint8_t*>(m);
+    size_ = held_ = size;
+    mapped_ = true;
+    return;
   }
   // The file is read into anonymous memory on 2 MB pages (transparent huge
   // pages, where the kernel gives them) instead of being mapped: the
@@ -383,30 +431,31 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
   // and 1.3 ms after a read into huge pages (bench/README.md, "online").
   const std::size_t len = held_length(size);
   void* m = ::mmap(nullptr, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (m == MAP_FAILED) {
-    const int e = errno;
-    ::close(fd);
-    throw CacheError(path + ": cannot allocate " + std::to_string(size) + " bytes to read the cache into: " + std::strerror(e));
-  }
+  if (m == MAP_FAILED)
+    throw CacheError(path_ + ": cannot allocate " + std::to_string(size) + " bytes to read the cache into: " + std::strerror(errno));
 #ifdef MADV_HUGEPAGE
   ::madvise(m, len, MADV_HUGEPAGE);
 #endif
   for (std::size_t got = 0; got < size;) {
-    const ssize_t n = ::read(fd, static_cast<char*>(m) + got, size - got);
+    const ssize_t n = ::read(f.fd, static_cast<char*>(m) + got, size - got);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       const std::string why = n < 0 ? std::strerror(errno) : "the file shrank while it was read";
       ::munmap(m, len);
-      ::close(fd);
-      throw CacheError(path + ": cannot read the cache file: " + why);
+      throw CacheError(path_ + ": cannot read the cache file: " + why);
     }
     got += static_cast<std::size_t>(n);
   }
-  ::close(fd);
   ::mprotect(m, len, PROT_READ);  // read-only from here on, as a mapping of the file was
-  r.base_ = static_cast<const std::uint8_t*>(m);
-  r.size_ = size;
-  const Header& h = r.header();
+  base_ = static_cast<const std::uint8_t*>(m);
+  size_ = size;
+  held_ = len;
+}
+
+void CacheReader::check_container() {
+  const std::string& path = path_;
+  const std::size_t size = size_;
+  const Header& h = header();
   if (std::memcmp(h.magic, "TGSHARD", 8) == 0)
     throw CacheError(path + ": a shard of a cache (teamgrasp precompute --shard I/K), not a cache: merge the shards with "
                             "teamgrasp merge first");
@@ -427,7 +476,7 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
     throw CacheError(path + ": section table: " + std::to_string(h.section_count) + " entries do not fit the file (" +
                      std::to_string(size) + " bytes)");
   const std::size_t table_bytes = static_cast<std::size_t>(h.section_count) * sizeof(SectionEntry);
-  const auto* table = reinterpret_cast<const SectionEntry*>(r.base_ + sizeof(Header));
+  const auto* table = reinterpret_cast<const SectionEntry*>(base_ + sizeof(Header));
   if (checksum(table, table_bytes) != h.table_checksum) throw CacheError(path + ": section table checksum mismatch");
   std::uint64_t seen = 0;  // bit k: kind k
   for (std::uint32_t i = 0; i < h.section_count; ++i) {
@@ -442,33 +491,46 @@ CacheReader CacheReader::open(const std::string& path, bool verify) {
       throw CacheError(path + ": section " + name + " is not 64-byte aligned");
     if (e.offset < sizeof(Header) + table_bytes || e.offset > size || e.size > size - e.offset)
       throw CacheError(path + ": section " + name + " lies outside the file");
-    r.sections_.push_back({static_cast<Section>(e.kind), e.offset, e.size, e.checksum, r.base_ + e.offset});
+    sections_.push_back({static_cast<Section>(e.kind), e.offset, e.size, e.checksum, base_ + e.offset});
   }
-  {
-    std::vector<SectionView> by_offset = r.sections_;
-    std::sort(by_offset.begin(), by_offset.end(), [](const SectionView& a, const SectionView& b) { return a.offset != b.offset ? a.offset < b.offset : a.size < b.size; });
-    for (std::size_t i = 1; i < by_offset.size(); ++i)
-      if (by_offset[i].offset - by_offset[i - 1].offset < by_offset[i - 1].size)
-        throw CacheError(path + ": sections " + to_string(by_offset[i - 1].kind) + " and " + to_string(by_offset[i].kind) +
-                         " overlap");
+  std::vector<SectionView> by_offset = sections_;
+  std::sort(by_offset.begin(), by_offset.end(), [](const SectionView& a, const SectionView& b) { return a.offset != b.offset ? a.offset < b.offset : a.size < b.size; });
+  for (std::size_t i = 1; i < by_offset.size(); ++i)
+    if (by_offset[i].offset - by_offset[i - 1].offset < by_offset[i - 1].size)
+      throw CacheError(path + ": sections " + to_string(by_offset[i - 1].kind) + " and " + to_string(by_offset[i].kind) +
+                       " overlap");
+}
+
+void CacheReader::release(const void* p, std::size_t n) const {
+  if (!mapped_ || n == 0) return;
+  static const std::uintptr_t page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+  const auto lo = reinterpret_cast<std::uintptr_t>(p) & ~(page - 1);
+  const auto hi = reinterpret_cast<std::uintptr_t>(p) + n;
+  // A shared read-only mapping of the file: the pages leave this process and
+  // stay in the page cache; a later read faults them back.
+  ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_DONTNEED);
+}
+
+std::uint64_t CacheReader::section_checksum(const SectionView& s) const {
+  if (!mapped_) return checksum(s.data, s.size);
+  // The same XXH3-64, streamed, each stretch handed back once hashed.
+  constexpr std::size_t kStretch = std::size_t{8} << 20;
+  XXH3_state_t* st = XXH3_createState();
+  XXH3_64bits_reset_withSeed(st, 0);
+  for (std::uint64_t off = 0; off < s.size; off += kStretch) {
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(kStretch, s.size - off));
+    XXH3_64bits_update(st, s.data + off, n);
+    release(s.data + off, n);
   }
-  if (verify) {
-    const auto bad = r.failed_checksums();
-    if (!bad.empty()) {
-      std::string list;
-      for (const auto& b : bad) list += (list.empty() ? "" : ", ") + b;
-      throw CacheError(path + ": checksum mismatch in section(s) " + list + " (the file is corrupt)");
-    }
-    r.validate();
-    r.validated_ = true;
-  }
-  return r;
+  const std::uint64_t c = XXH3_64bits_digest(st);
+  XXH3_freeState(st);
+  return c;
 }
 
 std::vector<std::string> CacheReader::failed_checksums() const {
   std::vector<std::string> bad;
   for (const auto& s : sections_)
-    if (checksum(s.data, s.size) != s.checksum) bad.push_back(to_string(s.kind));
+    if (section_checksum(s) != s.checksum) bad.push_back(to_string(s.kind));
   return bad;
 }
 
@@ -561,16 +623,13 @@ class Validator {
   explicit Validator(const CacheReader& r) : r_(r) {}
 
   void run() {
-    meta();
-    names();
-    operations_and_variables();
-    grasps();
-    values();
-    pair_tables();
-    transfer_keys();
-    regrasp_graphs();
-    keys();
-    geometry();
+    // Each step's pages handed back after it (check_file; a no-op otherwise).
+    for (auto step : {&Validator::meta, &Validator::names, &Validator::operations_and_variables, &Validator::grasps,
+                      &Validator::values, &Validator::pair_tables, &Validator::transfer_keys, &Validator::regrasp_graphs,
+                      &Validator::keys, &Validator::geometry}) {
+      (this->*step)();
+      r_.release_all();
+    }
   }
 
  private:
@@ -934,6 +993,8 @@ class Validator {
       span(k, t.ba_offset, std::uint64_t{t.cols} * t.col_words, 8, what + "'s columns");
       padding(reinterpret_cast<const std::uint64_t*>(s->data + t.ab_offset), t.rows, t.cols, t.row_words, what + "'s rows");
       padding(reinterpret_cast<const std::uint64_t*>(s->data + t.ba_offset), t.cols, t.rows, t.col_words, what + "'s columns");
+      r_.release(s->data + t.ab_offset, std::uint64_t{t.rows} * t.row_words * 8);
+      r_.release(s->data + t.ba_offset, std::uint64_t{t.cols} * t.col_words * 8);
     }
     for (std::uint64_t a = 0; a < vars_; ++a)
       for (std::uint64_t b = a + 1; b < vars_ && v[b].operation == v[a].operation; ++b)

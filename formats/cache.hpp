@@ -247,6 +247,13 @@ class CacheFileWriter {
   std::uint64_t append(const std::vector<T>& v) {
     return append(v.data(), v.size() * sizeof(T));
   }
+  /// Bytes right after the streamed section's last ones, unaligned: a
+  /// section of one array written in pieces, the same bytes as one add().
+  void extend(const void* data, std::size_t size);
+  template <class T>
+  void extend(const std::vector<T>& v) {
+    extend(v.data(), v.size() * sizeof(T));
+  }
   void patch(std::uint64_t offset, const void* data, std::size_t size);
   void end();
   /// Writes the section table and the header, syncs, calls `check` on the
@@ -312,6 +319,13 @@ class CacheReader {
   /// through bounds-checked views and calls validate() itself; everything
   /// else must read a reader opened with the default.
   static CacheReader open(const std::string& path, bool verify_checksums = true);
+  /// Runs every check open() runs (checksums and validate() included) on the
+  /// file while holding a bounded part of it: the file is mapped instead of
+  /// read, and the pages of each stretch checked are handed back as the check
+  /// goes (they stay in the page cache). For a writer's read-back of what it
+  /// wrote before the rename (merge), where open()'s copy of the whole file
+  /// would add the cache's size to the writer's peak memory.
+  static void check_file(const std::string& path);
 
   /// Checks every index, offset, count, key order and name of the sections
   /// present against the sizes they refer to (formats/README.md, "What the
@@ -330,6 +344,11 @@ class CacheReader {
   std::uint64_t file_size() const { return size_; }
   /// Names of the sections whose stored checksum does not match their bytes.
   std::vector<std::string> failed_checksums() const;
+  /// Hands back the pages of [p, p + n) of a reader of check_file() (a no-op
+  /// for one of open()): what is read again later is faulted back in.
+  void release(const void* p, std::size_t n) const;
+  /// release() of the whole file.
+  void release_all() const { release(base_, size_); }
 
   bool has(cache::Section kind) const;
   const SectionView& section(cache::Section kind) const;  ///< throws CacheError when missing
@@ -354,12 +373,18 @@ class CacheReader {
   std::string meta(const std::string& key) const;
 
  private:
+  static CacheReader open_as(const std::string& path, bool verify, bool mapped);
+  void hold(bool mapped);   // the file's bytes: read into memory, or mapped
+  void check_container();   // header, versions, the section table
+  std::uint64_t section_checksum(const SectionView& s) const;
   [[noreturn]] void fail_size(cache::Section kind, std::size_t elem) const;
   [[noreturn]] void fail_range(cache::Section kind, std::uint64_t offset) const;
   std::string path_;
   bool validated_ = false;
+  bool mapped_ = false;  // check_file: a shared mapping of the file
   const std::uint8_t* base_ = nullptr;
   std::size_t size_ = 0;
+  std::size_t held_ = 0;  // bytes mapped
   std::vector<SectionView> sections_;
 };
 

@@ -39,14 +39,11 @@ using namespace detail;
 
 // ---- the cache file --------------------------------------------------------------
 
-std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& values,
-                             const std::function<PairTable(std::size_t)>& table, const std::vector<GraphData>& graphs,
-                             const std::string& path, bool verify) {
-  if (values.size() != f.vars.size()) throw std::logic_error("write_database: one value set per variable");
-  formats::CacheFileWriter w(path, 21);
-  w.add(Section::Meta, f.meta.data(), f.meta.size());
-  w.add(Section::Names, f.names.data(), f.names.size());
-  w.add(Section::Operations, f.ops.data(), f.ops.size() * sizeof(OperationRecord));
+namespace {
+
+using Values = std::vector<VariableValues>;
+
+void write_variables(formats::CacheFileWriter& w, const Frame& f, const Values& values) {
   std::vector<VariableRecord> vars;
   std::uint64_t first = 0;
   for (std::size_t v = 0; v < f.vars.size(); ++v) {
@@ -55,150 +52,178 @@ std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& 
     first += n;
   }
   w.add(Section::Variables, vars.data(), vars.size() * sizeof(VariableRecord));
+}
+
+// One value section: each variable's array, in variable order, written as it
+// lies (no copy of the whole column).
+template <class Member>
+void write_value_column(formats::CacheFileWriter& w, Section kind, const Values& values, Member m) {
+  w.begin(kind);
+  for (const auto& v : values) w.extend(v.*m);
+  w.end();
+}
+
+void write_values(formats::CacheFileWriter& w, const Frame& f, const Values& values, const std::string& path) {
+  for (const auto& v : values)
+    if (v.joints.size() != v.size() * f.dof) throw CacheError(path + ": a value set of another joint stride");
+  write_value_column(w, Section::ValuePart, values, &VariableValues::part);
+  write_value_column(w, Section::ValueGrasp, values, &VariableValues::grasp);
+  // Bases: every x, then every y, then every yaw.
+  w.begin(Section::ValueBase);
+  for (auto m : {&VariableValues::x, &VariableValues::y, &VariableValues::yaw})
+    for (const auto& v : values) w.extend(v.*m);
+  w.end();
+  write_value_column(w, Section::ValueJoints, values, &VariableValues::joints);
+  write_value_column(w, Section::ValueOpening, values, &VariableValues::opening);
+  write_value_column(w, Section::ValueQuality, values, &VariableValues::quality);
+}
+
+// Transfer keys: per variable, its distinct grasp ids and their value
+// ranges; per transfer and producer variable, each value's matching range in
+// the consumer variable.
+void write_transfer_keys(formats::CacheFileWriter& w, const Frame& f, const Values& values) {
+  formats::SectionBuilder sb;
+  std::vector<TransferLinkRecord> links;
+  for (const auto& l : f.links) links.push_back({l[0], l[1], 0, 0, 0});
+  TransferKeysHeader h{};
+  h.variable_count = static_cast<std::uint32_t>(f.vars.size());
+  h.link_count = static_cast<std::uint32_t>(links.size());
+  sb.append(&h, sizeof h);
+  std::vector<KeyIndexRecord> idx(f.vars.size());
+  const auto idx_at = sb.append(idx);
+  const auto links_at = sb.append(links);
+  for (std::size_t v = 0; v < f.vars.size(); ++v) {
+    const auto& g = values[v].grasp;  // sorted by grasp id
+    std::vector<std::uint32_t> keys, ranges;
+    for (std::size_t i = 0; i < g.size(); ++i)
+      if (i == 0 || g[i] != g[i - 1]) {
+        keys.push_back(g[i]);
+        ranges.push_back(static_cast<std::uint32_t>(i));
+      }
+    ranges.push_back(static_cast<std::uint32_t>(g.size()));
+    idx[v] = {sb.append(keys), sb.append(ranges), static_cast<std::uint32_t>(keys.size()), 0, 0};
+  }
+  for (auto& l : links) {
+    const auto& pg = values[l.producer_variable].grasp;
+    const auto& cg = values[l.consumer_variable].grasp;
+    std::vector<std::uint32_t> firsts(pg.size()), counts(pg.size());
+    for (std::size_t i = 0; i < pg.size(); ++i) {
+      const auto range = std::equal_range(cg.begin(), cg.end(), pg[i]);
+      firsts[i] = static_cast<std::uint32_t>(range.first - cg.begin());
+      counts[i] = static_cast<std::uint32_t>(range.second - range.first);
+    }
+    l.first_offset = sb.append(firsts);
+    l.count_offset = sb.append(counts);
+  }
+  sb.patch(idx_at, idx.data(), idx.size() * sizeof(KeyIndexRecord));
+  sb.patch(links_at, links.data(), links.size() * sizeof(TransferLinkRecord));
+  const auto bytes = sb.take();
+  w.add(Section::TransferKeys, bytes.data(), bytes.size());
+}
+
+void write_keys(formats::CacheFileWriter& w, const Frame& f) {
+  formats::SectionBuilder sb;
+  KeysHeader h{};
+  h.value_keys = static_cast<std::uint32_t>(f.value_keys.size());
+  h.table_keys = static_cast<std::uint32_t>(f.table_keys.size());
+  h.graph_keys = static_cast<std::uint32_t>(f.graph_keys.size());
+  const auto h_at = sb.append(&h, sizeof h);
+  h.values_offset = sb.append(f.value_keys);
+  h.tables_offset = sb.append(f.table_keys);
+  h.graphs_offset = sb.append(f.graph_keys);
+  sb.patch(h_at, &h, sizeof h);
+  const auto bytes = sb.take();
+  w.add(Section::Keys, bytes.data(), bytes.size());
+}
+
+// Pair tables, streamed: one table in memory at a time.
+void write_pair_tables(formats::CacheFileWriter& w, const Frame& f, const Values& values,
+                       const std::function<PairTable(std::size_t)>& table, const std::string& path) {
+  w.begin(Section::PairTables);
+  PairTablesHeader h{};
+  h.table_count = static_cast<std::uint32_t>(f.tables.size());
+  w.append(&h, sizeof h);
+  std::vector<PairTableRecord> recs(f.tables.size());
+  const auto rec_at = w.append(recs);
+  for (std::size_t i = 0; i < f.tables.size(); ++i) {
+    const PairTable t = table(i);
+    if (t.operation != static_cast<int>(f.tables[i][0]) || t.var_a != static_cast<int>(f.tables[i][1]) ||
+        t.var_b != static_cast<int>(f.tables[i][2]) || t.rows != values[t.var_a].size() || t.cols != values[t.var_b].size())
+      throw CacheError(path + ": pair table " + std::to_string(i) + " does not belong where it is written");
+    recs[i] = PairTableRecord{static_cast<std::uint32_t>(t.operation), static_cast<std::uint32_t>(t.var_a),
+                              static_cast<std::uint32_t>(t.var_b), t.rows, t.cols, t.row_words, t.col_words, 0,
+                              w.append(t.ab), w.append(t.ba), t.compatible, 0};
+  }
+  w.patch(rec_at, recs.data(), recs.size() * sizeof(PairTableRecord));
+  w.end();
+}
+
+void write_graphs(formats::CacheFileWriter& w, const Frame& f, const std::vector<GraphData>& graphs, const std::string& path) {
+  if (graphs.size() != f.graphs.size()) throw std::logic_error("write_database: one graph per transfer");
+  w.begin(Section::RegraspGraphs);
+  RegraspHeader h{};
+  h.graph_count = static_cast<std::uint32_t>(graphs.size());
+  h.dof = f.dof;
+  w.append(&h, sizeof h);
+  std::vector<RegraspGraphRecord> recs(graphs.size());
+  const auto rec_at = w.append(recs);
+  for (std::size_t i = 0; i < graphs.size(); ++i) {
+    const auto& g = graphs[i];
+    if (g.producer != f.graphs[i]) throw CacheError(path + ": regrasp graph " + std::to_string(i) + " is of another operation");
+    RegraspGraphRecord& r = recs[i];
+    r.producer_operation = g.producer;
+    r.nodes = g.nodes;
+    r.placements = g.placements;
+    r.components = g.components;
+    r.unreachable = g.unreachable;
+    r.incidences = g.incidences;
+    r.edges = g.edges;
+    r.placements_offset = w.append(g.placement);
+    r.node_grasp_offset = w.append(g.node_grasp);
+    r.node_first_offset = w.append(g.node_first);
+    r.inc_placement_offset = w.append(g.inc_placement);
+    r.inc_witness_offset = w.append(g.inc_witness);
+    r.component_offset = w.append(g.component);
+  }
+  w.patch(rec_at, recs.data(), recs.size() * sizeof(RegraspGraphRecord));
+  w.end();
+}
+
+// What obstacle boxes are tested against online: the frame's geometry and
+// each value's bounds from it.
+void write_geometry(formats::CacheFileWriter& w, const Frame& f, const Values& values, const std::string& path) {
+  w.add(Section::Geometry, f.geometry.data(), f.geometry.size());
+  const auto geo = formats::cell::decode_geometry(f.geometry.data(), f.geometry.size(), path);
+  const auto boxes = value_boxes(geo, values, f.dof);
+  w.add(Section::ValueBoxes, boxes.data(), boxes.size() * sizeof(float));
+}
+
+}  // namespace
+
+std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& values,
+                             const std::function<PairTable(std::size_t)>& table, const std::vector<GraphData>& graphs,
+                             const std::string& path, bool verify) {
+  if (values.size() != f.vars.size()) throw std::logic_error("write_database: one value set per variable");
+  formats::CacheFileWriter w(path, 21);
+  w.add(Section::Meta, f.meta.data(), f.meta.size());
+  w.add(Section::Names, f.names.data(), f.names.size());
+  w.add(Section::Operations, f.ops.data(), f.ops.size() * sizeof(OperationRecord));
+  write_variables(w, f, values);
   auto add = [&](Section k, const auto& vec) { w.add(k, vec.data(), vec.size() * sizeof(vec[0])); };
   add(Section::GraspPart, f.grasp_part);
   add(Section::GraspPose, f.grasp_pose);
   add(Section::GraspWidth, f.grasp_width);
   add(Section::GraspQuality, f.grasp_quality);
   add(Section::GraspType, f.grasp_type);
-  {
-    std::vector<std::uint32_t> vpart, vgrasp;
-    std::vector<double> base, vjoints, vopen, vqual;
-    for (const auto& v : values) {
-      vpart.insert(vpart.end(), v.part.begin(), v.part.end());
-      vgrasp.insert(vgrasp.end(), v.grasp.begin(), v.grasp.end());
-    }
-    add(Section::ValuePart, vpart);
-    add(Section::ValueGrasp, vgrasp);
-    for (const auto& v : values) base.insert(base.end(), v.x.begin(), v.x.end());
-    for (const auto& v : values) base.insert(base.end(), v.y.begin(), v.y.end());
-    for (const auto& v : values) base.insert(base.end(), v.yaw.begin(), v.yaw.end());
-    add(Section::ValueBase, base);
-    for (const auto& v : values) {
-      if (v.joints.size() != v.size() * f.dof) throw CacheError(path + ": a value set of another joint stride");
-      vjoints.insert(vjoints.end(), v.joints.begin(), v.joints.end());
-      vopen.insert(vopen.end(), v.opening.begin(), v.opening.end());
-      vqual.insert(vqual.end(), v.quality.begin(), v.quality.end());
-    }
-    add(Section::ValueJoints, vjoints);
-    add(Section::ValueOpening, vopen);
-    add(Section::ValueQuality, vqual);
-  }
-  // Transfer keys: per variable, its distinct grasp ids and their value
-  // ranges; per transfer and producer variable, each value's matching range
-  // in the consumer variable.
-  {
-    formats::SectionBuilder sb;
-    std::vector<TransferLinkRecord> links;
-    for (const auto& l : f.links) links.push_back({l[0], l[1], 0, 0, 0});
-    TransferKeysHeader h{};
-    h.variable_count = static_cast<std::uint32_t>(f.vars.size());
-    h.link_count = static_cast<std::uint32_t>(links.size());
-    sb.append(&h, sizeof h);
-    std::vector<KeyIndexRecord> idx(f.vars.size());
-    const auto idx_at = sb.append(idx);
-    const auto links_at = sb.append(links);
-    for (std::size_t v = 0; v < f.vars.size(); ++v) {
-      const auto& g = values[v].grasp;  // sorted by grasp id
-      std::vector<std::uint32_t> keys, ranges;
-      for (std::size_t i = 0; i < g.size(); ++i)
-        if (i == 0 || g[i] != g[i - 1]) {
-          keys.push_back(g[i]);
-          ranges.push_back(static_cast<std::uint32_t>(i));
-        }
-      ranges.push_back(static_cast<std::uint32_t>(g.size()));
-      idx[v] = {sb.append(keys), sb.append(ranges), static_cast<std::uint32_t>(keys.size()), 0, 0};
-    }
-    for (auto& l : links) {
-      const auto& pg = values[l.producer_variable].grasp;
-      const auto& cg = values[l.consumer_variable].grasp;
-      std::vector<std::uint32_t> firsts(pg.size()), counts(pg.size());
-      for (std::size_t i = 0; i < pg.size(); ++i) {
-        const auto range = std::equal_range(cg.begin(), cg.end(), pg[i]);
-        firsts[i] = static_cast<std::uint32_t>(range.first - cg.begin());
-        counts[i] = static_cast<std::uint32_t>(range.second - range.first);
-      }
-      l.first_offset = sb.append(firsts);
-      l.count_offset = sb.append(counts);
-    }
-    sb.patch(idx_at, idx.data(), idx.size() * sizeof(KeyIndexRecord));
-    sb.patch(links_at, links.data(), links.size() * sizeof(TransferLinkRecord));
-    const auto bytes = sb.take();
-    w.add(Section::TransferKeys, bytes.data(), bytes.size());
-  }
-  {
-    formats::SectionBuilder sb;
-    KeysHeader h{};
-    h.value_keys = static_cast<std::uint32_t>(f.value_keys.size());
-    h.table_keys = static_cast<std::uint32_t>(f.table_keys.size());
-    h.graph_keys = static_cast<std::uint32_t>(f.graph_keys.size());
-    const auto h_at = sb.append(&h, sizeof h);
-    h.values_offset = sb.append(f.value_keys);
-    h.tables_offset = sb.append(f.table_keys);
-    h.graphs_offset = sb.append(f.graph_keys);
-    sb.patch(h_at, &h, sizeof h);
-    const auto bytes = sb.take();
-    w.add(Section::Keys, bytes.data(), bytes.size());
-  }
-  // Pair tables, streamed: one table in memory at a time.
-  {
-    w.begin(Section::PairTables);
-    PairTablesHeader h{};
-    h.table_count = static_cast<std::uint32_t>(f.tables.size());
-    w.append(&h, sizeof h);
-    std::vector<PairTableRecord> recs(f.tables.size());
-    const auto rec_at = w.append(recs);
-    for (std::size_t i = 0; i < f.tables.size(); ++i) {
-      const PairTable t = table(i);
-      if (t.operation != static_cast<int>(f.tables[i][0]) || t.var_a != static_cast<int>(f.tables[i][1]) ||
-          t.var_b != static_cast<int>(f.tables[i][2]) || t.rows != values[t.var_a].size() || t.cols != values[t.var_b].size())
-        throw CacheError(path + ": pair table " + std::to_string(i) + " does not belong where it is written");
-      recs[i] = PairTableRecord{static_cast<std::uint32_t>(t.operation), static_cast<std::uint32_t>(t.var_a),
-                                static_cast<std::uint32_t>(t.var_b), t.rows, t.cols, t.row_words, t.col_words, 0,
-                                w.append(t.ab), w.append(t.ba), t.compatible, 0};
-    }
-    w.patch(rec_at, recs.data(), recs.size() * sizeof(PairTableRecord));
-    w.end();
-  }
-  {
-    if (graphs.size() != f.graphs.size()) throw std::logic_error("write_database: one graph per transfer");
-    w.begin(Section::RegraspGraphs);
-    RegraspHeader h{};
-    h.graph_count = static_cast<std::uint32_t>(graphs.size());
-    h.dof = f.dof;
-    w.append(&h, sizeof h);
-    std::vector<RegraspGraphRecord> recs(graphs.size());
-    const auto rec_at = w.append(recs);
-    for (std::size_t i = 0; i < graphs.size(); ++i) {
-      const auto& g = graphs[i];
-      if (g.producer != f.graphs[i]) throw CacheError(path + ": regrasp graph " + std::to_string(i) + " is of another operation");
-      RegraspGraphRecord& r = recs[i];
-      r.producer_operation = g.producer;
-      r.nodes = g.nodes;
-      r.placements = g.placements;
-      r.components = g.components;
-      r.unreachable = g.unreachable;
-      r.incidences = g.incidences;
-      r.edges = g.edges;
-      r.placements_offset = w.append(g.placement);
-      r.node_grasp_offset = w.append(g.node_grasp);
-      r.node_first_offset = w.append(g.node_first);
-      r.inc_placement_offset = w.append(g.inc_placement);
-      r.inc_witness_offset = w.append(g.inc_witness);
-      r.component_offset = w.append(g.component);
-    }
-    w.patch(rec_at, recs.data(), recs.size() * sizeof(RegraspGraphRecord));
-    w.end();
-  }
-  {
-    // What obstacle boxes are tested against online: the frame's geometry
-    // and each value's bounds from it.
-    w.add(Section::Geometry, f.geometry.data(), f.geometry.size());
-    const auto geo = formats::cell::decode_geometry(f.geometry.data(), f.geometry.size(), path);
-    const auto boxes = value_boxes(geo, values, f.dof);
-    w.add(Section::ValueBoxes, boxes.data(), boxes.size() * sizeof(float));
-  }
-  if (verify) w.commit(f.input_hash, [](const std::string& tmp) { formats::CacheReader::open(tmp); });
+  write_values(w, f, values, path);
+  write_transfer_keys(w, f, values);
+  write_keys(w, f);
+  write_pair_tables(w, f, values, table, path);
+  write_graphs(w, f, graphs, path);
+  write_geometry(w, f, values, path);
+  // A check that maps the written file and hands its pages back as it goes:
+  // the read-back does not add the cache's size to the writer's peak.
+  if (verify) w.commit(f.input_hash, [](const std::string& tmp) { formats::CacheReader::check_file(tmp); });
   else w.commit(f.input_hash);
   struct stat st;
   return ::stat(path.c_str(), &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;

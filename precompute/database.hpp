@@ -153,7 +153,7 @@ Frame begin_database(const formats::Problem& pb, const DatabaseOptions& opt, Dat
 /// order, and its result written and freed before the next) and the graphs.
 /// Returns the file's size.
 /// With `verify`, the finished file is read back and checked as `plan` would
-/// (CacheReader::open) before it is renamed into place (merge: shards are inputs).
+/// (CacheReader::check_file) before it is renamed into place (merge: shards are inputs).
 std::uint64_t write_database(const Frame& f, const std::vector<VariableValues>& values,
                              const std::function<PairTable(std::size_t)>& table, const std::vector<GraphData>& graphs,
                              const std::string& path, bool verify = false);

@@ -126,6 +126,12 @@ class ShardFile {
     const std::uint64_t a = (base + from + page - 1) / page * page, b = (base + to) / page * page;
     if (b > a) ::madvise(static_cast<char*>(map_) + a, static_cast<std::size_t>(b - a), MADV_DONTNEED);
   }
+  // The same for the frame's bytes.
+  void release_frame() const {
+    const auto page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+    const std::uint64_t a = (sizeof(ShardHeader) + page - 1) / page * page, b = (sizeof(ShardHeader) + h.frame_bytes) / page * page;
+    if (b > a) ::madvise(static_cast<char*>(map_) + a, static_cast<std::size_t>(b - a), MADV_DONTNEED);
+  }
   void map(int fd, std::size_t size, const std::string& path) {
     map_size_ = size;
     map_ = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
@@ -186,10 +192,17 @@ ShardFile read_shard(const std::string& path) {
   s.map(fd, static_cast<std::size_t>(file_size), path);
   if (checksum_releasing(s, s.bytes(), s.h.frame_bytes + s.h.units_bytes) != s.h.checksum)
     throw CacheError(path + ": shard checksum mismatch (the file is corrupt)");
+  s.release_frame();
+  return s;
+}
+
+// The first shard's frame, decoded (the others' are compared byte for byte
+// with it: check_shards_agree).
+void decode_first_frame(ShardFile& s, const std::string& path) {
   s.frame = decode_frame(s.bytes(), static_cast<std::size_t>(s.h.frame_bytes), path);
   if (s.frame.shard_index != s.h.index || s.frame.shard_count != s.h.count || s.frame.input_hash != s.h.input_hash)
     throw CacheError(path + ": the shard's header and its frame disagree (the file is corrupt)");
-  return s;
+  s.release_frame();
 }
 
 }  // namespace
@@ -291,15 +304,18 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
   return rep;
 }
 
-MergeReport merge_shards(const std::vector<std::string>& paths, const std::string& path) {
-  if (paths.empty()) throw std::invalid_argument("merge: no shard given");
-  std::vector<ShardFile> shards;
-  for (const auto& p : paths) shards.push_back(read_shard(p));
-  const ShardFile& s0 = shards[0];
+namespace {
+
+// The shards are of one cache: one count, one input hash, one frame, each
+// index once and none missing. Only the first shard's frame is decoded; each
+// other's bytes must be the first's encoded with the other's shard number,
+// so that the merge holds one frame whatever the number of shards.
+void check_shards_agree(std::vector<ShardFile>& shards, const std::vector<std::string>& paths, const std::string& path) {
+  ShardFile& s0 = shards[0];
   const std::uint32_t K = s0.h.count;
   std::vector<int> seen(K, -1);
   for (std::size_t i = 0; i < shards.size(); ++i) {
-    const auto& s = shards[i];
+    auto& s = shards[i];
     if (s.h.count != K)
       throw CacheError(paths[i] + ": shard " + std::to_string(s.h.index) + " of " + std::to_string(s.h.count) + ", but " +
                        paths[0] + " is shard " + std::to_string(s0.h.index) + " of " + std::to_string(K) +
@@ -312,85 +328,120 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
       throw CacheError(paths[i] + ": shard " + std::to_string(s.h.index) + " of " + std::to_string(K) + " given twice (also " +
                        paths[seen[s.h.index]] + ")");
     seen[s.h.index] = static_cast<int>(i);
+    if (i == 0) continue;
     // Everything but the shard's number must be the same bytes.
-    Frame a = s.frame, b = s0.frame;
-    a.shard_index = b.shard_index = 0;
-    if (encode(a) != encode(b))
+    const std::uint32_t own = s0.frame.shard_index;
+    s0.frame.shard_index = s.h.index;
+    const auto want = encode(s0.frame);
+    s0.frame.shard_index = own;
+    if (want.size() != s.h.frame_bytes || std::memcmp(want.data(), s.bytes(), want.size()) != 0)
       throw CacheError(paths[i] + ": its frame differs from " + paths[0] + "'s with the same input hash (a problem path spelt "
                        "otherwise, --skip-regrasp on one and not the other, or another program version)");
+    s.release_frame();
   }
   for (std::uint32_t k = 0; k < K; ++k)
     if (seen[k] < 0)
       throw CacheError(path + ": shard " + std::to_string(k) + " of " + std::to_string(K) +
                        " is missing (give every shard made with --shard I/" + std::to_string(K) + ")");
-  const Frame& f = s0.frame;
+}
+
+// What the shards' units hold: every variable's values and graph in memory,
+// and where each pair table lies (read again when it is written).
+struct Gathered {
+  std::vector<VariableValues> values;
+  std::vector<std::pair<std::size_t, std::size_t>> table_at;  // shard, byte offset of the unit
+  std::vector<GraphData> graphs;
+};
+
+void gather_shard(const ShardFile& s, const std::string& name, const Frame& f, int type_count, Gathered& g,
+                  std::vector<char>& have_value, std::vector<char>& have_graph, std::size_t shard) {
   const std::size_t V = f.vars.size();
-  std::vector<VariableValues> values(V);
-  std::vector<char> have_value(V, 0), have_graph(f.graphs.size(), 0);
-  std::vector<std::pair<std::size_t, std::size_t>> table_at(f.tables.size(), {SIZE_MAX, 0});  // shard, byte offset
-  std::vector<GraphData> graphs(f.graphs.size());
-  const auto type_count = static_cast<int>(decode_names(f.names.data(), f.names.size(), paths[0]).types.size());
-  for (std::size_t i = 0; i < shards.size(); ++i) {
-    const auto& s = shards[i];
-    UnitReader r(s.units(), static_cast<std::size_t>(s.h.units_bytes), paths[i]);
-    while (!r.done()) {
-      const std::size_t unit_at = r.offset();
-      const std::uint8_t tag = r.tag();
-      const std::uint32_t idx = r.index();
-      if (tag == kValuesUnit) {
-        if (idx >= V || have_value[idx]) throw CacheError(paths[i] + ": values of variable " + std::to_string(idx) + " out of range or repeated");
-        values[idx] = r.values(type_count).values;
-        if (values[idx].joints.size() != values[idx].size() * f.dof)
-          throw CacheError(paths[i] + ": values of variable " + std::to_string(idx) + " of another joint stride");
-        have_value[idx] = 1;
-      } else if (tag == kTableUnit) {
-        if (idx >= f.tables.size() || table_at[idx].first != SIZE_MAX)
-          throw CacheError(paths[i] + ": pair table " + std::to_string(idx) + " out of range or repeated");
-        table_at[idx] = {i, unit_at};
-        r.table();  // checked now, read again when it is written (one table in memory at a time)
-      } else if (tag == kGraphUnit) {
-        if (idx >= f.graphs.size() || have_graph[idx]) throw CacheError(paths[i] + ": regrasp graph " + std::to_string(idx) + " out of range or repeated");
-        graphs[idx] = r.graph();
-        if (graphs[idx].producer != f.graphs[idx] ||
-            (graphs[idx].incidences && graphs[idx].inc_witness.size() != std::uint64_t{graphs[idx].incidences} * (3 + f.dof)))
-          throw CacheError(paths[i] + ": regrasp graph " + std::to_string(idx) + " is not the frame's (producer or joint stride)");
-        have_graph[idx] = 1;
-      } else {
-        throw CacheError(paths[i] + ": unknown unit tag " + std::to_string(tag));
-      }
-      s.release(unit_at, r.offset());
+  UnitReader r(s.units(), static_cast<std::size_t>(s.h.units_bytes), name);
+  while (!r.done()) {
+    const std::size_t unit_at = r.offset();
+    const std::uint8_t tag = r.tag();
+    const std::uint32_t idx = r.index();
+    if (tag == kValuesUnit) {
+      if (idx >= V || have_value[idx]) throw CacheError(name + ": values of variable " + std::to_string(idx) + " out of range or repeated");
+      g.values[idx] = r.values(type_count).values;
+      if (g.values[idx].joints.size() != g.values[idx].size() * f.dof)
+        throw CacheError(name + ": values of variable " + std::to_string(idx) + " of another joint stride");
+      have_value[idx] = 1;
+    } else if (tag == kTableUnit) {
+      if (idx >= f.tables.size() || g.table_at[idx].first != SIZE_MAX)
+        throw CacheError(name + ": pair table " + std::to_string(idx) + " out of range or repeated");
+      g.table_at[idx] = {shard, unit_at};
+      r.table();  // checked now, read again when it is written (one table in memory at a time)
+    } else if (tag == kGraphUnit) {
+      if (idx >= f.graphs.size() || have_graph[idx]) throw CacheError(name + ": regrasp graph " + std::to_string(idx) + " out of range or repeated");
+      GraphData& gr = g.graphs[idx];
+      gr = r.graph();
+      if (gr.producer != f.graphs[idx] || (gr.incidences && gr.inc_witness.size() != std::uint64_t{gr.incidences} * (3 + f.dof)))
+        throw CacheError(name + ": regrasp graph " + std::to_string(idx) + " is not the frame's (producer or joint stride)");
+      have_graph[idx] = 1;
+    } else {
+      throw CacheError(name + ": unknown unit tag " + std::to_string(tag));
     }
+    s.release(unit_at, r.offset());
   }
+}
+
+Gathered gather_units(const std::vector<ShardFile>& shards, const std::vector<std::string>& paths, const std::string& path) {
+  const Frame& f = shards[0].frame;
+  const std::size_t V = f.vars.size();
+  Gathered g;
+  g.values.resize(V);
+  g.table_at.assign(f.tables.size(), {SIZE_MAX, 0});
+  g.graphs.resize(f.graphs.size());
+  std::vector<char> have_value(V, 0), have_graph(f.graphs.size(), 0);
+  const auto type_count = static_cast<int>(decode_names(f.names.data(), f.names.size(), paths[0]).types.size());
+  for (std::size_t i = 0; i < shards.size(); ++i) gather_shard(shards[i], paths[i], f, type_count, g, have_value, have_graph, i);
   for (std::size_t v = 0; v < V; ++v)
     if (!have_value[v]) throw CacheError(path + ": no shard holds the values of variable " + std::to_string(v));
   for (std::size_t t = 0; t < f.tables.size(); ++t)
-    if (table_at[t].first == SIZE_MAX) throw CacheError(path + ": no shard holds pair table " + std::to_string(t));
-  for (std::size_t g = 0; g < f.graphs.size(); ++g)
-    if (!have_graph[g]) throw CacheError(path + ": no shard holds regrasp graph " + std::to_string(g));
-  // Tables in order, read again from their shards one at a time, each
-  // handed back once copied out.
-  auto table = [&](std::size_t want) -> PairTable {
-    const auto [i, at] = table_at[want];
-    const ShardFile& s = shards[i];
-    UnitReader r(s.units() + at, static_cast<std::size_t>(s.h.units_bytes - at), paths[i]);
-    r.tag();
-    r.index();
-    PairTable t = r.table();
-    s.release(at, at + r.offset());
-    if (t.operation == static_cast<int>(f.tables[want][0]) && t.var_a == static_cast<int>(f.tables[want][1]) &&
-        t.var_b == static_cast<int>(f.tables[want][2]) && t.rows == values[t.var_a].size() && t.cols == values[t.var_b].size() &&
-        t.row_words == padded_words(t.cols) && t.col_words == padded_words(t.rows))
-      return t;
-    throw CacheError(paths[i] + ": pair table " + std::to_string(want) + " is not the frame's (variables or sizes)");
-  };
+    if (g.table_at[t].first == SIZE_MAX) throw CacheError(path + ": no shard holds pair table " + std::to_string(t));
+  for (std::size_t k = 0; k < f.graphs.size(); ++k)
+    if (!have_graph[k]) throw CacheError(path + ": no shard holds regrasp graph " + std::to_string(k));
+  return g;
+}
+
+// Table `want`, read again from its shard and handed back once copied out.
+PairTable reread_table(const std::vector<ShardFile>& shards, const std::vector<std::string>& paths, const Gathered& g,
+                       std::size_t want) {
+  const Frame& f = shards[0].frame;
+  const auto [i, at] = g.table_at[want];
+  const ShardFile& s = shards[i];
+  UnitReader r(s.units() + at, static_cast<std::size_t>(s.h.units_bytes - at), paths[i]);
+  r.tag();
+  r.index();
+  PairTable t = r.table();
+  s.release(at, at + r.offset());
+  if (t.operation == static_cast<int>(f.tables[want][0]) && t.var_a == static_cast<int>(f.tables[want][1]) &&
+      t.var_b == static_cast<int>(f.tables[want][2]) && t.rows == g.values[t.var_a].size() &&
+      t.cols == g.values[t.var_b].size() && t.row_words == padded_words(t.cols) && t.col_words == padded_words(t.rows))
+    return t;
+  throw CacheError(paths[i] + ": pair table " + std::to_string(want) + " is not the frame's (variables or sizes)");
+}
+
+}  // namespace
+
+MergeReport merge_shards(const std::vector<std::string>& paths, const std::string& path) {
+  if (paths.empty()) throw std::invalid_argument("merge: no shard given");
+  std::vector<ShardFile> shards;
+  for (const auto& p : paths) shards.push_back(read_shard(p));
+  decode_first_frame(shards[0], paths[0]);
+  check_shards_agree(shards, paths, path);
+  const Frame& f = shards[0].frame;
+  const Gathered g = gather_units(shards, paths, path);
   MergeReport rep;
   rep.input_hash = f.input_hash;
   rep.shards = shards.size();
-  rep.values = V;
+  rep.values = f.vars.size();
   rep.tables = f.tables.size();
   rep.graphs = f.graphs.size();
   // Nothing in the shards is trusted: the cache is read back and checked (as plan would) before it takes the name.
-  rep.file_size = write_database(f, values, table, graphs, path, true);
+  rep.file_size = write_database(f, g.values, [&](std::size_t want) { return reread_table(shards, paths, g, want); },
+                                 g.graphs, path, true);
   return rep;
 }
 
