@@ -107,6 +107,7 @@ TEST(Cache, CorruptionOfEverySectionIsNamed) {
               std::string::npos)
         << out.output;
     EXPECT_THROW(CacheReader::open(p), CacheError);
+    EXPECT_THROW(CacheReader::check_file(p), CacheError);
   }
   fs::remove_all(dir);
 }
@@ -124,6 +125,7 @@ TEST(Cache, TruncatedWrongMagicWrongVersion) {
     } catch (const CacheError& e) {
       EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
     }
+    EXPECT_THROW(CacheReader::check_file(p), CacheError) << why;
     const auto out = run_cli("inspect " + p);
     EXPECT_EQ(out.exit_code, 2) << out.output;
   };

@@ -467,10 +467,22 @@ std::vector<Case> cache_cases() {
 
 }  // namespace
 
+// What `f` throws ("" when it returns).
+template <class F>
+std::string refusal(F f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(CacheCatalogue, ConsistentChecksumsInconsistentContentsExitTwo) {
   const std::string& good = teamgrasp::test::coarse_chair_cache();
   ASSERT_TRUE(fs::exists(good));
   ASSERT_EQ(run_cli("inspect --verify " + good).exit_code, 0);
+  EXPECT_NO_THROW(teamgrasp::formats::CacheReader::check_file(good));
   const std::string dir = teamgrasp::test::make_temp_dir("cache_catalogue");
   const auto cases = cache_cases();
   EXPECT_GE(cases.size(), 40u);
@@ -487,6 +499,10 @@ TEST(CacheCatalogue, ConsistentChecksumsInconsistentContentsExitTwo) {
     if (k.fix && im.b.size() >= sizeof(fc::Header)) im.fix();
     const std::string path = dir + "/" + k.name + ".tgc";
     spit(path, im.b);
+    // merge's read-back (the file mapped, its pages handed back as it goes)
+    // refuses what the reader refuses, with the same words.
+    EXPECT_EQ(refusal([&] { teamgrasp::formats::CacheReader::open(path); }),
+              refusal([&] { teamgrasp::formats::CacheReader::check_file(path); }));
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = run_cli("plan " + path + " -o " + dir + "/" + k.name + ".plan.json --time-limit 5");
     const double s = seconds_since(t0);
