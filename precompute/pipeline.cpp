@@ -308,323 +308,414 @@ PrecomputeResult run_grasp_stage(const formats::Problem& pb, const PrecomputeOpt
   return res;
 }
 
-void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, PrecomputeResult& res,
-                     const std::vector<char>& which) {
-  std::unique_ptr<tbb::global_control> limit;
-  if (opt.threads > 0)
-    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);
-  auto say = [&](const std::string& s) {
-    if (opt.progress) opt.progress(s);
-  };
-  const auto& es = res.sampling;
-  const int T = static_cast<int>(pb.types.size());
-  const std::size_t P = pb.parts.size();
-  const int stride = res.dof;
-  std::vector<TypeGeometry> tg(T);
-  for (int t = 0; t < T; ++t) tg[t].gripper = make_gripper_model(pb.types[t].model, opt.pad_tolerance);
-  std::vector<formats::GripperMeasure> pads(T);
-  for (int t = 0; t < T; ++t) pads[t] = formats::measure_gripper(pb.types[t].model);
+namespace {
 
-  // ---- shared geometry -----------------------------------------------------
-  auto t0 = Clock::now();
-  double reach = 0;
-  for (int t = 0; t < T; ++t) {
-    tg[t].ik = std::make_unique<WholeBodyIk>(pb.types[t].model,
-                                             IkOptions{opt.position_tolerance, opt.rotation_tolerance, 50, 8, 4});
-    tg[t].shapes = make_robot_shapes(pb.types[t].model);
-    reach = std::max(reach, tg[t].ik->reach());
+// The per-stage counters of `from` added to `to` (the least force: the smaller).
+void add_stage_counts(VariableStats& to, const VariableStats& from) {
+  to.wrench_rejected += from.wrench_rejected;
+  to.least_force = std::min(to.least_force, from.least_force);
+  to.gripper_blocked += from.gripper_blocked;
+  to.base_candidates += from.base_candidates;
+  to.ik_solves += from.ik_solves;
+  to.ik_skipped += from.ik_skipped;
+  to.ik_solutions += from.ik_solutions;
+  to.after_workspace += from.after_workspace;
+  to.after_self += from.after_self;
+  to.after_parts += from.after_parts;
+  to.after_environment += from.after_environment;
+  to.refined += from.refined;
+}
+
+// Why a variable has no value: the first stage that left none.
+std::string no_value_stage(const VariableStats& vs) {
+  if (vs.grasps == 0) return "no grasp (no antipodal grasp fits the gripper on the input's parts)";
+  if (vs.wrench_rejected == vs.grasps_tried && vs.wrench_checked) {
+    std::ostringstream os;
+    os << "no grasp holds the input's weight with the declared gripper force (the least force of any grasp: "
+       << std::setprecision(4) << vs.least_force << " N per pad; formats/README.md, \"Grasp wrench\")";
+    return os.str();
   }
-  Eigen::Vector2d lo, hi;
-  workspace_bounds(pb, reach, opt.workspace_margin, lo, hi);
-  const EnvironmentMap env(pb, es.env_resolution, lo, hi);
+  if (vs.ik_solutions == 0) return "no reachable base pose (no IK solution for any grasp)";
+  if (vs.after_workspace == 0) return "every base pose outside the workspace";
+  if (vs.after_self == 0) return "all filtered by self-collision";
+  if (vs.after_parts == 0) return "all filtered by parts (every configuration touches a part)";
+  if (vs.after_environment == 0) return "all filtered by environment";
+  return "no configuration within the IK tolerance after refinement";
+}
+
+// One type's search for one variable's values.
+struct TypeSearch {
+  std::vector<GraspRef> refs;
+  std::vector<GraspOutcome> outcomes;
+  int max_rank = 0;
+  std::size_t available = 0;
+};
+
+// One variable being given its values: which types may hold it, each type's
+// search, and the values kept.
+struct VariableWork {
+  std::size_t vi;
+  const formats::Variable& var;
+  const formats::Operation& op;
+  std::vector<VariableStats> per_type;
+  std::vector<char> eligible;
+  std::vector<int> elig;     // the eligible types
+  std::vector<int> sharing;  // the eligible types with some grasp on the input
+  std::vector<TypeSearch> searches;
+};
+
+// The value stage (run_value_stage): what every variable shares (the types'
+// IK, shapes and grippers, the environment, the grasps' priority order) and
+// the stage's steps for one variable.
+class ValueStage {
+ public:
+  ValueStage(const formats::Problem& pb, const PrecomputeOptions& opt, PrecomputeResult& res)
+      : pb_(pb), opt_(opt), res_(res), es_(res.sampling), T_(static_cast<int>(pb.types.size())), P_(pb.parts.size()) {
+    shared_geometry();
+    grasp_order();
+  }
+
+  void run(const std::vector<char>& which) {
+    std::size_t to_do = 0, done_vars = 0;
+    for (std::size_t vi = 0; vi < pb_.variables.size(); ++vi) to_do += vi < which.size() && which[vi];
+    if (opt_.meter) opt_.meter->stage("values", 1000.0 * static_cast<double>(to_do), std::to_string(to_do) + " variables");
+    for (std::size_t vi = 0; vi < pb_.variables.size(); ++vi) {
+      if (vi >= which.size() || !which[vi]) continue;
+      if (opt_.meter) opt_.meter->set_done(1000.0 * static_cast<double>(done_vars));
+      ++done_vars;
+      variable(vi, done_vars);
+    }
+  }
+
+ private:
+  void say(const std::string& s) const {
+    if (opt_.progress) opt_.progress(s);
+  }
+
+  void shared_geometry() {
+    tg_.resize(T_);
+    for (int t = 0; t < T_; ++t) tg_[t].gripper = make_gripper_model(pb_.types[t].model, opt_.pad_tolerance);
+    pads_.resize(T_);
+    for (int t = 0; t < T_; ++t) pads_[t] = formats::measure_gripper(pb_.types[t].model);
+    double reach = 0;
+    for (int t = 0; t < T_; ++t) {
+      tg_[t].ik = std::make_unique<WholeBodyIk>(pb_.types[t].model,
+                                                IkOptions{opt_.position_tolerance, opt_.rotation_tolerance, 50, 8, 4});
+      tg_[t].shapes = make_robot_shapes(pb_.types[t].model);
+      reach = std::max(reach, tg_[t].ik->reach());
+    }
+    workspace_bounds(pb_, reach, opt_.workspace_margin, lo_, hi_);
+    env_ = std::make_unique<EnvironmentMap>(pb_, es_.env_resolution, lo_, hi_);
+    const double yaw_step = es_.base_yaw_step_deg * M_PI / 180.0;
+    for (int t = 0; t < T_; ++t)
+      ctxs_.push_back(std::make_unique<ReachContext>(ReachContext{pb_.types[t].model, *tg_[t].ik, tg_[t].shapes,
+                                                                  tg_[t].gripper, *env_, lo_, hi_, es_.base_spacing,
+                                                                  yaw_step, opt_.pad_tolerance}));
+  }
+
+  // A fixed priority order of the grasps of each (type, part), shared by
+  // every operation, so that the grasps tried for a transfer's two ends coincide.
+  void grasp_order() {
+    order_.resize(res_.grasps.size());
+    for (std::size_t sl = 0; sl < res_.grasps.size(); ++sl) {
+      order_[sl].resize(res_.grasps[sl].size());
+      std::iota(order_[sl].begin(), order_[sl].end(), 0);
+      std::mt19937_64 rng(seed_of(opt_.seed, 0x9a5b, sl));
+      std::shuffle(order_[sl].begin(), order_[sl].end(), rng);
+    }
+  }
+
   // The parts of one operation at a time: variables come in operation order,
   // so each operation's scene is built once and freed when the next begins
   // (a long sequence's assemblies grow with it: all scenes at once would take
   // memory quadratic in the operations).
-  std::unique_ptr<PartsScene> scene_of_op;
-  int scene_op = -1;
-
-  // A fixed priority order of the grasps of each (type, part), shared by
-  // every operation, so that the grasps tried for a transfer's two ends coincide.
-  std::vector<std::vector<int>> order(res.grasps.size());
-  for (std::size_t sl = 0; sl < res.grasps.size(); ++sl) {
-    order[sl].resize(res.grasps[sl].size());
-    std::iota(order[sl].begin(), order[sl].end(), 0);
-    std::mt19937_64 rng(seed_of(opt.seed, 0x9a5b, sl));
-    std::shuffle(order[sl].begin(), order[sl].end(), rng);
+  const PartsScene& scene_of(int operation) {
+    if (scene_op_ != operation) {
+      scene_.reset();
+      scene_ = std::make_unique<PartsScene>(pb_, operation);
+      scene_op_ = operation;
+    }
+    return *scene_;
   }
 
-  const double yaw_step = es.base_yaw_step_deg * M_PI / 180.0;
-  std::vector<std::unique_ptr<ReachContext>> ctxs;
-  for (int t = 0; t < T; ++t)
-    ctxs.push_back(std::make_unique<ReachContext>(ReachContext{pb.types[t].model, *tg[t].ik, tg[t].shapes,
-                                                               tg[t].gripper, env, lo, hi, es.base_spacing, yaw_step,
-                                                               opt.pad_tolerance}));
-  std::size_t to_do = 0, done_vars = 0;
-  for (std::size_t vi = 0; vi < pb.variables.size(); ++vi) to_do += vi < which.size() && which[vi];
-  if (opt.meter) opt.meter->stage("values", 1000.0 * static_cast<double>(to_do), std::to_string(to_do) + " variables");
-  for (std::size_t vi = 0; vi < pb.variables.size(); ++vi) {
-    if (vi >= which.size() || !which[vi]) continue;
-    if (opt.meter) opt.meter->set_done(1000.0 * static_cast<double>(done_vars));
-    ++done_vars;
+  void variable(std::size_t vi, std::size_t done_vars) {
     const auto tv = Clock::now();
-    const auto& var = pb.variables[vi];
-    const auto& op = pb.operations[var.operation];
-    VariableStats vs;
-    std::vector<VariableStats> per_type(T);
-    std::vector<char> eligible(T, 0);
-    std::vector<int> elig;
-    const double mass = pb.input_mass(var.operation, var.input);
-    for (int t = 0; t < T; ++t) {
-      eligible[t] = pb.type_can_hold(t, var.operation, var.input);
-      if (eligible[t]) elig.push_back(t);
+    const auto& var = pb_.variables[vi];
+    VariableWork w{vi, var, pb_.operations[var.operation], std::vector<VariableStats>(T_), std::vector<char>(T_, 0), {}, {},
+                   std::vector<TypeSearch>(T_)};
+    eligible_types(w);
+    const PartsScene& scene = scene_of(var.operation);
+    sharing_types(w);
+    for (std::size_t ei = 0; ei < w.elig.size(); ++ei) search_type(w, ei, scene, done_vars);
+    VariableStats vs = sum_types(w.per_type);
+    report_wrench(w);
+    if (vs.refined == 0)
+      throw NoValuesError("operation \"" + w.op.name + "\", input \"" + w.op.inputs[var.input] + "\": no value: " +
+                          no_value_stage(vs));
+    VariableValues vals = pick_values(w);
+    vs.kept = vals.size();
+    vs.seconds = std::chrono::duration<double>(Clock::now() - tv).count();
+    res_.values[vi] = std::move(vals);
+    res_.stats[vi] = vs;
+    res_.type_stats[vi] = std::move(w.per_type);
+    res_.type_eligible[vi] = std::move(w.eligible);
+  }
+
+  // The types whose payload takes the input's mass; none is an error.
+  void eligible_types(VariableWork& w) const {
+    const double mass = pb_.input_mass(w.var.operation, w.var.input);
+    for (int t = 0; t < T_; ++t) {
+      w.eligible[t] = pb_.type_can_hold(t, w.var.operation, w.var.input);
+      if (w.eligible[t]) w.elig.push_back(t);
       else {
-        const std::string line = "values  " + var.name + ": type " + pb.types[t].name + " skipped: payload " +
-                                 kg(*pb.types[t].payload) + " kg < input mass " + kg(mass) + " kg";
+        const std::string line = "values  " + w.var.name + ": type " + pb_.types[t].name + " skipped: payload " +
+                                 kg(*pb_.types[t].payload) + " kg < input mass " + kg(mass) + " kg";
         say(line);
       }
     }
-    if (elig.empty())
-      throw NoValuesError("operation \"" + op.name + "\", input \"" + op.inputs[var.input] +
+    if (w.elig.empty())
+      throw NoValuesError("operation \"" + w.op.name + "\", input \"" + w.op.inputs[w.var.input] +
                           "\": no value: no robot type can hold it (input mass " + kg(mass) +
                           " kg exceeds every type's payload)");
-    const int cap = es.cap_per_variable;
-    if (scene_op != var.operation) {
-      scene_of_op.reset();
-      scene_of_op = std::make_unique<PartsScene>(pb, var.operation);
-      scene_op = var.operation;
-    }
-    const PartsScene& scene = *scene_of_op;
+  }
 
-    struct TypeSearch {
-      std::vector<GraspRef> refs;
-      std::vector<GraspOutcome> outcomes;
-      int max_rank = 0;
-      std::size_t available = 0;
-    };
-    std::vector<TypeSearch> searches(T);
-    // The types that share the cap: eligible ones with some grasp on the
-    // input (a gripper that fits none of its parts takes no share).
-    const auto placed_parts = pb.input_parts(var.operation, var.input);
-    std::vector<int> sharing;
-    for (int t : elig) {
+  // The types that share the cap: eligible ones with some grasp on the
+  // input (a gripper that fits none of its parts takes no share).
+  void sharing_types(VariableWork& w) const {
+    const auto placed_parts = pb_.input_parts(w.var.operation, w.var.input);
+    for (int t : w.elig) {
       std::size_t n = 0;
-      for (const auto& pp : placed_parts) n += res.grasps[static_cast<std::size_t>(t) * P + pp.part].size();
-      if (n > 0) sharing.push_back(t);
+      for (const auto& pp : placed_parts) n += res_.grasps[static_cast<std::size_t>(t) * P_ + pp.part].size();
+      if (n > 0) w.sharing.push_back(t);
     }
-    if (sharing.empty()) sharing = elig;
-    for (std::size_t ei = 0; ei < elig.size(); ++ei) {
-      const int t = elig[ei];
-      const std::size_t si = static_cast<std::size_t>(std::find(sharing.begin(), sharing.end(), t) - sharing.begin());
-      if (si == sharing.size()) continue;  // no grasp: nothing to search
-      const ReachContext& ctx = *ctxs[t];
-      TypeSearch& ts = searches[t];
-      VariableStats& ps = per_type[t];
-      // This type's share of the cap (evenly; see share_cap for the final split).
-      const int tcap = std::max(1, static_cast<int>(cap / sharing.size() + (si < cap % sharing.size() ? 1 : 0)));
-      const std::size_t base_slot = static_cast<std::size_t>(t) * P;
-      // Grasps of every part of the input, parts interleaved round-robin.
-      std::vector<GraspRef>& refs = ts.refs;
-      {
-        const auto& placed = placed_parts;
-        std::size_t longest = 0;
-        for (const auto& pp : placed) longest = std::max(longest, order[base_slot + pp.part].size());
-        for (std::size_t k = 0; k < longest; ++k)
-          for (const auto& pp : placed)
-            if (k < order[base_slot + pp.part].size())
-              refs.push_back({pp.part, order[base_slot + pp.part][k], op.pose * pp.pose});
-      }
-      ps.grasps = refs.size();
-      // Few grasps (screws): more configurations per grasp, so that the variable
-      // still reaches its cap; many grasps: a few each, for diversity.
-      const int quota =
-          std::clamp(static_cast<int>(std::ceil(3.0 * tcap / std::max<std::size_t>(refs.size(), 1))), 2, 64);
+    if (w.sharing.empty()) w.sharing = w.elig;
+  }
 
-      // The grasp-wrench check (formats/README.md, "Grasp wrench").
-      const auto& grip = pb.types[t].grip_force;
-      ps.wrench_checked = grip && wrench_load_exists(pb, vi);
-      const GripLoad load = ps.wrench_checked ? grip_load(pb, vi) : GripLoad{};
-      // One grasp: try its base poses in a seeded order until `quota` values.
-      auto process = [&](std::size_t gi, int quota, std::size_t max_attempts, GraspOutcome& g) {
-        g = GraspOutcome{};
-        const GraspRef& ref = refs[gi];
-        const Grasp& grasp = res.grasps[base_slot + ref.part][ref.local];
-        const Pose tool_world = ref.part_world * grasp.pose;
-        const std::uint32_t gid = res.grasp_offset[base_slot + ref.part] + static_cast<std::uint32_t>(ref.local);
-        if (ps.wrench_checked) {
-          const double need = needed_grip_force(pb, load, ref.part, grasp, pads[t], es.friction);
-          g.counts.least_force = need;
-          if (need > *grip) {
-            g.counts.wrench_rejected = 1;
-            return;
-          }
-        }
-        // The gripper alone must be free of the operation's parts (a cheap
-        // subset of the full check): otherwise no configuration is.
-        if (gripper_blocked(ctx, scene, ref.part, grasp.width, tool_world)) {
-          g.counts.gripper_blocked = 1;
+  // Grasps of every part of the input, parts interleaved round-robin.
+  void interleaved_grasps(const VariableWork& w, std::size_t base_slot, std::vector<GraspRef>& refs) const {
+    const auto placed = pb_.input_parts(w.var.operation, w.var.input);
+    std::size_t longest = 0;
+    for (const auto& pp : placed) longest = std::max(longest, order_[base_slot + pp.part].size());
+    for (std::size_t k = 0; k < longest; ++k)
+      for (const auto& pp : placed)
+        if (k < order_[base_slot + pp.part].size())
+          refs.push_back({pp.part, order_[base_slot + pp.part][k], w.op.pose * pp.pose});
+  }
+
+  void search_type(VariableWork& w, std::size_t ei, const PartsScene& scene, std::size_t done_vars) {
+    const int t = w.elig[ei];
+    const std::size_t si = static_cast<std::size_t>(std::find(w.sharing.begin(), w.sharing.end(), t) - w.sharing.begin());
+    if (si == w.sharing.size()) return;  // no grasp: nothing to search
+    const int cap = es_.cap_per_variable;
+    TypeSearch& ts = w.searches[t];
+    VariableStats& ps = w.per_type[t];
+    // This type's share of the cap (evenly; see share_cap for the final split).
+    const int tcap = std::max(1, static_cast<int>(cap / w.sharing.size() + (si < cap % w.sharing.size() ? 1 : 0)));
+    const std::size_t base_slot = static_cast<std::size_t>(t) * P_;
+    interleaved_grasps(w, base_slot, ts.refs);
+    ps.grasps = ts.refs.size();
+    // Few grasps (screws): more configurations per grasp, so that the variable
+    // still reaches its cap; many grasps: a few each, for diversity.
+    const int quota = std::clamp(static_cast<int>(std::ceil(3.0 * tcap / std::max<std::size_t>(ts.refs.size(), 1))), 2, 64);
+    // The grasp-wrench check (formats/README.md, "Grasp wrench").
+    const auto& grip = pb_.types[t].grip_force;
+    ps.wrench_checked = grip && wrench_load_exists(pb_, w.vi);
+    const GripLoad load = ps.wrench_checked ? grip_load(pb_, w.vi) : GripLoad{};
+    const GraspTrial trial{*this, w, t, base_slot, scene, load};
+    const std::string label = w.var.name + (T_ > 1 ? " [" + pb_.types[t].name + "]" : std::string());
+    first_pass(trial, ts, tcap, quota, label, w, ei, done_vars);
+    second_pass(trial, ts, tcap, quota, label);
+    for (const auto& g : ts.outcomes) {
+      ts.max_rank = std::max(ts.max_rank, static_cast<int>(g.values.size()));
+      ts.available += g.values.size();
+      ps.grasps_tried += 1;
+      add_stage_counts(ps, g.counts);
+    }
+  }
+
+  // One grasp: try its base poses in a seeded order until `quota` values.
+  struct GraspTrial {
+    const ValueStage& st;
+    const VariableWork& w;
+    int t;
+    std::size_t base_slot;
+    const PartsScene& scene;
+    const GripLoad& load;
+
+    void operator()(std::size_t gi, int quota, std::size_t max_attempts, GraspOutcome& g) const {
+      g = GraspOutcome{};
+      const GraspRef& ref = w.searches[t].refs[gi];
+      const Grasp& grasp = st.res_.grasps[base_slot + ref.part][ref.local];
+      const Pose tool_world = ref.part_world * grasp.pose;
+      const std::uint32_t gid = st.res_.grasp_offset[base_slot + ref.part] + static_cast<std::uint32_t>(ref.local);
+      const auto& grip = st.pb_.types[t].grip_force;
+      if (w.per_type[t].wrench_checked) {
+        const double need = needed_grip_force(st.pb_, load, ref.part, grasp, st.pads_[t], st.es_.friction);
+        g.counts.least_force = need;
+        if (need > *grip) {
+          g.counts.wrench_rejected = 1;
           return;
         }
-        reach_grasp(ctx, scene, ref.part, grasp.width, tool_world, quota, max_attempts,
-                    seed_of(opt.seed, vi + 1, gid), g.counts, g.values);
-      };
-
-      // Pass 1: blocks of grasps in priority order until `tcap` grasps are usable.
-      std::vector<GraspOutcome>& outcomes = ts.outcomes;
-      std::size_t productive = 0;
-      const std::size_t block = 256;
-      const std::string label = var.name + (T > 1 ? " [" + pb.types[t].name + "]" : std::string());
-      for (std::size_t begin = 0; begin < refs.size() && productive < static_cast<std::size_t>(tcap); begin += block) {
-        const std::size_t end = std::min(refs.size(), begin + block);
-        outcomes.resize(end);
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 4), [&](const tbb::blocked_range<std::size_t>& r) {
-          for (std::size_t gi = r.begin(); gi != r.end(); ++gi) process(gi, quota, kMaxAttempts, outcomes[gi]);
-        });
-        for (std::size_t gi = begin; gi < end; ++gi) productive += !outcomes[gi].values.empty();
-        if (opt.meter) {  // this variable's share: the larger of the grasps gone through and the usable ones found
-          const double f = std::max(static_cast<double>(end) / static_cast<double>(refs.size()),
-                                    static_cast<double>(productive) / std::max(1, tcap));
-          const double per_type = 1000.0 / static_cast<double>(elig.size());
-          opt.meter->set_done(1000.0 * static_cast<double>(done_vars - 1) + per_type * (static_cast<double>(ei) + std::min(1.0, f)));
-        }
-        say("values  " + label + ": " + std::to_string(end) + "/" + std::to_string(refs.size()) + " grasps, " +
-            std::to_string(productive) + " usable");
       }
-      // Pass 2: too few values and grasps that met their quota: ask those for
-      // more configurations (more base poses per grasp), from scratch.
-      std::size_t total_values = 0, saturated = 0;
-      for (const auto& g : outcomes) {
-        total_values += g.values.size();
-        saturated += static_cast<int>(g.values.size()) >= quota;
+      // The gripper alone must be free of the operation's parts (a cheap
+      // subset of the full check): otherwise no configuration is.
+      const ReachContext& ctx = *st.ctxs_[t];
+      if (gripper_blocked(ctx, scene, ref.part, grasp.width, tool_world)) {
+        g.counts.gripper_blocked = 1;
+        return;
       }
-      if (total_values < static_cast<std::size_t>(tcap) && saturated > 0) {
-        const int quota2 =
-            std::clamp(static_cast<int>(std::ceil(2.0 * (tcap - total_values) / saturated)) + quota, quota, 512);
-        std::vector<std::size_t> again;
-        for (std::size_t gi = 0; gi < outcomes.size(); ++gi)
-          if (static_cast<int>(outcomes[gi].values.size()) >= quota) again.push_back(gi);
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, again.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-          for (std::size_t k = r.begin(); k != r.end(); ++k) process(again[k], quota2, 8 * kMaxAttempts, outcomes[again[k]]);
-        });
-        say("values  " + label + ": second pass over " + std::to_string(again.size()) + " grasps");
-      }
-      for (const auto& g : outcomes) {
-        ts.max_rank = std::max(ts.max_rank, static_cast<int>(g.values.size()));
-        ts.available += g.values.size();
-        ps.grasps_tried += 1;
-        ps.wrench_rejected += g.counts.wrench_rejected;
-        ps.least_force = std::min(ps.least_force, g.counts.least_force);
-        ps.gripper_blocked += g.counts.gripper_blocked;
-        ps.base_candidates += g.counts.base_candidates;
-        ps.ik_solves += g.counts.ik_solves;
-        ps.ik_skipped += g.counts.ik_skipped;
-        ps.ik_solutions += g.counts.ik_solutions;
-        ps.after_workspace += g.counts.after_workspace;
-        ps.after_self += g.counts.after_self;
-        ps.after_parts += g.counts.after_parts;
-        ps.after_environment += g.counts.after_environment;
-        ps.refined += g.counts.refined;
-      }
+      reach_grasp(ctx, scene, ref.part, grasp.width, tool_world, quota, max_attempts,
+                  seed_of(st.opt_.seed, w.vi + 1, gid), g.counts, g.values);
     }
-    for (int t = 0; t < T; ++t) {
+  };
+
+  // Pass 1: blocks of grasps in priority order until `tcap` grasps are usable.
+  void first_pass(const GraspTrial& trial, TypeSearch& ts, int tcap, int quota, const std::string& label,
+                  const VariableWork& w, std::size_t ei, std::size_t done_vars) const {
+    std::vector<GraspOutcome>& outcomes = ts.outcomes;
+    std::size_t productive = 0;
+    const std::size_t block = 256;
+    for (std::size_t begin = 0; begin < ts.refs.size() && productive < static_cast<std::size_t>(tcap); begin += block) {
+      const std::size_t end = std::min(ts.refs.size(), begin + block);
+      outcomes.resize(end);
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 4), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t gi = r.begin(); gi != r.end(); ++gi) trial(gi, quota, kMaxAttempts, outcomes[gi]);
+      });
+      for (std::size_t gi = begin; gi < end; ++gi) productive += !outcomes[gi].values.empty();
+      if (opt_.meter) {  // this variable's share: the larger of the grasps gone through and the usable ones found
+        const double f = std::max(static_cast<double>(end) / static_cast<double>(ts.refs.size()),
+                                  static_cast<double>(productive) / std::max(1, tcap));
+        const double per_type = 1000.0 / static_cast<double>(w.elig.size());
+        opt_.meter->set_done(1000.0 * static_cast<double>(done_vars - 1) + per_type * (static_cast<double>(ei) + std::min(1.0, f)));
+      }
+      say("values  " + label + ": " + std::to_string(end) + "/" + std::to_string(ts.refs.size()) + " grasps, " +
+          std::to_string(productive) + " usable");
+    }
+  }
+
+  // Pass 2: too few values and grasps that met their quota: ask those for
+  // more configurations (more base poses per grasp), from scratch.
+  void second_pass(const GraspTrial& trial, TypeSearch& ts, int tcap, int quota, const std::string& label) const {
+    std::vector<GraspOutcome>& outcomes = ts.outcomes;
+    std::size_t total_values = 0, saturated = 0;
+    for (const auto& g : outcomes) {
+      total_values += g.values.size();
+      saturated += static_cast<int>(g.values.size()) >= quota;
+    }
+    if (total_values >= static_cast<std::size_t>(tcap) || saturated == 0) return;
+    const int quota2 = std::clamp(static_cast<int>(std::ceil(2.0 * (tcap - total_values) / saturated)) + quota, quota, 512);
+    std::vector<std::size_t> again;
+    for (std::size_t gi = 0; gi < outcomes.size(); ++gi)
+      if (static_cast<int>(outcomes[gi].values.size()) >= quota) again.push_back(gi);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, again.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t k = r.begin(); k != r.end(); ++k) trial(again[k], quota2, 8 * kMaxAttempts, outcomes[again[k]]);
+    });
+    say("values  " + label + ": second pass over " + std::to_string(again.size()) + " grasps");
+  }
+
+  VariableStats sum_types(const std::vector<VariableStats>& per_type) const {
+    VariableStats vs;
+    for (int t = 0; t < T_; ++t) {
       const auto& ps = per_type[t];
       vs.grasps += ps.grasps;
       vs.grasps_tried += ps.grasps_tried;
-      vs.wrench_rejected += ps.wrench_rejected;
-      vs.least_force = std::min(vs.least_force, ps.least_force);
       vs.wrench_checked = vs.wrench_checked || ps.wrench_checked;
-      vs.gripper_blocked += ps.gripper_blocked;
-      vs.base_candidates += ps.base_candidates;
-      vs.ik_solves += ps.ik_solves;
-      vs.ik_skipped += ps.ik_skipped;
-      vs.ik_solutions += ps.ik_solutions;
-      vs.after_workspace += ps.after_workspace;
-      vs.after_self += ps.after_self;
-      vs.after_parts += ps.after_parts;
-      vs.after_environment += ps.after_environment;
-      vs.refined += ps.refined;
+      add_stage_counts(vs, ps);
     }
+    return vs;
+  }
 
-    for (int t = 0; t < T; ++t) {
-      const auto& ps = per_type[t];
+  void report_wrench(const VariableWork& w) const {
+    for (int t = 0; t < T_; ++t) {
+      const auto& ps = w.per_type[t];
       if (!ps.wrench_checked || ps.wrench_rejected == 0) continue;
       std::ostringstream os;
-      os << "values  " << var.name << (T > 1 ? " [" + pb.types[t].name + "]" : std::string()) << ": "
-         << ps.wrench_rejected << " of " << ps.grasps_tried << " grasps cannot hold the " << kg(in_mass_of(pb, vi))
-         << " kg load with " << *pb.types[t].grip_force << " N per pad; the least force of any grasp: "
+      os << "values  " << w.var.name << (T_ > 1 ? " [" + pb_.types[t].name + "]" : std::string()) << ": "
+         << ps.wrench_rejected << " of " << ps.grasps_tried << " grasps cannot hold the " << kg(in_mass_of(pb_, w.vi))
+         << " kg load with " << *pb_.types[t].grip_force << " N per pad; the least force of any grasp: "
          << std::setprecision(4) << ps.least_force << " N";
       say(os.str());
     }
-    if (vs.refined == 0) {
-      std::string stage;
-      if (vs.grasps == 0) stage = "no grasp (no antipodal grasp fits the gripper on the input's parts)";
-      else if (vs.wrench_rejected == vs.grasps_tried && vs.wrench_checked) {
-        std::ostringstream os;
-        os << "no grasp holds the input's weight with the declared gripper force (the least force of any grasp: "
-           << std::setprecision(4) << vs.least_force << " N per pad; formats/README.md, \"Grasp wrench\")";
-        stage = os.str();
-      }
-      else if (vs.ik_solutions == 0) stage = "no reachable base pose (no IK solution for any grasp)";
-      else if (vs.after_workspace == 0) stage = "every base pose outside the workspace";
-      else if (vs.after_self == 0) stage = "all filtered by self-collision";
-      else if (vs.after_parts == 0) stage = "all filtered by parts (every configuration touches a part)";
-      else if (vs.after_environment == 0) stage = "all filtered by environment";
-      else stage = "no configuration within the IK tolerance after refinement";
-      throw NoValuesError("operation \"" + op.name + "\", input \"" + op.inputs[var.input] + "\": no value: " + stage);
-    }
+  }
 
-    // The cap shared among the types; per type a stratified cap: the first
-    // value of every grasp in priority order, then the second, ... until its
-    // share; stored sorted by (grasp id, rank), so type-major.
-    std::vector<std::size_t> available(T, 0);
-    for (int t : elig) available[t] = searches[t].available;
-    const std::vector<std::size_t> share = share_cap(static_cast<std::size_t>(cap), available);
-    struct Pick {
-      std::uint32_t gid;
-      int rank;
-      int type;
-      std::size_t outcome;
-    };
+  // The cap shared among the types; per type a stratified cap: the first
+  // value of every grasp in priority order, then the second, ... until its
+  // share; stored sorted by (grasp id, rank), so type-major.
+  struct Pick {
+    std::uint32_t gid;
+    int rank;
+    int type;
+    std::size_t outcome;
+  };
+  std::vector<Pick> picks_of(VariableWork& w) const {
+    std::vector<std::size_t> available(T_, 0);
+    for (int t : w.elig) available[t] = w.searches[t].available;
+    const std::vector<std::size_t> share = share_cap(static_cast<std::size_t>(es_.cap_per_variable), available);
     std::vector<Pick> picks;
-    for (int t : elig) {
-      const TypeSearch& ts = searches[t];
-      const std::size_t base_slot = static_cast<std::size_t>(t) * P;
+    for (int t : w.elig) {
+      const TypeSearch& ts = w.searches[t];
+      const std::size_t base_slot = static_cast<std::size_t>(t) * P_;
       std::size_t taken = 0;
       for (int rank = 0; rank < ts.max_rank && taken < share[t]; ++rank)
         for (std::size_t k = 0; k < ts.outcomes.size() && taken < share[t]; ++k)
           if (rank < static_cast<int>(ts.outcomes[k].values.size())) {
             const GraspRef& ref = ts.refs[k];
-            picks.push_back({res.grasp_offset[base_slot + ref.part] + static_cast<std::uint32_t>(ref.local), rank, t, k});
+            picks.push_back({res_.grasp_offset[base_slot + ref.part] + static_cast<std::uint32_t>(ref.local), rank, t, k});
             ++taken;
           }
-      per_type[t].kept = taken;
+      w.per_type[t].kept = taken;
     }
     std::sort(picks.begin(), picks.end(),
               [](const Pick& a, const Pick& b) { return a.gid != b.gid ? a.gid < b.gid : a.rank < b.rank; });
+    return picks;
+  }
+
+  VariableValues pick_values(VariableWork& w) const {
     VariableValues vals;
-    for (const auto& pk : picks) {
-      const TypeSearch& ts = searches[pk.type];
+    for (const auto& pk : picks_of(w)) {
+      const TypeSearch& ts = w.searches[pk.type];
       const GraspRef& ref = ts.refs[pk.outcome];
-      const Grasp& grasp = res.grasps[static_cast<std::size_t>(pk.type) * P + ref.part][ref.local];
+      const Grasp& grasp = res_.grasps[static_cast<std::size_t>(pk.type) * P_ + ref.part][ref.local];
       const FoundValue& fv = ts.outcomes[pk.outcome].values[pk.rank];
-      const int dof = pb.types[pk.type].model.dof();
+      const int dof = pb_.types[pk.type].model.dof();
       vals.part.push_back(static_cast<std::uint32_t>(ref.part));
       vals.grasp.push_back(pk.gid);
       vals.type.push_back(static_cast<std::uint32_t>(pk.type));
       vals.x.push_back(fv.base.x);
       vals.y.push_back(fv.base.y);
       vals.yaw.push_back(fv.base.yaw);
-      for (int k = 0; k < stride; ++k) vals.joints.push_back(k < dof ? fv.q[k] : 0.0);
+      for (int k = 0; k < res_.dof; ++k) vals.joints.push_back(k < dof ? fv.q[k] : 0.0);
       vals.opening.push_back(grasp.width);
       vals.quality.push_back(grasp.quality);
     }
-    vs.kept = vals.size();
-    vs.seconds = std::chrono::duration<double>(Clock::now() - tv).count();
-    res.values[vi] = std::move(vals);
-    res.stats[vi] = vs;
-    res.type_stats[vi] = std::move(per_type);
-    res.type_eligible[vi] = std::move(eligible);
+    return vals;
   }
+
+  const formats::Problem& pb_;
+  const PrecomputeOptions& opt_;
+  PrecomputeResult& res_;
+  const EffectiveSampling& es_;
+  const int T_;
+  const std::size_t P_;
+  std::vector<TypeGeometry> tg_;
+  std::vector<formats::GripperMeasure> pads_;
+  Eigen::Vector2d lo_, hi_;
+  std::unique_ptr<EnvironmentMap> env_;
+  std::vector<std::unique_ptr<ReachContext>> ctxs_;
+  std::vector<std::vector<int>> order_;
+  std::unique_ptr<PartsScene> scene_;
+  int scene_op_ = -1;
+};
+
+}  // namespace
+
+void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, PrecomputeResult& res,
+                     const std::vector<char>& which) {
+  std::unique_ptr<tbb::global_control> limit;
+  if (opt.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);
+  const auto t0 = Clock::now();
+  ValueStage(pb, opt, res).run(which);
   res.values_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
