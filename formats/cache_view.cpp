@@ -31,6 +31,17 @@ void CacheView::fail(const std::string& what) const { throw CacheError(r_->path(
 
 CacheView::CacheView(const CacheReader& r) : r_(&r) {
   r.require_valid();
+  read_arrays(r);
+  read_team(r);
+  read_joint_stride(r);
+  check_arrays();
+  read_pair_tables(r);
+  read_graphs(r);
+  read_keys(r);
+  read_geometry(r);
+}
+
+void CacheView::read_arrays(const CacheReader& r) {
   for (const Section k : {Section::Meta, Section::Names, Section::Operations, Section::Variables, Section::GraspPart,
                           Section::GraspPose, Section::GraspWidth, Section::ValuePart, Section::ValueGrasp,
                           Section::ValueBase, Section::ValueJoints, Section::ValueOpening, Section::ValueQuality,
@@ -49,28 +60,33 @@ CacheView::CacheView(const CacheReader& r) : r_(&r) {
   joints_ = r.array<double>(Section::ValueJoints);
   opening_ = r.array<double>(Section::ValueOpening);
   quality_ = r.array<double>(Section::ValueQuality);
+}
 
-  // The team: meta type.* (or one type of robot_count robots).
+// The team: meta type.* (or one type of robot_count robots).
+void CacheView::read_team(const CacheReader& r) {
   if (r.meta("type_count").empty()) {
     team_.push_back({r.meta("robot").empty() ? "robot" : r.meta("robot"), meta_int(r, "robot_count", 1, 64), 0, 0});
-  } else {
-    const int n = meta_int(r, "type_count", 1, 64);
-    if (names_.types.size() != static_cast<std::size_t>(n))
-      fail("section names lists " + std::to_string(names_.types.size()) + " robot types, metadata \"type_count\" says " + std::to_string(n));
-    int first = 0;
-    for (int k = 0; k < n; ++k) {
-      const std::string p = "type." + std::to_string(k) + ".";
-      Type t{names_.types[k], meta_int(r, p + "count", 1, 64), first, 0};
-      if (!r.meta(p + "first_index").empty() && meta_int(r, p + "first_index", 0, 63) != first)
-        fail("metadata \"" + p + "first_index\" does not follow the counts of the types before it");
-      if (t.name.empty()) t.name = "type" + std::to_string(k);
-      first += t.count;
-      team_.push_back(t);
-    }
-    if (first > 64) fail("the team has " + std::to_string(first) + " robots (at most 64)");
-    if (!r.meta("robot_count").empty() && meta_int(r, "robot_count", 1, 64) != first)
-      fail("metadata \"robot_count\" is " + r.meta("robot_count") + ", the types' counts add up to " + std::to_string(first));
+    return;
   }
+  const int n = meta_int(r, "type_count", 1, 64);
+  if (names_.types.size() != static_cast<std::size_t>(n))
+    fail("section names lists " + std::to_string(names_.types.size()) + " robot types, metadata \"type_count\" says " + std::to_string(n));
+  int first = 0;
+  for (int k = 0; k < n; ++k) {
+    const std::string p = "type." + std::to_string(k) + ".";
+    Type t{names_.types[k], meta_int(r, p + "count", 1, 64), first, 0};
+    if (!r.meta(p + "first_index").empty() && meta_int(r, p + "first_index", 0, 63) != first)
+      fail("metadata \"" + p + "first_index\" does not follow the counts of the types before it");
+    if (t.name.empty()) t.name = "type" + std::to_string(k);
+    first += t.count;
+    team_.push_back(t);
+  }
+  if (first > 64) fail("the team has " + std::to_string(first) + " robots (at most 64)");
+  if (!r.meta("robot_count").empty() && meta_int(r, "robot_count", 1, 64) != first)
+    fail("metadata \"robot_count\" is " + r.meta("robot_count") + ", the types' counts add up to " + std::to_string(first));
+}
+
+void CacheView::read_joint_stride(const CacheReader& r) {
   if (names_.joints.size() != team_.size())
     fail("section names holds the joints of " + std::to_string(names_.joints.size()) + " robot types, not " + std::to_string(team_.size()));
   stride_ = 0;
@@ -83,8 +99,10 @@ CacheView::CacheView(const CacheReader& r) : r_(&r) {
     if (s < stride_) fail("metadata \"joint_stride\" " + std::to_string(s) + " is below a type's " + std::to_string(stride_) + " joints");
     stride_ = s;
   }
+}
 
-  // The arrays against each other.
+// The arrays against each other.
+void CacheView::check_arrays() const {
   const std::uint64_t N = value_part_.size(), G = grasp_part_.size();
   if (value_grasp_.size() != N || base_.size() != 3 * N || joints_.size() != N * stride_ || opening_.size() != N ||
       quality_.size() != N)
@@ -112,8 +130,10 @@ CacheView::CacheView(const CacheReader& r) : r_(&r) {
                         value_grasp_.begin() + static_cast<std::ptrdiff_t>(rec.first_value + rec.value_count)))
       fail("values of variable " + std::to_string(v) + " are not sorted by grasp");
   }
+}
 
-  // The pair tables: one per ordered pair a < b of an operation's variables.
+// The pair tables: one per ordered pair a < b of an operation's variables.
+void CacheView::read_pair_tables(const CacheReader& r) {
   const std::size_t V = vars_.size();
   const auto h = r.at<PairTablesHeader>(Section::PairTables, 0, 1)[0];
   const auto recs = r.at<PairTableRecord>(Section::PairTables, sizeof(PairTablesHeader), h.table_count);
@@ -145,8 +165,10 @@ CacheView::CacheView(const CacheReader& r) : r_(&r) {
         if (vars_[b].operation == o && !have.count(pair_key(a, b)))
           fail("no pair table for variables " + std::to_string(a) + " and " + std::to_string(b));
   }
+}
 
-  // The regrasp graphs (offsets, CSR and indices were checked by validate()).
+// The regrasp graphs (offsets, CSR and indices were checked by validate()).
+void CacheView::read_graphs(const CacheReader& r) {
   if (r.has(Section::RegraspGraphs)) {
     const auto gh = r.at<RegraspHeader>(Section::RegraspGraphs, 0, 1)[0];
     if (gh.dof != stride_) fail("section regrasp_graphs: dof " + std::to_string(gh.dof) + " differs from the joint stride " + std::to_string(stride_));
@@ -164,7 +186,10 @@ CacheView::CacheView(const CacheReader& r) : r_(&r) {
       graphs_.push_back(v);
     }
   }
+}
 
+void CacheView::read_keys(const CacheReader& r) {
+  const std::size_t V = vars_.size();
   if (r.has(Section::Keys)) {
     const auto kh = r.at<KeysHeader>(Section::Keys, 0, 1)[0];
     value_keys_ = r.at<std::uint64_t>(Section::Keys, kh.values_offset, kh.value_keys);
@@ -175,7 +200,11 @@ CacheView::CacheView(const CacheReader& r) : r_(&r) {
     has_keys_ = value_keys_.size() == V && table_keys_.size() == tables_.size() && graph_keys_.size() == graphs_.size();
     if (!has_keys_) value_keys_ = table_keys_ = graph_keys_ = {};
   }
+}
 
+void CacheView::read_geometry(const CacheReader& r) {
+  const std::size_t V = vars_.size();
+  const std::uint64_t N = value_part_.size();
   if (r.has(Section::Geometry)) {
     const auto& sec = r.section(Section::Geometry);
     auto geo = std::make_shared<cell::Geometry>(cell::decode_geometry(sec.data, sec.size, r.path()));

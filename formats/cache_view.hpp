@@ -97,6 +97,15 @@ class CacheView {
   std::span<const float> value_boxes() const { return value_boxes_; }
 
  private:
+  // The constructor's steps, in order.
+  void read_arrays(const CacheReader& r);
+  void read_team(const CacheReader& r);
+  void read_joint_stride(const CacheReader& r);
+  void check_arrays() const;
+  void read_pair_tables(const CacheReader& r);
+  void read_graphs(const CacheReader& r);
+  void read_keys(const CacheReader& r);
+  void read_geometry(const CacheReader& r);
   [[noreturn]] void fail(const std::string& what) const;
   const CacheReader* r_;
   cache::Names names_;
