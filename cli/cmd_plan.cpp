@@ -81,6 +81,132 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The request the options make, with the changes read from them.
+Request make_request(const PlanArgs& a, Changes changes) {
+  Request req;
+  req.changes = std::move(changes);
+  req.algorithm = *parse_algorithm(a.algorithm);
+  req.seed = a.seed;
+  req.time_limit = a.time_limit;
+  req.threads = a.threads;
+  if (stderr_is_tty())
+    req.on_improvement = [](const Improvement& imp) {
+      std::cerr << "  " << std::fixed << std::setprecision(4) << imp.seconds << " s  " << imp.regrasps << " regrasps, "
+                << imp.transfers << " transfers (" << imp.algorithm << ")\n";
+      return true;
+    };
+  return req;
+}
+
+Result plan_or_throw(const Planner& planner, const Request& req, const std::string& cache) {
+  try {
+    return planner.plan(req);
+  } catch (const Error& e) {
+    // A request that does not fit the cache names the option's value; a fault of the file names it.
+    if (e.reason().rfind("request: ", 0) == 0) throw formats::InputError(cache, "", e.reason().substr(9));
+    throw formats::CacheError(e.what());
+  }
+}
+
+void write_outputs(const PlanArgs& a, const Result& res) {
+  const auto flush = a.sync ? formats::Flush::ToDisk : formats::Flush::Rename;
+  formats::write_plan(a.output, res.plan, flush);
+  if (a.trace.empty()) return;
+  std::string lines;
+  for (const auto& imp : res.trace)
+    lines += nlohmann::json{{"t", imp.seconds}, {"regrasps", imp.regrasps}, {"transfers", imp.transfers},
+                            {"algorithm", imp.algorithm}}
+                 .dump() +
+             "\n";
+  formats::write_file_atomically(a.trace, lines, flush);
+}
+
+// "team" and "changes": the robots planned with, by type, and what the changes took away.
+void print_team(const Planner& planner, const Request& req, const Result& res) {
+  std::cout << "team       ";
+  std::vector<std::pair<std::string, int>> types;  // in team order
+  for (const auto& r : planner.robots()) {
+    if (std::find(req.changes.unavailable.begin(), req.changes.unavailable.end(), r.name) != req.changes.unavailable.end()) continue;
+    if (types.empty() || types.back().first != r.type) types.push_back({r.type, 0});
+    ++types.back().second;
+  }
+  for (std::size_t t = 0; t < types.size(); ++t) std::cout << (t ? ", " : "") << types[t].second << " x " << types[t].first;
+  if (!req.changes.unavailable.empty()) {
+    std::cout << " (unavailable:";
+    for (const auto& u : req.changes.unavailable) std::cout << " " << u;
+    std::cout << ")";
+  }
+  if (!req.changes.empty())
+    std::cout << "\nchanges    " << res.changes.excluded << " values excluded, " << res.changes.masked_by_obstacles << " of "
+              << res.changes.values << " masked by " << req.changes.obstacles.size() << " obstacle boxes, " << std::fixed
+              << std::setprecision(2) << res.changes.seconds * 1e3 << " ms";
+  std::cout.unsetf(std::ios::fixed);
+}
+
+void print_found(const Result& res) {
+  std::cout << "regrasps   " << res.regrasps << ", transfers " << res.transfers << "\n";
+  std::cout << std::fixed << std::setprecision(4) << "times      first " << res.time_to_first << " s, best "
+            << res.time_to_best << " s, total " << res.total << " s\n";
+  for (const auto& imp : res.trace)
+    std::cout << "           " << imp.seconds << " s  " << imp.regrasps << " regrasps (" << imp.algorithm << ")\n";
+  std::cout.unsetf(std::ios::fixed);
+  for (const auto& c : res.plan.carrying) {
+    std::cout << "carrying   " << c.robot_name << " holds " << c.assembly << " from " << c.from_operation << " to "
+              << c.to_operation;
+    if (!c.through.empty()) std::cout << ", waiting through";
+    for (const auto& o : c.through) std::cout << " " << o;
+    std::cout << "\n";
+  }
+}
+
+void print_result(const PlanArgs& a, const Planner& planner, const Request& req, const Result& res) {
+  std::cout << "plan       " << a.cache << " (" << a.algorithm << ", seed " << a.seed << ")\n";
+  std::cout << "status     " << res.plan.status << (res.reason.empty() ? "" : ": " + res.reason) << "\n";
+  print_team(planner, req, res);
+  std::cout << "\nstopped    " << res.plan.termination;
+  for (const auto& th : res.threads)
+    std::cout << (&th == &res.threads.front() ? " (" : "; ") << th.algorithm << ": " << th.termination;
+  std::cout << (res.threads.empty() ? "" : ")") << "\n";
+  if (res.has_plan()) print_found(res);
+  std::cout << "wrote      " << a.output << (a.sync ? " (flushed to disk, and its folder)" : "") << "\n";
+}
+
+int run_plan(const PlanArgs& a) {
+  const auto t_start = Clock::now();
+  formats::check_output_path(a.output, {a.cache});
+  if (!a.trace.empty()) formats::check_output_path(a.trace, {a.cache, a.output});
+  Changes changes = request_changes(a);  // the options' errors before the cache is read
+  std::optional<Planner> planner_holder;
+  try {
+    planner_holder.emplace(a.cache);
+  } catch (const Error& e) {
+    throw formats::CacheError(e.what());
+  }
+  const Planner& planner = *planner_holder;
+  const double t_load = ms_since(t_start);
+  const Request req = make_request(a, std::move(changes));
+  const Result res = plan_or_throw(planner, req, a.cache);
+  const double t_file = ms_since(t_start);
+  write_outputs(a, res);
+  const double t_write = ms_since(t_start);
+  print_result(a, planner, req, res);
+  if (a.timings)
+    std::cout << std::fixed << std::setprecision(2) << "timings    load and tables " << t_load << " ms, search and plan file "
+              << t_file - t_load << " ms, write " << t_write - t_file << " ms (" << t_write
+              << " ms from the start of the command)\n";
+  if (res.status == Status::Infeasible || res.status == Status::NoPlan) {
+    std::cerr << "teamgrasp: no solution: " << res.reason << "\n";
+    return kNoSolution;
+  }
+  return kOk;
+}
+
+}  // namespace
+
 std::function<int()> add_plan(CLI::App& app) {
   auto a = std::make_shared<PlanArgs>();
   auto* cmd = app.add_subcommand("plan", "Online planning over a cache's tables");
@@ -107,107 +233,7 @@ std::function<int()> add_plan(CLI::App& app) {
                   "the options above add to it")
       ->check(CLI::ExistingFile);
   cmd->add_flag("--timings", a->timings, "print the wall time of each stage (load, tables, search, plan, write)");
-  return [a]() -> int {
-    using Clock = std::chrono::steady_clock;
-    const auto t_start = Clock::now();
-    formats::check_output_path(a->output, {a->cache});
-    if (!a->trace.empty()) formats::check_output_path(a->trace, {a->cache, a->output});
-    Request req;
-    req.changes = request_changes(*a);
-    std::optional<Planner> planner_holder;
-    try {
-      planner_holder.emplace(a->cache);
-    } catch (const Error& e) {
-      throw formats::CacheError(e.what());
-    }
-    const Planner& planner = *planner_holder;
-    const double t_load = ms_since(t_start);
-    req.algorithm = *parse_algorithm(a->algorithm);
-    req.seed = a->seed;
-    req.time_limit = a->time_limit;
-    req.threads = a->threads;
-    if (stderr_is_tty())
-      req.on_improvement = [](const Improvement& imp) {
-        std::cerr << "  " << std::fixed << std::setprecision(4) << imp.seconds << " s  " << imp.regrasps
-                  << " regrasps, " << imp.transfers << " transfers (" << imp.algorithm << ")\n";
-        return true;
-      };
-    const Result res = [&] {
-      try {
-        return planner.plan(req);
-      } catch (const Error& e) {
-        // A request that does not fit the cache names the option's value; a fault of the file names it.
-        if (e.reason().rfind("request: ", 0) == 0) throw formats::InputError(a->cache, "", e.reason().substr(9));
-        throw formats::CacheError(e.what());
-      }
-    }();
-    const double t_search = ms_since(t_start);
-    const formats::PlanFile& file = res.plan;
-    const double t_file = t_search;
-    const auto flush = a->sync ? formats::Flush::ToDisk : formats::Flush::Rename;
-    formats::write_plan(a->output, file, flush);
-    if (!a->trace.empty()) {
-      std::string lines;
-      for (const auto& imp : res.trace)
-        lines += nlohmann::json{{"t", imp.seconds}, {"regrasps", imp.regrasps}, {"transfers", imp.transfers},
-                                {"algorithm", imp.algorithm}}
-                     .dump() +
-                 "\n";
-      formats::write_file_atomically(a->trace, lines, flush);
-    }
-    const double t_write = ms_since(t_start);
-    std::cout << "plan       " << a->cache << " (" << a->algorithm << ", seed " << a->seed << ")\n";
-    std::cout << "status     " << res.plan.status << (res.reason.empty() ? "" : ": " + res.reason) << "\n";
-    std::cout << "team       ";
-    {
-      std::vector<std::pair<std::string, int>> types;  // in team order
-      for (const auto& r : planner.robots()) {
-        if (std::find(req.changes.unavailable.begin(), req.changes.unavailable.end(), r.name) != req.changes.unavailable.end()) continue;
-        if (types.empty() || types.back().first != r.type) types.push_back({r.type, 0});
-        ++types.back().second;
-      }
-      for (std::size_t t = 0; t < types.size(); ++t) std::cout << (t ? ", " : "") << types[t].second << " x " << types[t].first;
-      if (!req.changes.unavailable.empty()) {
-        std::cout << " (unavailable:";
-        for (const auto& u : req.changes.unavailable) std::cout << " " << u;
-        std::cout << ")";
-      }
-    }
-    if (!req.changes.empty())
-      std::cout << "\nchanges    " << res.changes.excluded << " values excluded, " << res.changes.masked_by_obstacles << " of "
-                << res.changes.values << " masked by " << req.changes.obstacles.size() << " obstacle boxes, "
-                << std::fixed << std::setprecision(2) << res.changes.seconds * 1e3 << " ms";
-    std::cout.unsetf(std::ios::fixed);
-    std::cout << "\nstopped    " << res.plan.termination;
-    for (const auto& th : res.threads)
-      std::cout << (&th == &res.threads.front() ? " (" : "; ") << th.algorithm << ": " << th.termination;
-    std::cout << (res.threads.empty() ? "" : ")") << "\n";
-    if (res.has_plan()) {
-      std::cout << "regrasps   " << res.regrasps << ", transfers " << res.transfers << "\n";
-      std::cout << std::fixed << std::setprecision(4) << "times      first " << res.time_to_first << " s, best "
-                << res.time_to_best << " s, total " << res.total << " s\n";
-      for (const auto& imp : res.trace)
-        std::cout << "           " << imp.seconds << " s  " << imp.regrasps << " regrasps (" << imp.algorithm << ")\n";
-      std::cout.unsetf(std::ios::fixed);
-      for (const auto& c : file.carrying) {
-        std::cout << "carrying   " << c.robot_name << " holds " << c.assembly << " from " << c.from_operation << " to "
-                  << c.to_operation;
-        if (!c.through.empty()) std::cout << ", waiting through";
-        for (const auto& o : c.through) std::cout << " " << o;
-        std::cout << "\n";
-      }
-    }
-    std::cout << "wrote      " << a->output << (a->sync ? " (flushed to disk, and its folder)" : "") << "\n";
-    if (a->timings)
-      std::cout << std::fixed << std::setprecision(2) << "timings    load and tables " << t_load << " ms, search and plan file "
-                << t_file - t_load << " ms, write " << t_write - t_file << " ms (" << t_write
-                << " ms from the start of the command)\n";
-    if (res.status == Status::Infeasible || res.status == Status::NoPlan) {
-      std::cerr << "teamgrasp: no solution: " << res.reason << "\n";
-      return kNoSolution;
-    }
-    return kOk;
-  };
+  return [a]() -> int { return run_plan(*a); };
 }
 
 }  // namespace teamgrasp::cli
