@@ -163,116 +163,160 @@ std::string printable(const std::string& s, std::size_t max_bytes) {
 
 // ---- OctoMap ---------------------------------------------------------------
 
-void check_octomap_file(const std::string& path) {
-  const std::string data = read_input_file(path, "an OctoMap file", limits::kOctomapFileBytes);
-  auto fail = [&](const std::string& m) { throw InputError(path, "", "not a readable OctoMap file: " + m); };
-  const bool binary = path.size() > 3 && path.compare(path.size() - 3, 3, ".bt") == 0;
-  const std::string magic = binary ? "# Octomap OcTree binary file" : "# Octomap OcTree file";
-  std::size_t pos = 0;
-  auto next_line = [&](std::string& line) {
-    if (pos >= data.size()) return false;
-    const std::size_t e = data.find('\n', pos);
-    const std::size_t end = e == std::string::npos ? data.size() : e;
-    line = data.substr(pos, std::min<std::size_t>(end - pos, 256));
+namespace {
+
+// The checks of check_octomap_file, over the file's bytes read once.
+class OctomapCheck {
+ public:
+  OctomapCheck(const std::string& path, std::string data)
+      : path_(path), data_(std::move(data)), binary_(path.size() > 3 && path.compare(path.size() - 3, 3, ".bt") == 0) {}
+
+  void run() {
+    header();
+    tree();
+    if (nodes_ != size_)
+      fail("the header announces " + std::to_string(size_) + " nodes, the tree holds " +
+           (nodes_ > size_ ? "more" : std::to_string(nodes_)));
+    if (pos_ != data_.size()) fail(std::to_string(data_.size() - pos_) + " bytes follow the end of the tree");
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& m) const { throw InputError(path_, "", "not a readable OctoMap file: " + m); }
+
+  bool next_line(std::string& line) {
+    if (pos_ >= data_.size()) return false;
+    const std::size_t e = data_.find('\n', pos_);
+    const std::size_t end = e == std::string::npos ? data_.size() : e;
+    line = data_.substr(pos_, std::min<std::size_t>(end - pos_, 256));
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    pos = e == std::string::npos ? data.size() : e + 1;
+    pos_ = e == std::string::npos ? data_.size() : e + 1;
     return true;
-  };
-  std::string line;
-  if (!next_line(line) || line.compare(0, magic.size(), magic) != 0)
-    fail("the first line must be \"" + magic + "\" (got \"" + printable(line, 60) + "\")");
-  std::string id;
-  bool have_size = false, have_res = false, have_data = false;
-  unsigned long long size = 0;
-  double res = 0;
-  while (next_line(line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ls(line);
-    std::string key;
-    ls >> key;
-    if (key == "data") {
-      have_data = true;
-      break;
-    }
-    if (key == "id") ls >> id;
-    else if (key == "size") {
-      std::string v;
-      ls >> v;
-      if (v.empty() || v.size() > 12 || v.find_first_not_of("0123456789") != std::string::npos)
-        fail("header line \"" + printable(line, 60) + "\": the size is not a node count");
-      size = std::stoull(v);
-      have_size = true;
-    } else if (key == "res") {
-      std::string v;
-      ls >> v;
-      char* end = nullptr;
-      res = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0') fail("header line \"" + printable(line, 60) + "\": the resolution is not a number");
-      have_res = true;
-    } else {
-      fail("unknown header line \"" + printable(line, 60) + "\" (expected id, size, res, data)");
-    }
   }
-  if (id != "OcTree") fail("the header's id is \"" + printable(id, 60) + "\", expected \"OcTree\"");
-  if (!have_size) fail("the header has no size line");
-  if (!have_res) fail("the header has no res line");
-  if (!(std::isfinite(res) && res >= limits::kMinOctomapResolution && res <= limits::kMaxOctomapResolution)) {
-    std::ostringstream os;
-    os << "the resolution " << res << " m is outside [" << limits::kMinOctomapResolution << ", "
-       << limits::kMaxOctomapResolution << "] m";
-    fail(os.str());
+
+  void header() {
+    const std::string magic = binary_ ? "# Octomap OcTree binary file" : "# Octomap OcTree file";
+    std::string line;
+    if (!next_line(line) || line.compare(0, magic.size(), magic) != 0)
+      fail("the first line must be \"" + magic + "\" (got \"" + printable(line, 60) + "\")");
+    std::string id;
+    bool have_size = false, have_res = false, have_data = false;
+    double res = 0;
+    while (next_line(line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream ls(line);
+      std::string key;
+      ls >> key;
+      if (key == "data") {
+        have_data = true;
+        break;
+      }
+      if (key == "id") ls >> id;
+      else if (key == "size") have_size = read_size(ls, line);
+      else if (key == "res") have_res = read_resolution(ls, line, res);
+      else fail("unknown header line \"" + printable(line, 60) + "\" (expected id, size, res, data)");
+    }
+    if (id != "OcTree") fail("the header's id is \"" + printable(id, 60) + "\", expected \"OcTree\"");
+    if (!have_size) fail("the header has no size line");
+    if (!have_res) fail("the header has no res line");
+    if (!(std::isfinite(res) && res >= limits::kMinOctomapResolution && res <= limits::kMaxOctomapResolution)) {
+      std::ostringstream os;
+      os << "the resolution " << res << " m is outside [" << limits::kMinOctomapResolution << ", "
+         << limits::kMaxOctomapResolution << "] m";
+      fail(os.str());
+    }
+    if (!have_data) fail("the header ends without a \"data\" line: the file holds no tree");
+    if (size_ == 0) fail("the tree is empty (size 0); leave out /environment/octomap for an environment without one");
   }
-  if (!have_data) fail("the header ends without a \"data\" line: the file holds no tree");
-  if (size == 0) fail("the tree is empty (size 0); leave out /environment/octomap for an environment without one");
+
+  bool read_size(std::istringstream& ls, const std::string& line) {
+    std::string v;
+    ls >> v;
+    if (v.empty() || v.size() > 12 || v.find_first_not_of("0123456789") != std::string::npos)
+      fail("header line \"" + printable(line, 60) + "\": the size is not a node count");
+    size_ = std::stoull(v);
+    return true;
+  }
+
+  bool read_resolution(std::istringstream& ls, const std::string& line, double& res) const {
+    std::string v;
+    ls >> v;
+    char* end = nullptr;
+    res = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end != '\0') fail("header line \"" + printable(line, 60) + "\": the resolution is not a number");
+    return true;
+  }
+
   // The tree, depth first, with an explicit stack (a hostile file cannot
   // make this recurse): per node of depth d, the depths of its inner children.
-  std::vector<int> stack{0};
-  unsigned long long nodes = 1;  // the root
-  const std::size_t start = pos;
-  auto truncated = [&]() {
-    fail("the tree is truncated at byte " + std::to_string(pos) + " (" + std::to_string(pos - start) +
-         " bytes of data; the header announces " + std::to_string(size) + " nodes)");
-  };
-  while (!stack.empty()) {
-    const int d = stack.back();
-    stack.pop_back();
-    if (binary) {
-      if (pos + 2 > data.size()) truncated();
-      const auto a = static_cast<unsigned char>(data[pos]), b = static_cast<unsigned char>(data[pos + 1]);
-      pos += 2;
-      for (int i = 0; i < 8; ++i) {
-        const unsigned char byte = i < 4 ? a : b;
-        const int k = i % 4;
-        const bool lo = (byte >> (2 * k)) & 1, hi = (byte >> (2 * k + 1)) & 1;
-        if (!lo && !hi) continue;  // unknown: no child
-        ++nodes;
-        if (lo && hi) {
-          if (d + 1 >= limits::kOctomapDepth) fail("the tree is deeper than " + std::to_string(limits::kOctomapDepth) + " levels");
-          stack.push_back(d + 1);
-        } else if (d + 1 > limits::kOctomapDepth) {
-          fail("the tree is deeper than " + std::to_string(limits::kOctomapDepth) + " levels");
-        }
-      }
-    } else {
-      if (pos + 5 > data.size()) truncated();
-      float v;
-      std::memcpy(&v, data.data() + pos, sizeof v);
-      if (!std::isfinite(v)) fail("node value at byte " + std::to_string(pos) + " is not a finite number");
-      const auto children = static_cast<unsigned char>(data[pos + 4]);
-      pos += 5;
-      for (int i = 0; i < 8; ++i)
-        if ((children >> i) & 1) {
-          if (d + 1 > limits::kOctomapDepth) fail("the tree is deeper than " + std::to_string(limits::kOctomapDepth) + " levels");
-          ++nodes;
-          stack.push_back(d + 1);
-        }
+  void tree() {
+    std::vector<int> stack{0};
+    nodes_ = 1;  // the root
+    start_ = pos_;
+    while (!stack.empty()) {
+      const int d = stack.back();
+      stack.pop_back();
+      if (binary_) binary_node(d, stack);
+      else full_node(d, stack);
+      if (nodes_ > size_ + 8) break;  // reported by run()
     }
-    if (nodes > size + 8) break;  // reported below
   }
-  if (nodes != size)
-    fail("the header announces " + std::to_string(size) + " nodes, the tree holds " + (nodes > size ? "more" : std::to_string(nodes)));
-  if (pos != data.size())
-    fail(std::to_string(data.size() - pos) + " bytes follow the end of the tree");
+
+  [[noreturn]] void truncated() const {
+    fail("the tree is truncated at byte " + std::to_string(pos_) + " (" + std::to_string(pos_ - start_) +
+         " bytes of data; the header announces " + std::to_string(size_) + " nodes)");
+  }
+  [[noreturn]] void too_deep() const {
+    fail("the tree is deeper than " + std::to_string(limits::kOctomapDepth) + " levels");
+  }
+
+  // .bt: two bytes per node, two bits per child (none set: unknown, one set: a
+  // leaf, both: an inner node).
+  void binary_node(int d, std::vector<int>& stack) {
+    if (pos_ + 2 > data_.size()) truncated();
+    const auto a = static_cast<unsigned char>(data_[pos_]), b = static_cast<unsigned char>(data_[pos_ + 1]);
+    pos_ += 2;
+    for (int i = 0; i < 8; ++i) {
+      const unsigned char byte = i < 4 ? a : b;
+      const int k = i % 4;
+      const bool lo = (byte >> (2 * k)) & 1, hi = (byte >> (2 * k + 1)) & 1;
+      if (!lo && !hi) continue;  // unknown: no child
+      ++nodes_;
+      if (lo && hi) {
+        if (d + 1 >= limits::kOctomapDepth) too_deep();
+        stack.push_back(d + 1);
+      } else if (d + 1 > limits::kOctomapDepth) {
+        too_deep();
+      }
+    }
+  }
+
+  // .ot: per node its float value and a byte of child flags.
+  void full_node(int d, std::vector<int>& stack) {
+    if (pos_ + 5 > data_.size()) truncated();
+    float v;
+    std::memcpy(&v, data_.data() + pos_, sizeof v);
+    if (!std::isfinite(v)) fail("node value at byte " + std::to_string(pos_) + " is not a finite number");
+    const auto children = static_cast<unsigned char>(data_[pos_ + 4]);
+    pos_ += 5;
+    for (int i = 0; i < 8; ++i)
+      if ((children >> i) & 1) {
+        if (d + 1 > limits::kOctomapDepth) too_deep();
+        ++nodes_;
+        stack.push_back(d + 1);
+      }
+  }
+
+  const std::string& path_;
+  const std::string data_;
+  const bool binary_;
+  std::size_t pos_ = 0, start_ = 0;
+  unsigned long long size_ = 0, nodes_ = 0;
+};
+
+}  // namespace
+
+void check_octomap_file(const std::string& path) {
+  OctomapCheck(path, read_input_file(path, "an OctoMap file", limits::kOctomapFileBytes)).run();
 }
 
 }  // namespace teamgrasp::formats
