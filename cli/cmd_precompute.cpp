@@ -126,108 +126,127 @@ void PrecomputeProgress::clear() {
   impl_->log.reset();  // no line after the report
 }
 
-void print_precompute_report(const formats::Problem& pb, const PrecomputeArgs& a, const precompute::DatabaseReport& rep,
-                             double total_seconds, const std::string& what) {
+namespace {
+
+void print_grasps_report(const formats::Problem& pb, const precompute::PrecomputeResult& res) {
+  const auto& es = res.sampling;
+  std::cout << "grasps     spacing " << es.grasp_spacing << " m, approach step " << es.approach_step_deg << " deg, "
+            << std::fixed << std::setprecision(2) << res.grasp_seconds << " s\n";
+  std::cout.unsetf(std::ios::fixed);
+  for (std::size_t sl = 0; sl < res.grasp_stats.size(); ++sl) {
+    const auto& g = res.grasp_stats[sl];
+    const std::size_t p = sl % res.part_count;
+    if (pb.types.size() > 1 && p == 0) std::cout << "           type " << pb.types[sl / res.part_count].name << "\n";
+    std::cout << "           " << std::left << std::setw(12) << pb.parts[p].name << std::right << std::setw(6)
+              << g.samples << " samples " << std::setw(6) << g.antipodal << " antipodal " << std::setw(7) << g.kept
+              << " grasps\n";
+  }
+}
+
+void print_values_row(const std::string& name, const precompute::VariableStats& s) {
+  std::cout << "           " << std::left << std::setw(28) << name << std::right << std::setw(8) << s.grasps << std::setw(7)
+            << s.grasps_tried << std::setw(8) << s.gripper_blocked << std::setw(9) << s.base_candidates << std::setw(9)
+            << s.ik_solutions << std::setw(8) << s.after_workspace << std::setw(8) << s.after_self << std::setw(7)
+            << s.after_parts << std::setw(7) << s.after_environment << std::setw(9) << s.refined << std::setw(7) << s.kept
+            << "\n";
+}
+
+void print_values_report(const formats::Problem& pb, const precompute::DatabaseReport& rep) {
   const auto& res = rep.res;
   const auto& es = res.sampling;
-    std::cout << what << " " << pb.path << " (" << a.resolution << ", seed " << a.seed << ")\n";
-    std::cout << "grasps     spacing " << es.grasp_spacing << " m, approach step " << es.approach_step_deg << " deg, "
-              << std::fixed << std::setprecision(2) << res.grasp_seconds << " s\n";
-    std::cout.unsetf(std::ios::fixed);
-    for (std::size_t sl = 0; sl < res.grasp_stats.size(); ++sl) {
-      const auto& g = res.grasp_stats[sl];
-      const std::size_t p = sl % res.part_count;
-      if (pb.types.size() > 1 && p == 0) std::cout << "           type " << pb.types[sl / res.part_count].name << "\n";
-      std::cout << "           " << std::left << std::setw(12) << pb.parts[p].name << std::right << std::setw(6)
-                << g.samples << " samples " << std::setw(6) << g.antipodal << " antipodal " << std::setw(7) << g.kept
-                << " grasps\n";
+  std::cout << "values     base spacing " << es.base_spacing << " m, yaw step " << es.base_yaw_step_deg << " deg, cap "
+            << es.cap_per_variable << ", " << std::fixed << std::setprecision(2) << res.values_seconds << " s\n";
+  std::cout.unsetf(std::ios::fixed);
+  std::cout << "           variable                      grasps  tried blocked    bases       IK   wkspc    self  parts    env  refined   kept\n";
+  for (std::size_t v = 0; v < pb.variables.size(); ++v) {
+    if (rep.value_reused.size() > v && rep.value_reused[v]) {
+      std::cout << "           " << std::left << std::setw(28) << pb.variables[v].name << std::right << "  reused from "
+                << rep.reused_from << std::setw(7) << res.values[v].size() << " kept\n";
+      continue;
     }
-    std::cout << "values     base spacing " << es.base_spacing << " m, yaw step " << es.base_yaw_step_deg
-              << " deg, cap " << es.cap_per_variable << ", " << std::fixed << std::setprecision(2) << res.values_seconds
-              << " s\n";
-    std::cout.unsetf(std::ios::fixed);
-    std::cout << "           variable                      grasps  tried blocked    bases       IK   wkspc    self  parts    env  refined   kept\n";
-    auto row = [&](const std::string& name, const precompute::VariableStats& s) {
-      std::cout << "           " << std::left << std::setw(28) << name << std::right << std::setw(8)
-                << s.grasps << std::setw(7) << s.grasps_tried << std::setw(8) << s.gripper_blocked << std::setw(9)
-                << s.base_candidates << std::setw(9) << s.ik_solutions << std::setw(8) << s.after_workspace << std::setw(8)
-                << s.after_self << std::setw(7)
-                << s.after_parts << std::setw(7) << s.after_environment << std::setw(9) << s.refined << std::setw(7)
-                << s.kept << "\n";
-    };
-    for (std::size_t v = 0; v < pb.variables.size(); ++v) {
-      if (rep.value_reused.size() > v && rep.value_reused[v]) {
-        std::cout << "           " << std::left << std::setw(28) << pb.variables[v].name << std::right
-                  << "  reused from " << rep.reused_from << std::setw(7) << res.values[v].size() << " kept\n";
-        continue;
-      }
-      if (res.values[v].size() == 0) {
-        std::cout << "           " << std::left << std::setw(28) << pb.variables[v].name << "  (another shard's)\n";
-        continue;
-      }
-      row(pb.variables[v].name, res.stats[v]);
-      if (pb.types.size() > 1)
-        for (std::size_t t = 0; t < pb.types.size(); ++t)
-          if (res.type_eligible[v][t]) row("  " + pb.types[t].name, res.type_stats[v][t]);
+    if (res.values[v].size() == 0) {
+      std::cout << "           " << std::left << std::setw(28) << pb.variables[v].name << "  (another shard's)\n";
+      continue;
     }
-    for (const auto& line : res.skipped) std::cout << line << "\n";
-    // IK solves made and skipped by the reachability map (non-analytic chains).
-    {
-      std::size_t solves = 0, skipped = 0;
-      for (std::size_t v = 0; v < res.stats.size(); ++v) solves += res.stats[v].ik_solves, skipped += res.stats[v].ik_skipped;
-      if (solves + skipped > 0)
-        std::cout << "ik         " << solves << " arm solves made, " << skipped
-                  << " base poses skipped without a solve (reachability map)\n";
+    print_values_row(pb.variables[v].name, res.stats[v]);
+    if (pb.types.size() > 1)
+      for (std::size_t t = 0; t < pb.types.size(); ++t)
+        if (res.type_eligible[v][t]) print_values_row("  " + pb.types[t].name, res.type_stats[v][t]);
+  }
+  for (const auto& line : res.skipped) std::cout << line << "\n";
+}
+
+// IK solves made and skipped by the reachability map (non-analytic chains),
+// and what the grasp-wrench filter (formats/README.md, "Grasp wrench")
+// removed, per variable and type.
+void print_ik_and_wrench_report(const formats::Problem& pb, const precompute::PrecomputeResult& res) {
+  std::size_t solves = 0, skipped = 0;
+  for (std::size_t v = 0; v < res.stats.size(); ++v) solves += res.stats[v].ik_solves, skipped += res.stats[v].ik_skipped;
+  if (solves + skipped > 0)
+    std::cout << "ik         " << solves << " arm solves made, " << skipped
+              << " base poses skipped without a solve (reachability map)\n";
+  for (std::size_t v = 0; v < pb.variables.size() && v < res.type_stats.size(); ++v)
+    for (std::size_t t = 0; t < pb.types.size() && t < res.type_stats[v].size(); ++t) {
+      const auto& s = res.type_stats[v][t];
+      if (!s.wrench_checked || s.grasps_tried == 0) continue;
+      std::ostringstream os;
+      os << "wrench     " << pb.variables[v].name << (pb.types.size() > 1 ? " [" + pb.types[t].name + "]" : std::string())
+         << ": " << s.wrench_rejected << " of " << s.grasps_tried << " grasps tried cannot hold the load with "
+         << *pb.types[t].grip_force << " N per pad; least force of any: " << std::setprecision(4) << s.least_force << " N";
+      std::cout << os.str() << "\n";
     }
-    // The grasp-wrench filter (formats/README.md, "Grasp wrench"): what it removed, per variable and type.
-    for (std::size_t v = 0; v < pb.variables.size() && v < res.type_stats.size(); ++v)
-      for (std::size_t t = 0; t < pb.types.size() && t < res.type_stats[v].size(); ++t) {
-        const auto& s = res.type_stats[v][t];
-        if (!s.wrench_checked || s.grasps_tried == 0) continue;
-        std::ostringstream os;
-        os << "wrench     " << pb.variables[v].name << (pb.types.size() > 1 ? " [" + pb.types[t].name + "]" : std::string())
-           << ": " << s.wrench_rejected << " of " << s.grasps_tried << " grasps tried cannot hold the load with "
-           << *pb.types[t].grip_force << " N per pad; least force of any: " << std::setprecision(4) << s.least_force << " N";
-        std::cout << os.str() << "\n";
-      }
-    {
-      std::uint64_t pairs = 0, culled = 0, compatible = 0, narrow = 0;
-      for (const auto& t : rep.tables) {
-        if (t.reused) continue;  // only the tables computed here
-        pairs += t.counters.pairs;
-        culled += t.counters.culled_robot;
-        compatible += t.compatible;
-        narrow += t.counters.narrow_tests;
-      }
-      std::cout << "pairs      " << rep.tables.size() << " tables (" << rep.tables_reused << " reused), " << pairs
-                << " pairs tested, "
-                << std::fixed << std::setprecision(1) << (pairs ? 100.0 * culled / pairs : 0.0)
-                << " % culled by the broad phase, " << narrow << " box tests, "
-                << (pairs ? 100.0 * compatible / pairs : 0.0) << " % compatible, " << std::setprecision(2)
-                << rep.pair_seconds << " s (" << std::setprecision(1) << pairs / std::max(rep.pair_seconds, 1e-9) / 1e6
-                << " M pairs/s)\n";
-      std::cout.unsetf(std::ios::fixed);
-      for (const auto& t : rep.tables)
-        std::cout << "           " << std::left << std::setw(28) << pb.variables[t.var_a].name << " x " << std::setw(28)
-                  << pb.variables[t.var_b].name << std::right << std::setw(5) << t.rows << " x " << std::setw(5)
-                  << t.cols << std::setw(10) << t.compatible << " compatible" << (t.reused ? ", reused" : "") << "\n";
-    }
-    std::cout << "regrasp    " << rep.graphs.size() << " graphs, " << std::fixed << std::setprecision(2) << rep.regrasp_seconds
-              << " s\n";
-    std::cout.unsetf(std::ios::fixed);
-    for (const auto& g : rep.graphs)
-      std::cout << "           " << std::left << std::setw(12) << pb.operations[g.producer].output << std::right
-                << std::setw(3) << g.placements << " placements " << std::setw(6) << g.nodes
-                << " grasps " << std::setw(10) << g.edges << " edges " << std::setw(4) << g.components
-                << " components " << std::setw(6) << g.unreachable << " unreachable" << (g.reused ? ", reused" : "")
-                << "\n";
-    if (!rep.reused_from.empty())
-      std::cout << "reuse      " << rep.reused_from << ": reused " << rep.values_reused << " of " << pb.variables.size()
-                << " value sets, " << rep.tables_reused << " of " << rep.tables.size() << " pair tables, "
-                << rep.graphs_reused << " of " << rep.graphs.size() << " regrasp graphs\n";
-    std::cout << (a.shard.empty() ? "cache      " : "shard      ") << a.output << ", input hash " << hex64(rep.input_hash) << ", " << rep.file_size << " bytes\n";
-    std::cout << "memory     peak resident " << peak_resident_mb() << " MB\n";
-    std::cout << "total      " << std::fixed << std::setprecision(2) << total_seconds << " s\n";
+}
+
+void print_pairs_report(const formats::Problem& pb, const precompute::DatabaseReport& rep) {
+  std::uint64_t pairs = 0, culled = 0, compatible = 0, narrow = 0;
+  for (const auto& t : rep.tables) {
+    if (t.reused) continue;  // only the tables computed here
+    pairs += t.counters.pairs;
+    culled += t.counters.culled_robot;
+    compatible += t.compatible;
+    narrow += t.counters.narrow_tests;
+  }
+  std::cout << "pairs      " << rep.tables.size() << " tables (" << rep.tables_reused << " reused), " << pairs
+            << " pairs tested, " << std::fixed << std::setprecision(1) << (pairs ? 100.0 * culled / pairs : 0.0)
+            << " % culled by the broad phase, " << narrow << " box tests, " << (pairs ? 100.0 * compatible / pairs : 0.0)
+            << " % compatible, " << std::setprecision(2) << rep.pair_seconds << " s (" << std::setprecision(1)
+            << pairs / std::max(rep.pair_seconds, 1e-9) / 1e6 << " M pairs/s)\n";
+  std::cout.unsetf(std::ios::fixed);
+  for (const auto& t : rep.tables)
+    std::cout << "           " << std::left << std::setw(28) << pb.variables[t.var_a].name << " x " << std::setw(28)
+              << pb.variables[t.var_b].name << std::right << std::setw(5) << t.rows << " x " << std::setw(5) << t.cols
+              << std::setw(10) << t.compatible << " compatible" << (t.reused ? ", reused" : "") << "\n";
+}
+
+void print_regrasp_report(const formats::Problem& pb, const precompute::DatabaseReport& rep) {
+  std::cout << "regrasp    " << rep.graphs.size() << " graphs, " << std::fixed << std::setprecision(2) << rep.regrasp_seconds
+            << " s\n";
+  std::cout.unsetf(std::ios::fixed);
+  for (const auto& g : rep.graphs)
+    std::cout << "           " << std::left << std::setw(12) << pb.operations[g.producer].output << std::right << std::setw(3)
+              << g.placements << " placements " << std::setw(6) << g.nodes << " grasps " << std::setw(10) << g.edges
+              << " edges " << std::setw(4) << g.components << " components " << std::setw(6) << g.unreachable
+              << " unreachable" << (g.reused ? ", reused" : "") << "\n";
+  if (!rep.reused_from.empty())
+    std::cout << "reuse      " << rep.reused_from << ": reused " << rep.values_reused << " of " << pb.variables.size()
+              << " value sets, " << rep.tables_reused << " of " << rep.tables.size() << " pair tables, "
+              << rep.graphs_reused << " of " << rep.graphs.size() << " regrasp graphs\n";
+}
+
+}  // namespace
+
+void print_precompute_report(const formats::Problem& pb, const PrecomputeArgs& a, const precompute::DatabaseReport& rep,
+                             double total_seconds, const std::string& what) {
+  std::cout << what << " " << pb.path << " (" << a.resolution << ", seed " << a.seed << ")\n";
+  print_grasps_report(pb, rep.res);
+  print_values_report(pb, rep);
+  print_ik_and_wrench_report(pb, rep.res);
+  print_pairs_report(pb, rep);
+  print_regrasp_report(pb, rep);
+  std::cout << (a.shard.empty() ? "cache      " : "shard      ") << a.output << ", input hash " << hex64(rep.input_hash)
+            << ", " << rep.file_size << " bytes\n";
+  std::cout << "memory     peak resident " << peak_resident_mb() << " MB\n";
+  std::cout << "total      " << std::fixed << std::setprecision(2) << total_seconds << " s\n";
 }
 
 namespace {
