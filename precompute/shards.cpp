@@ -213,6 +213,84 @@ std::pair<int, int> shard_operations(int operations, int index, int count) {
   return {b, e};
 }
 
+namespace {
+
+// What one shard computes: its operations' variables (own) and the inputs of
+// the transfers it produces (need, perhaps a later shard's), and the graphs
+// of those transfers.
+struct ShardPart {
+  int ob, oe;  // its operations, [ob, oe)
+  std::vector<char> own, need, graphs;
+  bool mine(int o) const { return o >= ob && o < oe; }
+};
+
+ShardPart shard_part(const formats::Problem& pb, const DatabaseOptions& opt, const Frame& f, int index, int count) {
+  const auto [ob, oe] = shard_operations(static_cast<int>(pb.operations.size()), index, count);
+  const std::size_t V = f.vars.size();
+  ShardPart s{ob, oe, std::vector<char>(V, 0), std::vector<char>(V, 0), std::vector<char>(pb.transfers.size(), 0)};
+  for (std::size_t v = 0; v < V; ++v) s.own[v] = s.need[v] = s.mine(static_cast<int>(f.vars[v].operation));
+  if (!opt.skip_regrasp)
+    for (std::size_t t = 0; t < pb.transfers.size(); ++t) {
+      const auto& tr = pb.transfers[t];
+      if (!s.mine(tr.producer)) continue;
+      s.graphs[t] = 1;
+      for (std::size_t v = 0; v < V; ++v)  // the consumer's input, perhaps in a later shard: computed here too
+        if (pb.variables[v].operation == tr.consumer && pb.variables[v].input == tr.consumer_input) s.need[v] = 1;
+    }
+  return s;
+}
+
+// A shard's units, written one at a time after its frame.
+struct UnitSink {
+  ShardWriter& w;
+  std::uint64_t bytes = 0;
+  template <class T>
+  void put(UnitTag tag, std::size_t index, const T& what) {
+    std::vector<std::uint8_t> u;
+    put_tag(u, tag, static_cast<std::uint32_t>(index));
+    encode(u, what);
+    w.put(u.data(), u.size());
+    bytes += u.size();
+  }
+};
+
+void put_shard_tables(const formats::Problem& pb, const DatabaseOptions& opt, const Frame& f, const ShardPart& part,
+                      DatabaseReport& rep, UnitSink& sink) {
+  const auto tp = Clock::now();
+  if (opt.pre.meter) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < f.tables.size(); ++i) n += part.mine(static_cast<int>(f.tables[i][0]));
+    opt.pre.meter->stage("pair tables", static_cast<double>(n), std::to_string(n) + " tables of this shard");
+  }
+  TableFeed feed(pb, rep.res, f, opt);
+  for (std::size_t i = 0; i < f.tables.size(); ++i)
+    if (part.mine(static_cast<int>(f.tables[i][0]))) {
+      const PairTable t = feed.next(i);
+      if (opt.pre.meter) opt.pre.meter->add(1);
+      rep.tables.push_back(TableSummary::of(t, false));
+      sink.put(kTableUnit, i, t);
+    }
+  rep.pair_seconds = since(tp);
+}
+
+void put_shard_graphs(const formats::Problem& pb, const DatabaseOptions& opt, const ShardPart& part, DatabaseReport& rep,
+                      UnitSink& sink) {
+  const auto tr = Clock::now();
+  if (std::find(part.graphs.begin(), part.graphs.end(), 1) != part.graphs.end()) {
+    if (opt.pre.progress) opt.pre.progress("regrasp graphs");
+    const auto built = build_regrasp_graphs(pb, rep.res, opt.pre, part.graphs);
+    for (std::size_t t = 0; t < pb.transfers.size(); ++t)
+      if (part.graphs[t]) {
+        const GraphData g = GraphData::from(built[t]);
+        rep.graphs.push_back(GraphSummary::of(g, false));
+        sink.put(kGraphUnit, t, g);
+      }
+  }
+  rep.regrasp_seconds = since(tr);
+}
+
+}  // namespace
+
 DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOptions& opt, int index, int count,
                                 const std::string& path) {
   if (count < 1 || index < 0 || index >= count)
@@ -221,73 +299,22 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
   Frame f = begin_database(pb, opt, rep);
   f.shard_index = static_cast<std::uint32_t>(index);
   f.shard_count = static_cast<std::uint32_t>(count);
-  const auto [ob, oe] = shard_operations(static_cast<int>(pb.operations.size()), index, count);
-  auto mine = [&, ob = ob, oe = oe](int o) { return o >= ob && o < oe; };
-  const std::size_t V = f.vars.size();
-  std::vector<char> own(V, 0), need(V, 0), graphs(pb.transfers.size(), 0);
-  for (std::size_t v = 0; v < V; ++v) own[v] = need[v] = mine(static_cast<int>(f.vars[v].operation));
-  if (!opt.skip_regrasp)
-    for (std::size_t t = 0; t < pb.transfers.size(); ++t) {
-      const auto& tr = pb.transfers[t];
-      if (!mine(tr.producer)) continue;
-      graphs[t] = 1;
-      for (std::size_t v = 0; v < V; ++v)  // the consumer's input, perhaps in a later shard: computed here too
-        if (pb.variables[v].operation == tr.consumer && pb.variables[v].input == tr.consumer_input) need[v] = 1;
-    }
-  run_value_stage(pb, opt.pre, rep.res, need);
+  const ShardPart part = shard_part(pb, opt, f, index, count);
+  run_value_stage(pb, opt.pre, rep.res, part.need);
   rep.res.skipped = payload_skips(pb);
 
   ShardWriter w(path);
   const auto frame = encode(f);
   w.put(frame.data(), frame.size());
-  std::uint64_t units = 0;
-  auto put_unit = [&](const std::vector<std::uint8_t>& u) {
-    w.put(u.data(), u.size());
-    units += u.size();
-  };
+  UnitSink sink{w};
+  const std::size_t V = f.vars.size();
   for (std::size_t v = 0; v < V; ++v)
-    if (own[v]) {
-      std::vector<std::uint8_t> u;
-      put_tag(u, kValuesUnit, static_cast<std::uint32_t>(v));
-      encode(u, ValuesUnit{rep.res.values[v], rep.res.stats[v], rep.res.type_stats[v], false});
-      put_unit(u);
-    }
-  const auto tp = Clock::now();
-  if (opt.pre.meter) {
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < f.tables.size(); ++i) n += mine(static_cast<int>(f.tables[i][0]));
-    opt.pre.meter->stage("pair tables", static_cast<double>(n), std::to_string(n) + " tables of this shard");
-  }
-  TableFeed feed(pb, rep.res, f, opt);
-  for (std::size_t i = 0; i < f.tables.size(); ++i)
-    if (mine(static_cast<int>(f.tables[i][0]))) {
-      const PairTable t = feed.next(i);
-      if (opt.pre.meter) opt.pre.meter->add(1);
-      rep.tables.push_back(TableSummary::of(t, false));
-      std::vector<std::uint8_t> u;
-      put_tag(u, kTableUnit, static_cast<std::uint32_t>(i));
-      encode(u, t);
-      put_unit(u);
-    }
-  rep.pair_seconds = since(tp);
-  const auto tr = Clock::now();
-  if (std::find(graphs.begin(), graphs.end(), 1) != graphs.end()) {
-    if (opt.pre.progress) opt.pre.progress("regrasp graphs");
-    const auto built = build_regrasp_graphs(pb, rep.res, opt.pre, graphs);
-    for (std::size_t t = 0; t < pb.transfers.size(); ++t)
-      if (graphs[t]) {
-        const GraphData g = GraphData::from(built[t]);
-        rep.graphs.push_back(GraphSummary::of(g, false));
-        std::vector<std::uint8_t> u;
-        put_tag(u, kGraphUnit, static_cast<std::uint32_t>(t));
-        encode(u, g);
-        put_unit(u);
-      }
-  }
-  rep.regrasp_seconds = since(tr);
+    if (part.own[v]) sink.put(kValuesUnit, v, ValuesUnit{rep.res.values[v], rep.res.stats[v], rep.res.type_stats[v], false});
+  put_shard_tables(pb, opt, f, part, rep, sink);
+  put_shard_graphs(pb, opt, part, rep, sink);
   // Values computed only for a graph belong to a later shard: not reported as this one's.
   for (std::size_t v = 0; v < V; ++v)
-    if (!own[v]) {
+    if (!part.own[v]) {
       rep.res.values[v] = VariableValues{};
       rep.res.stats[v] = VariableStats{};
     }
@@ -298,9 +325,9 @@ DatabaseReport precompute_shard(const formats::Problem& pb, const DatabaseOption
   h.count = static_cast<std::uint32_t>(count);
   h.input_hash = f.input_hash;
   h.frame_bytes = frame.size();
-  h.units_bytes = units;
+  h.units_bytes = sink.bytes;
   w.finish(h);
-  rep.file_size = sizeof h + frame.size() + units;
+  rep.file_size = sizeof h + frame.size() + sink.bytes;
   return rep;
 }
 
