@@ -170,16 +170,17 @@ void write_plan(const std::string& path, const PlanFile& plan, Flush flush) {
   write_file_atomically(path, plan_to_json(plan), flush);
 }
 
-PlanFile read_plan(const std::string& path) {
-  const json doc = detail::read_json_file(path, "a plan file", limits::kPlanFileBytes,
-                                          detail::JsonLimits{limits::kJsonDepth, limits::kPlanJsonArray, limits::kJsonObjectKeys});
-  const JsonReader root(doc, path, "");
+namespace {
+
+// ---- the steps of read_plan -------------------------------------------------
+
+// The format, the version and the fields every plan has, with or without
+// operations; whether it has them agrees with its status.
+void read_header(const JsonReader& root, PlanFile& p) {
   if (str(root, "format") != "teamgrasp-plan") root.at("format").fail("not a teamgrasp plan: " + root.at("format").quoted());
   if (root.at("version").as_int() != 2)
     root.at("version").fail("unsupported plan version " + root.at("version").quoted() +
                             " (this program reads version 2, which names the team; plan again with teamgrasp plan)");
-  PlanFile p;
-  p.path = path;
   p.cache = str(root, "cache");
   p.problem = str(root, "problem");
   p.input_hash = str(root, "input_hash");
@@ -196,86 +197,113 @@ PlanFile read_plan(const std::string& path) {
   if (p.has_plan != solved)
     root.at("status").fail(p.has_plan ? "a plan with operations has status " + root.at("status").quoted() + " (optimal or best_found)"
                                       : "status " + root.at("status").quoted() + " but no operations");
-  if (!p.has_plan) return p;
-  (void)root.at("regrasp_steps");  // required with a plan (every consumed output without a transfer has an entry)
-  p.regrasps = small_int(root.at("regrasps"));
-  const JsonReader robots = root.at("robots");
+}
+
+void read_robots(const JsonReader& robots, std::vector<PlanRobot>& out) {
   for (std::size_t i = 0; i < robots.array_size(); ++i) {
     const JsonReader jr = robots.at(i);
-    p.robots.push_back({small_int(jr.at("robot")), str(jr, "name"), str(jr, "type"),
-                        small_int(jr.at("type_index")), small_int(jr.at("index"))});
+    out.push_back({small_int(jr.at("robot")), str(jr, "name"), str(jr, "type"),
+                   small_int(jr.at("type_index")), small_int(jr.at("index"))});
   }
-  const JsonReader ops = root.at("operations");
+}
+
+PlanInput read_input(const JsonReader& ji) {
+  PlanInput in;
+  in.input = str(ji, "input");
+  in.variable = str(ji, "variable");
+  in.robot = small_int(ji.at("robot"));
+  in.robot_name = str(ji, "robot_name");
+  in.robot_type = str(ji, "robot_type");
+  in.value = ji.at("value").as_int();
+  in.part = str(ji, "part");
+  in.grasp = ji.at("grasp").as_int();
+  in.grasp_pose = read_pose_json(ji.at("grasp_pose"));
+  in.width = ji.at("width").as_nonnegative();
+  const auto b = ji.at("base").as_numbers<3>();
+  for (int i = 0; i < 3; ++i) in.base[i] = b[i];
+  const JsonReader jj = ji.at("joints");
+  for (const auto& name : jj.keys()) in.joints.emplace_back(name, jj.at(name).as_number());
+  in.opening = ji.at("opening").as_nonnegative();
+  return in;
+}
+
+void read_operations(const JsonReader& ops, std::vector<PlanOperation>& out) {
   for (std::size_t o = 0; o < ops.array_size(); ++o) {
     const JsonReader jo = ops.at(o);
     PlanOperation op;
     op.name = str(jo, "name");
     op.output = str(jo, "output");
     const JsonReader ins = jo.at("inputs");
-    for (std::size_t k = 0; k < ins.array_size(); ++k) {
-      const JsonReader ji = ins.at(k);
-      PlanInput in;
-      in.input = str(ji, "input");
-      in.variable = str(ji, "variable");
-      in.robot = small_int(ji.at("robot"));
-      in.robot_name = str(ji, "robot_name");
-      in.robot_type = str(ji, "robot_type");
-      in.value = ji.at("value").as_int();
-      in.part = str(ji, "part");
-      in.grasp = ji.at("grasp").as_int();
-      in.grasp_pose = read_pose_json(ji.at("grasp_pose"));
-      in.width = ji.at("width").as_nonnegative();
-      const auto b = ji.at("base").as_numbers<3>();
-      for (int i = 0; i < 3; ++i) in.base[i] = b[i];
-      const JsonReader jj = ji.at("joints");
-      for (const auto& name : jj.keys()) in.joints.emplace_back(name, jj.at(name).as_number());
-      in.opening = ji.at("opening").as_nonnegative();
-      op.inputs.push_back(std::move(in));
-    }
-    p.operations.push_back(std::move(op));
+    for (std::size_t k = 0; k < ins.array_size(); ++k) op.inputs.push_back(read_input(ins.at(k)));
+    out.push_back(std::move(op));
   }
-  const JsonReader trs = root.at("transfers");
+}
+
+void read_transfers(const JsonReader& trs, std::vector<PlanTransfer>& out) {
   for (std::size_t t = 0; t < trs.array_size(); ++t) {
     const JsonReader jt = trs.at(t);
-    p.transfers.push_back({str(jt, "assembly"), str(jt, "from_operation"), str(jt, "to_operation"), str(jt, "source"),
-                           str(jt, "consumer"), str(jt, "part"), small_int(jt.at("robot")),
-                           jt.at("grasp").as_int(), str(jt, "robot_name")});
+    out.push_back({str(jt, "assembly"), str(jt, "from_operation"), str(jt, "to_operation"), str(jt, "source"),
+                   str(jt, "consumer"), str(jt, "part"), small_int(jt.at("robot")),
+                   jt.at("grasp").as_int(), str(jt, "robot_name")});
   }
-  const JsonReader car = root.at("carrying");
+}
+
+void read_carrying(const JsonReader& car, std::vector<PlanCarry>& out) {
   for (std::size_t c = 0; c < car.array_size(); ++c) {
     const JsonReader jc = car.at(c);
     PlanCarry pc{small_int(jc.at("robot")), str(jc, "robot_name"), str(jc, "assembly"),
                  str(jc, "from_operation"), str(jc, "to_operation"), {}};
     const JsonReader th = jc.at("through");
     for (std::size_t k = 0; k < th.array_size(); ++k) pc.through.push_back(th.at(k).as_string());
-    p.carrying.push_back(std::move(pc));
+    out.push_back(std::move(pc));
   }
+}
+
+PlanRegraspStep read_regrasp_step(const JsonReader& js) {
+  const std::int64_t placement = js.at("placement").as_int();
+  if (placement < 0 || placement > 0xFFFFFFFFll) js.at("placement").fail("a placement index must be 0..2^32-1");
+  return {static_cast<std::uint32_t>(placement), read_pose_json(js.at("placement_pose")),
+          js.at("release_grasp").as_int(), js.at("pick_grasp").as_int()};
+}
+
+// A regrasp entry: its steps when it is feasible, else why not (optional).
+PlanRegrasp read_regrasp(const JsonReader& jr) {
+  PlanRegrasp r;
+  r.assembly = str(jr, "assembly");
+  r.from_operation = str(jr, "from_operation");
+  r.to_operation = str(jr, "to_operation");
+  r.feasible = jr.at("feasible").as_bool();
+  r.to_grasp = jr.at("to_grasp").as_int();
+  r.robot_after = small_int(jr.at("robot_after"));
+  if (r.feasible) {
+    r.robot_before = small_int(jr.at("robot_before"));
+    r.from_grasp = jr.at("from_grasp").as_int();
+    const JsonReader steps = jr.at("steps");
+    for (std::size_t i = 0; i < steps.array_size(); ++i) r.steps.push_back(read_regrasp_step(steps.at(i)));
+  } else if (auto why = jr.find("reason")) {
+    r.reason = why->as_string();
+  }
+  return r;
+}
+
+}  // namespace
+
+PlanFile read_plan(const std::string& path) {
+  const json doc = detail::read_json_file(path, "a plan file", limits::kPlanFileBytes,
+                                          detail::JsonLimits{limits::kJsonDepth, limits::kPlanJsonArray, limits::kJsonObjectKeys});
+  const JsonReader root(doc, path, "");
+  PlanFile p;
+  p.path = path;
+  read_header(root, p);
+  if (!p.has_plan) return p;
+  (void)root.at("regrasp_steps");  // required with a plan (every consumed output without a transfer has an entry)
+  p.regrasps = small_int(root.at("regrasps"));
+  read_robots(root.at("robots"), p.robots);
+  read_operations(root.at("operations"), p.operations);
+  read_transfers(root.at("transfers"), p.transfers);
+  read_carrying(root.at("carrying"), p.carrying);
   if (auto rs = root.find("regrasp_steps"))
-    for (std::size_t k = 0; k < rs->array_size(); ++k) {
-      const JsonReader jr = rs->at(k);
-      PlanRegrasp r;
-      r.assembly = str(jr, "assembly");
-      r.from_operation = str(jr, "from_operation");
-      r.to_operation = str(jr, "to_operation");
-      r.feasible = jr.at("feasible").as_bool();
-      r.to_grasp = jr.at("to_grasp").as_int();
-      r.robot_after = small_int(jr.at("robot_after"));
-      if (r.feasible) {
-        r.robot_before = small_int(jr.at("robot_before"));
-        r.from_grasp = jr.at("from_grasp").as_int();
-        const JsonReader steps = jr.at("steps");
-        for (std::size_t i = 0; i < steps.array_size(); ++i) {
-          const JsonReader js = steps.at(i);
-          const std::int64_t placement = js.at("placement").as_int();
-          if (placement < 0 || placement > 0xFFFFFFFFll) js.at("placement").fail("a placement index must be 0..2^32-1");
-          r.steps.push_back({static_cast<std::uint32_t>(placement), read_pose_json(js.at("placement_pose")),
-                             js.at("release_grasp").as_int(), js.at("pick_grasp").as_int()});
-        }
-      } else if (auto why = jr.find("reason")) {
-        r.reason = why->as_string();
-      }
-      p.regrasp_steps.push_back(std::move(r));
-    }
+    for (std::size_t k = 0; k < rs->array_size(); ++k) p.regrasp_steps.push_back(read_regrasp(rs->at(k)));
   const JsonReader st = root.at("stats");
   p.time_to_first_s = st.at("time_to_first_s").as_number();
   p.time_to_best_s = st.at("time_to_best_s").as_number();

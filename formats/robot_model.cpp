@@ -13,6 +13,7 @@
 #include <iomanip>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -345,10 +346,11 @@ Shape read_shape(const urdf::Geometry& g, const Pose& origin, const std::string&
   return s;
 }
 
-}  // namespace
+// ---- the steps of load_robot ------------------------------------------------
 
-RobotModel load_robot(const RobotSpec& spec) {
-  const std::string& urdf_file = spec.urdf_path;
+// The URDF file read, checked before urdfdom sees it (UTF-8, nesting, a
+// tree of joints) and parsed.
+urdf::ModelInterfaceSharedPtr read_urdf(const std::string& urdf_file) {
   const std::string xml = read_input_file(urdf_file, "a robot description", limits::kUrdfFileBytes);
   if (xml.find("<robot") == std::string::npos)
     throw InputError(urdf_file, "", "not a URDF file: no <robot> element");
@@ -364,20 +366,174 @@ RobotModel load_robot(const RobotSpec& spec) {
     throw InputError(urdf_file, "",
                      "malformed URDF: urdfdom could not parse it (" + (why.empty() ? std::string("check that every link "
                      "and joint is well formed and that the links form one tree") : why) + ")");
+  return urdf;
+}
 
-  RobotModel m;
-  m.name = urdf->getName();
-  m.urdf_path = urdf_file;
-  m.tool_frame = spec.tool_frame;
-  m.opening_min = spec.opening_min;
-  m.opening_max = spec.opening_max;
+// At most kUrdfShapesPerLink collision and visual elements in a link, and
+// kUrdfShapes below the base link (`shapes`: those of the links before it).
+void count_link_shapes(const urdf::Link& ul, const std::string& urdf_file, std::size_t& shapes) {
+  if (ul.collision_array.size() + ul.visual_array.size() > limits::kUrdfShapesPerLink)
+    throw InputError(urdf_file, "", "link \"" + printable(ul.name) + "\" has more than " +
+                                        std::to_string(limits::kUrdfShapesPerLink) + " collision and visual elements");
+  shapes += ul.collision_array.size() + ul.visual_array.size();
+  if (shapes > limits::kUrdfShapes)
+    throw InputError(urdf_file, "", "more than " + std::to_string(limits::kUrdfShapes) +
+                                        " collision and visual elements below the base link");
+}
 
-  auto base = urdf->getLink(spec.base_link);
-  if (!base)
-    throw InputError(spec.problem_file, spec.base_pointer,
-                     "\"" + spec.base_link + "\" is not a link of " + urdf_file);
+// A visual's origin and geometry, checked as a collision's are.
+void check_visual(const urdf::Visual& v, const std::string& link, const std::string& urdf_file) {
+  check_origin(v.origin, urdf_file, "link \"" + printable(link) + "\": visual origin");
+  check_geometry(*v.geometry, "link \"" + printable(link) + "\": visual", urdf_file);
+}
 
-  // Breadth-first over the subtree of the base link.
+// A visual's colour: its URDF material's, else its mesh file's own.
+void set_colour(const urdf::Visual& v, Visual& vis) {
+  if (v.material) {
+    const auto& c = v.material->color;
+    // urdfdom leaves a material without <color> at (0, 0, 0, 0): no colour given.
+    if (c.r != 0 || c.g != 0 || c.b != 0 || c.a != 0) {
+      auto unit = [](double x) { return std::isfinite(x) ? std::clamp(x, 0.0, 1.0) : 1.0; };
+      vis.has_colour = true;
+      vis.rgba = Eigen::Vector4d(unit(c.r), unit(c.g), unit(c.b), unit(c.a));
+    }
+  }
+  if (!vis.has_colour && vis.shape.kind == Shape::Kind::Mesh && vis.shape.mesh->has_colour) {
+    vis.has_colour = true;
+    vis.rgba = vis.shape.mesh->colour;
+  }
+}
+
+// The visuals of a link, after its collisions are read.
+void read_visuals(const urdf::Link& ul, const RobotSpec& spec, const std::string& urdf_dir, Link& link,
+                  std::vector<std::string>& warnings) {
+  const std::string& urdf_file = spec.urdf_path;
+  bool drawn_with_collisions = false;  // a visual mesh is missing: the collision shapes stand in, once
+  for (const auto& v : ul.visual_array) {
+    if (!v || !v->geometry) continue;
+    check_visual(*v, ul.name, urdf_file);
+    Visual vis;
+    try {
+      vis.shape = read_shape(*v->geometry, to_pose(v->origin), ul.name, "visual", urdf_file, urdf_dir, spec);
+    } catch (const InputError& e) {
+      if (v->geometry->type != urdf::Geometry::MESH) throw;
+      // A visual mesh that is missing or unreadable: the link is drawn
+      // with its collision geometry instead (pictures only; the
+      // collision geometry is what every check uses).
+      warnings.push_back(std::string(e.what()) + "; drawing the link's collision geometry instead");
+      if (!drawn_with_collisions)
+        for (const auto& c : link.collisions) {
+          Visual fb;
+          fb.shape = c;
+          link.visuals.push_back(std::move(fb));
+        }
+      drawn_with_collisions = true;
+      continue;
+    }
+    vis.material = v->material_name;
+    set_colour(*v, vis);
+    link.visuals.push_back(std::move(vis));
+  }
+}
+
+// A link with its collision shapes; its visuals are loaded when the spec
+// asks for them, and checked alike when not.
+Link read_link(const urdf::Link& ul, int parent_joint, const RobotSpec& spec, const std::string& urdf_dir,
+               std::vector<std::string>& warnings) {
+  const std::string& urdf_file = spec.urdf_path;
+  Link link;
+  link.name = ul.name;
+  link.parent_joint = parent_joint;
+  for (const auto& c : ul.collision_array) {
+    if (!c || !c->geometry) continue;
+    check_origin(c->origin, urdf_file, "link \"" + printable(ul.name) + "\": collision origin");
+    link.collisions.push_back(read_shape(*c->geometry, to_pose(c->origin), ul.name, "collision", urdf_file, urdf_dir, spec));
+  }
+  if (spec.load_visuals) {
+    read_visuals(ul, spec, urdf_dir, link, warnings);
+  } else {
+    for (const auto& v : ul.visual_array)  // not loaded, but checked alike
+      if (v && v->geometry) check_visual(*v, ul.name, urdf_file);
+  }
+  return link;
+}
+
+std::string joint_label(const urdf::Joint& uj) { return "joint \"" + printable(uj.name) + "\""; }
+
+JointType joint_type(const urdf::Joint& uj) {
+  switch (uj.type) {
+    case urdf::Joint::FIXED: return JointType::Fixed;
+    case urdf::Joint::REVOLUTE: return JointType::Revolute;
+    case urdf::Joint::CONTINUOUS: return JointType::Continuous;
+    case urdf::Joint::PRISMATIC: return JointType::Prismatic;
+    default:
+      // Floating and planar joints inside the robot are held at zero.
+      return JointType::Fixed;
+  }
+}
+
+// A continuous joint turns through +-pi; a revolute or prismatic joint needs
+// a <limit> element with finite limits, lower <= upper.
+void read_limits(const urdf::Joint& uj, const std::string& jw, const std::string& urdf_file, Joint& j) {
+  if (j.type == JointType::Continuous) {
+    j.lower = -M_PI;
+    j.upper = M_PI;
+  } else if (j.type != JointType::Fixed) {
+    if (!uj.limits)
+      throw InputError(urdf_file, "", "joint \"" + j.name + "\" (" + to_string(j.type) +
+                                          ") has no <limit> element");
+    j.lower = uj.limits->lower;
+    j.upper = uj.limits->upper;
+    if (!(std::abs(j.lower) <= limits::kMaxAngle && std::abs(j.upper) <= limits::kMaxAngle))
+      throw InputError(urdf_file, "", jw + ": limits " + num(j.lower) + ", " + num(j.upper) +
+                                          " must be finite and within +-" + num(limits::kMaxAngle) + " (rad or m)");
+    if (!(j.lower <= j.upper))
+      throw InputError(urdf_file, "", "joint \"" + j.name + "\" has lower limit " +
+                                          std::to_string(j.lower) + " above upper limit " +
+                                          std::to_string(j.upper));
+  }
+}
+
+Joint read_joint(const urdf::Joint& uj, int parent_link, const std::string& urdf_file) {
+  Joint j;
+  j.name = uj.name;
+  j.parent_link = parent_link;
+  const std::string jw = joint_label(uj);
+  check_origin(uj.parent_to_joint_origin_transform, urdf_file, jw);
+  j.origin = to_pose(uj.parent_to_joint_origin_transform);
+  Eigen::Vector3d axis(uj.axis.x, uj.axis.y, uj.axis.z);
+  if (!axis.allFinite()) throw InputError(urdf_file, "", jw + ": the axis is not finite");
+  j.type = joint_type(uj);
+  if (j.type != JointType::Fixed) {
+    if (axis.norm() < 1e-12)
+      throw InputError(urdf_file, "", "joint \"" + j.name + "\" has a zero axis");
+    j.axis = axis.normalized();
+  }
+  read_limits(uj, jw, urdf_file, j);
+  return j;
+}
+
+// The child link of a joint, met for the first time: a link met twice
+// closes a loop (`seen`: the links met so far).
+urdf::LinkConstSharedPtr child_link(const urdf::ModelInterface& urdf, const urdf::Joint& uj, std::set<std::string>& seen,
+                                    const std::string& urdf_file) {
+  const std::string jw = joint_label(uj);
+  auto child = urdf.getLink(uj.child_link_name);
+  if (!child)
+    throw InputError(urdf_file, "", jw + ": its child link \"" + printable(uj.child_link_name) + "\" is not a link");
+  if (!seen.insert(child->name).second)
+    throw InputError(urdf_file, "", jw + " leads back to link \"" + printable(child->name) +
+                                        "\": the links form a loop (a URDF is a tree)");
+  if (seen.size() > limits::kUrdfLinks)
+    throw InputError(urdf_file, "", "more than " + std::to_string(limits::kUrdfLinks) + " links below the base link");
+  return child;
+}
+
+// Breadth-first over the subtree of the base link: its links and joints
+// into `m`, every link after its parent joint.
+void read_tree(const urdf::ModelInterface& urdf, const urdf::LinkConstSharedPtr& base, const RobotSpec& spec,
+               RobotModel& m) {
+  const std::string& urdf_file = spec.urdf_path;
   const std::string urdf_dir = fs::path(urdf_file).parent_path().string();
   std::deque<std::pair<urdf::LinkConstSharedPtr, int>> queue;  // link, parent joint index
   std::set<std::string> seen{base->name};  // a link met twice closes a loop
@@ -386,141 +542,35 @@ RobotModel load_robot(const RobotSpec& spec) {
   while (!queue.empty()) {
     auto [ul, pj] = queue.front();
     queue.pop_front();
-    if (ul->collision_array.size() + ul->visual_array.size() > limits::kUrdfShapesPerLink)
-      throw InputError(urdf_file, "", "link \"" + printable(ul->name) + "\" has more than " +
-                                          std::to_string(limits::kUrdfShapesPerLink) + " collision and visual elements");
-    shapes += ul->collision_array.size() + ul->visual_array.size();
-    if (shapes > limits::kUrdfShapes)
-      throw InputError(urdf_file, "", "more than " + std::to_string(limits::kUrdfShapes) +
-                                          " collision and visual elements below the base link");
-    Link link;
-    link.name = ul->name;
-    link.parent_joint = pj;
-    for (const auto& c : ul->collision_array) {
-      if (!c || !c->geometry) continue;
-      check_origin(c->origin, urdf_file, "link \"" + printable(ul->name) + "\": collision origin");
-      link.collisions.push_back(read_shape(*c->geometry, to_pose(c->origin), ul->name, "collision", urdf_file, urdf_dir, spec));
-    }
-    if (!spec.load_visuals)
-      for (const auto& v : ul->visual_array) {  // not loaded, but checked alike
-        if (!v || !v->geometry) continue;
-        check_origin(v->origin, urdf_file, "link \"" + printable(ul->name) + "\": visual origin");
-        check_geometry(*v->geometry, "link \"" + printable(ul->name) + "\": visual", urdf_file);
-      }
-    bool drawn_with_collisions = false;  // a visual mesh is missing: the collision shapes stand in, once
-    if (spec.load_visuals)
-      for (const auto& v : ul->visual_array) {
-        if (!v || !v->geometry) continue;
-        check_origin(v->origin, urdf_file, "link \"" + printable(ul->name) + "\": visual origin");
-        check_geometry(*v->geometry, "link \"" + printable(ul->name) + "\": visual", urdf_file);
-        Visual vis;
-        try {
-          vis.shape = read_shape(*v->geometry, to_pose(v->origin), ul->name, "visual", urdf_file, urdf_dir, spec);
-        } catch (const InputError& e) {
-          if (v->geometry->type != urdf::Geometry::MESH) throw;
-          // A visual mesh that is missing or unreadable: the link is drawn
-          // with its collision geometry instead (pictures only; the
-          // collision geometry is what every check uses).
-          m.warnings.push_back(std::string(e.what()) + "; drawing the link's collision geometry instead");
-          if (!drawn_with_collisions)
-            for (const auto& c : link.collisions) {
-              Visual fb;
-              fb.shape = c;
-              link.visuals.push_back(std::move(fb));
-            }
-          drawn_with_collisions = true;
-          continue;
-        }
-        vis.material = v->material_name;
-        if (v->material) {
-          const auto& c = v->material->color;
-          // urdfdom leaves a material without <color> at (0, 0, 0, 0): no colour given.
-          if (c.r != 0 || c.g != 0 || c.b != 0 || c.a != 0) {
-            auto unit = [](double x) { return std::isfinite(x) ? std::clamp(x, 0.0, 1.0) : 1.0; };
-            vis.has_colour = true;
-            vis.rgba = Eigen::Vector4d(unit(c.r), unit(c.g), unit(c.b), unit(c.a));
-          }
-        }
-        if (!vis.has_colour && vis.shape.kind == Shape::Kind::Mesh && vis.shape.mesh->has_colour) {
-          vis.has_colour = true;
-          vis.rgba = vis.shape.mesh->colour;
-        }
-        link.visuals.push_back(std::move(vis));
-      }
+    count_link_shapes(*ul, urdf_file, shapes);
     const int li = static_cast<int>(m.links.size());
-    m.links.push_back(std::move(link));
+    m.links.push_back(read_link(*ul, pj, spec, urdf_dir, m.warnings));
     if (pj >= 0) m.joints[pj].child_link = li;
     for (const auto& uj : ul->child_joints) {
-      Joint j;
-      j.name = uj->name;
-      j.parent_link = li;
-      const std::string jw = "joint \"" + printable(uj->name) + "\"";
-      check_origin(uj->parent_to_joint_origin_transform, urdf_file, jw);
-      j.origin = to_pose(uj->parent_to_joint_origin_transform);
-      Eigen::Vector3d axis(uj->axis.x, uj->axis.y, uj->axis.z);
-      if (!axis.allFinite()) throw InputError(urdf_file, "", jw + ": the axis is not finite");
-      switch (uj->type) {
-        case urdf::Joint::FIXED: j.type = JointType::Fixed; break;
-        case urdf::Joint::REVOLUTE: j.type = JointType::Revolute; break;
-        case urdf::Joint::CONTINUOUS: j.type = JointType::Continuous; break;
-        case urdf::Joint::PRISMATIC: j.type = JointType::Prismatic; break;
-        default:
-          // Floating and planar joints inside the robot are held at zero.
-          j.type = JointType::Fixed;
-          break;
-      }
-      if (j.type != JointType::Fixed) {
-        if (axis.norm() < 1e-12)
-          throw InputError(urdf_file, "", "joint \"" + j.name + "\" has a zero axis");
-        j.axis = axis.normalized();
-      }
-      if (j.type == JointType::Continuous) {
-        j.lower = -M_PI;
-        j.upper = M_PI;
-      } else if (j.type != JointType::Fixed) {
-        if (!uj->limits)
-          throw InputError(urdf_file, "", "joint \"" + j.name + "\" (" + to_string(j.type) +
-                                              ") has no <limit> element");
-        j.lower = uj->limits->lower;
-        j.upper = uj->limits->upper;
-        if (!(std::abs(j.lower) <= limits::kMaxAngle && std::abs(j.upper) <= limits::kMaxAngle))
-          throw InputError(urdf_file, "", jw + ": limits " + num(j.lower) + ", " + num(j.upper) +
-                                              " must be finite and within +-" + num(limits::kMaxAngle) + " (rad or m)");
-        if (!(j.lower <= j.upper))
-          throw InputError(urdf_file, "", "joint \"" + j.name + "\" has lower limit " +
-                                              std::to_string(j.lower) + " above upper limit " +
-                                              std::to_string(j.upper));
-      }
       const int ji = static_cast<int>(m.joints.size());
-      m.joints.push_back(std::move(j));
-      auto child = urdf->getLink(uj->child_link_name);
-      if (!child)
-        throw InputError(urdf_file, "", jw + ": its child link \"" + printable(uj->child_link_name) + "\" is not a link");
-      if (!seen.insert(child->name).second)
-        throw InputError(urdf_file, "", jw + " leads back to link \"" + printable(child->name) +
-                                            "\": the links form a loop (a URDF is a tree)");
-      if (seen.size() > limits::kUrdfLinks)
-        throw InputError(urdf_file, "", "more than " + std::to_string(limits::kUrdfLinks) + " links below the base link");
-      queue.emplace_back(child, ji);
+      m.joints.push_back(read_joint(*uj, li, urdf_file));
+      queue.emplace_back(child_link(urdf, *uj, seen, urdf_file), ji);
     }
   }
+}
 
-  m.arm_root_link = m.find_link(spec.arm_root);
-  if (m.arm_root_link < 0) {
-    const bool in_urdf = static_cast<bool>(urdf->getLink(spec.arm_root));
-    throw InputError(spec.problem_file, spec.root_pointer,
-                     "\"" + spec.arm_root + "\" " +
+// A link of the arm (its root or its tip, named at `pointer`), found below
+// the base link.
+int arm_link(const RobotModel& m, const urdf::ModelInterface& urdf, const RobotSpec& spec, const std::string& name,
+             const std::string& pointer) {
+  const int l = m.find_link(name);
+  if (l < 0) {
+    const bool in_urdf = static_cast<bool>(urdf.getLink(name));
+    throw InputError(spec.problem_file, pointer,
+                     "\"" + name + "\" " +
                          (in_urdf ? "is not below the base link \"" + spec.base_link + "\""
-                                  : "is not a link of " + urdf_file));
+                                  : "is not a link of " + spec.urdf_path));
   }
-  m.tip_link = m.find_link(spec.arm_tip);
-  if (m.tip_link < 0) {
-    const bool in_urdf = static_cast<bool>(urdf->getLink(spec.arm_tip));
-    throw InputError(spec.problem_file, spec.tip_pointer,
-                     "\"" + spec.arm_tip + "\" " +
-                         (in_urdf ? "is not below the base link \"" + spec.base_link + "\""
-                                  : "is not a link of " + urdf_file));
-  }
+  return l;
+}
+
+// The joints from the base link down to the tip, in that order.
+std::vector<int> chain_to_tip(const RobotModel& m, const RobotSpec& spec) {
   // Walk up from the tip; the root must be met on the way.
   std::vector<int> up;
   bool found_root = false;
@@ -532,9 +582,14 @@ RobotModel load_robot(const RobotSpec& spec) {
     throw InputError(spec.problem_file, spec.tip_pointer,
                      "\"" + spec.arm_tip + "\" is not below the arm root \"" + spec.arm_root + "\"");
   std::reverse(up.begin(), up.end());
-  m.chain_joints = up;
+  return up;
+}
+
+// The arm: the movable joints of the chain below the arm root (1 to
+// kArmJoints); the joints above the root must be fixed.
+void collect_arm_joints(const RobotSpec& spec, RobotModel& m) {
   bool below_root = m.arm_root_link == 0;
-  for (int ji : up) {
+  for (int ji : m.chain_joints) {
     const Joint& j = m.joints[ji];
     if (j.parent_link == m.arm_root_link) below_root = true;
     if (!below_root && j.type != JointType::Fixed)
@@ -555,7 +610,18 @@ RobotModel load_robot(const RobotSpec& spec) {
                      "the chain from \"" + spec.arm_root + "\" to \"" + spec.arm_tip + "\" has " +
                          std::to_string(m.arm_joints.size()) + " movable joints; at most " +
                          std::to_string(limits::kArmJoints) + " are supported");
+}
 
+void find_arm(const urdf::ModelInterface& urdf, const RobotSpec& spec, RobotModel& m) {
+  m.arm_root_link = arm_link(m, urdf, spec, spec.arm_root, spec.root_pointer);
+  m.tip_link = arm_link(m, urdf, spec, spec.arm_tip, spec.tip_pointer);
+  m.chain_joints = chain_to_tip(m, spec);
+  collect_arm_joints(spec, m);
+}
+
+// The finger joints: prismatic joints below the base link, off the arm
+// chain, each with the travel the declared opening needs.
+void find_finger_joints(const RobotSpec& spec, RobotModel& m) {
   for (std::size_t k = 0; k < spec.finger_joints.size(); ++k) {
     const int ji = m.find_joint(spec.finger_joints[k]);
     const std::string ptr = spec.fingers_pointer + "/" + std::to_string(k);
@@ -579,16 +645,42 @@ RobotModel load_robot(const RobotSpec& spec) {
     }
     m.finger_joints.push_back(ji);
   }
+}
+
+// The base link placed `height` above the floor: its shapes and the joints
+// that hang off it move up by `height`.
+void lift_base(double height, RobotModel& m) {
+  Pose lift = Pose::Identity();
+  lift.translation() = Eigen::Vector3d(0, 0, height);
+  for (auto& j : m.joints)
+    if (j.parent_link == 0) j.origin = lift * j.origin;
+  for (auto& s : m.links[0].collisions) s.pose = lift * s.pose;
+  for (auto& v : m.links[0].visuals) v.shape.pose = lift * v.shape.pose;
+  m.base_height = height;
+}
+
+}  // namespace
+
+RobotModel load_robot(const RobotSpec& spec) {
+  const std::string& urdf_file = spec.urdf_path;
+  const urdf::ModelInterfaceSharedPtr urdf = read_urdf(urdf_file);
+
+  RobotModel m;
+  m.name = urdf->getName();
+  m.urdf_path = urdf_file;
+  m.tool_frame = spec.tool_frame;
+  m.opening_min = spec.opening_min;
+  m.opening_max = spec.opening_max;
+
+  auto base = urdf->getLink(spec.base_link);
+  if (!base)
+    throw InputError(spec.problem_file, spec.base_pointer,
+                     "\"" + spec.base_link + "\" is not a link of " + urdf_file);
+  read_tree(*urdf, base, spec, m);
+  find_arm(*urdf, spec, m);
+  find_finger_joints(spec, m);
   m.package_path = spec.package_path;
-  if (spec.base_height != 0) {
-    Pose lift = Pose::Identity();
-    lift.translation() = Eigen::Vector3d(0, 0, spec.base_height);
-    for (auto& j : m.joints)
-      if (j.parent_link == 0) j.origin = lift * j.origin;
-    for (auto& s : m.links[0].collisions) s.pose = lift * s.pose;
-    for (auto& v : m.links[0].visuals) v.shape.pose = lift * v.shape.pose;
-    m.base_height = spec.base_height;
-  }
+  if (spec.base_height != 0) lift_base(spec.base_height, m);
   return m;
 }
 
@@ -699,15 +791,8 @@ std::string mm(double v) {
   return os.str();
 }
 
-}  // namespace
-
-GripperMeasure measure_gripper(const RobotModel& m) {
-  GripperMeasure g;
-  if (m.finger_joints.size() != 2) {
-    g.why = std::to_string(m.finger_joints.size()) + " finger joints (measured for two)";
-    return g;
-  }
-  // The links each finger joint carries.
+// The links each finger joint carries: the finger (0 or 1) per link, -1 for none.
+std::vector<int> finger_of_links(const RobotModel& m) {
   std::vector<int> finger_of(m.links.size(), -1);
   for (std::size_t ji = 0; ji < m.joints.size(); ++ji) {
     const Joint& j = m.joints[ji];
@@ -715,74 +800,83 @@ GripperMeasure measure_gripper(const RobotModel& m) {
       if (m.finger_joints[k] == static_cast<int>(ji)) finger_of[j.child_link] = static_cast<int>(k);
     if (finger_of[j.child_link] < 0) finger_of[j.child_link] = finger_of[j.parent_link];
   }
-  struct Side {
-    double inner = 0, z_lo = 0, z_hi = 0, x_lo = 0, x_hi = 0;
-  };
-  auto measure = [&](bool upper, Side side[2]) {
-    std::vector<double> v;
-    for (int f : m.finger_joints) v.push_back(upper ? m.joints[f].upper : m.joints[f].lower);
-    const auto T = poses_with_fingers(m, v);
-    const Pose inv = (T[m.tip_link] * m.tool_frame).inverse();
-    std::vector<Eigen::Vector3d> pts[2];
-    for (std::size_t l = 0; l < m.links.size(); ++l) {
-      if (finger_of[l] < 0) continue;
-      for (const auto& s : m.links[l].collisions)
-        for (const auto& p : shape_points(s)) pts[finger_of[l]].push_back(inv * (T[l] * p));
-    }
-    if (pts[0].empty() || pts[1].empty()) return false;
-    double mean[2] = {0, 0};
-    for (int k = 0; k < 2; ++k) {
-      for (const auto& p : pts[k]) mean[k] += p.y();
-      mean[k] /= static_cast<double>(pts[k].size());
-    }
-    for (int k = 0; k < 2; ++k) {
-      const bool plus = mean[k] > mean[1 - k];  // this finger sits on the +y side
-      double inner = plus ? 1e300 : -1e300;
-      for (const auto& p : pts[k]) inner = plus ? std::min(inner, p.y()) : std::max(inner, p.y());
-      // The inner face's extent along the approach: points within 1 mm of it.
-      double lo = 1e300, hi = -1e300, xlo = 1e300, xhi = -1e300;
-      for (const auto& p : pts[k])
-        if (std::abs(p.y() - inner) <= 1e-3) {
-          lo = std::min(lo, p.z()), hi = std::max(hi, p.z());
-          xlo = std::min(xlo, p.x()), xhi = std::max(xhi, p.x());
-        }
-      side[k] = {inner, lo, hi, xlo, xhi};
-    }
-    if (mean[0] < mean[1]) std::swap(side[0], side[1]);  // side[0]: the +y finger
-    return true;
-  };
-  // Both fingers must open along the tool frame's y axis (the jaw axis).
-  {
-    std::vector<double> v;
-    for (int f : m.finger_joints) v.push_back(m.joints[f].lower);
-    const auto T = poses_with_fingers(m, v);
-    const Eigen::Matrix3d tool = (T[m.tip_link] * m.tool_frame).linear();
-    for (int f : m.finger_joints) {
-      const Joint& j = m.joints[f];
-      const Eigen::Vector3d a = tool.transpose() * (T[j.parent_link].linear() * (j.origin.linear() * j.axis)).normalized();
-      if (std::abs(a.y()) < std::cos(5 * M_PI / 180)) {
-        std::ostringstream os;
-        os << "finger joint \"" << j.name << "\" opens along (" << a.x() << ", " << a.y() << ", " << a.z()
-           << ") in the tool frame, not along its y axis (the jaw axis): rotate the tool frame";
-        g.why = os.str();
-        g.warnings.push_back(g.why);
-        return g;
-      }
+  return finger_of;
+}
+
+// Why the fingers do not both open along the tool frame's y axis (the jaw
+// axis); nothing when they do.
+std::optional<std::string> jaw_axis_problem(const RobotModel& m) {
+  std::vector<double> v;
+  for (int f : m.finger_joints) v.push_back(m.joints[f].lower);
+  const auto T = poses_with_fingers(m, v);
+  const Eigen::Matrix3d tool = (T[m.tip_link] * m.tool_frame).linear();
+  for (int f : m.finger_joints) {
+    const Joint& j = m.joints[f];
+    const Eigen::Vector3d a = tool.transpose() * (T[j.parent_link].linear() * (j.origin.linear() * j.axis)).normalized();
+    if (std::abs(a.y()) < std::cos(5 * M_PI / 180)) {
+      std::ostringstream os;
+      os << "finger joint \"" << j.name << "\" opens along (" << a.x() << ", " << a.y() << ", " << a.z()
+         << ") in the tool frame, not along its y axis (the jaw axis): rotate the tool frame";
+      return os.str();
     }
   }
-  Side lo[2], hi[2];
-  if (!measure(false, lo) || !measure(true, hi)) {
-    g.why = "a finger has no collision geometry";
-    return g;
+  return std::nullopt;
+}
+
+// A finger's inner face in the tool frame: where it lies along the jaw axis
+// (y), and its extent along the approach (z) and across it (x).
+struct FingerSide {
+  double inner = 0, z_lo = 0, z_hi = 0, x_lo = 0, x_hi = 0;
+};
+
+// The points of each finger's collision shapes in the tool frame, with the
+// finger joints at their lower or `upper` limits.
+void finger_points(const RobotModel& m, const std::vector<int>& finger_of, bool upper, std::vector<Eigen::Vector3d> pts[2]) {
+  std::vector<double> v;
+  for (int f : m.finger_joints) v.push_back(upper ? m.joints[f].upper : m.joints[f].lower);
+  const auto T = poses_with_fingers(m, v);
+  const Pose inv = (T[m.tip_link] * m.tool_frame).inverse();
+  for (std::size_t l = 0; l < m.links.size(); ++l) {
+    if (finger_of[l] < 0) continue;
+    for (const auto& s : m.links[l].collisions)
+      for (const auto& p : shape_points(s)) pts[finger_of[l]].push_back(inv * (T[l] * p));
   }
-  g.measured = true;
-  g.gap_lower = lo[0].inner - lo[1].inner;
-  g.gap_upper = hi[0].inner - hi[1].inner;
-  g.pad_z_lo = std::max(lo[0].z_lo, lo[1].z_lo);
-  g.pad_z_hi = std::min(lo[0].z_hi, lo[1].z_hi);
-  g.pad_x_lo = std::max(lo[0].x_lo, lo[1].x_lo);
-  g.pad_x_hi = std::min(lo[0].x_hi, lo[1].x_hi);
-  g.centre_y = 0.5 * (lo[0].inner + lo[1].inner);
+}
+
+// The inner face of a finger with points `pts`, on the +y side of the other
+// finger when `plus`.
+FingerSide inner_face(const std::vector<Eigen::Vector3d>& pts, bool plus) {
+  double inner = plus ? 1e300 : -1e300;
+  for (const auto& p : pts) inner = plus ? std::min(inner, p.y()) : std::max(inner, p.y());
+  // The inner face's extent along the approach: points within 1 mm of it.
+  double lo = 1e300, hi = -1e300, xlo = 1e300, xhi = -1e300;
+  for (const auto& p : pts)
+    if (std::abs(p.y() - inner) <= 1e-3) {
+      lo = std::min(lo, p.z()), hi = std::max(hi, p.z());
+      xlo = std::min(xlo, p.x()), xhi = std::max(xhi, p.x());
+    }
+  return {inner, lo, hi, xlo, xhi};
+}
+
+// Both fingers' inner faces at the finger joints' lower or `upper` limits,
+// side[0] the +y finger's; false when a finger has no collision geometry.
+bool measure_sides(const RobotModel& m, const std::vector<int>& finger_of, bool upper, FingerSide side[2]) {
+  std::vector<Eigen::Vector3d> pts[2];
+  finger_points(m, finger_of, upper, pts);
+  if (pts[0].empty() || pts[1].empty()) return false;
+  double mean[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    for (const auto& p : pts[k]) mean[k] += p.y();
+    mean[k] /= static_cast<double>(pts[k].size());
+  }
+  for (int k = 0; k < 2; ++k) side[k] = inner_face(pts[k], mean[k] > mean[1 - k]);  // this finger sits on the +y side
+  if (mean[0] < mean[1]) std::swap(side[0], side[1]);  // side[0]: the +y finger
+  return true;
+}
+
+// Where the measured pads disagree with the declared opening, or the tool
+// point is not between them.
+void add_pad_warnings(const RobotModel& m, GripperMeasure& g) {
   const double slack = 5e-4;
   if (std::abs(g.gap_lower - m.opening_min) > slack)
     g.warnings.push_back("the declared opening minimum is " + mm(m.opening_min) + ", but the finger pads are " +
@@ -801,6 +895,37 @@ GripperMeasure measure_gripper(const RobotModel& m) {
     g.warnings.push_back("the tool point lies outside the pads along the approach axis (they span " + mm(g.pad_z_lo) +
                          " .. " + mm(g.pad_z_hi) + " about it): move the tool frame by " +
                          mm(0.5 * (g.pad_z_lo + g.pad_z_hi)) + " along z to put it at the pads' centre");
+}
+
+}  // namespace
+
+GripperMeasure measure_gripper(const RobotModel& m) {
+  GripperMeasure g;
+  if (m.finger_joints.size() != 2) {
+    g.why = std::to_string(m.finger_joints.size()) + " finger joints (measured for two)";
+    return g;
+  }
+  const std::vector<int> finger_of = finger_of_links(m);
+  // Both fingers must open along the tool frame's y axis (the jaw axis).
+  if (auto why = jaw_axis_problem(m)) {
+    g.why = std::move(*why);
+    g.warnings.push_back(g.why);
+    return g;
+  }
+  FingerSide lo[2], hi[2];
+  if (!measure_sides(m, finger_of, false, lo) || !measure_sides(m, finger_of, true, hi)) {
+    g.why = "a finger has no collision geometry";
+    return g;
+  }
+  g.measured = true;
+  g.gap_lower = lo[0].inner - lo[1].inner;
+  g.gap_upper = hi[0].inner - hi[1].inner;
+  g.pad_z_lo = std::max(lo[0].z_lo, lo[1].z_lo);
+  g.pad_z_hi = std::min(lo[0].z_hi, lo[1].z_hi);
+  g.pad_x_lo = std::max(lo[0].x_lo, lo[1].x_lo);
+  g.pad_x_hi = std::min(lo[0].x_hi, lo[1].x_hi);
+  g.centre_y = 0.5 * (lo[0].inner + lo[1].inner);
+  add_pad_warnings(m, g);
   return g;
 }
 
