@@ -241,6 +241,56 @@ std::optional<CellGeometry> CellGeometry::from_cache(const formats::CacheView& v
   return g;
 }
 
+namespace {
+
+// Whether `box` touches a part's triangles (x, y, z of three corners each, in
+// the part's frame) placed at `pose`: the triangles put in the world one at
+// a time, each first against the box's bounds.
+bool part_touches(const Box& box, const std::vector<double>& local, const formats::cell::Pose12& pose) {
+  for (std::size_t t = 0; t + 8 < local.size(); t += 9) {
+    double tri[9];
+    for (int k = 0; k < 3; ++k) {
+      const auto w = formats::cell::apply(pose, {local[t + 3 * k], local[t + 3 * k + 1], local[t + 3 * k + 2]});
+      for (int c = 0; c < 3; ++c) tri[3 * k + c] = w[c];
+    }
+    bool apart = false;
+    for (int k = 0; k < 3 && !apart; ++k) {
+      const double lo = std::min({tri[k], tri[3 + k], tri[6 + k]});
+      const double hi = std::max({tri[k], tri[3 + k], tri[6 + k]});
+      apart = hi < box.lo[k] || lo > box.hi[k];
+    }
+    if (!apart && gjk(box, tri, 3)) return true;
+  }
+  return false;
+}
+
+// Whether `box` touches a link's convex hull at the link pose `P`; `world`
+// is scratch for the hull's vertices in the world.
+bool hull_touches(const Box& box, const formats::cell::Pose12& P, const std::vector<double>& vertices,
+                  std::vector<double>& world) {
+  const std::size_t n = vertices.size() / 3;
+  world.resize(vertices.size());
+  bool apart_lo[3] = {true, true, true}, apart_hi[3] = {true, true, true};
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto w = formats::cell::apply(P, {vertices[3 * k], vertices[3 * k + 1], vertices[3 * k + 2]});
+    for (int c = 0; c < 3; ++c) {
+      world[3 * k + c] = w[c];
+      apart_lo[c] = apart_lo[c] && w[c] < box.lo[c];
+      apart_hi[c] = apart_hi[c] && w[c] > box.hi[c];
+    }
+  }
+  bool apart = false;
+  for (int c = 0; c < 3; ++c) apart = apart || apart_lo[c] || apart_hi[c];
+  return !apart && gjk(box, world.data(), n);
+}
+
+bool bounds_apart(const float* vb, const Box& box) {
+  return vb[3] < box.lo[0] || vb[0] > box.hi[0] || vb[4] < box.lo[1] || vb[1] > box.hi[1] || vb[5] < box.lo[2] ||
+         vb[2] > box.hi[2];
+}
+
+}  // namespace
+
 std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list) const {
   std::vector<Bitset> out;
   for (const auto& v : vars_) out.emplace_back(static_cast<std::size_t>(v.count));
@@ -256,25 +306,11 @@ std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list)
     for (const auto& pl : geo_->placements[v]) {
       const auto& local = geo_->part_triangles[pl.part];
       const HullBox& pb = part_boxes_[pl.part];
-      for (const Box& box : boxes) {
-        if (local.empty() || !obb_overlap(box, pl.pose, pb.c, pb.h)) continue;
-        // The part's triangles in the world, one at a time.
-        for (std::size_t t = 0; t + 8 < local.size() && !parts_hit; t += 9) {
-          double tri[9];
-          for (int k = 0; k < 3; ++k) {
-            const auto w = formats::cell::apply(pl.pose, {local[t + 3 * k], local[t + 3 * k + 1], local[t + 3 * k + 2]});
-            for (int c = 0; c < 3; ++c) tri[3 * k + c] = w[c];
-          }
-          bool apart = false;
-          for (int k = 0; k < 3 && !apart; ++k) {
-            const double lo = std::min({tri[k], tri[3 + k], tri[6 + k]});
-            const double hi = std::max({tri[k], tri[3 + k], tri[6 + k]});
-            apart = hi < box.lo[k] || lo > box.hi[k];
-          }
-          if (!apart && gjk(box, tri, 3)) parts_hit = true;
+      for (const Box& box : boxes)
+        if (!local.empty() && obb_overlap(box, pl.pose, pb.c, pb.h) && part_touches(box, local, pl.pose)) {
+          parts_hit = true;
+          break;
         }
-        if (parts_hit) break;
-      }
       if (parts_hit) break;
     }
     if (parts_hit) {
@@ -287,9 +323,7 @@ std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list)
       bool computed = false;
       std::size_t stepped = 0;
       for (const Box& box : boxes) {
-        if (vb[3] < box.lo[0] || vb[0] > box.hi[0] || vb[4] < box.lo[1] || vb[1] > box.hi[1] || vb[5] < box.lo[2] ||
-            vb[2] > box.hi[2])
-          continue;
+        if (bounds_apart(vb, box)) continue;
         const auto& type = geo_->types[var.type[i]];
         if (!computed) {
           // Link poses on demand: only as far along the tree as the hulls tested need.
@@ -301,29 +335,12 @@ std::vector<Bitset> CellGeometry::touching(const std::vector<ObstacleBox>& list)
         bool hit = false;
         const auto& hboxes = hull_boxes_[var.type[i]];
         const auto& ends = hull_joint_end_[var.type[i]];
-        for (std::size_t hi = 0; hi < type.hulls.size(); ++hi) {
+        for (std::size_t hi = 0; hi < type.hulls.size() && !hit; ++hi) {
           const auto& h = type.hulls[hi];
           for (; stepped < ends[hi]; ++stepped)
             formats::cell::joint_step(type, stepped, view_->value_joints(g), view_->joint_stride(), view_->value_opening(g), poses);
           const auto& P = poses[h.link];
-          if (!obb_overlap(box, P, hboxes[hi].c, hboxes[hi].h)) continue;
-          const std::size_t n = h.vertices.size() / 3;
-          world.resize(h.vertices.size());
-          bool apart_lo[3] = {true, true, true}, apart_hi[3] = {true, true, true};
-          for (std::size_t k = 0; k < n; ++k) {
-            const auto w = formats::cell::apply(P, {h.vertices[3 * k], h.vertices[3 * k + 1], h.vertices[3 * k + 2]});
-            for (int c = 0; c < 3; ++c) {
-              world[3 * k + c] = w[c];
-              apart_lo[c] = apart_lo[c] && w[c] < box.lo[c];
-              apart_hi[c] = apart_hi[c] && w[c] > box.hi[c];
-            }
-          }
-          bool apart = false;
-          for (int c = 0; c < 3; ++c) apart = apart || apart_lo[c] || apart_hi[c];
-          if (!apart && gjk(box, world.data(), n)) {
-            hit = true;
-            break;
-          }
+          hit = obb_overlap(box, P, hboxes[hi].c, hboxes[hi].h) && hull_touches(box, P, h.vertices, world);
         }
         if (hit) {
           out[v].set(static_cast<std::size_t>(i));

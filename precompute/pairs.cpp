@@ -26,35 +26,90 @@ inline bool aabb_overlap(const float* alo, const float* ahi, const float* blo, c
 }
 }  // namespace
 
+namespace {
+
+// Per type: its box order (the base group, then the arm from the gripper
+// back: distal boxes reach into other robots most often, so colliding pairs
+// exit early; the arm's first half is the distal group) and group sizes; and
+// one layout for every type, each group as large as the largest type's.
+struct BoxLayout {
+  static constexpr int G = ValueGeometry::kGroups;
+  std::vector<std::vector<std::size_t>> order;
+  std::vector<std::array<std::size_t, G>> count;
+  std::array<std::size_t, G> layout{0, 0, 0};
+
+  BoxLayout(const std::vector<const RobotShapes*>& shapes, std::size_t types) : order(types), count(types) {
+    for (std::size_t t = 0; t < types; ++t) {
+      const RobotShapes& sh = *shapes[t];
+      const std::size_t nb = sh.boxes.size();
+      for (std::size_t b = 0; b < nb; ++b)
+        if (sh.on_base[b]) order[t].push_back(b);
+      const std::size_t base_boxes = order[t].size();
+      for (std::size_t b = nb; b-- > 0;)
+        if (!sh.on_base[b]) order[t].push_back(b);
+      const std::size_t distal = (nb - base_boxes + 1) / 2;
+      count[t] = {base_boxes, distal, nb - base_boxes - distal};
+      for (int k = 0; k < G; ++k) layout[k] = std::max(layout[k], count[t][k]);
+    }
+  }
+};
+
+// Value v's boxes of type t (`placed`, in the type's link order) written in
+// the layout: each box's OBB and padded AABB, then each group's AABB.
+void write_value_boxes(ValueGeometry& g, const BoxLayout& L, std::size_t v, std::size_t t, const std::vector<Obb>& placed,
+                       double margin) {
+  constexpr int G = ValueGeometry::kGroups;
+  float* out = &g.aabb[g.stride * v];
+  Eigen::Vector3d glo[1 + G], ghi[1 + G];
+  for (int k = 0; k <= G; ++k) {
+    glo[k] = Eigen::Vector3d::Constant(1e300);
+    ghi[k] = Eigen::Vector3d::Constant(-1e300);
+  }
+  std::size_t src = 0;  // index into L.order[t]
+  for (int grp = 0; grp < G; ++grp)
+    for (std::size_t i = 0; i < L.layout[grp]; ++i) {
+      const std::size_t b = g.group_first[grp] + i;
+      float* slot = out + 6 * (1 + G + b);
+      if (i >= L.count[t][grp]) {  // padding: an inverted AABB, which overlaps nothing
+        for (int k = 0; k < 3; ++k) {
+          slot[k] = INFINITY;
+          slot[3 + k] = -INFINITY;
+        }
+        continue;
+      }
+      const std::size_t box_index = L.order[t][src++];
+      const Obb box = margin > 0 ? placed[box_index].inflated(0.5 * margin) : placed[box_index];
+      g.obb[v * g.boxes + b] = box;
+      Eigen::Vector3d lo, hi;
+      box.aabb(lo, hi);
+      for (int k = 0; k < 3; ++k) {
+        slot[k] = down(lo[k] - kContactMargin);
+        slot[3 + k] = up(hi[k] + kContactMargin);
+      }
+      for (int k : {0, grp + 1}) {
+        glo[k] = glo[k].cwiseMin(lo);
+        ghi[k] = ghi[k].cwiseMax(hi);
+      }
+    }
+  for (int grp = 0; grp <= G; ++grp)
+    for (int k = 0; k < 3; ++k) {
+      // An empty group gets an empty box, which overlaps nothing.
+      out[6 * grp + k] = glo[grp][k] > 1e299 ? INFINITY : down(glo[grp][k] - kContactMargin);
+      out[6 * grp + 3 + k] = ghi[grp][k] < -1e299 ? -INFINITY : up(ghi[grp][k] + kContactMargin);
+    }
+}
+
+}  // namespace
+
 ValueGeometry make_value_geometry(const std::vector<const formats::RobotModel*>& robots,
                                   const std::vector<const RobotShapes*>& shapes, const VariableValues& values,
                                   int stride, double margin) {
   ValueGeometry g;
   g.values = values.size();
   constexpr int G = ValueGeometry::kGroups;
-  const std::size_t T = robots.size();
-  // Per type: its box order (the base group, then the arm from the gripper
-  // back: distal boxes reach into other robots most often, so colliding pairs
-  // exit early; the arm's first half is the distal group) and group sizes.
-  std::vector<std::vector<std::size_t>> order(T);
-  std::vector<std::array<std::size_t, G>> count(T);
-  std::array<std::size_t, G> layout{0, 0, 0};
-  for (std::size_t t = 0; t < T; ++t) {
-    const RobotShapes& sh = *shapes[t];
-    const std::size_t nb = sh.boxes.size();
-    for (std::size_t b = 0; b < nb; ++b)
-      if (sh.on_base[b]) order[t].push_back(b);
-    const std::size_t base_boxes = order[t].size();
-    for (std::size_t b = nb; b-- > 0;)
-      if (!sh.on_base[b]) order[t].push_back(b);
-    const std::size_t distal = (nb - base_boxes + 1) / 2;
-    count[t] = {base_boxes, distal, nb - base_boxes - distal};
-    for (int k = 0; k < G; ++k) layout[k] = std::max(layout[k], count[t][k]);
-  }
-  // One layout for every type: each group padded to the largest type's count
-  // with empty boxes (inverted AABBs, which overlap nothing).
+  const BoxLayout L(shapes, robots.size());
   g.group_first[0] = 0;
-  for (int k = 0; k < G; ++k) g.group_first[k + 1] = g.group_first[k] + layout[k];
+  for (int k = 0; k < G; ++k) g.group_first[k + 1] = g.group_first[k] + L.layout[k];
   g.boxes = g.group_first[G];
   g.stride = 6 * (1 + G + g.boxes);
   g.aabb.assign(g.stride * g.values, 0.0f);
@@ -67,44 +122,7 @@ ValueGeometry make_value_geometry(const std::vector<const formats::RobotModel*>&
       shapes[t]->place(link_poses(robot, values.x[v], values.y[v], values.yaw[v],
                                   &values.joints[v * static_cast<std::size_t>(stride)], values.opening[v]),
                        placed);
-      float* out = &g.aabb[g.stride * v];
-      Eigen::Vector3d glo[1 + G], ghi[1 + G];
-      for (int k = 0; k <= G; ++k) {
-        glo[k] = Eigen::Vector3d::Constant(1e300);
-        ghi[k] = Eigen::Vector3d::Constant(-1e300);
-      }
-      std::size_t src = 0;  // index into order[t]
-      for (int grp = 0; grp < G; ++grp)
-        for (std::size_t i = 0; i < layout[grp]; ++i) {
-          const std::size_t b = g.group_first[grp] + i;
-          float* slot = out + 6 * (1 + G + b);
-          if (i >= count[t][grp]) {
-            for (int k = 0; k < 3; ++k) {
-              slot[k] = INFINITY;
-              slot[3 + k] = -INFINITY;
-            }
-            continue;
-          }
-          const std::size_t box_index = order[t][src++];
-          const Obb box = margin > 0 ? placed[box_index].inflated(0.5 * margin) : placed[box_index];
-          g.obb[v * g.boxes + b] = box;
-          Eigen::Vector3d lo, hi;
-          box.aabb(lo, hi);
-          for (int k = 0; k < 3; ++k) {
-            slot[k] = down(lo[k] - kContactMargin);
-            slot[3 + k] = up(hi[k] + kContactMargin);
-          }
-          for (int k : {0, grp + 1}) {
-            glo[k] = glo[k].cwiseMin(lo);
-            ghi[k] = ghi[k].cwiseMax(hi);
-          }
-        }
-      for (int grp = 0; grp <= G; ++grp)
-        for (int k = 0; k < 3; ++k) {
-          // An empty group gets an empty box, which overlaps nothing.
-          out[6 * grp + k] = glo[grp][k] > 1e299 ? INFINITY : down(glo[grp][k] - kContactMargin);
-          out[6 * grp + 3 + k] = ghi[grp][k] < -1e299 ? -INFINITY : up(ghi[grp][k] + kContactMargin);
-        }
+      write_value_boxes(g, L, v, t, placed, margin);
     }
   });
   return g;

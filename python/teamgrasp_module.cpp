@@ -114,8 +114,10 @@ struct StopSource {
 
 }  // namespace
 
-PYBIND11_MODULE(teamgrasp, m) {
-  m.doc() = "teamgrasp: grasp plans for a team of mobile manipulators, online from a precomputed cache";
+namespace {
+
+// Error as a Python exception with the file and the reason as attributes.
+void def_error(py::module_& m) {
   static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -128,12 +130,16 @@ PYBIND11_MODULE(teamgrasp, m) {
       PyErr_SetObject(type, inst.ptr());
     }
   });
+}
 
+void def_stop_source(py::module_& m) {
   py::class_<StopSource>(m, "StopSource", "Cancels a running plan() from another thread: pass it as stop=, then call request_stop().")
       .def(py::init<>())
       .def("request_stop", &StopSource::request_stop)
       .def_property_readonly("stop_requested", &StopSource::stop_requested);
+}
 
+void def_result(py::module_& m) {
   py::class_<Result>(m, "Result", "What a plan request gives: status, termination, the plan")
       .def_property_readonly("status", [](const Result& r) { return to_string(r.status); })
       .def_property_readonly("termination", [](const Result& r) { return to_string(r.termination); })
@@ -167,7 +173,36 @@ PYBIND11_MODULE(teamgrasp, m) {
         return std::string("<teamgrasp.Result ") + to_string(r.status) + ", " + std::to_string(r.regrasps) + " regrasps, " +
                to_string(r.termination) + ">";
       });
+}
 
+// Planner.plan: one request from keyword arguments, searched without the GIL.
+Result plan_request(const Planner& p, const std::string& algorithm, double time_limit, std::uint64_t seed, int threads,
+                    const std::vector<std::string>& unavailable,
+                    const std::vector<std::pair<std::string, std::int64_t>>& excluded, const py::list& obstacles,
+                    StopSource* stop, py::object on_improvement) {
+  Request q;
+  const auto a = parse_algorithm(algorithm);
+  if (!a) throw py::value_error("algorithm must be anytime, exact, naive, portfolio or all-regrasps, got \"" + algorithm + "\"");
+  q.algorithm = *a;
+  q.time_limit = time_limit;
+  q.seed = seed;
+  q.threads = threads;
+  q.changes.unavailable = unavailable;
+  for (const auto& [v, i] : excluded) q.changes.excluded.push_back({v, i});
+  for (const auto& o : obstacles) q.changes.obstacles.push_back(obstacle_of(o));
+  if (stop) q.stop = stop->source.get_token();
+  if (!on_improvement.is_none())
+    q.on_improvement = [on_improvement](const Improvement& imp) {
+      py::gil_scoped_acquire gil;
+      py::object r = on_improvement(py::dict(py::arg("seconds") = imp.seconds, py::arg("regrasps") = imp.regrasps,
+                                             py::arg("transfers") = imp.transfers, py::arg("algorithm") = imp.algorithm));
+      return r.is_none() || r.cast<bool>();
+    };
+  py::gil_scoped_release release;
+  return p.plan(q);
+}
+
+void def_planner(py::module_& m) {
   py::class_<Planner, std::shared_ptr<Planner>>(m, "Planner", "Opens a cache once and plans any number of requests")
       .def(py::init([](const std::string& path) { return std::make_shared<Planner>(path); }), py::arg("path"))
       .def_property_readonly("path", &Planner::path)
@@ -180,36 +215,21 @@ PYBIND11_MODULE(teamgrasp, m) {
       .def_property_readonly("operations", &Planner::operations)
       .def_property_readonly("has_geometry", &Planner::has_geometry)
       .def(
-          "plan",
-          [](const Planner& p, const std::string& algorithm, double time_limit, std::uint64_t seed, int threads,
-             const std::vector<std::string>& unavailable, const std::vector<std::pair<std::string, std::int64_t>>& excluded,
-             const py::list& obstacles, StopSource* stop, py::object on_improvement) {
-            Request q;
-            const auto a = parse_algorithm(algorithm);
-            if (!a) throw py::value_error("algorithm must be anytime, exact, naive, portfolio or all-regrasps, got \"" + algorithm + "\"");
-            q.algorithm = *a;
-            q.time_limit = time_limit;
-            q.seed = seed;
-            q.threads = threads;
-            q.changes.unavailable = unavailable;
-            for (const auto& [v, i] : excluded) q.changes.excluded.push_back({v, i});
-            for (const auto& o : obstacles) q.changes.obstacles.push_back(obstacle_of(o));
-            if (stop) q.stop = stop->source.get_token();
-            if (!on_improvement.is_none())
-              q.on_improvement = [on_improvement](const Improvement& imp) {
-                py::gil_scoped_acquire gil;
-                py::object r = on_improvement(py::dict(py::arg("seconds") = imp.seconds, py::arg("regrasps") = imp.regrasps,
-                                                       py::arg("transfers") = imp.transfers, py::arg("algorithm") = imp.algorithm));
-                return r.is_none() || r.cast<bool>();
-              };
-            py::gil_scoped_release release;
-            return p.plan(q);
-          },
-          py::arg("algorithm") = "exact", py::arg("time_limit") = 1.0, py::arg("seed") = 1, py::arg("threads") = 2,
+          "plan", &plan_request, py::arg("algorithm") = "exact", py::arg("time_limit") = 1.0, py::arg("seed") = 1, py::arg("threads") = 2,
           py::arg("unavailable") = std::vector<std::string>{},
           py::arg("excluded") = std::vector<std::pair<std::string, std::int64_t>>{}, py::arg("obstacles") = py::list(),
           py::arg("stop") = nullptr, py::arg("on_improvement") = py::none(),
           "Plans one request. unavailable: robot names; excluded: (variable, value) pairs; obstacles: "
           "{\"size\": [sx, sy, sz], \"pose\": [x, y, z, roll, pitch, yaw]} or (size, pose); stop: a StopSource; "
           "on_improvement(dict) returning False stops the search. The GIL is released while it searches.");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(teamgrasp, m) {
+  m.doc() = "teamgrasp: grasp plans for a team of mobile manipulators, online from a precomputed cache";
+  def_error(m);
+  def_stop_source(m);
+  def_result(m);
+  def_planner(m);
 }
