@@ -45,10 +45,9 @@ struct RenderArgs {
 
 struct HardArgs {
   std::string out;
-  double cap = 60;         ///< seconds per run of exact, naive and portfolio
-  double anytime_cap = 10; ///< seconds per run of Alg. 1 (anytime: it runs to its cap)
-  int runs = 5;            ///< seeds 1..runs
-  bool geometry = true;    ///< also the cluttered chair (precomputed with teamgrasp)
+  double cap = 3;        ///< seconds per run, the same for every algorithm (Table I: like for like)
+  int runs = 10;         ///< seeds 1..runs, for every algorithm (Alg. 1's rate of reaching the optimum)
+  bool geometry = true;  ///< also the cluttered chair (precomputed with teamgrasp)
 };
 
 int run_paper(const PaperArgs& a);

@@ -21,25 +21,58 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// One algorithm on one row, over seeds 1..runs, every run under the same cap.
 struct Cell {
-  std::vector<double> seconds;  // per run: time to proven optimum (or to Alg. 1's final plan)
-  std::vector<int> regrasps;    // per run: final plan's regrasps, -1 without a plan
+  std::vector<double> proven;      // runs that proved the optimum: the whole run
+  std::vector<double> to_optimum;  // runs that reached the optimum: the time of that plan
+  std::vector<double> to_first;    // runs with a plan: the first plan (Alg. 1: its all-regrasps plan)
+  std::vector<double> to_end;      // every run: to termination (the cap at most)
+  std::vector<int> regrasps;       // per run: final plan's regrasps, -1 without a plan
   int capped = 0, optimal = 0, reached = 0, invalid = 0, runs = 0;
   nlohmann::json detail = nlohmann::json::array();
 };
 
-std::string cell_text(const Cell& c, int optimum) {
-  if (c.runs == 0) return "-";
-  char buf[160];
-  if (c.capped == c.runs) {
-    std::snprintf(buf, sizeof buf, ">= cap (%d/%d capped)", c.capped, c.runs);
-    return buf;
-  }
-  const Summary s = summarize(c.seconds);
-  std::snprintf(buf, sizeof buf, "%.3g (%.3g..%.3g)%s%s", s.median, s.min, s.max, c.capped ? " capped" : "",
-                c.reached < c.runs ? (" " + std::to_string(c.reached) + "/" + std::to_string(c.runs) + " opt").c_str() : "");
-  (void)optimum;
+std::string median_text(const std::vector<double>& v) {
+  const Summary s = summarize(v);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.3g (%.3g..%.3g)", s.median, s.min, s.max);
   return buf;
+}
+
+// exact, naive, portfolio: the time to the proven optimum.
+std::string proven_text(const Cell& c) {
+  if (c.runs == 0) return "-";
+  if (c.proven.empty()) return ">= cap, no proof (" + std::to_string(c.capped) + "/" + std::to_string(c.runs) + ")";
+  std::string t = median_text(c.proven);
+  if (static_cast<int>(c.proven.size()) < c.runs) t += " " + std::to_string(c.proven.size()) + "/" + std::to_string(c.runs);
+  return t;
+}
+
+// Alg. 1: the time to the optimum where reached, its rate, and its final plans' regrasps.
+std::string anytime_text(const Cell& c) {
+  if (c.runs == 0) return "-";
+  std::string t = c.to_optimum.empty() ? std::string("never") : median_text(c.to_optimum);
+  t += " " + std::to_string(c.reached) + "/" + std::to_string(c.runs);
+  std::vector<int> r = c.regrasps;
+  std::sort(r.begin(), r.end());
+  if (!r.empty()) t += " [" + std::to_string(r.front()) + (r.front() != r.back() ? ".." + std::to_string(r.back()) : "") + "]";
+  return t;
+}
+
+nlohmann::json cell_json(const Cell& c, double cap) {
+  nlohmann::json cj{{"cap_s", cap},
+                    {"runs", c.runs},
+                    {"capped", c.capped},
+                    {"proven_optimal", c.optimal},
+                    {"reached_optimum", c.reached},
+                    {"invalid", c.invalid},
+                    {"regrasps", c.regrasps},
+                    {"detail", c.detail}};
+  if (!c.proven.empty()) cj["time_to_proven_optimum_s"] = to_json(summarize(c.proven));
+  if (!c.to_optimum.empty()) cj["time_to_optimum_s"] = to_json(summarize(c.to_optimum));
+  if (!c.to_first.empty()) cj["time_to_first_plan_s"] = to_json(summarize(c.to_first));
+  if (!c.to_end.empty()) cj["time_to_termination_s"] = to_json(summarize(c.to_end));
+  return cj;
 }
 
 }  // namespace
@@ -54,11 +87,11 @@ int run_hard(const HardArgs& a) {
       if (seen[in.family + std::to_string(in.variable_count())]++ == 0) list.push_back(std::move(in));
     for (auto& in : instances::bench_instances()) list.push_back(std::move(in));
   }
-  nlohmann::json j{{"bench", "hard"}, {"context", context()}, {"cap_s", a.cap}, {"anytime_cap_s", a.anytime_cap},
-                   {"runs", a.runs},
+  nlohmann::json j{{"bench", "hard"}, {"context", context()}, {"cap_s", a.cap}, {"runs", a.runs},
                    {"seed_paper_table_1", {{"alg1_mean_s", 0.86}, {"naive_mean_s", 255.36}, {"ratio_naive_over_alg1", 255.36 / 0.86}}}};
-  std::printf("%-30s %4s %3s %3s | %-8s | %-26s | %-26s | %-30s | %-26s | %9s\n", "instance", "vars", "K", "opt", "oracle s",
-              "exact: proven s", "naive: proven s", "Alg. 1: final plan s (regr)", "portfolio: proven s", "naive/A1");
+  std::printf("every algorithm capped at %.3g s per run, seeds 1..%d\n", a.cap, a.runs);
+  std::printf("%-30s %4s %3s %3s | %-8s | %-26s | %-30s | %-36s | %-26s | %9s\n", "instance", "vars", "K", "opt", "oracle s",
+              "exact: to proof s", "naive: to proof s", "Alg. 1: to optimum s, runs [regr]", "portfolio: to proof s", "naive/A1");
   bool all_agree = true;
   // One row: a generated instance (optimum known, plans checked against its
   // predicates) or a cache (optimum: the exact search's proof, plans checked
@@ -96,11 +129,10 @@ int run_hard(const HardArgs& a) {
     std::map<std::string, Cell> cells;
     for (const std::string alg : {"exact", "naive", "anytime", "portfolio"}) {
       Cell& c = cells[alg];
-      const double cap = alg == "anytime" ? a.anytime_cap : a.cap;
       for (int s = 1; s <= a.runs; ++s) {
         planner::PlanOptions opt;
         opt.seed = static_cast<std::uint64_t>(s);
-        opt.time_limit = cap;
+        opt.time_limit = a.cap;
         const auto r = planner::plan(csp, alg, opt);
         ++c.runs;
         const bool has = r.time_to_first >= 0;
@@ -112,20 +144,19 @@ int run_hard(const HardArgs& a) {
                                          : planner::check_plan(csp, r.plan, &why));
         c.invalid += !valid;
         const bool proven = r.status == planner::PlanStatus::Optimal;
-        // Alg. 1 is anytime: its time is when its final plan appeared; the
-        // others' is when they proved the optimum (the whole run).
-        double t = alg == "anytime" ? r.time_to_best : r.total;
-        double t_opt = -1;
+        double t_opt = -1;  // the first plan with the optimum's regrasps
         for (const auto& imp : r.trace)
           if (imp.regrasps == optimum) {
             t_opt = imp.seconds;
             break;
           }
-        const bool capped = alg == "anytime" ? !has : !proven;
-        c.capped += capped;
+        c.capped += !proven && r.termination == "time limit";
         c.optimal += proven;
         c.reached += regr == optimum;
-        if (!capped) c.seconds.push_back(t);
+        if (proven) c.proven.push_back(r.total);
+        if (t_opt >= 0) c.to_optimum.push_back(t_opt);
+        if (has) c.to_first.push_back(r.time_to_first);
+        c.to_end.push_back(r.total);
         c.regrasps.push_back(regr);
         c.detail.push_back({{"seed", s},
                             {"status", planner::to_string(r.status)},
@@ -143,43 +174,31 @@ int run_hard(const HardArgs& a) {
         if (valid && has && regr < optimum) all_agree = false;              // below a proven lower bound
         if (proven && regr != optimum) all_agree = false;                   // a wrong "optimal"
         if (!valid) all_agree = false;
-        // A naive run that hits the cap would hit it again: skip its other seeds.
-        if (alg == "naive" && capped) break;
+        // A naive run that hits the cap would hit it again (its order hardly
+        // depends on the seed): its other seeds are skipped, and said so.
+        if (alg == "naive" && !proven) break;
       }
-      nlohmann::json cj{{"runs", c.runs},     {"capped", c.capped},     {"proven_optimal", c.optimal},
-                        {"reached_optimum", c.reached}, {"invalid", c.invalid}, {"regrasps", c.regrasps},
-                        {"detail", c.detail}};
-      if (!c.seconds.empty()) cj[alg == "anytime" ? "time_to_final_plan_s" : "time_to_proven_optimum_s"] = to_json(summarize(c.seconds));
-      row[alg] = cj;
+      row[alg] = cell_json(c, a.cap);
     }
     const auto& nv = cells["naive"];
     const auto& an = cells["anytime"];
-    const auto& ex = cells["exact"];
+    // Like for like: naive's time to its proof against Alg. 1's time to the
+    // optimum, only where both got there under the same cap.
     std::string ratio = "-";
-    if (!an.seconds.empty()) {
-      const double alg1 = std::max(summarize(an.seconds).median, 1e-7);
+    if (!nv.proven.empty() && !an.to_optimum.empty()) {
+      const double r = summarize(nv.proven).median / std::max(summarize(an.to_optimum).median, 1e-7);
+      row["ratio_naive_over_alg1"] = r;
       char buf[48];
-      if (nv.capped == 0 && !nv.seconds.empty()) {
-        const double r = summarize(nv.seconds).median / alg1;
-        row["ratio_naive_over_alg1"] = r;
-        std::snprintf(buf, sizeof buf, "%.3g", r);
-      } else {
-        const double r = a.cap / alg1;
-        row["ratio_naive_over_alg1_at_least"] = r;
-        std::snprintf(buf, sizeof buf, ">= %.3g", r);
-      }
+      std::snprintf(buf, sizeof buf, "%.3g", r);
       ratio = buf;
+    } else {
+      row["ratio_naive_over_alg1"] = nullptr;
+      row["ratio_missing_because"] = nv.proven.empty() ? "naive proved no optimum within the cap"
+                                                       : "Alg. 1 reached the optimum in no run within the cap";
     }
-    if (!ex.seconds.empty() && nv.capped == 0 && !nv.seconds.empty())
-      row["ratio_naive_over_exact"] = summarize(nv.seconds).median / std::max(summarize(ex.seconds).median, 1e-7);
-    std::string a1 = cell_text(an, optimum);
-    {
-      std::vector<int> r = an.regrasps;
-      std::sort(r.begin(), r.end());
-      if (!r.empty()) a1 += " [" + std::to_string(r.front()) + (r.front() != r.back() ? ".." + std::to_string(r.back()) : "") + "]";
-    }
-    std::printf("%-30s %4d %3d %3d | %-8s | %-26s | %-26s | %-30s | %-26s | %9s\n", name.c_str(), variables, K, optimum, oracle_text.c_str(), cell_text(ex, optimum).c_str(),
-                cell_text(nv, optimum).c_str(), a1.c_str(), cell_text(cells["portfolio"], optimum).c_str(), ratio.c_str());
+    std::printf("%-30s %4d %3d %3d | %-8s | %-26s | %-30s | %-36s | %-26s | %9s\n", name.c_str(), variables, K, optimum,
+                oracle_text.c_str(), proven_text(cells["exact"]).c_str(), proven_text(nv).c_str(), anytime_text(an).c_str(),
+                proven_text(cells["portfolio"]).c_str(), ratio.c_str());
     std::fflush(stdout);
     j["instances"].push_back(row);
     j["all_agree"] = all_agree;

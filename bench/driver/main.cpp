@@ -58,10 +58,10 @@ int main(int argc, char** argv) {
   HardArgs hard;
   auto* hd = app.add_subcommand("hard", "Hard synthetic CSPs with known optima > 0 (bench/instances): exact, naive, "
                                         "Alg. 1, portfolio and the brute-force oracle, the shape of the seed's Table I");
-  hd->add_option("--cap", hard.cap, "seconds per run of exact, naive and portfolio")->check(CLI::PositiveNumber)->capture_default_str();
-  hd->add_option("--anytime-cap", hard.anytime_cap, "seconds per run of Alg. 1 (it runs to its cap)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  hd->add_option("--runs", hard.runs, "runs (seeds 1..runs)")->check(CLI::Range(1, 1000))->capture_default_str();
+  hd->add_option("--cap", hard.cap, "seconds per run, the same for every algorithm")->check(CLI::PositiveNumber)->capture_default_str();
+  hd->add_option("--runs", hard.runs, "runs per algorithm (seeds 1..runs)")->check(CLI::Range(1, 1000))->capture_default_str();
+  bool full = false;
+  hd->add_flag("--full", full, "the full Table I: --cap 300 --runs 10 (hours: bench/README.md, \"hard\")");
   bool no_geometry = false;
   hd->add_flag("--no-geometry", no_geometry, "skip the cluttered chair (its precompute)");
   CLI11_PARSE(app, argc, argv);
@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("regrasp")) return run_regrasp(regrasp);
     if (app.got_subcommand("render")) return run_render(render);
     hard.geometry = !no_geometry;
+    if (full) hard.cap = 300, hard.runs = 10;
     if (app.got_subcommand("hard")) return run_hard(hard);
   } catch (const std::exception& e) {
     std::cerr << "teamgrasp-bench: error: " << e.what() << "\n";

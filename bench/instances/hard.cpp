@@ -480,7 +480,7 @@ std::vector<Instance> bench_instances() {
   v.push_back(generate(chair_shaped(60, 0.35, 1)));
   v.push_back(generate(chain(5, 2, 8, 3, 0.45, every_third(5), 1, false)));
   v.push_back(generate(chain(6, 2, 8, 3, 0.45, every_third(6), 1, false)));
-  for (int n : {6, 8, 10, 12}) v.push_back(generate(chain(n, 2, 12, 4, 0.4, every_third(n), 1, false)));
+  for (int n : {6, 7, 8, 10, 12}) v.push_back(generate(chain(n, 2, 12, 4, 0.4, every_third(n), 1, false)));
   v.push_back(generate(caterpillar({3, 2, 3, 2}, 3, 10, 4, 0.45, 1, false)));
   v.push_back(generate(fork(12, 0.4, 1, false)));
   v.push_back(generate(typed(12, 0.4, 1, false)));
