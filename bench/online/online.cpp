@@ -5,7 +5,10 @@
 // written), then `teamgrasp plan` end to end as a process (fork, exec, load,
 // plan, write, exit; spawned, not forked), and the same command through teamgrasp-offline (the
 // executable with every subcommand's libraries) for the ratio, with
-// --algorithm exact and with --sync, all interleaved run by run. Medians
+// --algorithm exact and with --sync, all interleaved run by run. Then cold
+// against warm: the cache file evicted from the page cache before each cold
+// run (bench/online/page_cache.hpp), CacheReader::open in process and
+// `teamgrasp plan` as a process, each plan to a fresh output path. Medians
 // (min..max) of --runs after one untimed warm-up; DIR/online.json.
 #include <CLI/CLI.hpp>
 
@@ -25,6 +28,7 @@
 #include "planner/csp.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/solver.hpp"
+#include "page_cache.hpp"
 #include "report.hpp"
 
 extern char** environ;
@@ -125,6 +129,25 @@ int main(int argc, char** argv) {
       t_exact_cli.push_back(run_process(exact));
       t_sync.push_back(run_process(sync));
     }
+    // Cold and warm, interleaved: evicted (and checked evicted) before each cold run.
+    std::vector<double> cold_open, warm_open, cold_cli, warm_cli, resident_before_cold;
+    for (int r = 0; r < runs; ++r) {
+      for (const bool cold : {true, false}) {
+        if (cold) {
+          bench::evict(cache);
+          resident_before_cold.push_back(bench::resident(cache));
+        }
+        auto t0 = Clock::now();
+        { const auto reader = formats::CacheReader::open(cache); }
+        (cold ? cold_open : warm_open).push_back(since(t0));
+      }
+      for (const bool cold : {true, false}) {
+        if (cold) bench::evict(cache);
+        const std::string fresh = out + "/online-fresh-" + std::to_string(r) + (cold ? "-cold" : "-warm") + ".json";
+        (cold ? cold_cli : warm_cli).push_back(run_process({TEAMGRASP_BIN, "plan", cache, "-o", fresh}));
+        std::filesystem::remove(fresh);
+      }
+    }
     using bench::show;
     using bench::summarize;
     const auto so = summarize(t_open), sc = summarize(t_csp), se = summarize(t_exact), sp = summarize(t_portfolio),
@@ -142,6 +165,14 @@ int main(int argc, char** argv) {
     std::printf("  teamgrasp plan --sync (fsync, rename)    %s\n", show(ss, "s").c_str());
     std::printf("  teamgrasp-offline plan (all libraries)   %s\n", show(sf, "s").c_str());
     std::printf("  ratio offline / lean (medians)           %.2f\n", sf.median / sl.median);
+    const auto sco = summarize(cold_open), swo = summarize(warm_open), scc = summarize(cold_cli), swc = summarize(warm_cli);
+    const auto sres = summarize(resident_before_cold);
+    std::printf("  cold (cache evicted, %.0f %% resident after eviction at most) against warm, fresh output paths:\n",
+                100 * sres.max);
+    std::printf("    CacheReader::open   cold %s, warm %s, ratio %.2f\n", show(sco, "s").c_str(), show(swo, "s").c_str(),
+                sco.median / swo.median);
+    std::printf("    teamgrasp plan      cold %s, warm %s, ratio %.2f\n", show(scc, "s").c_str(), show(swc, "s").c_str(),
+                scc.median / swc.median);
     bench::write_json(out + "/online.json",
                       {{"bench", "online"}, {"context", bench::context()}, {"cache", cache}, {"runs", runs},
                        {"cache_bytes", std::filesystem::file_size(cache)}, {"optimum", optimum},
@@ -150,7 +181,13 @@ int main(int argc, char** argv) {
                        {"exact_s", bench::to_json(se)}, {"portfolio_s", bench::to_json(sp)},
                        {"write_s", bench::to_json(sw)}, {"teamgrasp_plan_s", bench::to_json(sl)},
                        {"teamgrasp_offline_plan_s", bench::to_json(sf)}, {"ratio_offline_over_lean", sf.median / sl.median},
-                       {"teamgrasp_plan_exact_s", bench::to_json(sx)}, {"teamgrasp_plan_sync_s", bench::to_json(ss)}});
+                       {"teamgrasp_plan_exact_s", bench::to_json(sx)}, {"teamgrasp_plan_sync_s", bench::to_json(ss)},
+                       {"cold",
+                        {{"evicted_with", "posix_fadvise(POSIX_FADV_DONTNEED)"},
+                         {"resident_fraction_after_eviction", bench::to_json(sres)},
+                         {"open_s", bench::to_json(sco)},
+                         {"teamgrasp_plan_s", bench::to_json(scc)}}},
+                       {"warm_fresh_output", {{"open_s", bench::to_json(swo)}, {"teamgrasp_plan_s", bench::to_json(swc)}}}});
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_online: error: %s\n", e.what());

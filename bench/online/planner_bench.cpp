@@ -25,6 +25,7 @@
 #include <thread>
 
 #include "formats/cache.hpp"
+#include "page_cache.hpp"
 #include "report.hpp"
 #include "teamgrasp/planner.hpp"
 
@@ -116,6 +117,42 @@ long rss_kb(pid_t pid) {
   while (std::getline(in, line))
     if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
   return 0;
+}
+
+// The service from its start to its first plan reply (exact, full reply):
+// started with the cache file evicted from the page cache (cold) or with the
+// file in it (warm), then shut down with SIGTERM.
+double service_first_reply(const std::string& cache, const std::string& sock, bool cold) {
+  if (cold) bench::evict(cache);
+  std::filesystem::remove(sock);
+  std::vector<std::string> args = {TEAMGRASP_BIN, "serve", cache, "--socket", sock, "-q"};
+  std::vector<char*> av;
+  for (auto& a : args) av.push_back(a.data());
+  av.push_back(nullptr);
+  const auto t0 = Clock::now();
+  pid_t pid = -1;
+  if (::posix_spawn(&pid, av[0], nullptr, nullptr, av.data(), environ) != 0) throw std::runtime_error("cannot start the service");
+  double t = -1;
+  for (int k = 0; k < 50000 && t < 0; ++k) {  // poll every 0.2 ms, 10 s at most
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, sock.c_str(), sizeof a.sun_path - 1);
+    const bool up = ::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+    ::close(fd);
+    if (!up) {
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      continue;
+    }
+    Socket s(sock);
+    s.call(R"({"algorithm": "exact"})" "\n");
+    t = since(t0);
+  }
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (t < 0) throw std::runtime_error("the service did not answer within 10 s");
+  return t;
 }
 
 }  // namespace
@@ -300,6 +337,19 @@ int main(int argc, char** argv) {
     ::waitpid(pid, &status, 0);
     std::printf("  service shutdown on SIGTERM: exit %d, socket %s\n", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
                 std::filesystem::exists(sock) ? "left behind" : "removed");
+    {
+      // Start to first reply, cold and warm, interleaved (5 of each).
+      std::vector<double> cold, warm;
+      for (int k = 0; k < 5; ++k) {
+        cold.push_back(service_first_reply(cache, sock, true));
+        warm.push_back(service_first_reply(cache, sock, false));
+      }
+      const auto sc = bench::summarize(cold), sw = bench::summarize(warm);
+      std::printf("  service start to first reply: cold (cache evicted) %s, warm %s\n", bench::show(sc, "s").c_str(),
+                  bench::show(sw, "s").c_str());
+      report["service_first_reply"] = {{"cold_s", bench::to_json(sc)}, {"warm_s", bench::to_json(sw)},
+                                       {"evicted_with", "posix_fadvise(POSIX_FADV_DONTNEED)"}};
+    }
     bench::write_json(out + "/planner.json", report);
     return 0;
   } catch (const std::exception& e) {
