@@ -205,7 +205,7 @@ int run_csp(const BlockArgs& a) {
     const auto stats = planner::write_minizinc(*csp, dir);
     const double export_s = secs(t0);
     const std::string model = quote(dir + "/teamgrasp.mzn") + " " + quote(dir + "/teamgrasp.dzn");
-    Side e2e, flatten, fzn, gecode_solve;
+    Side e2e, flatten, fzn, gecode_solve, fzn_free, free_solve;
     std::string note;
     bool fzn_ok = false;
     for (int rep = 0; rep < a.repetitions; ++rep) {
@@ -247,9 +247,26 @@ int run_csp(const BlockArgs& a) {
       gecode_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
       if (!proven || t > kRepeatBelow) break;
     }
+    // Gecode's own search on the same .fzn: free search (-f, the model's
+    // annotation ignored) with Luby restarts, branch and bound across them.
+    for (int rep = 0; fzn_ok && rep < a.repetitions; ++rep) {
+      std::string out;
+      t0 = Clock::now();
+      const int rc = run_command(guard + "fzn-gecode -s -f -restart luby -restart-scale 250 -time " + ms + " " +
+                                     quote(dir + "/teamgrasp.fzn"),
+                                 &out);
+      const double t = secs(t0);
+      const auto got = parse_fzn_output(out);
+      const bool proven = rc == 0 && got.optimal;
+      fzn_free.add(t, got.regrasps, proven);
+      free_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
+      if (!proven || t > kRepeatBelow) break;
+    }
     const bool known_ok = c.known < 0 || ours_solve.optimum == c.known;
     const bool agree = (!e2e.capped ? e2e.optimum == ours_solve.optimum : e2e.optimum < 0 || e2e.optimum >= ours_solve.optimum) &&
-                       (!fzn.capped ? !fzn_ok || fzn.optimum == ours_solve.optimum : true) && !ours_solve.capped && known_ok;
+                       (!fzn.capped ? !fzn_ok || fzn.optimum == ours_solve.optimum : true) &&
+                       (!fzn_free.capped ? !fzn_ok || fzn_free.optimum == ours_solve.optimum : true) && !ours_solve.capped &&
+                       known_ok;
     all_agree = all_agree && agree;
     std::printf("%s: %d variables, %d operations, %llu allowed pairs, %d transfer options (%llu transfer tuples); "
                 "ours %d regrasps (%s)%s, MiniZinc %d%s%s\n",
@@ -269,6 +286,8 @@ int run_csp(const BlockArgs& a) {
     std::printf("  MiniZinc flattening alone (minizinc -c):                   %s\n", show_side(flatten, cap).c_str());
     std::printf("  fzn-gecode on the .fzn (process + parse + solve):          %s\n", show_side(fzn, cap).c_str());
     std::printf("  Gecode solveTime (its statistics, search only):            %s\n", show_side(gecode_solve, cap).c_str());
+    std::printf("  fzn-gecode free search, Luby restarts (process + solve):   %s\n", show_side(fzn_free, cap).c_str());
+    std::printf("  Gecode solveTime, free search with restarts:               %s\n", show_side(free_solve, cap).c_str());
     const double os = median_or(ours_solve, -1), ol = median_or(ours_load, -1), oc = median_or(ours_cli, -1);
     const double me = median_or(e2e, -1), gs = median_or(gecode_solve, -1), fg = median_or(fzn, -1);
     if (os > 0 && ol > 0 && me > 0 && gs > 0 && fg > 0) {
@@ -284,7 +303,10 @@ int run_csp(const BlockArgs& a) {
                     {"ours_cli", side_json(ours_cli)}, {"ours_with_loading", side_json(ours_load)},
                     {"ours_solve", side_json(ours_solve)}, {"minizinc_end_to_end", side_json(e2e)},
                     {"minizinc_flatten", side_json(flatten)}, {"fzn_gecode", side_json(fzn)},
-                    {"gecode_solve_time", side_json(gecode_solve)}, {"agree", agree}, {"note", note}});
+                    {"gecode_solve_time", side_json(gecode_solve)}, {"fzn_gecode_free_restarts", side_json(fzn_free)},
+                    {"gecode_free_restarts_solve_time", side_json(free_solve)},
+                    {"gecode_free_restarts_flags", "-f -restart luby -restart-scale 250"}, {"agree", agree},
+                    {"note", note}});
     std::fflush(stdout);
   }
   write_json(a.out + "/csp.json", {{"bench", "csp"}, {"context", context()}, {"minizinc", mzn_version},
