@@ -205,7 +205,7 @@ int run_csp(const BlockArgs& a) {
     const auto stats = planner::write_minizinc(*csp, dir);
     const double export_s = secs(t0);
     const std::string model = quote(dir + "/teamgrasp.mzn") + " " + quote(dir + "/teamgrasp.dzn");
-    Side e2e, flatten, fzn, gecode_solve, fzn_free, free_solve;
+    Side e2e, flatten, fzn, gecode_solve, gecode_init, fzn_free, free_solve;
     std::string note;
     bool fzn_ok = false;
     for (int rep = 0; rep < a.repetitions; ++rep) {
@@ -245,6 +245,7 @@ int run_csp(const BlockArgs& a) {
       const bool proven = rc == 0 && got.optimal;
       fzn.add(t, got.regrasps, proven);
       gecode_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
+      gecode_init.add(stat_seconds(out, "initTime"), got.regrasps, proven && stat_seconds(out, "initTime") >= 0);
       if (!proven || t > kRepeatBelow) break;
     }
     // Gecode's own search on the same .fzn: free search (-f, the model's
@@ -286,6 +287,7 @@ int run_csp(const BlockArgs& a) {
     std::printf("  MiniZinc flattening alone (minizinc -c):                   %s\n", show_side(flatten, cap).c_str());
     std::printf("  fzn-gecode on the .fzn (process + parse + solve):          %s\n", show_side(fzn, cap).c_str());
     std::printf("  Gecode solveTime (its statistics, search only):            %s\n", show_side(gecode_solve, cap).c_str());
+    std::printf("  Gecode initTime (its statistics, posting the model):       %s\n", show_side(gecode_init, cap).c_str());
     std::printf("  fzn-gecode free search, Luby restarts (process + solve):   %s\n", show_side(fzn_free, cap).c_str());
     std::printf("  Gecode solveTime, free search with restarts:               %s\n", show_side(free_solve, cap).c_str());
     const double os = median_or(ours_solve, -1), ol = median_or(ours_load, -1), oc = median_or(ours_cli, -1);
@@ -303,7 +305,8 @@ int run_csp(const BlockArgs& a) {
                     {"ours_cli", side_json(ours_cli)}, {"ours_with_loading", side_json(ours_load)},
                     {"ours_solve", side_json(ours_solve)}, {"minizinc_end_to_end", side_json(e2e)},
                     {"minizinc_flatten", side_json(flatten)}, {"fzn_gecode", side_json(fzn)},
-                    {"gecode_solve_time", side_json(gecode_solve)}, {"fzn_gecode_free_restarts", side_json(fzn_free)},
+                    {"gecode_solve_time", side_json(gecode_solve)}, {"gecode_init_time", side_json(gecode_init)},
+                    {"fzn_gecode_free_restarts", side_json(fzn_free)},
                     {"gecode_free_restarts_solve_time", side_json(free_solve)},
                     {"gecode_free_restarts_flags", "-f -restart luby -restart-scale 250"}, {"agree", agree},
                     {"note", note}});
