@@ -78,12 +78,10 @@ std::set<std::uint32_t> keys_of_operation(const Instance& in, int o) {
   return s;
 }
 
-// One draw; returns false when the planted plan does not fit the team.
-bool draw(const Blueprint& b, const Structure& st, std::uint64_t attempt, Instance& in, Tables& tab) {
+// Planted transfer decisions: per producer, whether the planted plan keeps
+// its output's grasp (a gadget or a team pair keeps exactly one of its two).
+std::vector<char> planted_kept(const Blueprint& b, std::mt19937_64& rng) {
   const int O = static_cast<int>(b.consumer.size());
-  std::mt19937_64 rng(b.seed * 0x9E3779B97F4A7C15ULL + attempt * 7919 + 17);
-  const std::uint32_t G = static_cast<std::uint32_t>(b.keys);
-  // Planted transfer decisions.
   std::vector<char> kept(O, 0);
   for (int p = 0; p < O; ++p) kept[p] = b.consumer[p] >= 0;
   for (int p : b.forced) kept[p] = 0;
@@ -97,10 +95,116 @@ bool draw(const Blueprint& b, const Structure& st, std::uint64_t attempt, Instan
     kept[p1] = first;
     kept[p2] = !first;
   }
-  const auto inputs_of = [&](int o) { return static_cast<int>(st.fed[o].size()) + b.parts[o]; };
+  return kept;
+}
+
+int inputs_of(const Blueprint& b, const Structure& st, int o) { return static_cast<int>(st.fed[o].size()) + b.parts[o]; }
+
+// Per kept transfer: the producer's input whose grasp it keeps (-1: none).
+std::vector<int> planted_sources(const Blueprint& b, const Structure& st, const std::vector<char>& kept,
+                                 std::mt19937_64& rng) {
+  const int O = static_cast<int>(b.consumer.size());
   std::vector<int> src(O, -1);
   for (int p = 0; p < O; ++p)
-    if (kept[p]) src[p] = static_cast<int>(rng() % inputs_of(p));
+    if (kept[p]) src[p] = static_cast<int>(rng() % inputs_of(b, st, p));
+  return src;
+}
+
+// A value being drawn: its key, and whether the planted plan takes it.
+struct Value {
+  std::uint32_t key;
+  bool planted;
+};
+
+// A part input's values: own keys of its operation's part types, one planted.
+std::vector<Value> part_values(const Blueprint& b, int o, std::uint32_t own, std::mt19937_64& rng) {
+  const std::uint32_t G = static_cast<std::uint32_t>(b.keys);
+  std::vector<Value> vals;
+  const auto types = types_or_zero(b.part_types, o);
+  for (int i = 0; i < b.values; ++i) {
+    const std::uint32_t r = static_cast<std::uint32_t>(rng() % G);
+    vals.push_back({make_key(types[r % types.size()], own + r), false});
+  }
+  vals[rng() % vals.size()].planted = true;
+  return vals;
+}
+
+// Keys of producer p that an input it feeds may not copy: when p holds a
+// gadget, its fed input c's producer keys, and (when the planted plan keeps
+// c's transfer) the planted keys of p's other inputs.
+std::set<std::uint32_t> gadget_exclusions(const Instance& in, const Tables& tab, const std::vector<char>& kept, int p) {
+  std::set<std::uint32_t> exclude;
+  if (tab.gadget_in[p] >= 0) {
+    const int c = tab.gadget_in[p];
+    const auto pk = keys_of_operation(in, in.ops[p][c].producer);
+    for (std::uint32_t key : in.ops[p][c].key)
+      if (pk.count(key)) exclude.insert(key);
+    if (kept[in.ops[p][c].producer])
+      for (int s = 0; s < static_cast<int>(in.ops[p].size()); ++s)
+        if (s != c) exclude.insert(in.ops[p][s].key[in.planted_value[p][s]]);
+  }
+  return exclude;
+}
+
+// What one draw decides before the values: the planted transfers and sources.
+struct Planted {
+  std::vector<char> kept;
+  std::vector<int> src;
+};
+
+// Input k of operation o, fed by its producer: the planted value (the kept
+// source's planted key, or an own key), then copies of the producer's keys
+// (a fraction b.match) and own keys. False when the planted source conflicts
+// with a gadget (the draw must start again).
+bool fed_values(const Blueprint& b, const Structure& st, int o, int k, std::uint32_t own, const Planted& pl,
+                std::mt19937_64& rng, Instance& in, const Tables& tab, std::vector<Value>& vals) {
+  const std::uint32_t G = static_cast<std::uint32_t>(b.keys);
+  const int p = st.fed[o][k];
+  in.ops[o][k].producer = p;
+  const auto types = types_or_zero(b.fresh_types, o);
+  auto fresh = [&]() {
+    const std::uint32_t r = static_cast<std::uint32_t>(rng() % G);
+    return make_key(types[r % types.size()], own + r);
+  };
+  // Keys of p this input may copy.
+  const std::set<std::uint32_t> exclude = gadget_exclusions(in, tab, pl.kept, p);
+  std::vector<std::uint32_t> E;
+  for (std::uint32_t key : keys_of_operation(in, p))
+    if (!exclude.count(key)) E.push_back(key);
+  if (pl.kept[p]) {
+    const std::uint32_t key = in.ops[p][pl.src[p]].key[in.planted_value[p][pl.src[p]]];
+    if (exclude.count(key)) return false;  // the planted source conflicts with the gadget: draw again
+    vals.push_back({key, true});
+    in.planted_source[o][k] = pl.src[p];
+  } else {
+    vals.push_back({fresh(), true});
+  }
+  for (int i = 1; i < b.values; ++i) {
+    const bool copy = !E.empty() && std::uniform_real_distribution<>(0, 1)(rng) < b.match;
+    vals.push_back({copy ? E[rng() % E.size()] : fresh(), false});
+  }
+  return true;
+}
+
+// The values in key order (ties in draw order) into input k of operation o.
+void store_values(std::vector<Value> vals, Instance& in, int o, int k) {
+  std::stable_sort(vals.begin(), vals.end(), [](const Value& x, const Value& y) { return x.key < y.key; });
+  auto& x = in.ops[o][k];
+  for (std::size_t i = 0; i < vals.size(); ++i) {
+    x.key.push_back(vals[i].key);
+    x.type.push_back(vals[i].key >> 24);
+    if (vals[i].planted) in.planted_value[o][k] = static_cast<int>(i);
+  }
+}
+
+// One draw; returns false when the planted plan does not fit the team.
+bool draw(const Blueprint& b, const Structure& st, std::uint64_t attempt, Instance& in, Tables& tab) {
+  const int O = static_cast<int>(b.consumer.size());
+  std::mt19937_64 rng(b.seed * 0x9E3779B97F4A7C15ULL + attempt * 7919 + 17);
+  const std::uint32_t G = static_cast<std::uint32_t>(b.keys);
+  Planted pl;
+  pl.kept = planted_kept(b, rng);
+  pl.src = planted_sources(b, st, pl.kept, rng);
 
   in.ops.assign(O, {});
   in.planted_value.assign(O, {});
@@ -109,74 +213,22 @@ bool draw(const Blueprint& b, const Structure& st, std::uint64_t attempt, Instan
   for (const auto& [p, o] : b.gadgets) tab.gadget_in[o] = st.slot[p];
   std::uint32_t uid = 0;
   for (int o = 0; o < O; ++o) {
-    const int n = inputs_of(o);
+    const int n = inputs_of(b, st, o);
     in.ops[o].resize(n);
     in.planted_value[o].assign(n, -1);
     in.planted_source[o].assign(n, -1);
     for (int k = 0; k < n; ++k) {
       const std::uint32_t own = (uid++) * G;
-      struct V {
-        std::uint32_t key;
-        bool planted;
-      };
-      std::vector<V> vals;
+      std::vector<Value> vals;
       const bool fed = k < static_cast<int>(st.fed[o].size());
-      if (!fed) {
-        const auto types = types_or_zero(b.part_types, o);
-        for (int i = 0; i < b.values; ++i) {
-          const std::uint32_t r = static_cast<std::uint32_t>(rng() % G);
-          vals.push_back({make_key(types[r % types.size()], own + r), false});
-        }
-        vals[rng() % vals.size()].planted = true;
-      } else {
-        const int p = st.fed[o][k];
-        in.ops[o][k].producer = p;
-        const auto types = types_or_zero(b.fresh_types, o);
-        auto fresh = [&]() {
-          const std::uint32_t r = static_cast<std::uint32_t>(rng() % G);
-          return make_key(types[r % types.size()], own + r);
-        };
-        // Keys of p this input may copy.
-        std::set<std::uint32_t> exclude;
-        if (tab.gadget_in[p] >= 0) {
-          // p holds a gadget: its fed input c's producer keys, and (when the
-          // planted plan keeps c's transfer) the planted keys of p's other inputs.
-          const int c = tab.gadget_in[p];
-          const auto pk = keys_of_operation(in, in.ops[p][c].producer);
-          for (std::uint32_t key : in.ops[p][c].key)
-            if (pk.count(key)) exclude.insert(key);
-          if (kept[in.ops[p][c].producer])
-            for (int s = 0; s < static_cast<int>(in.ops[p].size()); ++s)
-              if (s != c) exclude.insert(in.ops[p][s].key[in.planted_value[p][s]]);
-        }
-        std::vector<std::uint32_t> E;
-        for (std::uint32_t key : keys_of_operation(in, p))
-          if (!exclude.count(key)) E.push_back(key);
-        if (kept[p]) {
-          const std::uint32_t key = in.ops[p][src[p]].key[in.planted_value[p][src[p]]];
-          if (exclude.count(key)) return false;  // the planted source conflicts with the gadget: draw again
-          vals.push_back({key, true});
-          in.planted_source[o][k] = src[p];
-        } else {
-          vals.push_back({fresh(), true});
-        }
-        for (int i = 1; i < b.values; ++i) {
-          const bool copy = !E.empty() && std::uniform_real_distribution<>(0, 1)(rng) < b.match;
-          vals.push_back({copy ? E[rng() % E.size()] : fresh(), false});
-        }
-      }
-      std::stable_sort(vals.begin(), vals.end(), [](const V& x, const V& y) { return x.key < y.key; });
-      auto& x = in.ops[o][k];
-      for (std::size_t i = 0; i < vals.size(); ++i) {
-        x.key.push_back(vals[i].key);
-        x.type.push_back(vals[i].key >> 24);
-        if (vals[i].planted) in.planted_value[o][k] = static_cast<int>(i);
-      }
+      if (!fed) vals = part_values(b, o, own, rng);
+      else if (!fed_values(b, st, o, k, own, pl, rng, in, tab, vals)) return false;
+      store_values(std::move(vals), in, o, k);
     }
   }
   // Team: the planted plan must fit, else draw again.
   Choice choice(O, -1);
-  for (int p = 0; p < O; ++p) choice[p] = src[p];
+  for (int p = 0; p < O; ++p) choice[p] = pl.src[p];
   return team_fits(in, in.planted_value, choice);
 }
 
@@ -216,10 +268,11 @@ planner::Csp::Spec Instance::spec() const {
   return s;
 }
 
-Instance generate(const Blueprint& b) {
-  const Structure st = structure_of(b);
+namespace {
+
+// Certificates are disjoint sets of transfers (named by their producer).
+void check_certificates_disjoint(const Blueprint& b) {
   const int O = static_cast<int>(b.consumer.size());
-  // Certificates are disjoint sets of transfers (named by their producer).
   std::vector<int> used(O, 0);
   auto use = [&](int p) {
     if (p < 0 || p >= O || b.consumer[p] < 0) throw std::logic_error(b.name + ": a certificate names no transfer");
@@ -235,25 +288,23 @@ Instance generate(const Blueprint& b) {
     use(p1);
     use(p2);
   }
-  auto tab = std::make_shared<Tables>();
-  tab->seed = b.seed;
-  tab->threshold = static_cast<std::uint32_t>(b.density * (1u << 20));
-  Instance in;
-  in.name = b.name;
-  in.family = b.family;
-  in.description = b.description;
-  in.team = b.team;
-  in.small = b.small;
+}
+
+// The instance's values and planted plan: draws until the planted plan fits the team.
+void draw_until_fits(const Blueprint& b, const Structure& st, Instance& in, Tables& tab) {
   bool ok = false;
-  for (std::uint64_t attempt = 0; attempt < 200 && !ok; ++attempt) ok = draw(b, st, attempt, in, *tab);
+  for (std::uint64_t attempt = 0; attempt < 200 && !ok; ++attempt) ok = draw(b, st, attempt, in, tab);
   if (!ok) throw std::logic_error(b.name + ": no planted plan fits the team in 200 draws");
-  tab->planted = in.planted_value;
-  // Which values carry their producer's keys, and which their consumer's input's.
-  tab->in_key.assign(O, {});
-  tab->out_key.assign(O, {});
+}
+
+// Which values carry their producer's keys, and which their consumer's input's.
+void mark_key_origins(const Blueprint& b, const Structure& st, const Instance& in, Tables& tab) {
+  const int O = static_cast<int>(b.consumer.size());
+  tab.in_key.assign(O, {});
+  tab.out_key.assign(O, {});
   for (int o = 0; o < O; ++o) {
-    tab->in_key[o].resize(in.ops[o].size());
-    tab->out_key[o].resize(in.ops[o].size());
+    tab.in_key[o].resize(in.ops[o].size());
+    tab.out_key[o].resize(in.ops[o].size());
     std::set<std::uint32_t> out;
     if (b.consumer[o] >= 0) {
       const auto& x = in.ops[b.consumer[o]][st.slot[o]];
@@ -264,30 +315,39 @@ Instance generate(const Blueprint& b) {
       std::set<std::uint32_t> pk;
       if (x.producer >= 0) pk = keys_of_operation(in, x.producer);
       for (std::uint32_t key : x.key) {
-        tab->in_key[o][k].push_back(pk.count(key) > 0);
-        tab->out_key[o][k].push_back(out.count(key) > 0);
+        tab.in_key[o][k].push_back(pk.count(key) > 0);
+        tab.out_key[o][k].push_back(out.count(key) > 0);
       }
     }
   }
-  // The gadgets' structure: the fed input's producer keys are never the
-  // consumer's, so one robot cannot keep both grasps.
+}
+
+// The gadgets' structure: the fed input's producer keys are never the
+// consumer's, so one robot cannot keep both grasps.
+void check_gadgets(const Blueprint& b, const Structure& st, const Instance& in, const Tables& tab) {
   for (const auto& [p, o] : b.gadgets) {
     const int c = st.slot[p];
     for (std::size_t i = 0; i < in.ops[o][c].key.size(); ++i)
-      if (tab->in_key[o][c][i] && tab->out_key[o][c][i]) throw std::logic_error(b.name + ": gadget key overlap");
+      if (tab.in_key[o][c][i] && tab.out_key[o][c][i]) throw std::logic_error(b.name + ": gadget key overlap");
   }
-  // Team certificates hold by structure.
-  auto through = [&](int p) {
-    std::vector<int> t;
-    for (int o = p + 1; o < b.consumer[p]; ++o) t.push_back(o);
-    return t;
-  };
+}
+
+// The operations a carrier of producer p's output waits through.
+std::vector<int> through(const Blueprint& b, int p) {
+  std::vector<int> t;
+  for (int o = p + 1; o < b.consumer[p]; ++o) t.push_back(o);
+  return t;
+}
+
+// Team certificates hold by structure: a forced transfer's carrier, of any
+// type its target may have, waits through an operation needing every robot of it.
+void check_forced(const Blueprint& b, const Structure& st, const Instance& in) {
   for (int p : b.forced) {
     if (b.team.empty()) throw std::logic_error(b.name + ": a forced transfer needs a team");
     const auto& target = in.ops[b.consumer[p]][st.slot[p]];
     for (std::uint32_t t : std::set<std::uint32_t>(target.type.begin(), target.type.end())) {
       bool full = false;
-      for (int o : through(p)) {
+      for (int o : through(b, p)) {
         int must = 0;  // inputs of o that only type t can hold
         for (const auto& x : in.ops[o])
           must += std::all_of(x.type.begin(), x.type.end(), [&](std::uint32_t y) { return y == t; });
@@ -296,18 +356,22 @@ Instance generate(const Blueprint& b) {
       if (!full) throw std::logic_error(b.name + ": transfer from operation " + std::to_string(p) + " is not forced");
     }
   }
+}
+
+// A team pair's two carriers wait through one operation that leaves one robot free.
+void check_team_pairs(const Blueprint& b, const Instance& in) {
   for (const auto& [p1, p2] : b.team_pairs) {
     if (b.team.size() != 1) throw std::logic_error(b.name + ": team pairs need one robot type");
     bool full = false;
-    for (int o : through(p1))
-      for (int q : through(p2)) full = full || (o == q && static_cast<int>(in.ops[o].size()) + 2 > b.team[0]);
+    for (int o : through(b, p1))
+      for (int q : through(b, p2)) full = full || (o == q && static_cast<int>(in.ops[o].size()) + 2 > b.team[0]);
     if (!full) throw std::logic_error(b.name + ": team pair is not one robot short");
   }
-  in.certificates_collision = static_cast<int>(b.gadgets.size());
-  in.certificates_team = static_cast<int>(b.forced.size() + b.team_pairs.size());
-  in.optimum = in.certificates_collision + in.certificates_team;
-  in.compatible = [tab](int o, int a, std::uint32_t i, int b2, std::uint32_t j) { return tab->compatible(o, a, i, b2, j); };
-  // The planted plan satisfies the generating predicates, with optimum regrasps.
+}
+
+// The planted plan satisfies the generating predicates, with optimum regrasps.
+void check_planted_plan(const Blueprint& b, const Instance& in) {
+  const int O = static_cast<int>(b.consumer.size());
   std::vector<std::int32_t> values;
   std::vector<std::pair<int, int>> transfers;
   for (int o = 0; o < O; ++o)
@@ -318,6 +382,33 @@ Instance generate(const Blueprint& b) {
     }
   std::string why;
   if (!check(in, values, transfers, in.optimum, &why)) throw std::logic_error(b.name + ": planted plan: " + why);
+}
+
+}  // namespace
+
+Instance generate(const Blueprint& b) {
+  const Structure st = structure_of(b);
+  check_certificates_disjoint(b);
+  auto tab = std::make_shared<Tables>();
+  tab->seed = b.seed;
+  tab->threshold = static_cast<std::uint32_t>(b.density * (1u << 20));
+  Instance in;
+  in.name = b.name;
+  in.family = b.family;
+  in.description = b.description;
+  in.team = b.team;
+  in.small = b.small;
+  draw_until_fits(b, st, in, *tab);
+  tab->planted = in.planted_value;
+  mark_key_origins(b, st, in, *tab);
+  check_gadgets(b, st, in, *tab);
+  check_forced(b, st, in);
+  check_team_pairs(b, in);
+  in.certificates_collision = static_cast<int>(b.gadgets.size());
+  in.certificates_team = static_cast<int>(b.forced.size() + b.team_pairs.size());
+  in.optimum = in.certificates_collision + in.certificates_team;
+  in.compatible = [tab](int o, int a, std::uint32_t i, int b2, std::uint32_t j) { return tab->compatible(o, a, i, b2, j); };
+  check_planted_plan(b, in);
   return in;
 }
 
