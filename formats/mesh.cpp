@@ -185,23 +185,25 @@ std::string MeshReport::defects() const {
   return s;
 }
 
-std::shared_ptr<TriangleMesh> repair_mesh(const TriangleMesh& in, MeshReport& rep) {
-  rep = MeshReport{};
-  auto out = std::make_shared<TriangleMesh>();
-  out->source = in.source;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+namespace {
+
+// The bounds of the vertices the triangles use.
+void used_bounds(const TriangleMesh& in, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+  lo = Eigen::Vector3d::Constant(1e300);
+  hi = Eigen::Vector3d::Constant(-1e300);
   for (const auto& t : in.triangles)
     for (auto i : t) {
       lo = lo.cwiseMin(in.vertices.at(i));
       hi = hi.cwiseMax(in.vertices.at(i));
     }
-  if (in.triangles.empty()) return out;
-  const double diag = std::max((hi - lo).norm(), 1e-300);
-  // 1. Vertices at the same position (to 1e-6 of the size: files store
-  // floats) become one.
-  const double cell = diag * 1e-6;
+}
+
+// Vertices at the same position (the same cell of side `cell`, from lo)
+// become one: the used vertices of `in` copied into `out` once per cell, remap
+// from the old index to the new. Returns the number of vertices the triangles use.
+std::size_t merge_vertices(const TriangleMesh& in, const Eigen::Vector3d& lo, double cell, TriangleMesh& out,
+                           std::vector<std::uint32_t>& remap) {
   std::unordered_map<std::array<long long, 3>, std::uint32_t, CellHash> cells;
-  std::vector<std::uint32_t> remap(in.vertices.size(), 0xFFFFFFFFu);
   std::size_t referenced = 0;
   std::vector<char> used(in.vertices.size(), 0);
   for (const auto& t : in.triangles)
@@ -212,19 +214,23 @@ std::shared_ptr<TriangleMesh> repair_mesh(const TriangleMesh& in, MeshReport& re
     const Eigen::Vector3d& p = in.vertices[i];
     const std::array<long long, 3> k{std::llround((p.x() - lo.x()) / cell), std::llround((p.y() - lo.y()) / cell),
                                      std::llround((p.z() - lo.z()) / cell)};
-    auto [it, fresh] = cells.emplace(k, static_cast<std::uint32_t>(out->vertices.size()));
-    if (fresh) out->vertices.push_back(p);
+    auto [it, fresh] = cells.emplace(k, static_cast<std::uint32_t>(out.vertices.size()));
+    if (fresh) out.vertices.push_back(p);
     remap[i] = it->second;
   }
-  rep.merged_vertices = referenced - out->vertices.size();
-  // 2. Zero-area and repeated triangles are dropped.
-  const double area_tol = 1e-14 * diag * diag;
+  return referenced;
+}
+
+// The triangles of `in`, renumbered, into `out`: zero-area (at most
+// area_tol) and repeated triangles dropped and counted in rep.
+void keep_triangles(const TriangleMesh& in, const std::vector<std::uint32_t>& remap, double area_tol, TriangleMesh& out,
+                    MeshReport& rep) {
   std::unordered_set<std::string> seen;
   for (const auto& t0 : in.triangles) {
     const std::array<std::uint32_t, 3> t{remap[t0[0]], remap[t0[1]], remap[t0[2]]};
-    const auto& a = out->vertices[t[0]];
+    const auto& a = out.vertices[t[0]];
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
-        (out->vertices[t[1]] - a).cross(out->vertices[t[2]] - a).norm() <= area_tol) {
+        (out.vertices[t[1]] - a).cross(out.vertices[t[2]] - a).norm() <= area_tol) {
       ++rep.degenerate_triangles;
       continue;
     }
@@ -235,36 +241,46 @@ std::shared_ptr<TriangleMesh> repair_mesh(const TriangleMesh& in, MeshReport& re
       ++rep.duplicate_triangles;
       continue;
     }
-    out->triangles.push_back(t);
+    out.triangles.push_back(t);
   }
-  // Vertices only degenerate triangles used go too (they would widen the bounds).
-  {
-    std::vector<std::uint32_t> keep(out->vertices.size(), 0xFFFFFFFFu);
-    std::vector<Eigen::Vector3d> vs;
-    for (auto& t : out->triangles)
-      for (auto& i : t) {
-        if (keep[i] == 0xFFFFFFFFu) {
-          keep[i] = static_cast<std::uint32_t>(vs.size());
-          vs.push_back(out->vertices[i]);
-        }
-        i = keep[i];
+}
+
+// Vertices only degenerate triangles used go too (they would widen the
+// bounds): the rest renumbered in order of first use.
+void drop_unused_vertices(TriangleMesh& out) {
+  std::vector<std::uint32_t> keep(out.vertices.size(), 0xFFFFFFFFu);
+  std::vector<Eigen::Vector3d> vs;
+  for (auto& t : out.triangles)
+    for (auto& i : t) {
+      if (keep[i] == 0xFFFFFFFFu) {
+        keep[i] = static_cast<std::uint32_t>(vs.size());
+        vs.push_back(out.vertices[i]);
       }
-    out->vertices = std::move(vs);
-  }
-  lo = Eigen::Vector3d::Constant(1e300);
-  hi = Eigen::Vector3d::Constant(-1e300);
-  for (const auto& v : out->vertices) {
+      i = keep[i];
+    }
+  out.vertices = std::move(vs);
+}
+
+// The largest side of the vertices' bounds (0 without vertices).
+double vertex_extent(const TriangleMesh& out) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300);
+  Eigen::Vector3d hi = Eigen::Vector3d::Constant(-1e300);
+  for (const auto& v : out.vertices) {
     lo = lo.cwiseMin(v);
     hi = hi.cwiseMax(v);
   }
-  rep.extent = out->vertices.empty() ? 0.0 : (hi - lo).maxCoeff();
-  // 3. Every edge: two triangles, opposite directions.
+  return out.vertices.empty() ? 0.0 : (hi - lo).maxCoeff();
+}
+
+// Every edge should have two triangles, of opposite directions: the edges
+// that do not are counted in rep (boundary, non-manifold, inconsistent).
+void check_edges(const TriangleMesh& out, MeshReport& rep) {
   struct Use {
     std::uint32_t forward = 0, backward = 0;  // a -> b with a < b, and b -> a
   };
   std::unordered_map<std::uint64_t, Use> edges;
-  edges.reserve(out->triangles.size() * 2);
-  for (const auto& t : out->triangles)
+  edges.reserve(out.triangles.size() * 2);
+  for (const auto& t : out.triangles)
     for (int e = 0; e < 3; ++e) {
       const std::uint32_t a = t[e], b = t[(e + 1) % 3];
       Use& u = edges[edge_key(std::min(a, b), std::max(a, b))];
@@ -276,6 +292,29 @@ std::shared_ptr<TriangleMesh> repair_mesh(const TriangleMesh& in, MeshReport& re
     else if (n > 2) ++rep.nonmanifold_edges;
     else if (u.forward != 1) ++rep.inconsistent_edges;
   }
+}
+
+}  // namespace
+
+std::shared_ptr<TriangleMesh> repair_mesh(const TriangleMesh& in, MeshReport& rep) {
+  rep = MeshReport{};
+  auto out = std::make_shared<TriangleMesh>();
+  out->source = in.source;
+  Eigen::Vector3d lo, hi;
+  used_bounds(in, lo, hi);
+  if (in.triangles.empty()) return out;
+  const double diag = std::max((hi - lo).norm(), 1e-300);
+  // 1. Vertices at the same position (to 1e-6 of the size: files store
+  // floats) become one.
+  std::vector<std::uint32_t> remap(in.vertices.size(), 0xFFFFFFFFu);
+  const std::size_t referenced = merge_vertices(in, lo, diag * 1e-6, *out, remap);
+  rep.merged_vertices = referenced - out->vertices.size();
+  // 2. Zero-area and repeated triangles are dropped.
+  keep_triangles(in, remap, 1e-14 * diag * diag, *out, rep);
+  drop_unused_vertices(*out);
+  rep.extent = vertex_extent(*out);
+  // 3. Every edge: two triangles, opposite directions.
+  check_edges(*out, rep);
   if (rep.closed() && signed_volume(*out) < 0) {
     for (auto& t : out->triangles) std::swap(t[1], t[2]);
     rep.flipped = true;

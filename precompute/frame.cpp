@@ -41,68 +41,70 @@ GraphData GraphData::from(const RegraspGraph& g) {
 
 // ---- the frame -----------------------------------------------------------------
 
-Frame make_frame(const formats::Problem& pb, const PrecomputeResult& res, const DatabaseOptions& opt) {
-  Frame f;
-  const std::string params = hash_parameters(pb, opt);
-  f.input_hash = formats::input_hash(pb, params);
-  f.dof = static_cast<std::uint32_t>(res.dof);
-  f.skip_regrasp = opt.skip_regrasp;
-  f.geometry = formats::cell::encode_geometry(make_cell_geometry(pb));
-  const auto& es = res.sampling;
-  std::ostringstream meta;
-  meta << "format=teamgrasp-cache\nprogram_version=0.1.0\n";
-  meta << "problem=" << pb.path << "\nunits=" << pb.units << "\nrobot_count=" << pb.robot_count
-       << "\ntype_count=" << pb.types.size() << "\njoint_stride=" << res.dof << "\n";
-  // Names in meta are for people reading the file: percent-escaped ('%', ',',
-  // CR and LF). Programs read them from the length-prefixed Names section.
-  auto esc = [](const std::string& n) {
-    std::string o;
-    for (const char c : n) {
-      if (c == '%') o += "%25";
-      else if (c == ',') o += "%2C";
-      else if (c == '\n') o += "%0A";
-      else if (c == '\r') o += "%0D";
-      else o += c;
-    }
-    return o;
-  };
-  Names names;
+namespace {
+
+// Names in meta are for people reading the file: percent-escaped ('%', ',',
+// CR and LF). Programs read them from the length-prefixed Names section.
+std::string escape_name(const std::string& n) {
+  std::string o;
+  for (const char c : n) {
+    if (c == '%') o += "%25";
+    else if (c == ',') o += "%2C";
+    else if (c == '\n') o += "%0A";
+    else if (c == '\r') o += "%0D";
+    else o += c;
+  }
+  return o;
+}
+
+// Each robot type in meta (name, count, joints, model, payload) and its names.
+void write_types(const formats::Problem& pb, std::ostringstream& meta, Names& names) {
   for (std::size_t t = 0; t < pb.types.size(); ++t) {
     const auto& rt = pb.types[t];
     const std::string k = "type." + std::to_string(t) + ".";
     names.types.push_back(rt.name);
     names.joints.emplace_back();
-    meta << k << "name=" << esc(rt.name) << "\n" << k << "count=" << rt.count << "\n" << k << "first_index=" << rt.first_index
-         << "\n" << k << "dof=" << rt.model.dof() << "\n" << k << "joint_names=";
+    meta << k << "name=" << escape_name(rt.name) << "\n" << k << "count=" << rt.count << "\n" << k << "first_index="
+         << rt.first_index << "\n" << k << "dof=" << rt.model.dof() << "\n" << k << "joint_names=";
     for (int j = 0; j < rt.model.dof(); ++j) {
       const std::string& jn = rt.model.joints[rt.model.arm_joints[j]].name;
       names.joints.back().push_back(jn);
-      meta << (j ? "," : "") << esc(jn);
+      meta << (j ? "," : "") << escape_name(jn);
     }
     meta << "\n" << k << "model=" << rt.model.urdf_path << "\n" << k << "payload=";
     if (rt.payload) meta << fmt(*rt.payload, 17);
     meta << "\n";
   }
+}
+
+// The names of the parts, operations, outputs and variables, in meta and in names.
+void write_names(const formats::Problem& pb, std::ostringstream& meta, Names& names) {
   meta << "part_names=";
   for (std::size_t p = 0; p < pb.parts.size(); ++p) {
-    meta << (p ? "," : "") << esc(pb.parts[p].name);
+    meta << (p ? "," : "") << escape_name(pb.parts[p].name);
     names.parts.push_back(pb.parts[p].name);
   }
   meta << "\noperation_names=";
   for (std::size_t o = 0; o < pb.operations.size(); ++o) {
-    meta << (o ? "," : "") << esc(pb.operations[o].name);
+    meta << (o ? "," : "") << escape_name(pb.operations[o].name);
     names.operations.push_back(pb.operations[o].name);
   }
   meta << "\noutput_names=";
   for (std::size_t o = 0; o < pb.operations.size(); ++o) {
-    meta << (o ? "," : "") << esc(pb.operations[o].output);
+    meta << (o ? "," : "") << escape_name(pb.operations[o].output);
     names.outputs.push_back(pb.operations[o].output);
   }
   meta << "\n";
   for (std::size_t v = 0; v < pb.variables.size(); ++v) {
-    meta << "variable." << v << "=" << esc(pb.variables[v].name) << "\n";
+    meta << "variable." << v << "=" << escape_name(pb.variables[v].name) << "\n";
     names.variables.push_back(pb.variables[v].name);
   }
+}
+
+// The sampling and tolerance parameters and the input hash, in meta.
+void write_parameters(const PrecomputeResult& res, const DatabaseOptions& opt, const std::string& params,
+                      std::uint64_t input_hash, std::ostringstream& meta) {
+  const auto& es = res.sampling;
   meta << "seed=" << opt.pre.seed << "\nresolution=" << to_string(opt.pre.resolution)
        << "\ngrasp_spacing=" << fmt(es.grasp_spacing, 17) << "\napproach_step_deg=" << fmt(es.approach_step_deg, 17)
        << "\nbase_spacing=" << fmt(es.base_spacing, 17) << "\nbase_yaw_step_deg=" << fmt(es.base_yaw_step_deg, 17)
@@ -111,10 +113,27 @@ Frame make_frame(const formats::Problem& pb, const PrecomputeResult& res, const 
        << "\nposition_tolerance=" << fmt(opt.pre.position_tolerance, 17)
        << "\nrotation_tolerance=" << fmt(opt.pre.rotation_tolerance, 17)
        << "\npad_tolerance=" << fmt(opt.pre.pad_tolerance, 17) << "\npair_margin=" << fmt(opt.pair_margin, 17)
-       << "\ninput_hash=" << formats::hex64(f.input_hash) << "\nhash_parameters=" << params << "\n";
+       << "\ninput_hash=" << formats::hex64(input_hash) << "\nhash_parameters=" << params << "\n";
+}
+
+// The meta text (for people) and the Names section (for programs).
+void add_meta(const formats::Problem& pb, const PrecomputeResult& res, const DatabaseOptions& opt,
+              const std::string& params, Frame& f) {
+  std::ostringstream meta;
+  meta << "format=teamgrasp-cache\nprogram_version=0.1.0\n";
+  meta << "problem=" << pb.path << "\nunits=" << pb.units << "\nrobot_count=" << pb.robot_count
+       << "\ntype_count=" << pb.types.size() << "\njoint_stride=" << res.dof << "\n";
+  Names names;
+  write_types(pb, meta, names);
+  write_names(pb, meta, names);
+  write_parameters(res, opt, params, f.input_hash, meta);
   f.meta = meta.str();
   f.names = encode_names(names);
+}
 
+// Operations and their variables, then each transfer's consumer and the links
+// of the producer's variables to the consumer's input.
+void add_operations(const formats::Problem& pb, Frame& f) {
   std::uint32_t first_var = 0;
   for (std::size_t o = 0; o < pb.operations.size(); ++o) {
     const auto n = static_cast<std::uint32_t>(pb.operations[o].inputs.size());
@@ -133,10 +152,10 @@ Frame make_frame(const formats::Problem& pb, const PrecomputeResult& res, const 
     for (std::size_t v = 0; v < pb.variables.size(); ++v)
       if (pb.variables[v].operation == t.producer) f.links.push_back({static_cast<std::uint32_t>(v), consumer});
   }
-  for (const auto& t : pair_table_list(pb))
-    f.tables.push_back({static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1]), static_cast<std::uint32_t>(t[2])});
-  if (!opt.skip_regrasp)
-    for (const auto& t : pb.transfers) f.graphs.push_back(static_cast<std::uint32_t>(t.producer));
+}
+
+// Every grasp: its part, type, pose (rotation row by row, then translation), width and quality.
+void add_grasps(const PrecomputeResult& res, Frame& f) {
   for (std::size_t sl = 0; sl < res.grasps.size(); ++sl)
     for (const auto& g : res.grasps[sl]) {
       f.grasp_part.push_back(static_cast<std::uint32_t>(sl % res.part_count));
@@ -147,6 +166,24 @@ Frame make_frame(const formats::Problem& pb, const PrecomputeResult& res, const 
       f.grasp_width.push_back(g.width);
       f.grasp_quality.push_back(g.quality);
     }
+}
+
+}  // namespace
+
+Frame make_frame(const formats::Problem& pb, const PrecomputeResult& res, const DatabaseOptions& opt) {
+  Frame f;
+  const std::string params = hash_parameters(pb, opt);
+  f.input_hash = formats::input_hash(pb, params);
+  f.dof = static_cast<std::uint32_t>(res.dof);
+  f.skip_regrasp = opt.skip_regrasp;
+  f.geometry = formats::cell::encode_geometry(make_cell_geometry(pb));
+  add_meta(pb, res, opt, params, f);
+  add_operations(pb, f);
+  for (const auto& t : pair_table_list(pb))
+    f.tables.push_back({static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1]), static_cast<std::uint32_t>(t[2])});
+  if (!opt.skip_regrasp)
+    for (const auto& t : pb.transfers) f.graphs.push_back(static_cast<std::uint32_t>(t.producer));
+  add_grasps(res, f);
   make_keys(pb, opt, f);
   return f;
 }

@@ -162,6 +162,78 @@ bool NumericIk::start_dls(const Pose& target, std::vector<double>& x, const Nume
   return converged(pe, re, opt);
 }
 
+namespace {
+
+using Held = std::array<signed char, kMax>;  // -1: held at its lower bound, +1: at its upper, 0: free
+
+// The bounds on the step from x (continuous joints unbounded), and the joints
+// held from the start: at a limit with the descent pointing out of it.
+void step_bounds(int n, const std::vector<double>& x, const std::vector<double>& lower, const std::vector<double>& upper,
+                 const std::vector<char>& continuous, const VecN& g, VecN& lo, VecN& hi, Held& held) {
+  for (int k = 0; k < n; ++k) {
+    lo[k] = continuous[k] ? -1e9 : lower[k] - x[k];
+    hi[k] = continuous[k] ? 1e9 : upper[k] - x[k];
+    held[k] = lo[k] >= 0 && g[k] > 0 ? -1 : (hi[k] <= 0 && g[k] < 0 ? 1 : 0);
+  }
+}
+
+// One round of the active set: the free joints solved with the held ones at
+// their limits, then the worst crossing one held at its limit. False when no
+// joint is free or none crosses.
+bool active_set_round(int n, const MatN& H, const VecN& g, const VecN& lo, const VecN& hi, Held& held, VecN& dq) {
+  std::array<int, kMax> freej;
+  int m = 0;
+  for (int k = 0; k < n; ++k) {
+    if (held[k]) dq[k] = held[k] < 0 ? lo[k] : hi[k];
+    else freej[m++] = k;
+  }
+  if (m == 0) return false;
+  MatN Hf(m, m);
+  VecN rf(m);
+  for (int a = 0; a < m; ++a) {
+    double r = -g[freej[a]];
+    for (int k = 0; k < n; ++k)
+      if (held[k]) r -= H(freej[a], k) * dq[k];
+    rf[a] = r;
+    for (int b = 0; b < m; ++b) Hf(a, b) = H(freej[a], freej[b]);
+  }
+  const VecN sf = Hf.ldlt().solve(rf);
+  int worst = -1;
+  signed char side = 0;
+  double excess = 0;
+  for (int a = 0; a < m; ++a) {
+    const int k = freej[a];
+    dq[k] = sf[a];
+    if (sf[a] - hi[k] > excess) excess = sf[a] - hi[k], worst = k, side = 1;
+    if (lo[k] - sf[a] > excess) excess = lo[k] - sf[a], worst = k, side = -1;
+  }
+  if (worst < 0) return false;
+  held[worst] = side;
+  dq[worst] = side < 0 ? lo[worst] : hi[worst];
+  return true;
+}
+
+// Primal active set on the box: solve the free joints, hold the worst
+// crossing one at its limit, repeat (at most n rounds), then release held
+// joints whose multiplier has the wrong sign (one pass). The step in dq,
+// clamped into its bounds.
+void bounded_step(int n, const MatN& H, const VecN& g, const VecN& lo, const VecN& hi, Held& held, VecN& dq) {
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int round = 0; round <= n; ++round)
+      if (!active_set_round(n, H, g, lo, hi, held, dq)) break;
+    if (pass == 1) break;
+    // Multipliers of the held joints: the model's gradient there.
+    const VecN grad = H * dq + g;
+    bool released = false;
+    for (int k = 0; k < n; ++k)  // at the lower bound the multiplier is grad >= 0, at the upper grad <= 0
+      if ((held[k] < 0 && grad[k] < 0) || (held[k] > 0 && grad[k] > 0)) held[k] = 0, released = true;
+    if (!released) break;
+  }
+  for (int k = 0; k < n; ++k) dq[k] = std::clamp(dq[k], lo[k], hi[k]);
+}
+
+}  // namespace
+
 // One start of the sequential quadratic programme: each step solves the
 // quadratic model of the weighted squared error (the Gauss-Newton Hessian
 // J^T J, a small Tikhonov term) subject to the joint limits as bounds on the
@@ -180,7 +252,7 @@ bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const Nume
   cost = evaluate(*this, target, x.data(), &J, e, pe, re);
   double mu = 1e-6, cost_before = cost;
   VecN lo(n), hi(n), dq(n);
-  std::array<signed char, kMax> held{};  // -1: held at its lower bound, +1: at its upper, 0: free
+  Held held{};
   for (int it = 0; it < opt.iterations; ++it) {
     if (converged(pe, re, opt)) return true;
     if (!still_converging(it, cost, cost_before)) return false;
@@ -191,56 +263,8 @@ bool NumericIk::start_sqp(const Pose& target, std::vector<double>& x, const Nume
     const MatN H = Jw.transpose() * Jw + mu * MatN::Identity(n, n);
     const VecN g = -(Jw.transpose() * ew);  // gradient of the model at dq = 0
     dq.setZero();
-    for (int k = 0; k < n; ++k) {
-      lo[k] = continuous_[k] ? -1e9 : lower_[k] - x[k];
-      hi[k] = continuous_[k] ? 1e9 : upper_[k] - x[k];
-      // At a limit with the descent pointing out of it: held from the start.
-      held[k] = lo[k] >= 0 && g[k] > 0 ? -1 : (hi[k] <= 0 && g[k] < 0 ? 1 : 0);
-    }
-    // Primal active set on the box: solve the free joints, hold the worst
-    // crossing one at its limit, repeat (at most n rounds), then release held
-    // joints whose multiplier has the wrong sign (one pass).
-    for (int pass = 0; pass < 2; ++pass) {
-      for (int round = 0; round <= n; ++round) {
-        std::array<int, kMax> freej;
-        int m = 0;
-        for (int k = 0; k < n; ++k) {
-          if (held[k]) dq[k] = held[k] < 0 ? lo[k] : hi[k];
-          else freej[m++] = k;
-        }
-        if (m == 0) break;
-        MatN Hf(m, m);
-        VecN rf(m);
-        for (int a = 0; a < m; ++a) {
-          double r = -g[freej[a]];
-          for (int k = 0; k < n; ++k)
-            if (held[k]) r -= H(freej[a], k) * dq[k];
-          rf[a] = r;
-          for (int b = 0; b < m; ++b) Hf(a, b) = H(freej[a], freej[b]);
-        }
-        const VecN sf = Hf.ldlt().solve(rf);
-        int worst = -1;
-        signed char side = 0;
-        double excess = 0;
-        for (int a = 0; a < m; ++a) {
-          const int k = freej[a];
-          dq[k] = sf[a];
-          if (sf[a] - hi[k] > excess) excess = sf[a] - hi[k], worst = k, side = 1;
-          if (lo[k] - sf[a] > excess) excess = lo[k] - sf[a], worst = k, side = -1;
-        }
-        if (worst < 0) break;
-        held[worst] = side;
-        dq[worst] = side < 0 ? lo[worst] : hi[worst];
-      }
-      if (pass == 1) break;
-      // Multipliers of the held joints: the model's gradient there.
-      const VecN grad = H * dq + g;
-      bool released = false;
-      for (int k = 0; k < n; ++k)  // at the lower bound the multiplier is grad >= 0, at the upper grad <= 0
-        if ((held[k] < 0 && grad[k] < 0) || (held[k] > 0 && grad[k] > 0)) held[k] = 0, released = true;
-      if (!released) break;
-    }
-    for (int k = 0; k < n; ++k) dq[k] = std::clamp(dq[k], lo[k], hi[k]);
+    step_bounds(n, x, lower_, upper_, continuous_, g, lo, hi, held);
+    bounded_step(n, H, g, lo, hi, held, dq);
     // Armijo backtracking on the true cost along the (feasible) step.
     const double slope = g.dot(dq);  // < 0 for a descent step
     bool improved = false;
