@@ -20,6 +20,8 @@ struct BlockArgs {
   std::uint64_t seed = 1;
   double cap = 60;  ///< csp: seconds per MiniZinc, Gecode and plan_exact run
   bool protocol_only = false;  ///< ik: only TRAC-IK's protocol (the table of record), not the LMA extras
+  std::string only;            ///< csp: only the cases whose name matches this regular expression
+  bool wasm = true;            ///< csp: also MiniZinc's WebAssembly build (Chuffed, COIN-BC, HiGHS, Gecode)
 };
 struct ScalingArgs {
   std::string out;

@@ -23,6 +23,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <map>
 #include <optional>
 #include <regex>
 
@@ -117,6 +118,69 @@ std::string show_side(const Side& s, double cap) {
 
 double median_or(const Side& s, double none) { return s.times.empty() ? none : summarize(s.times).median; }
 
+// MiniZinc's WebAssembly build (npm package `minizinc`, pinned in
+// bench/minizinc_wasm/package-lock.json) run in Node by
+// bench/minizinc_wasm/run_wasm.mjs: set up once in OUT/minizinc_wasm with
+// `npm ci`. Returns the folder, or "" with `why` when it cannot run here.
+std::string setup_wasm(const std::string& out, std::string& why) {
+  if (run_command("command -v node > /dev/null && command -v npm > /dev/null") != 0) {
+    why = "node or npm is not installed";
+    return "";
+  }
+  const std::string dir = out + "/minizinc_wasm", src = TEAMGRASP_SOURCE_DIR "/bench/minizinc_wasm";
+  std::filesystem::create_directories(dir);
+  for (const char* f : {"package.json", "package-lock.json", "run_wasm.mjs"})
+    std::filesystem::copy_file(src + "/" + f, dir + "/" + f, std::filesystem::copy_options::overwrite_existing);
+  std::string log;
+  if (!std::filesystem::exists(dir + "/node_modules/minizinc/dist/minizinc.wasm") &&
+      run_command("npm ci --no-audit --no-fund --prefix " + quote(dir) + " 2>&1", &log) != 0) {
+    why = "npm ci failed: " + log.substr(log.size() > 300 ? log.size() - 300 : 0);
+    return "";
+  }
+  return dir;
+}
+
+// One run of a WebAssembly solver: its summary line (bench/minizinc_wasm/run_wasm.mjs).
+struct WasmRun {
+  bool finished = false, optimal = false;
+  int objective = -1;
+  double wall = -1, solve = -1, flat = -1, init = -1, memory_mib = -1;
+  std::string error;
+};
+
+WasmRun run_wasm(const std::string& wasm, const std::string& solver, const std::string& dir, double cap) {
+  const std::string ms = std::to_string(static_cast<long long>(cap * 1000));
+  // No ulimit -v here: V8 reserves address space for WebAssembly memory far beyond what it uses.
+  const std::string cmd = "timeout -k 5 " + std::to_string(static_cast<int>(cap + 60)) + " node " + quote(wasm + "/run_wasm.mjs") +
+                          " --solver " + solver + " " + quote(dir + "/teamgrasp.mzn") + " " + quote(dir + "/teamgrasp.dzn") +
+                          " --time-limit " + ms + " -- --output-objective 2>&1";
+  std::string out;
+  run_command(cmd, &out);
+  WasmRun w;
+  const auto at = out.rfind("{\"type\":\"summary\"");
+  if (at == std::string::npos) {
+    w.error = "no summary (killed?): " + out.substr(out.size() > 300 ? out.size() - 300 : 0);
+    return w;
+  }
+  const auto j = nlohmann::json::parse(out.substr(at, out.find('\n', at) - at), nullptr, false);
+  if (j.is_discarded()) {
+    w.error = "unreadable summary";
+    return w;
+  }
+  w.finished = j.value("exitCode", -1) == 0;
+  w.optimal = w.finished && j.value("status", "") == "OPTIMAL_SOLUTION";
+  w.wall = j.value("wallMs", -1.0) / 1000;
+  w.init = j.value("initMs", -1.0) / 1000;
+  w.memory_mib = j.value("wasmMemMiB", -1.0);
+  const auto& st = j.contains("statistics") ? j["statistics"] : nlohmann::json::object();
+  w.flat = st.value("flatTime", -1.0);
+  // COIN-BC's solveTime counts from the module's start, and Gecode's build gives none: only Chuffed's and HiGHS's.
+  if (solver == "chuffed" || solver == "highs") w.solve = st.value("solveTime", -1.0);
+  if (j.contains("solution") && j["solution"].contains("_objective")) w.objective = j["solution"]["_objective"].get<int>();
+  if (j.contains("error")) w.error = j["error"].get<std::string>();
+  return w;
+}
+
 }  // namespace
 
 int run_csp(const BlockArgs& a) {
@@ -126,11 +190,24 @@ int run_csp(const BlockArgs& a) {
   }
   const double cap = a.cap;
   std::vector<Case> cases;
-  cases.push_back({"chair-coarse", ensure_chair_cache(a.out, "", "coarse"), {}, -1});
-  cases.push_back({"chair-default", ensure_chair_cache(a.out, "", "default"), {}, -1});
+  const std::regex only(a.only.empty() ? std::string(".*") : a.only);
+  auto wanted = [&](const std::string& name) { return std::regex_search(name, only); };
+  if (wanted("chair-coarse")) cases.push_back({"chair-coarse", ensure_chair_cache(a.out, "", "coarse"), {}, -1});
+  if (wanted("chair-default")) cases.push_back({"chair-default", ensure_chair_cache(a.out, "", "default"), {}, -1});
   for (const auto& in : instances::bench_instances()) {
+    if (!wanted("hard/" + in.name)) continue;
     auto shared = std::make_shared<instances::Instance>(in);
     cases.push_back({"hard/" + in.name, "", [shared] { return shared->csp(); }, in.optimum});
+  }
+  std::string wasm_why;
+  const std::string wasm = a.wasm ? setup_wasm(a.out, wasm_why) : std::string();
+  if (a.wasm && wasm.empty()) std::printf("MiniZinc's WebAssembly build skipped: %s\n", wasm_why.c_str());
+  std::string wasm_versions;
+  if (!wasm.empty()) {
+    const std::string script = "node " + quote(wasm + "/run_wasm.mjs");
+    run_command("(" + script + " --version; " + script + " --solvers) 2>&1 | grep -E 'version|^  (Chuffed|COIN|HiGHS|Gecode)'",
+                &wasm_versions);
+    std::printf("MiniZinc's WebAssembly build (npm minizinc, bench/minizinc_wasm):\n%s", wasm_versions.c_str());
   }
   std::string mzn_version;
   run_command("minizinc --version | head -1", &mzn_version);
@@ -263,11 +340,34 @@ int run_csp(const BlockArgs& a) {
       free_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
       if (!proven || t > kRepeatBelow) break;
     }
+    // MiniZinc 2.10's WebAssembly build: each solver end to end (module start,
+    // flattening, solve), and its own solveTime where it reports one.
+    nlohmann::json wasm_rows = nlohmann::json::object();
+    std::map<std::string, Side> wasm_e2e, wasm_solve;
+    bool wasm_agree = true;
+    for (const std::string solver : {"chuffed", "highs", "coin-bc", "gecode"}) {
+      if (wasm.empty()) break;
+      Side& e = wasm_e2e[solver];
+      Side& so = wasm_solve[solver];
+      nlohmann::json runs = nlohmann::json::array();
+      for (int rep = 0; rep < a.repetitions; ++rep) {
+        const WasmRun w = run_wasm(wasm, solver, dir, cap);
+        e.add(w.wall, w.objective, w.optimal);
+        so.add(w.solve, w.objective, w.optimal && w.solve >= 0);
+        runs.push_back({{"finished", w.finished}, {"optimal", w.optimal}, {"objective", w.objective}, {"wall_s", w.wall},
+                        {"module_start_s", w.init}, {"flat_s", w.flat}, {"solve_s", w.solve},
+                        {"wasm_memory_mib", w.memory_mib}, {"error", w.error}});
+        if (w.optimal && w.objective != ours_solve.optimum) wasm_agree = false;
+        if (!w.optimal && w.objective >= 0 && w.objective < ours_solve.optimum) wasm_agree = false;
+        if (!w.optimal || w.wall > kRepeatBelow) break;
+      }
+      wasm_rows[solver] = {{"end_to_end", side_json(e)}, {"solve_time", side_json(so)}, {"runs", runs}};
+    }
     const bool known_ok = c.known < 0 || ours_solve.optimum == c.known;
     const bool agree = (!e2e.capped ? e2e.optimum == ours_solve.optimum : e2e.optimum < 0 || e2e.optimum >= ours_solve.optimum) &&
                        (!fzn.capped ? !fzn_ok || fzn.optimum == ours_solve.optimum : true) &&
                        (!fzn_free.capped ? !fzn_ok || fzn_free.optimum == ours_solve.optimum : true) && !ours_solve.capped &&
-                       known_ok;
+                       known_ok && wasm_agree;
     all_agree = all_agree && agree;
     std::printf("%s: %d variables, %d operations, %llu allowed pairs, %d transfer options (%llu transfer tuples); "
                 "ours %d regrasps (%s)%s, MiniZinc %d%s%s\n",
@@ -290,6 +390,18 @@ int run_csp(const BlockArgs& a) {
     std::printf("  Gecode initTime (its statistics, posting the model):       %s\n", show_side(gecode_init, cap).c_str());
     std::printf("  fzn-gecode free search, Luby restarts (process + solve):   %s\n", show_side(fzn_free, cap).c_str());
     std::printf("  Gecode solveTime, free search with restarts:               %s\n", show_side(free_solve, cap).c_str());
+    for (const auto& [solver, e] : wasm_e2e) {
+      std::printf("  WebAssembly %-8s end to end (module, flattening, solve): %s", solver.c_str(), show_side(e, cap).c_str());
+      if (!wasm_solve[solver].times.empty()) std::printf("; solveTime %s", show_side(wasm_solve[solver], cap).c_str());
+      const auto& runs = wasm_rows[solver]["runs"];
+      if (!runs.empty() && !runs.back()["error"].get<std::string>().empty())
+        std::printf("; %s", runs.back()["error"].get<std::string>().substr(0, 160).c_str());
+      std::printf("\n");
+    }
+    if (wasm_e2e.count("gecode") && !wasm_e2e["gecode"].times.empty() && median_or(e2e, -1) > 0)
+      std::printf("  WebAssembly penalty: Gecode of the WebAssembly build (versions above) / native %s in MiniZinc %s, end "
+                  "to end %.2f\n",
+                  gecode_version.c_str(), mzn_version.c_str(), median_or(wasm_e2e["gecode"], -1) / median_or(e2e, -1));
     const double os = median_or(ours_solve, -1), ol = median_or(ours_load, -1), oc = median_or(ours_cli, -1);
     const double me = median_or(e2e, -1), gs = median_or(gecode_solve, -1), fg = median_or(fzn, -1);
     if (os > 0 && ol > 0 && me > 0 && gs > 0 && fg > 0) {
@@ -308,11 +420,12 @@ int run_csp(const BlockArgs& a) {
                     {"gecode_solve_time", side_json(gecode_solve)}, {"gecode_init_time", side_json(gecode_init)},
                     {"fzn_gecode_free_restarts", side_json(fzn_free)},
                     {"gecode_free_restarts_solve_time", side_json(free_solve)},
-                    {"gecode_free_restarts_flags", "-f -restart luby -restart-scale 250"}, {"agree", agree},
+                    {"gecode_free_restarts_flags", "-f -restart luby -restart-scale 250"}, {"wasm", wasm_rows}, {"agree", agree},
                     {"note", note}});
     std::fflush(stdout);
   }
   write_json(a.out + "/csp.json", {{"bench", "csp"}, {"context", context()}, {"minizinc", mzn_version},
+                                   {"wasm_versions", wasm_versions}, {"wasm_skipped_because", wasm_why},
                                    {"gecode", gecode_version}, {"cap_s", cap}, {"repetitions", a.repetitions},
                                    {"cases", rows}, {"all_agree", all_agree}});
   std::printf("%s\n", all_agree ? "all optima agree (or MiniZinc reached its cap with no better objective)" : "optima DIFFER");

@@ -27,6 +27,9 @@ int main(int argc, char** argv) {
                                         "CSPs and the hard instances, with and without loading, process start and flattening");
   csp->add_option("--cap", blocks.cap, "seconds per MiniZinc, Gecode and plan_exact run")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  csp->add_option("--only", blocks.only, "only the cases whose name matches this regular expression (chair-coarse, hard/...)");
+  bool no_wasm = false;
+  csp->add_flag("--no-wasm", no_wasm, "skip MiniZinc's WebAssembly build (npm package minizinc: Chuffed, COIN-BC, HiGHS, Gecode)");
   auto* pre = app.add_subcommand("precompute", "Grasps/s, IK/s, pair tests/s and totals at 1 and 2 threads");
   for (auto* c : {ik, col, csp, pre}) {
     c->add_option("--repetitions", blocks.repetitions)->capture_default_str();
@@ -73,6 +76,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("paper")) return run_paper(paper);
     if (app.got_subcommand("ik")) return run_ik(blocks);
     if (app.got_subcommand("collision")) return run_collision(blocks);
+    blocks.wasm = !no_wasm;
     if (app.got_subcommand("csp")) return run_csp(blocks);
     if (app.got_subcommand("precompute")) return run_precompute(blocks);
     if (app.got_subcommand("scaling")) return run_scaling(scaling);
