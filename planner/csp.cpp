@@ -188,6 +188,89 @@ __attribute__((target("bmi2,popcnt"))) void pack_row_bmi2(const std::uint64_t* r
   }
 }
 
+// The team of a restricted CSP (`out`, a copy of `team`): the unavailable
+// numbers left out, the types renumbered after them.
+void restrict_team(const std::vector<TeamType>& team, const std::vector<std::vector<int>>& unavailable,
+                   std::vector<TeamType>& out) {
+  int first = 0;
+  for (std::size_t t = 0; t < team.size(); ++t) {
+    TeamType& ty = out[t];
+    std::vector<int> numbers;
+    for (int k = 0; k < team[t].count; ++k) numbers.push_back(team[t].number(k));
+    if (t < unavailable.size())
+      for (int n : unavailable[t]) {
+        const auto it = std::find(numbers.begin(), numbers.end(), n);
+        if (it == numbers.end())
+          throw std::invalid_argument("Csp::restricted: type \"" + ty.name + "\" has no robot number " + std::to_string(n) + " left");
+        numbers.erase(it);
+      }
+    ty.count = static_cast<int>(numbers.size());
+    ty.numbers = std::move(numbers);
+    ty.first_index = first;
+    first += ty.count;
+  }
+}
+
+// Per variable: whether its keep set takes a value out (checked against its size).
+std::vector<char> cut_variables(const std::vector<Bitset>& keep, const std::vector<CspVariable>& vars) {
+  const std::size_t V = vars.size();
+  for (std::size_t v = 0; v < V; ++v)
+    if (!keep.empty() && keep[v].size() != 0 && keep[v].size() != vars[v].size)
+      throw std::invalid_argument("Csp::restricted: the keep set of variable " + std::to_string(v) + " has the wrong size");
+  std::vector<char> cut(V, 0);
+  for (std::size_t v = 0; v < V; ++v) cut[v] = !keep.empty() && keep[v].size() != 0 && keep[v].count() != vars[v].size;
+  return cut;
+}
+
+// The pairs (a, b) of one operation's variables, a != b, with a cut side.
+template <class F>
+void for_each_cut_pair(const std::vector<CspOperation>& ops, const std::vector<char>& cut, F&& f) {
+  for (const auto& op : ops)
+    for (int a = op.first_variable; a < op.first_variable + op.variable_count; ++a)
+      for (int b = op.first_variable; b < op.first_variable + op.variable_count; ++b)
+        if (a != b && (cut[static_cast<std::size_t>(a)] || cut[static_cast<std::size_t>(b)]))
+          f(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
+}
+
+// Copies the tables of a CSP (`from`) with the rows and columns of the
+// values its restriction (`to`) leaves out taken out.
+class TablePacker {
+ public:
+  TablePacker(const Csp& from, const Csp& to, const std::vector<Bitset>& keep,
+              const std::vector<std::vector<std::uint64_t>>& keep_words, const std::vector<char>& cut)
+      : from_(from), to_(to), keep_(keep), keep_words_(keep_words), cut_(cut), bmi2_(__builtin_cpu_supports("bmi2")) {}
+
+  // The table of (a, b) into t; returns its stride (words per row).
+  std::uint32_t pack(std::size_t a, std::size_t b, std::vector<std::uint64_t>& t) {
+    const std::uint32_t stride = padded_words(to_.variable(static_cast<int>(b)).size);
+    t.assign(static_cast<std::size_t>(to_.variable(static_cast<int>(a)).size) * stride, 0);
+    const std::vector<std::uint64_t>* cols = &keep_words_[b];
+    if (!cut_[b]) {
+      const std::uint32_t n = from_.variable(static_cast<int>(b)).size;
+      all_.assign(padded_words(n), 0);
+      for (std::uint32_t j = 0; j < n; ++j) all_[j / 64] |= std::uint64_t{1} << (j % 64);
+      cols = &all_;
+    }
+    std::uint32_t r = 0;
+    for (std::uint32_t i = 0; i < from_.variable(static_cast<int>(a)).size; ++i) {
+      if (cut_[a] && !keep_[a].test(i)) continue;
+      std::uint64_t* dst = t.data() + static_cast<std::size_t>(r++) * stride;
+      if (bmi2_) pack_row_bmi2(from_.row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
+      else pack_row_portable(from_.row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
+    }
+    return stride;
+  }
+
+ private:
+  const Csp& from_;
+  const Csp& to_;
+  const std::vector<Bitset>& keep_;
+  const std::vector<std::vector<std::uint64_t>>& keep_words_;  // per cut variable: keep as words of its table rows
+  const std::vector<char>& cut_;
+  const bool bmi2_;
+  std::vector<std::uint64_t> all_;  // every column of a variable that keeps its values
+};
+
 }  // namespace
 
 std::shared_ptr<TablePool::Tables> TablePool::take() {
@@ -211,35 +294,10 @@ Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vect
   if (keep.size() != V && !keep.empty()) throw std::invalid_argument("Csp::restricted: one keep set per variable");
   if (unavailable.size() > team_.size()) throw std::invalid_argument("Csp::restricted: more unavailable lists than robot types");
   Csp out = *this;
-  // The team: numbers left out, the types renumbered after them.
-  int first = 0;
-  for (std::size_t t = 0; t < team_.size(); ++t) {
-    TeamType& ty = out.team_[t];
-    std::vector<int> numbers;
-    for (int k = 0; k < team_[t].count; ++k) numbers.push_back(team_[t].number(k));
-    if (t < unavailable.size())
-      for (int n : unavailable[t]) {
-        const auto it = std::find(numbers.begin(), numbers.end(), n);
-        if (it == numbers.end())
-          throw std::invalid_argument("Csp::restricted: type \"" + ty.name + "\" has no robot number " + std::to_string(n) + " left");
-        numbers.erase(it);
-      }
-    ty.count = static_cast<int>(numbers.size());
-    ty.numbers = std::move(numbers);
-    ty.first_index = first;
-    first += ty.count;
-  }
+  restrict_team(team_, unavailable, out.team_);
   // The values.
-  for (std::size_t v = 0; v < V; ++v)
-    if (!keep.empty() && keep[v].size() != 0 && keep[v].size() != vars_[v].size)
-      throw std::invalid_argument("Csp::restricted: the keep set of variable " + std::to_string(v) + " has the wrong size");
-  std::vector<char> cut_flags(V, 0);
-  for (std::size_t v = 0; v < V; ++v)
-    cut_flags[v] = !keep.empty() && keep[v].size() != 0 && keep[v].count() != vars_[v].size;
-  auto cut = [&](std::size_t v) { return cut_flags[v] != 0; };
-  bool any_cut = false;
-  for (std::size_t v = 0; v < V; ++v) any_cut = any_cut || cut(v);
-  if (!any_cut) {
+  const std::vector<char> cut = cut_variables(keep, vars_);
+  if (std::none_of(cut.begin(), cut.end(), [](char c) { return c != 0; })) {
     out.finish();
     return out;
   }
@@ -249,7 +307,7 @@ Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vect
   auto tables = pool ? pool->take() : std::make_shared<std::vector<std::vector<std::uint64_t>>>();
   std::vector<std::vector<std::uint64_t>> keep_words(V);  // per cut variable: keep as words of its table rows
   for (std::size_t v = 0; v < V; ++v) {
-    if (!cut(v)) continue;
+    if (!cut[v]) continue;
     const CspVariable& x = vars_[v];
     keep_words[v].assign(padded_words(x.size), 0);
     for (std::uint32_t i = 0; i < x.size; ++i)
@@ -264,40 +322,17 @@ Csp Csp::restricted(const std::vector<Bitset>& keep, const std::vector<std::vect
     out.vars_[v].type = (*types)[v].data();
   }
   for (std::size_t v = 0; v < V; ++v)
-    if (!cut(v) && origin_ && !(*origin_)[v].empty()) (*origin)[v] = (*origin_)[v];
+    if (!cut[v] && origin_ && !(*origin_)[v].empty()) (*origin)[v] = (*origin_)[v];
   // Tables with a cut variable on either side.
-  std::vector<std::uint64_t> all;
-  const bool bmi2 = __builtin_cpu_supports("bmi2");
-  // The pairs (a, b) of one operation's variables, a != b, with a cut side.
-  auto for_each_cut_pair = [&](auto&& f) {
-    for (const auto& op : ops_)
-      for (int a = op.first_variable; a < op.first_variable + op.variable_count; ++a)
-        for (int b = op.first_variable; b < op.first_variable + op.variable_count; ++b)
-          if (a != b && (cut(static_cast<std::size_t>(a)) || cut(static_cast<std::size_t>(b))))
-            f(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
-  };
   std::size_t count = 0;
-  for_each_cut_pair([&](std::size_t, std::size_t) { ++count; });
+  for_each_cut_pair(ops_, cut, [&](std::size_t, std::size_t) { ++count; });
   if (tables->size() < count) tables->resize(count);  // vectors already there keep their memory
+  TablePacker packer(*this, out, keep, keep_words, cut);
   std::size_t next = 0;
-  for_each_cut_pair([&](std::size_t a, std::size_t b) {
-      const std::uint32_t stride = padded_words(out.vars_[b].size);
-      std::vector<std::uint64_t>& t = (*tables)[next++];
-      t.assign(static_cast<std::size_t>(out.vars_[a].size) * stride, 0);
-      const std::vector<std::uint64_t>* cols = &keep_words[b];
-      if (!cut(b)) {
-        all.assign(padded_words(vars_[b].size), 0);
-        for (std::uint32_t j = 0; j < vars_[b].size; ++j) all[j / 64] |= std::uint64_t{1} << (j % 64);
-        cols = &all;
-      }
-      std::uint32_t r = 0;
-      for (std::uint32_t i = 0; i < vars_[a].size; ++i) {
-        if (cut(a) && !keep[a].test(i)) continue;
-        std::uint64_t* dst = t.data() + static_cast<std::size_t>(r++) * stride;
-        if (bmi2) pack_row_bmi2(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
-        else pack_row_portable(row(static_cast<int>(a), static_cast<int>(b), i), *cols, dst);
-      }
-      out.table(a, b) = {t.data(), stride};
+  for_each_cut_pair(ops_, cut, [&](std::size_t a, std::size_t b) {
+    std::vector<std::uint64_t>& t = (*tables)[next++];
+    const std::uint32_t stride = packer.pack(a, b, t);
+    out.table(a, b) = {t.data(), stride};
   });
   out.keep_alive_.push_back(keys);
   out.keep_alive_.push_back(types);

@@ -43,8 +43,6 @@ struct Out {
   }
 };
 
-// A two- or three-column table literal, [| a, b | c, d |]; an empty one
-// as array2d, so that its index sets stay well formed.
 // "T12": a table's name in the data file.
 std::string table_name(char kind, std::size_t k) {
   std::string s(1, kind);
@@ -52,6 +50,8 @@ std::string table_name(char kind, std::size_t k) {
   return s;
 }
 
+// A two- or three-column table literal, [| a, b | c, d |]; an empty one
+// as array2d, so that its index sets stay well formed.
 void table_rows(Out& d, const std::string& name, int cols, const std::vector<std::uint32_t>& flat) {
   if (flat.empty()) {
     d << name << " = array2d(1..0, 1.." << cols << ", []);\n";
@@ -71,15 +71,8 @@ std::vector<std::uint32_t> distinct(std::vector<std::uint32_t> v) {
   return v;
 }
 
-}  // namespace
-
-MiniZincExport minizinc_export(const Csp& csp) {
-  MiniZincExport ex;
-  Out m, d;
-  const int V = csp.variable_count();
-  const int NT = csp.type_count();
-  const auto& targets = csp.transfer_targets();
-  const int NK = static_cast<int>(targets.size());
+// The model's opening: what it holds, the values x and the transfer predicate.
+void write_model_head(Out& m, int V) {
   m << "% teamgrasp CSP exported from a cache (planner/minizinc.hpp describes the model).\n"
        "% x[v]: the value of variable v, 1..n[v] (cache value index + 1).\n"
        "% Collision constraints: positive tables of allowed pairs T<k>.\n"
@@ -96,10 +89,12 @@ MiniZincExport minizinc_export(const Csp& csp) {
   m << "constraint forall(v in 1..V)(x[v] <= n[v]);\n";
   m << "predicate transfer(var int: gs, var int: gc, var int: h, var 0..1: kept, array[int, 1..3] of int: S,\n"
        "                     array[int, 1..2] of int: C) = table([gs, h, kept], S) /\\ table([gc, h], C);\n";
-  d << "n = [";
-  for (int v = 0; v < V; ++v) d << (v ? ", " : "") << csp.variable(v).size;
-  d << "];\n";
-  std::vector<std::uint32_t> flat;
+}
+
+// The collision constraints: a table T<k> of the allowed pairs for each pair
+// of one operation's variables. `flat` is scratch.
+void write_collisions(Out& m, Out& d, const Csp& csp, std::vector<std::uint32_t>& flat, MiniZincStats& stats) {
+  const int V = csp.variable_count();
   int table = 0;
   for (int a = 0; a < V; ++a)
     for (int b = a + 1; b < V && csp.linked(a, b); ++b) {  // an operation's variables are contiguous
@@ -113,12 +108,17 @@ MiniZincExport minizinc_export(const Csp& csp) {
             flat.push_back(i + 1);
             flat.push_back(j + 1);
           }
-      ex.stats.collision_tuples += flat.size() / 2;
+      stats.collision_tuples += flat.size() / 2;
       table_rows(d, table_name('T', table), 2, flat);
     }
-  ex.stats.collision_tables = table;
-  // Grasp keys renumbered 1..NG in ascending order (cache keys are 32-bit
-  // unsigned, MiniZinc's integers signed).
+  stats.collision_tables = table;
+}
+
+// The grasp key g[v] of each variable's value, the keys renumbered 1..NG in
+// ascending order (cache keys are 32-bit unsigned, MiniZinc's integers
+// signed). Returns the renumbered key of every value, per variable.
+std::vector<std::vector<std::uint32_t>> write_grasp_keys(Out& m, Out& d, const Csp& csp) {
+  const int V = csp.variable_count();
   std::vector<std::uint32_t> all_keys;
   for (int v = 0; v < V; ++v) all_keys.insert(all_keys.end(), csp.variable(v).grasp, csp.variable(v).grasp + csp.variable(v).size);
   all_keys = distinct(all_keys);
@@ -137,55 +137,89 @@ MiniZincExport minizinc_export(const Csp& csp) {
     }
     d << "];\n";
   }
-  // Transfers: options j = 1..J in target order.
-  std::vector<int> first_option(NK + 1, 0);
-  std::vector<std::vector<TransferConstraint>> options(NK);
+  return key_of;
+}
+
+// The transfer options: per target k (consumed output, in target order)
+// its options, numbered j = first_option[k] + 1 .. first_option[k + 1].
+struct TransferOptions {
+  std::vector<int> first_option;
+  std::vector<std::vector<TransferConstraint>> options;
   int max_options = 0;
+};
+
+TransferOptions transfer_options_of(const Csp& csp) {
+  const auto& targets = csp.transfer_targets();
+  const int NK = static_cast<int>(targets.size());
+  TransferOptions to;
+  to.first_option.assign(NK + 1, 0);
+  to.options.resize(NK);
   for (int k = 0; k < NK; ++k) {
-    options[k] = csp.transfer_options(targets[k]);
-    first_option[k + 1] = first_option[k] + static_cast<int>(options[k].size());
-    max_options = std::max<int>(max_options, static_cast<int>(options[k].size()));
+    to.options[k] = csp.transfer_options(targets[k]);
+    to.first_option[k + 1] = to.first_option[k] + static_cast<int>(to.options[k].size());
+    to.max_options = std::max<int>(to.max_options, static_cast<int>(to.options[k].size()));
   }
-  const int J = first_option[NK];
-  ex.stats.transfer_options = J;
+  return to;
+}
+
+// The tables of option j, from source s's keys into consumer c's.
+// h[j] = the key kept (0: none). S<j> over (source key, h, keep): (k, 0, 0)
+// for every key of the source, (k, k, 1) for every key the two share; C<j>
+// over (consumer key, h): (k, 0) for every key of the consumer, (k, k) for
+// every shared key. Linear in the keys, and the constraints x - g - h - g - x
+// form a tree, so they prune as one table over (source value, consumer
+// value, keep) would.
+void write_transfer_tables(Out& d, int j, const std::vector<std::uint32_t>& source_keys,
+                           const std::vector<std::uint32_t>& consumer_keys, std::vector<std::uint32_t>& flat,
+                           MiniZincStats& stats) {
+  const auto ks = distinct(source_keys), kc = distinct(consumer_keys);
+  std::vector<std::uint32_t> shared;
+  std::set_intersection(ks.begin(), ks.end(), kc.begin(), kc.end(), std::back_inserter(shared));
+  flat.clear();
+  for (std::uint32_t k : ks) flat.insert(flat.end(), {k, 0u, 0u});
+  for (std::uint32_t k : shared) flat.insert(flat.end(), {k, k, 1u});
+  stats.transfer_tuples += flat.size() / 3;
+  table_rows(d, table_name('S', j), 3, flat);
+  flat.clear();
+  for (std::uint32_t k : kc) flat.insert(flat.end(), {k, 0u});
+  for (std::uint32_t k : shared) flat.insert(flat.end(), {k, k});
+  stats.transfer_tuples += flat.size() / 2;
+  table_rows(d, table_name('C', j), 2, flat);
+}
+
+// The transfers: t[k] the option kept for target k, keep[j] and h[j] per
+// option, and each option's tables. `flat` is scratch.
+void write_transfers(Out& m, Out& d, const Csp& csp, const TransferOptions& to,
+                     const std::vector<std::vector<std::uint32_t>>& key_of, std::vector<std::uint32_t>& flat,
+                     MiniZincStats& stats) {
+  const auto& targets = csp.transfer_targets();
+  const int NK = static_cast<int>(targets.size());
+  const int J = to.first_option[NK];
+  stats.transfer_options = J;
   m << "int: NK = " << NK << ";  % transfer targets (consumed outputs)\n";
-  m << "array[1..NK] of var 0.." << max_options << ": t;\n";
+  m << "array[1..NK] of var 0.." << to.max_options << ": t;\n";
   m << "array[1.." << J << "] of var 0..1: keep;\n";
   m << "array[1.." << J << "] of var 0..max(1, NG): h;  % the grasp key option j keeps (0: none)\n";
   for (int k = 0; k < NK; ++k) {
     const int c = targets[k];
-    const int mk = static_cast<int>(options[k].size());
+    const int mk = static_cast<int>(to.options[k].size());
     m << "constraint t[" << k + 1 << "] <= " << mk << ";  % into " << csp.variable(c).name << "\n";
     for (int i = 0; i < mk; ++i) {
-      const int j = first_option[k] + i + 1;
-      const int s = options[k][i].source;
+      const int j = to.first_option[k] + i + 1;
+      const int s = to.options[k][i].source;
       m << "constraint keep[" << j << "] = bool2int(t[" << k + 1 << "] = " << i + 1 << ");\n";
       m << "array[int, 1..3] of int: S" << j << ";\narray[int, 1..2] of int: C" << j << ";\nconstraint transfer(g[" << s + 1
         << "], g[" << c + 1 << "], h[" << j << "], keep[" << j << "], S" << j << ", C" << j << ");  % "
         << csp.variable(s).name << " keeps its grasp into " << csp.variable(c).name << "\n";
-      // h[j] = the key kept (0: none). S<j> over (source key, h, keep):
-      // (k, 0, 0) for every key of the source, (k, k, 1) for every key the
-      // two share; C<j> over (consumer key, h): (k, 0) for every key of the
-      // consumer, (k, k) for every shared key. Linear in the keys, and the
-      // constraints x - g - h - g - x form a tree, so they prune as one table
-      // over (source value, consumer value, keep) would.
-      const auto ks = distinct(key_of[s]), kc = distinct(key_of[c]);
-      std::vector<std::uint32_t> shared;
-      std::set_intersection(ks.begin(), ks.end(), kc.begin(), kc.end(), std::back_inserter(shared));
-      flat.clear();
-      for (std::uint32_t k : ks) flat.insert(flat.end(), {k, 0u, 0u});
-      for (std::uint32_t k : shared) flat.insert(flat.end(), {k, k, 1u});
-      ex.stats.transfer_tuples += flat.size() / 3;
-      table_rows(d, table_name('S', j), 3, flat);
-      flat.clear();
-      for (std::uint32_t k : kc) flat.insert(flat.end(), {k, 0u});
-      for (std::uint32_t k : shared) flat.insert(flat.end(), {k, k});
-      ex.stats.transfer_tuples += flat.size() / 2;
-      table_rows(d, table_name('C', j), 2, flat);
+      write_transfer_tables(d, j, key_of[s], key_of[c], flat, stats);
     }
   }
-  // The team: the type of every value; at every operation, per type, its
-  // inputs of that type plus the carriers of that type passing through it.
+}
+
+// The team's counts and the robot type y[v] of every variable's value.
+void write_team(Out& m, Out& d, const Csp& csp) {
+  const int V = csp.variable_count();
+  const int NT = csp.type_count();
   m << "% Team: " << NT << " robot type(s); Y<v> = the type (1-based) of each value of variable v.\n";
   m << "int: NT = " << NT << ";\narray[1..NT] of int: team;\n";
   d << "team = [";
@@ -200,13 +234,21 @@ MiniZincExport minizinc_export(const Csp& csp) {
     for (std::uint32_t i = 0; i < csp.variable(v).size; ++i) d << (i ? "," : "") << csp.variable(v).type[i] + 1;
     d << "];\n";
   }
+}
+
+// The team limits: w[k] the type of target k's carrier; at every operation,
+// per type, its inputs of that type plus the carriers of that type passing
+// through it within the count.
+void write_team_limits(Out& m, const Csp& csp, const TransferOptions& to) {
+  const auto& targets = csp.transfer_targets();
+  const int NK = static_cast<int>(targets.size());
   m << "array[1..NK] of var 0..NT: w;  % the type of the robot that carries target k's input (0: regrasp)\n";
   for (int k = 0; k < NK; ++k) {
     m << "constraint w[" << k + 1 << "] = [0";
-    for (const auto& o : options[k]) m << ", y[" << o.source + 1 << "]";
+    for (const auto& o : to.options[k]) m << ", y[" << o.source + 1 << "]";
     m << "][t[" << k + 1 << "] + 1];\n";
   }
-  std::vector<int> target_index(V, -1);
+  std::vector<int> target_index(csp.variable_count(), -1);
   for (int k = 0; k < NK; ++k) target_index[targets[k]] = k;
   for (int o = 0; o < csp.operation_count(); ++o) {
     m << "constraint global_cardinality_low_up([";
@@ -221,10 +263,37 @@ MiniZincExport minizinc_export(const Csp& csp) {
     }
     m << "], [r | r in 1..NT], [0 | r in 1..NT], team);  % robots at " << csp.operation(o).name << "\n";
   }
+}
+
+// The objective, the search annotation and the output.
+void write_objective(Out& m) {
   m << "var 0..NK: regrasps = NK - sum(keep);\n";
   m << "solve :: seq_search([int_search(keep, input_order, indomain_max), int_search(x, first_fail, indomain_min)])\n"
        "  minimize regrasps;\n";
   m << "output [\"regrasps=\\(regrasps)\\n\", \"x=\\(x)\\n\", \"t=\\(t)\\n\"];\n";
+}
+
+}  // namespace
+
+MiniZincExport minizinc_export(const Csp& csp) {
+  MiniZincExport ex;
+  Out m, d;
+  const int V = csp.variable_count();
+  write_model_head(m, V);
+  d << "n = [";
+  for (int v = 0; v < V; ++v) d << (v ? ", " : "") << csp.variable(v).size;
+  d << "];\n";
+  std::vector<std::uint32_t> flat;  // every table's rows, one after the other
+  write_collisions(m, d, csp, flat, ex.stats);
+  const auto key_of = write_grasp_keys(m, d, csp);
+  // Transfers: options j = 1..J in target order.
+  const TransferOptions options = transfer_options_of(csp);
+  write_transfers(m, d, csp, options, key_of, flat, ex.stats);
+  // The team: the type of every value; at every operation, per type, its
+  // inputs of that type plus the carriers of that type passing through it.
+  write_team(m, d, csp);
+  write_team_limits(m, csp, options);
+  write_objective(m);
   ex.model = std::move(m.s);
   ex.data = std::move(d.s);
   return ex;

@@ -47,6 +47,14 @@ Status status_of(planner::PlanStatus s) {
   return Status::NoPlan;
 }
 
+// The keep set of variable v, every value kept until a change takes some
+// out; `keep` is sized on first use (empty: every value of every variable).
+planner::Bitset& keep_of(std::vector<planner::Bitset>& keep, const planner::Csp& csp, int v) {
+  if (keep.empty()) keep.resize(csp.variable_count());
+  if (keep[v].size() == 0) keep[v] = planner::Bitset(csp.variable(v).size, true);
+  return keep[v];
+}
+
 }  // namespace
 
 const char* to_string(Algorithm a) { return kAlgorithmNames[static_cast<int>(a)]; }
@@ -111,6 +119,158 @@ struct Planner::Impl {
     for (const auto& [name, _] : robot_by_name) s += (s.empty() ? "" : ", ") + name;
     return s;
   }
+
+  // ---- a request, step by step (Planner::plan) ----
+
+  // The request's own limits.
+  void check(const Request& req) const {
+    if (!(req.time_limit > 0) || !std::isfinite(req.time_limit))
+      fail("request: time_limit must be a positive number of seconds, got " + std::to_string(req.time_limit));
+    if (req.threads < 1 || req.threads > 64) fail("request: threads must be 1..64, got " + std::to_string(req.threads));
+  }
+
+  // The robots that take no part: their numbers per type in `unavailable`.
+  void take_unavailable(const Changes& changes, std::vector<std::vector<int>>& unavailable,
+                        formats::PlanChanges& recorded, ChangeSummary& summary) const {
+    for (const auto& name : changes.unavailable) {
+      const auto it = robot_by_name.find(name);
+      if (it == robot_by_name.end())
+        fail("request: unavailable robot \"" + name + "\" is not in the team (" + robot_list() + ")");
+      auto& list = unavailable[it->second.first];
+      if (std::find(list.begin(), list.end(), it->second.second) != list.end())
+        fail("request: robot \"" + name + "\" is listed as unavailable twice");
+      list.push_back(it->second.second);
+      recorded.unavailable.push_back(name);
+      ++summary.robots_unavailable;
+    }
+  }
+
+  // The excluded values, taken out of `keep`.
+  void take_excluded(const Changes& changes, std::vector<planner::Bitset>& keep, formats::PlanChanges& recorded,
+                     ChangeSummary& summary) const {
+    for (const auto& x : changes.excluded) {
+      const auto it = variable_by_name.find(x.variable);
+      if (it == variable_by_name.end()) fail("request: excluded value of unknown variable \"" + x.variable + "\"");
+      const int v = it->second;
+      if (x.value < 0 || static_cast<std::uint64_t>(x.value) >= csp.variable(v).size)
+        fail("request: excluded value " + std::to_string(x.value) + " of \"" + x.variable + "\" is not in 0.." +
+             std::to_string(static_cast<std::int64_t>(csp.variable(v).size) - 1));
+      auto& k = keep_of(keep, csp, v);
+      if (k.test(static_cast<std::size_t>(x.value))) ++summary.excluded;
+      k.reset(static_cast<std::size_t>(x.value));
+      recorded.excluded.emplace_back(x.variable, x.value);
+    }
+  }
+
+  // The values that touch an obstacle box, taken out of `keep`.
+  void take_obstacles(const Changes& changes, std::vector<planner::Bitset>& keep, formats::PlanChanges& recorded,
+                      ChangeSummary& summary) const {
+    if (changes.obstacles.empty()) return;
+    if (!geometry)
+      fail("request: obstacle boxes need the robots' and parts' geometry, which this cache does not hold "
+           "(made by an older precompute: run teamgrasp precompute again)");
+    std::vector<planner::ObstacleBox> boxes;
+    for (std::size_t k = 0; k < changes.obstacles.size(); ++k) {
+      const auto& b = changes.obstacles[k];
+      for (double s : b.size)
+        if (!(s > 0) || !(s <= 1e6)) fail("request: obstacle " + std::to_string(k) + ": sizes must be in (0, 1e6] m");
+      for (double p : b.pose)
+        if (!std::isfinite(p) || std::abs(p) > 1e6) fail("request: obstacle " + std::to_string(k) + ": pose coordinates must be finite, within 1e6");
+      boxes.push_back({b.size, b.pose});
+      recorded.obstacles.push_back({b.size, b.pose});
+    }
+    const auto touching = geometry->touching(boxes);
+    for (int v = 0; v < csp.variable_count(); ++v) {
+      if (touching[v].none()) continue;
+      auto& k = keep_of(keep, csp, v);
+      for (std::size_t i = touching[v].find_first(); i < touching[v].size(); i = touching[v].find_next(i + 1))
+        if (k.test(i)) {
+          k.reset(i);
+          ++summary.masked_by_obstacles;
+        }
+    }
+  }
+
+  // A variable left with no value: infeasible there, said plainly. False
+  // when every variable has a value left.
+  bool no_value_left(const planner::Csp& use, const Request& req, Result& out) const {
+    for (int v = 0; v < use.variable_count(); ++v)
+      if (use.variable(v).size == 0) {
+        const int o = use.variable(v).operation;
+        out.status = Status::Infeasible;
+        out.termination = Termination::Infeasible;
+        out.infeasible_operation = o;
+        out.infeasible_operation_name = use.operation(o).name;
+        out.reason = "operation \"" + use.operation(o).name + "\": no value of \"" + use.variable(v).name +
+                     "\" is left (" + std::to_string(csp.variable(v).size) + " values, all excluded or touching an obstacle)";
+        planner::PlanResult pr;
+        pr.status = planner::PlanStatus::Infeasible;
+        pr.reason = out.reason;
+        pr.infeasible_operation = o;
+        pr.termination = "infeasible";
+        std::string error;
+        planner::make_plan_file(view, use, pr, to_string(req.algorithm), req.seed, out.plan, error);
+        return true;
+      }
+    return false;
+  }
+
+  // The search over `use`; `cancelled` and `by_callback` say whether the
+  // caller's stop or the callback ended it.
+  planner::PlanResult search(const planner::Csp& use, const Request& req, bool& cancelled, bool& by_callback) const {
+    std::atomic<bool> cancel{false};
+    by_callback = false;  // written under the recorder's lock
+    std::stop_callback on_stop(req.stop, [&] { cancel.store(true, std::memory_order_relaxed); });
+    planner::PlanOptions opt;
+    opt.seed = req.seed;
+    opt.time_limit = req.time_limit;
+    opt.threads = req.threads;
+    opt.cancel = &cancel;
+    if (req.on_improvement)
+      opt.on_improvement = [&](const planner::Improvement& imp) {
+        if (!req.on_improvement({imp.seconds, imp.regrasps, imp.transfers, imp.algorithm})) {
+          by_callback = true;
+          cancel.store(true, std::memory_order_relaxed);
+        }
+      };
+    planner::PlanResult res;
+    try {
+      res = planner::plan(use, to_string(req.algorithm), opt);
+    } catch (const formats::CacheError& e) {
+      fail(e.what());
+    }
+    cancelled = cancel.load() && !by_callback;
+    return res;
+  }
+
+  // The search's result in the library's terms, and its plan file.
+  void report(const planner::Csp& use, const Request& req, const planner::PlanResult& res, bool cancelled,
+              bool by_callback, Result& out) const {
+    out.status = status_of(res.status);
+    out.termination = termination_of(res.termination, cancelled, by_callback, out.status);
+    out.reason = res.reason;
+    out.infeasible_operation = res.infeasible_operation;
+    if (res.infeasible_operation >= 0) out.infeasible_operation_name = use.operation(res.infeasible_operation).name;
+    out.time_to_first = res.time_to_first;
+    out.time_to_best = res.time_to_best;
+    out.total = res.total;
+    for (const auto& t : res.threads)
+      out.threads.push_back({t.algorithm, t.termination, t.seconds, t.stats.nodes, t.stats.steps, t.stats.searches,
+                             t.stats.subproblems});
+    for (const auto& imp : res.trace) out.trace.push_back({imp.seconds, imp.regrasps, imp.transfers, imp.algorithm});
+    if (res.time_to_first >= 0) {
+      out.regrasps = res.plan.regrasps;
+      out.transfers = static_cast<int>(res.plan.transfers.size());
+    }
+    std::string error;
+    try {
+      if (!planner::make_plan_file(view, use, res, to_string(req.algorithm), req.seed, out.plan, error))
+        fail("internal: the plan cannot be given robots: " + error);
+    } catch (const formats::CacheError& e) {
+      fail(e.what());
+    }
+    if (cancelled || by_callback) out.plan.termination = to_string(out.termination);
+  }
 };
 
 Planner::Planner(const std::string& cache_path) {
@@ -158,144 +318,32 @@ bool Planner::has_geometry() const { return impl_->geometry.has_value(); }
 Result Planner::plan(const Request& req) const {
   const Impl& I = *impl_;
   const planner::Csp& csp = I.csp;
-  if (!(req.time_limit > 0) || !std::isfinite(req.time_limit))
-    I.fail("request: time_limit must be a positive number of seconds, got " + std::to_string(req.time_limit));
-  if (req.threads < 1 || req.threads > 64) I.fail("request: threads must be 1..64, got " + std::to_string(req.threads));
+  I.check(req);
   const auto t0 = Clock::now();
   Result out;
   formats::PlanChanges recorded;
 
   // ---- the changes ----
   std::vector<std::vector<int>> unavailable(csp.type_count());
-  for (const auto& name : req.changes.unavailable) {
-    const auto it = I.robot_by_name.find(name);
-    if (it == I.robot_by_name.end())
-      I.fail("request: unavailable robot \"" + name + "\" is not in the team (" + I.robot_list() + ")");
-    auto& list = unavailable[it->second.first];
-    if (std::find(list.begin(), list.end(), it->second.second) != list.end())
-      I.fail("request: robot \"" + name + "\" is listed as unavailable twice");
-    list.push_back(it->second.second);
-    recorded.unavailable.push_back(name);
-    ++out.changes.robots_unavailable;
-  }
   std::vector<planner::Bitset> keep;
-  auto keep_of = [&](int v) -> planner::Bitset& {
-    if (keep.empty()) keep.resize(csp.variable_count());
-    if (keep[v].size() == 0) keep[v] = planner::Bitset(csp.variable(v).size, true);
-    return keep[v];
-  };
-  for (const auto& x : req.changes.excluded) {
-    const auto it = I.variable_by_name.find(x.variable);
-    if (it == I.variable_by_name.end()) I.fail("request: excluded value of unknown variable \"" + x.variable + "\"");
-    const int v = it->second;
-    if (x.value < 0 || static_cast<std::uint64_t>(x.value) >= csp.variable(v).size)
-      I.fail("request: excluded value " + std::to_string(x.value) + " of \"" + x.variable + "\" is not in 0.." +
-             std::to_string(static_cast<std::int64_t>(csp.variable(v).size) - 1));
-    auto& k = keep_of(v);
-    if (k.test(static_cast<std::size_t>(x.value))) ++out.changes.excluded;
-    k.reset(static_cast<std::size_t>(x.value));
-    recorded.excluded.emplace_back(x.variable, x.value);
-  }
-  if (!req.changes.obstacles.empty()) {
-    if (!I.geometry)
-      I.fail("request: obstacle boxes need the robots' and parts' geometry, which this cache does not hold "
-             "(made by an older precompute: run teamgrasp precompute again)");
-    std::vector<planner::ObstacleBox> boxes;
-    for (std::size_t k = 0; k < req.changes.obstacles.size(); ++k) {
-      const auto& b = req.changes.obstacles[k];
-      for (double s : b.size)
-        if (!(s > 0) || !(s <= 1e6)) I.fail("request: obstacle " + std::to_string(k) + ": sizes must be in (0, 1e6] m");
-      for (double p : b.pose)
-        if (!std::isfinite(p) || std::abs(p) > 1e6) I.fail("request: obstacle " + std::to_string(k) + ": pose coordinates must be finite, within 1e6");
-      boxes.push_back({b.size, b.pose});
-      recorded.obstacles.push_back({b.size, b.pose});
-    }
-    const auto touching = I.geometry->touching(boxes);
-    for (int v = 0; v < csp.variable_count(); ++v) {
-      if (touching[v].none()) continue;
-      auto& k = keep_of(v);
-      for (std::size_t i = touching[v].find_first(); i < touching[v].size(); i = touching[v].find_next(i + 1))
-        if (k.test(i)) {
-          k.reset(i);
-          ++out.changes.masked_by_obstacles;
-        }
-    }
-  }
+  I.take_unavailable(req.changes, unavailable, recorded, out.changes);
+  I.take_excluded(req.changes, keep, recorded, out.changes);
+  I.take_obstacles(req.changes, keep, recorded, out.changes);
   for (int v = 0; v < csp.variable_count(); ++v) out.changes.values += csp.variable(v).size;
   std::optional<planner::Csp> restricted;
   if (!req.changes.empty()) restricted.emplace(csp.restricted(keep, unavailable, &I.pool));
   const planner::Csp& use = restricted ? *restricted : csp;
   out.changes.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-
-  // A variable left with no value: infeasible there, said plainly.
-  for (int v = 0; v < use.variable_count(); ++v)
-    if (use.variable(v).size == 0) {
-      const int o = use.variable(v).operation;
-      out.status = Status::Infeasible;
-      out.termination = Termination::Infeasible;
-      out.infeasible_operation = o;
-      out.infeasible_operation_name = use.operation(o).name;
-      out.reason = "operation \"" + use.operation(o).name + "\": no value of \"" + use.variable(v).name +
-                   "\" is left (" + std::to_string(csp.variable(v).size) + " values, all excluded or touching an obstacle)";
-      planner::PlanResult pr;
-      pr.status = planner::PlanStatus::Infeasible;
-      pr.reason = out.reason;
-      pr.infeasible_operation = o;
-      pr.termination = "infeasible";
-      std::string error;
-      planner::make_plan_file(I.view, use, pr, to_string(req.algorithm), req.seed, out.plan, error);
-      out.plan.changes = recorded;
-      out.total = std::chrono::duration<double>(Clock::now() - t0).count();
-      return out;
-    }
+  if (I.no_value_left(use, req, out)) {
+    out.plan.changes = recorded;
+    out.total = std::chrono::duration<double>(Clock::now() - t0).count();
+    return out;
+  }
 
   // ---- the search ----
-  std::atomic<bool> cancel{false};
-  bool by_callback = false;  // written under the recorder's lock
-  std::stop_callback on_stop(req.stop, [&] { cancel.store(true, std::memory_order_relaxed); });
-  planner::PlanOptions opt;
-  opt.seed = req.seed;
-  opt.time_limit = req.time_limit;
-  opt.threads = req.threads;
-  opt.cancel = &cancel;
-  if (req.on_improvement)
-    opt.on_improvement = [&](const planner::Improvement& imp) {
-      if (!req.on_improvement({imp.seconds, imp.regrasps, imp.transfers, imp.algorithm})) {
-        by_callback = true;
-        cancel.store(true, std::memory_order_relaxed);
-      }
-    };
-  planner::PlanResult res;
-  try {
-    res = planner::plan(use, to_string(req.algorithm), opt);
-  } catch (const formats::CacheError& e) {
-    I.fail(e.what());
-  }
-  out.status = status_of(res.status);
-  const bool cancelled = cancel.load() && !by_callback;
-  out.termination = termination_of(res.termination, cancelled, by_callback, out.status);
-  out.reason = res.reason;
-  out.infeasible_operation = res.infeasible_operation;
-  if (res.infeasible_operation >= 0) out.infeasible_operation_name = use.operation(res.infeasible_operation).name;
-  out.time_to_first = res.time_to_first;
-  out.time_to_best = res.time_to_best;
-  out.total = res.total;
-  for (const auto& t : res.threads)
-    out.threads.push_back({t.algorithm, t.termination, t.seconds, t.stats.nodes, t.stats.steps, t.stats.searches,
-                           t.stats.subproblems});
-  for (const auto& imp : res.trace) out.trace.push_back({imp.seconds, imp.regrasps, imp.transfers, imp.algorithm});
-  if (res.time_to_first >= 0) {
-    out.regrasps = res.plan.regrasps;
-    out.transfers = static_cast<int>(res.plan.transfers.size());
-  }
-  std::string error;
-  try {
-    if (!planner::make_plan_file(I.view, use, res, to_string(req.algorithm), req.seed, out.plan, error))
-      I.fail("internal: the plan cannot be given robots: " + error);
-  } catch (const formats::CacheError& e) {
-    I.fail(e.what());
-  }
-  if (cancelled || by_callback) out.plan.termination = to_string(out.termination);
+  bool cancelled = false, by_callback = false;
+  const planner::PlanResult res = I.search(use, req, cancelled, by_callback);
+  I.report(use, req, res, cancelled, by_callback, out);
   out.plan.changes = recorded;
   return out;
 }
