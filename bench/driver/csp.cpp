@@ -183,65 +183,36 @@ WasmRun run_wasm(const std::string& wasm, const std::string& solver, const std::
 
 }  // namespace
 
-int run_csp(const BlockArgs& a) {
-  if (run_command("command -v minizinc > /dev/null") != 0 || run_command("command -v fzn-gecode > /dev/null") != 0) {
-    std::fprintf(stderr, "teamgrasp-bench csp: minizinc or fzn-gecode is not installed (bash scripts/install-deps.sh --bench)\n");
-    return 2;
-  }
-  const double cap = a.cap;
-  std::vector<Case> cases;
-  const std::regex only(a.only.empty() ? std::string(".*") : a.only);
-  auto wanted = [&](const std::string& name) { return std::regex_search(name, only); };
-  if (wanted("chair-coarse")) cases.push_back({"chair-coarse", ensure_chair_cache(a.out, "", "coarse"), {}, -1});
-  if (wanted("chair-default")) cases.push_back({"chair-default", ensure_chair_cache(a.out, "", "default"), {}, -1});
-  for (const auto& in : instances::bench_instances()) {
-    if (!wanted("hard/" + in.name)) continue;
-    auto shared = std::make_shared<instances::Instance>(in);
-    cases.push_back({"hard/" + in.name, "", [shared] { return shared->csp(); }, in.optimum});
-  }
-  std::string wasm_why;
-  const std::string wasm = a.wasm ? setup_wasm(a.out, wasm_why) : std::string();
-  if (a.wasm && wasm.empty()) std::printf("MiniZinc's WebAssembly build skipped: %s\n", wasm_why.c_str());
-  std::string wasm_versions;
-  if (!wasm.empty()) {
-    const std::string script = "node " + quote(wasm + "/run_wasm.mjs");
-    run_command("(" + script + " --version; " + script + " --solvers) 2>&1 | grep -E 'version|^  (Chuffed|COIN|HiGHS|Gecode)'",
-                &wasm_versions);
-    std::printf("MiniZinc's WebAssembly build (npm minizinc, bench/minizinc_wasm):\n%s", wasm_versions.c_str());
-  }
-  std::string mzn_version;
-  run_command("minizinc --version | head -1", &mzn_version);
-  std::string gecode_version;
-  run_command("minizinc --solvers | grep -m1 'org.gecode.gecode'", &gecode_version);
-  {  // "MiniZinc to FlatZinc converter, version 2.6.4" -> "2.6.4"; "  Gecode 6.2.0 (org.gecode..." -> "Gecode 6.2.0"
-    std::smatch m;
-    if (std::regex_search(mzn_version, m, std::regex("version ([0-9.]+)"))) mzn_version = m[1];
-    if (std::regex_search(gecode_version, m, std::regex("Gecode [0-9.]+"))) gecode_version = m[0];
-  }
-  const std::string ms = std::to_string(static_cast<long long>(cap * 1000));
-  // A run past the cap by more than a margin is killed,
-  // and none may take more than 12 GB of address space (the machine is shared).
-  const std::string guard = "ulimit -v 12000000; timeout -k 5 " + std::to_string(static_cast<int>(cap + 30)) + " ";
+namespace {
 
-  std::printf("exact optimum, ours (plan_exact, 1 thread) against MiniZinc %s + %s (1 thread), %d repetitions, cap %.0f s "
-              "per MiniZinc/Gecode run\n",
-              mzn_version.c_str(), gecode_version.c_str(), a.repetitions, cap);
-  nlohmann::json rows = nlohmann::json::array();
-  bool all_agree = true;
-  for (const auto& c : cases) {
-    const std::string dir = a.out + "/minizinc/" + std::regex_replace(c.name, std::regex("[^A-Za-z0-9_.-]"), "_");
-    std::filesystem::create_directories(dir);
-    // Our side: with and without loading.
-    std::optional<formats::CacheReader> reader;
-    std::optional<planner::Csp> csp;
-    if (!c.cache.empty()) {
-      reader.emplace(formats::CacheReader::open(c.cache));
-      csp.emplace(planner::Csp::from_cache(*reader));
-    } else {
-      csp.emplace(c.make());
-    }
-    Side ours_load, ours_solve, ours_cli;
-    std::string our_status;
+// Everything measured on one case.
+struct CaseRun {
+  std::string dir;
+  std::optional<formats::CacheReader> reader;
+  std::optional<planner::Csp> csp;
+  Side ours_load, ours_solve, ours_cli;
+  std::string our_status;
+  planner::MiniZincStats stats;
+  double export_s = 0;
+  Side e2e, flatten, fzn, gecode_solve, gecode_init, fzn_free, free_solve;
+  std::string note;
+  bool fzn_ok = false;
+  nlohmann::json wasm_rows = nlohmann::json::object();
+  std::map<std::string, Side> wasm_e2e, wasm_solve;
+  bool wasm_agree = true;
+  bool agree = false;
+};
+
+// What every case shares: the options, the tools and their versions; and
+// the steps of one case.
+struct CspBench {
+  explicit CspBench(const BlockArgs& args) : a(args), cap(args.cap) {}
+  const BlockArgs& a;
+  double cap = 0;
+  std::string ms, guard, wasm, wasm_versions, mzn_version, gecode_version;
+
+  // Our side: with and without loading, and as a process for a cache.
+  void ours(const Case& c, CaseRun& run) const {
     for (int rep = 0; rep < a.repetitions; ++rep) {
       planner::PlanOptions opt;
       opt.seed = a.seed + rep;
@@ -257,16 +228,16 @@ int run_csp(const BlockArgs& a) {
           c2.emplace(c.make());
         }
         const auto r = planner::plan_exact(*c2, opt);
-        ours_load.add(secs(t0), r.plan.regrasps, r.status == planner::PlanStatus::Optimal);
+        run.ours_load.add(secs(t0), r.plan.regrasps, r.status == planner::PlanStatus::Optimal);
       }
       t0 = Clock::now();
-      const auto r = planner::plan_exact(*csp, opt);
-      ours_solve.add(secs(t0), r.plan.regrasps, r.status == planner::PlanStatus::Optimal);
-      our_status = r.termination;
+      const auto r = planner::plan_exact(*run.csp, opt);
+      run.ours_solve.add(secs(t0), r.plan.regrasps, r.status == planner::PlanStatus::Optimal);
+      run.our_status = r.termination;
       if (!c.cache.empty()) {
         std::string log;
         t0 = Clock::now();
-        const int rc = run_command(teamgrasp_exe() + " plan " + quote(c.cache) + " -o " + quote(dir + "/plan.json") +
+        const int rc = run_command(teamgrasp_exe() + " plan " + quote(c.cache) + " -o " + quote(run.dir + "/plan.json") +
                                        " --algorithm exact --time-limit " + std::to_string(static_cast<int>(cap)),
                                    &log);
         const double t = secs(t0);
@@ -274,26 +245,27 @@ int run_csp(const BlockArgs& a) {
         const bool ok = rc == 0 && log.find("optimal") != std::string::npos;
         int rg = -1;
         if (std::regex_search(log, m, std::regex("(\\d+) regrasps?"))) rg = std::stoi(m[1]);
-        ours_cli.add(t, rg >= 0 ? rg : ours_solve.optimum, ok);
+        run.ours_cli.add(t, rg >= 0 ? rg : run.ours_solve.optimum, ok);
       }
     }
-    // MiniZinc's side.
+  }
+
+  // Native MiniZinc and Gecode: end to end, flattening, fzn-gecode with the
+  // model's annotation.
+  void native(CaseRun& run) const {
     auto t0 = Clock::now();
-    const auto stats = planner::write_minizinc(*csp, dir);
-    const double export_s = secs(t0);
-    const std::string model = quote(dir + "/teamgrasp.mzn") + " " + quote(dir + "/teamgrasp.dzn");
-    Side e2e, flatten, fzn, gecode_solve, gecode_init, fzn_free, free_solve;
-    std::string note;
-    bool fzn_ok = false;
+    run.stats = planner::write_minizinc(*run.csp, run.dir);
+    run.export_s = secs(t0);
+    const std::string model = quote(run.dir + "/teamgrasp.mzn") + " " + quote(run.dir + "/teamgrasp.dzn");
     for (int rep = 0; rep < a.repetitions; ++rep) {
       std::string out;
       t0 = Clock::now();
       const int rc = run_command(guard + "minizinc --solver gecode --time-limit " + ms + " " + model, &out);
       const double t = secs(t0);
       const auto got = planner::parse_minizinc_output(out);
-      e2e.add(t, got.regrasps, rc == 0 && got.optimal);
+      run.e2e.add(t, got.regrasps, rc == 0 && got.optimal);
       if (!(rc == 0 && got.optimal)) {
-        if (note.empty()) note = "minizinc rc " + std::to_string(rc) + ": " + out.substr(out.size() > 300 ? out.size() - 300 : 0);
+        if (run.note.empty()) run.note = "minizinc rc " + std::to_string(rc) + ": " + out.substr(out.size() > 300 ? out.size() - 300 : 0);
         break;  // a capped run is not repeated
       }
       if (t > kRepeatBelow) break;
@@ -302,131 +274,216 @@ int run_csp(const BlockArgs& a) {
       std::string out;
       t0 = Clock::now();
       const int rc = run_command(guard + "minizinc -c --solver gecode --time-limit " + ms + " " + model + " -o " +
-                                     quote(dir + "/teamgrasp.fzn") + " --output-ozn-to-file " + quote(dir + "/teamgrasp.ozn"),
+                                     quote(run.dir + "/teamgrasp.fzn") + " --output-ozn-to-file " + quote(run.dir + "/teamgrasp.ozn"),
                                  &out);
       const double t = secs(t0);
-      fzn_ok = rc == 0 && std::filesystem::exists(dir + "/teamgrasp.fzn");
-      flatten.add(t, -1, fzn_ok);
-      if (!fzn_ok) {
-        if (note.empty()) note = "flattening rc " + std::to_string(rc) + ": " + out.substr(out.size() > 300 ? out.size() - 300 : 0);
+      run.fzn_ok = rc == 0 && std::filesystem::exists(run.dir + "/teamgrasp.fzn");
+      run.flatten.add(t, -1, run.fzn_ok);
+      if (!run.fzn_ok) {
+        if (run.note.empty()) run.note = "flattening rc " + std::to_string(rc) + ": " + out.substr(out.size() > 300 ? out.size() - 300 : 0);
         break;
       }
       if (t > kRepeatBelow) break;
     }
-    for (int rep = 0; fzn_ok && rep < a.repetitions; ++rep) {
+    for (int rep = 0; run.fzn_ok && rep < a.repetitions; ++rep) {
       std::string out;
       t0 = Clock::now();
-      const int rc = run_command(guard + "fzn-gecode -s -time " + ms + " " + quote(dir + "/teamgrasp.fzn"), &out);
+      const int rc = run_command(guard + "fzn-gecode -s -time " + ms + " " + quote(run.dir + "/teamgrasp.fzn"), &out);
       const double t = secs(t0);
       const auto got = parse_fzn_output(out);
       const bool proven = rc == 0 && got.optimal;
-      fzn.add(t, got.regrasps, proven);
-      gecode_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
-      gecode_init.add(stat_seconds(out, "initTime"), got.regrasps, proven && stat_seconds(out, "initTime") >= 0);
+      run.fzn.add(t, got.regrasps, proven);
+      run.gecode_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
+      run.gecode_init.add(stat_seconds(out, "initTime"), got.regrasps, proven && stat_seconds(out, "initTime") >= 0);
       if (!proven || t > kRepeatBelow) break;
     }
-    // Gecode's own search on the same .fzn: free search (-f, the model's
-    // annotation ignored) with Luby restarts, branch and bound across them.
-    for (int rep = 0; fzn_ok && rep < a.repetitions; ++rep) {
+  }
+
+  // Gecode's own search on the same .fzn: free search (-f, the model's
+  // annotation ignored) with Luby restarts, branch and bound across them.
+  void gecode_free(CaseRun& run) const {
+    Clock::time_point t0;
+    for (int rep = 0; run.fzn_ok && rep < a.repetitions; ++rep) {
       std::string out;
       t0 = Clock::now();
       const int rc = run_command(guard + "fzn-gecode -s -f -restart luby -restart-scale 250 -time " + ms + " " +
-                                     quote(dir + "/teamgrasp.fzn"),
+                                     quote(run.dir + "/teamgrasp.fzn"),
                                  &out);
       const double t = secs(t0);
       const auto got = parse_fzn_output(out);
       const bool proven = rc == 0 && got.optimal;
-      fzn_free.add(t, got.regrasps, proven);
-      free_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
+      run.fzn_free.add(t, got.regrasps, proven);
+      run.free_solve.add(stat_seconds(out, "solveTime"), got.regrasps, proven && stat_seconds(out, "solveTime") >= 0);
       if (!proven || t > kRepeatBelow) break;
     }
+  }
+
+  void wasm_solvers(CaseRun& run) const {
     // MiniZinc 2.10's WebAssembly build: each solver end to end (module start,
     // flattening, solve), and its own solveTime where it reports one.
-    nlohmann::json wasm_rows = nlohmann::json::object();
-    std::map<std::string, Side> wasm_e2e, wasm_solve;
-    bool wasm_agree = true;
     for (const std::string solver : {"chuffed", "highs", "coin-bc", "gecode"}) {
       if (wasm.empty()) break;
-      Side& e = wasm_e2e[solver];
-      Side& so = wasm_solve[solver];
+      Side& e = run.wasm_e2e[solver];
+      Side& so = run.wasm_solve[solver];
       nlohmann::json runs = nlohmann::json::array();
       for (int rep = 0; rep < a.repetitions; ++rep) {
-        const WasmRun w = run_wasm(wasm, solver, dir, cap);
+        const WasmRun w = run_wasm(wasm, solver, run.dir, cap);
         e.add(w.wall, w.objective, w.optimal);
         so.add(w.solve, w.objective, w.optimal && w.solve >= 0);
         runs.push_back({{"finished", w.finished}, {"optimal", w.optimal}, {"objective", w.objective}, {"wall_s", w.wall},
                         {"module_start_s", w.init}, {"flat_s", w.flat}, {"solve_s", w.solve},
                         {"wasm_memory_mib", w.memory_mib}, {"error", w.error}});
-        if (w.optimal && w.objective != ours_solve.optimum) wasm_agree = false;
-        if (!w.optimal && w.objective >= 0 && w.objective < ours_solve.optimum) wasm_agree = false;
+        if (w.optimal && w.objective != run.ours_solve.optimum) run.wasm_agree = false;
+        if (!w.optimal && w.objective >= 0 && w.objective < run.ours_solve.optimum) run.wasm_agree = false;
         if (!w.optimal || w.wall > kRepeatBelow) break;
       }
-      wasm_rows[solver] = {{"end_to_end", side_json(e)}, {"solve_time", side_json(so)}, {"runs", runs}};
+      run.wasm_rows[solver] = {{"end_to_end", side_json(e)}, {"solve_time", side_json(so)}, {"runs", runs}};
     }
-    const bool known_ok = c.known < 0 || ours_solve.optimum == c.known;
-    const bool agree = (!e2e.capped ? e2e.optimum == ours_solve.optimum : e2e.optimum < 0 || e2e.optimum >= ours_solve.optimum) &&
-                       (!fzn.capped ? !fzn_ok || fzn.optimum == ours_solve.optimum : true) &&
-                       (!fzn_free.capped ? !fzn_ok || fzn_free.optimum == ours_solve.optimum : true) && !ours_solve.capped &&
-                       known_ok && wasm_agree;
-    all_agree = all_agree && agree;
+  }
+
+  void verdict_and_print(const Case& c, CaseRun& run) const {
+    const bool known_ok = c.known < 0 || run.ours_solve.optimum == c.known;
+    run.agree = (!run.e2e.capped ? run.e2e.optimum == run.ours_solve.optimum : run.e2e.optimum < 0 || run.e2e.optimum >= run.ours_solve.optimum) &&
+                       (!run.fzn.capped ? !run.fzn_ok || run.fzn.optimum == run.ours_solve.optimum : true) &&
+                       (!run.fzn_free.capped ? !run.fzn_ok || run.fzn_free.optimum == run.ours_solve.optimum : true) && !run.ours_solve.capped &&
+                       known_ok && run.wasm_agree;
     std::printf("%s: %d variables, %d operations, %llu allowed pairs, %d transfer options (%llu transfer tuples); "
                 "ours %d regrasps (%s)%s, MiniZinc %d%s%s\n",
-                c.name.c_str(), csp->variable_count(), csp->operation_count(),
-                static_cast<unsigned long long>(stats.collision_tuples), stats.transfer_options,
-                static_cast<unsigned long long>(stats.transfer_tuples), ours_solve.optimum, our_status.c_str(),
-                c.known >= 0 ? (" (known optimum " + std::to_string(c.known) + ")").c_str() : "", e2e.optimum,
-                e2e.capped ? " (capped, not proven)" : " (proven)", agree ? "; optima agree" : "; DIFFER");
+                c.name.c_str(), run.csp->variable_count(), run.csp->operation_count(),
+                static_cast<unsigned long long>(run.stats.collision_tuples), run.stats.transfer_options,
+                static_cast<unsigned long long>(run.stats.transfer_tuples), run.ours_solve.optimum, run.our_status.c_str(),
+                c.known >= 0 ? (" (known optimum " + std::to_string(c.known) + ")").c_str() : "", run.e2e.optimum,
+                run.e2e.capped ? " (capped, not proven)" : " (proven)", run.agree ? "; optima agree" : "; DIFFER");
     if (!c.cache.empty()) {
-      std::printf("  ours, teamgrasp plan (process + load + solve + plan file): %s\n", show_side(ours_cli, cap).c_str());
-      std::printf("  ours, load + plan_exact (CacheReader::open + from_cache):  %s\n", show_side(ours_load, cap).c_str());
+      std::printf("  ours, teamgrasp plan (process + load + solve + plan file): %s\n", show_side(run.ours_cli, cap).c_str());
+      std::printf("  ours, load + plan_exact (CacheReader::open + from_cache):  %s\n", show_side(run.ours_load, cap).c_str());
     } else {
-      std::printf("  ours, Csp::from_spec + plan_exact:                         %s\n", show_side(ours_load, cap).c_str());
+      std::printf("  ours, Csp::from_spec + plan_exact:                         %s\n", show_side(run.ours_load, cap).c_str());
     }
-    std::printf("  ours, plan_exact alone:                                    %s\n", show_side(ours_solve, cap).c_str());
-    std::printf("  MiniZinc end to end (process + flattening + Gecode):       %s\n", show_side(e2e, cap).c_str());
-    std::printf("  MiniZinc flattening alone (minizinc -c):                   %s\n", show_side(flatten, cap).c_str());
-    std::printf("  fzn-gecode on the .fzn (process + parse + solve):          %s\n", show_side(fzn, cap).c_str());
-    std::printf("  Gecode solveTime (its statistics, search only):            %s\n", show_side(gecode_solve, cap).c_str());
-    std::printf("  Gecode initTime (its statistics, posting the model):       %s\n", show_side(gecode_init, cap).c_str());
-    std::printf("  fzn-gecode free search, Luby restarts (process + solve):   %s\n", show_side(fzn_free, cap).c_str());
-    std::printf("  Gecode solveTime, free search with restarts:               %s\n", show_side(free_solve, cap).c_str());
-    for (const auto& [solver, e] : wasm_e2e) {
+    std::printf("  ours, plan_exact alone:                                    %s\n", show_side(run.ours_solve, cap).c_str());
+    std::printf("  MiniZinc end to end (process + flattening + Gecode):       %s\n", show_side(run.e2e, cap).c_str());
+    std::printf("  MiniZinc flattening alone (minizinc -c):                   %s\n", show_side(run.flatten, cap).c_str());
+    std::printf("  fzn-gecode on the .fzn (process + parse + solve):          %s\n", show_side(run.fzn, cap).c_str());
+    std::printf("  Gecode solveTime (its statistics, search only):            %s\n", show_side(run.gecode_solve, cap).c_str());
+    std::printf("  Gecode initTime (its statistics, posting the model):       %s\n", show_side(run.gecode_init, cap).c_str());
+    std::printf("  fzn-gecode free search, Luby restarts (process + solve):   %s\n", show_side(run.fzn_free, cap).c_str());
+    std::printf("  Gecode solveTime, free search with restarts:               %s\n", show_side(run.free_solve, cap).c_str());
+    for (const auto& [solver, e] : run.wasm_e2e) {
       std::printf("  WebAssembly %-8s end to end (module, flattening, solve): %s", solver.c_str(), show_side(e, cap).c_str());
-      if (!wasm_solve[solver].times.empty()) std::printf("; solveTime %s", show_side(wasm_solve[solver], cap).c_str());
-      const auto& runs = wasm_rows[solver]["runs"];
+      if (!run.wasm_solve[solver].times.empty()) std::printf("; solveTime %s", show_side(run.wasm_solve[solver], cap).c_str());
+      const auto& runs = run.wasm_rows[solver]["runs"];
       if (!runs.empty() && !runs.back()["error"].get<std::string>().empty())
         std::printf("; %s", runs.back()["error"].get<std::string>().substr(0, 160).c_str());
       std::printf("\n");
     }
-    if (wasm_e2e.count("gecode") && !wasm_e2e["gecode"].times.empty() && median_or(e2e, -1) > 0)
+    if (run.wasm_e2e.count("gecode") && !run.wasm_e2e["gecode"].times.empty() && median_or(run.e2e, -1) > 0)
       std::printf("  WebAssembly penalty: Gecode of the WebAssembly build (versions above) / native %s in MiniZinc %s, end "
                   "to end %.2f\n",
-                  gecode_version.c_str(), mzn_version.c_str(), median_or(wasm_e2e["gecode"], -1) / median_or(e2e, -1));
-    const double os = median_or(ours_solve, -1), ol = median_or(ours_load, -1), oc = median_or(ours_cli, -1);
-    const double me = median_or(e2e, -1), gs = median_or(gecode_solve, -1), fg = median_or(fzn, -1);
+                  gecode_version.c_str(), mzn_version.c_str(), median_or(run.wasm_e2e["gecode"], -1) / median_or(run.e2e, -1));
+    const double os = median_or(run.ours_solve, -1), ol = median_or(run.ours_load, -1), oc = median_or(run.ours_cli, -1);
+    const double me = median_or(run.e2e, -1), gs = median_or(run.gecode_solve, -1), fg = median_or(run.fzn, -1);
     if (os > 0 && ol > 0 && me > 0 && gs > 0 && fg > 0) {
       std::printf("  ratios: MiniZinc end to end / ours with loading %.0f", me / ol);
       if (oc > 0) std::printf(", / teamgrasp plan %.1f", me / oc);
       std::printf("; fzn-gecode / ours with loading %.0f; Gecode solveTime / plan_exact alone %.0f\n", fg / ol, gs / os);
     }
-    if (!note.empty()) std::printf("  note: %s\n", std::regex_replace(note, std::regex("\\s+"), " ").c_str());
-    rows.push_back({{"case", c.name}, {"cache", c.cache}, {"variables", csp->variable_count()},
-                    {"operations", csp->operation_count()}, {"known_optimum", c.known},
-                    {"collision_tuples", stats.collision_tuples}, {"transfer_options", stats.transfer_options},
-                    {"transfer_tuples", stats.transfer_tuples}, {"export_s", export_s},
-                    {"ours_cli", side_json(ours_cli)}, {"ours_with_loading", side_json(ours_load)},
-                    {"ours_solve", side_json(ours_solve)}, {"minizinc_end_to_end", side_json(e2e)},
-                    {"minizinc_flatten", side_json(flatten)}, {"fzn_gecode", side_json(fzn)},
-                    {"gecode_solve_time", side_json(gecode_solve)}, {"gecode_init_time", side_json(gecode_init)},
-                    {"fzn_gecode_free_restarts", side_json(fzn_free)},
-                    {"gecode_free_restarts_solve_time", side_json(free_solve)},
-                    {"gecode_free_restarts_flags", "-f -restart luby -restart-scale 250"}, {"wasm", wasm_rows}, {"agree", agree},
-                    {"note", note}});
-    std::fflush(stdout);
+    if (!run.note.empty()) std::printf("  note: %s\n", std::regex_replace(run.note, std::regex("\\s+"), " ").c_str());
   }
-  write_json(a.out + "/csp.json", {{"bench", "csp"}, {"context", context()}, {"minizinc", mzn_version},
-                                   {"wasm_versions", wasm_versions}, {"wasm_skipped_because", wasm_why},
-                                   {"gecode", gecode_version}, {"cap_s", cap}, {"repetitions", a.repetitions},
+
+  nlohmann::json row(const Case& c, const CaseRun& run) const {
+    return nlohmann::json({{"case", c.name}, {"cache", c.cache}, {"variables", run.csp->variable_count()},
+                    {"operations", run.csp->operation_count()}, {"known_optimum", c.known},
+                    {"collision_tuples", run.stats.collision_tuples}, {"transfer_options", run.stats.transfer_options},
+                    {"transfer_tuples", run.stats.transfer_tuples}, {"export_s", run.export_s},
+                    {"ours_cli", side_json(run.ours_cli)}, {"ours_with_loading", side_json(run.ours_load)},
+                    {"ours_solve", side_json(run.ours_solve)}, {"minizinc_end_to_end", side_json(run.e2e)},
+                    {"minizinc_flatten", side_json(run.flatten)}, {"fzn_gecode", side_json(run.fzn)},
+                    {"gecode_solve_time", side_json(run.gecode_solve)}, {"gecode_init_time", side_json(run.gecode_init)},
+                    {"fzn_gecode_free_restarts", side_json(run.fzn_free)},
+                    {"gecode_free_restarts_solve_time", side_json(run.free_solve)},
+                    {"gecode_free_restarts_flags", "-f -restart luby -restart-scale 250"}, {"wasm", run.wasm_rows}, {"agree", run.agree},
+                    {"note", run.note}});
+  }
+
+  nlohmann::json run_case(const Case& c) const {
+    CaseRun run;
+    run.dir = a.out + "/minizinc/" + std::regex_replace(c.name, std::regex("[^A-Za-z0-9_.-]"), "_");
+    std::filesystem::create_directories(run.dir);
+    if (!c.cache.empty()) {
+      run.reader.emplace(formats::CacheReader::open(c.cache));
+      run.csp.emplace(planner::Csp::from_cache(*run.reader));
+    } else {
+      run.csp.emplace(c.make());
+    }
+    ours(c, run);
+    native(run);
+    gecode_free(run);
+    wasm_solvers(run);
+    verdict_and_print(c, run);
+    std::fflush(stdout);
+    return row(c, run);
+  }
+};
+
+std::vector<Case> make_cases(const BlockArgs& a) {
+  std::vector<Case> cases;
+  const std::regex only(a.only.empty() ? std::string(".*") : a.only);
+  auto wanted = [&](const std::string& name) { return std::regex_search(name, only); };
+  if (wanted("chair-coarse")) cases.push_back({"chair-coarse", ensure_chair_cache(a.out, "", "coarse"), {}, -1});
+  if (wanted("chair-default")) cases.push_back({"chair-default", ensure_chair_cache(a.out, "", "default"), {}, -1});
+  for (const auto& in : instances::bench_instances()) {
+    if (!wanted("hard/" + in.name)) continue;
+    auto shared = std::make_shared<instances::Instance>(in);
+    cases.push_back({"hard/" + in.name, "", [shared] { return shared->csp(); }, in.optimum});
+  }
+  return cases;
+}
+
+// The solvers' versions, and MiniZinc's WebAssembly build set up (or why not).
+void find_tools(CspBench& b, std::string& wasm_why) {
+  b.wasm = b.a.wasm ? setup_wasm(b.a.out, wasm_why) : std::string();
+  if (b.a.wasm && b.wasm.empty()) std::printf("MiniZinc's WebAssembly build skipped: %s\n", wasm_why.c_str());
+  if (!b.wasm.empty()) {
+    const std::string script = "node " + quote(b.wasm + "/run_wasm.mjs");
+    run_command("(" + script + " --version; " + script + " --solvers) 2>&1 | grep -E 'version|^  (Chuffed|COIN|HiGHS|Gecode)'",
+                &b.wasm_versions);
+    std::printf("MiniZinc's WebAssembly build (npm minizinc, bench/minizinc_wasm):\n%s", b.wasm_versions.c_str());
+  }
+  run_command("minizinc --version | head -1", &b.mzn_version);
+  run_command("minizinc --solvers | grep -m1 'org.gecode.gecode'", &b.gecode_version);
+  // "MiniZinc to FlatZinc converter, version 2.6.4" -> "2.6.4"; "  Gecode 6.2.0 (org.gecode..." -> "Gecode 6.2.0"
+  std::smatch m;
+  if (std::regex_search(b.mzn_version, m, std::regex("version ([0-9.]+)"))) b.mzn_version = m[1];
+  if (std::regex_search(b.gecode_version, m, std::regex("Gecode [0-9.]+"))) b.gecode_version = m[0];
+}
+
+}  // namespace
+
+int run_csp(const BlockArgs& a) {
+  if (run_command("command -v minizinc > /dev/null") != 0 || run_command("command -v fzn-gecode > /dev/null") != 0) {
+    std::fprintf(stderr, "teamgrasp-bench csp: minizinc or fzn-gecode is not installed (bash scripts/install-deps.sh --bench)\n");
+    return 2;
+  }
+  const std::vector<Case> cases = make_cases(a);
+  CspBench b(a);
+  b.ms = std::to_string(static_cast<long long>(a.cap * 1000));
+  // A run past the cap by more than a margin is killed,
+  // and none may take more than 12 GB of address space (the machine is shared).
+  b.guard = "ulimit -v 12000000; timeout -k 5 " + std::to_string(static_cast<int>(a.cap + 30)) + " ";
+  std::string wasm_why;
+  find_tools(b, wasm_why);
+  std::printf("exact optimum, ours (plan_exact, 1 thread) against MiniZinc %s + %s (1 thread), %d repetitions, cap %.0f s "
+              "per MiniZinc/Gecode run\n",
+              b.mzn_version.c_str(), b.gecode_version.c_str(), a.repetitions, a.cap);
+  nlohmann::json rows = nlohmann::json::array();
+  bool all_agree = true;
+  for (const auto& c : cases) {
+    rows.push_back(b.run_case(c));
+    all_agree = all_agree && rows.back()["agree"].get<bool>();
+  }
+  write_json(a.out + "/csp.json", {{"bench", "csp"}, {"context", context()}, {"minizinc", b.mzn_version},
+                                   {"wasm_versions", b.wasm_versions}, {"wasm_skipped_because", wasm_why},
+                                   {"gecode", b.gecode_version}, {"cap_s", a.cap}, {"repetitions", a.repetitions},
                                    {"cases", rows}, {"all_agree", all_agree}});
   std::printf("%s\n", all_agree ? "all optima agree (or MiniZinc reached its cap with no better objective)" : "optima DIFFER");
   return all_agree ? 0 : 1;
