@@ -65,6 +65,151 @@ double run_process(const std::vector<std::string>& args) {
   return t;
 }
 
+// The stages of `teamgrasp plan` in process, run 0 untimed (it warms the page
+// cache and the allocator).
+struct Stages {
+  std::vector<double> open, csp, exact, portfolio, write;
+  int optimum = -1, portfolio_regrasps = -1;
+  std::uint64_t nodes = 0, searches = 0;
+};
+
+Stages time_stages(const std::string& cache, const std::string& plan_path, int runs) {
+  Stages st;
+  for (int r = 0; r <= runs; ++r) {
+    auto t0 = Clock::now();
+    const auto reader = formats::CacheReader::open(cache);
+    const double a = since(t0);
+    t0 = Clock::now();
+    const auto csp = planner::Csp::from_cache(reader);
+    const double b = since(t0);
+    planner::PlanOptions opt;
+    opt.seed = 1;
+    opt.threads = 1;
+    t0 = Clock::now();
+    const auto ex = planner::plan_exact(csp, opt);
+    const double c = since(t0);
+    opt.threads = 2;
+    t0 = Clock::now();
+    const auto pf = planner::plan(csp, "portfolio", opt);
+    const double d = since(t0);
+    t0 = Clock::now();
+    formats::PlanFile file;
+    std::string error;
+    if (!planner::make_plan_file(reader, csp, pf, "portfolio", 1, file, error)) throw std::runtime_error(error);
+    formats::write_plan(plan_path, file, formats::Flush::Rename);  // as teamgrasp plan without --sync
+    const double e = since(t0);
+    if (ex.status != planner::PlanStatus::Optimal) throw std::runtime_error("the exact search proved no optimum");
+    st.optimum = ex.plan.regrasps;
+    st.portfolio_regrasps = pf.plan.regrasps;
+    st.nodes = ex.stats.nodes;
+    st.searches = ex.stats.searches;
+    if (r == 0) continue;
+    st.open.push_back(a);
+    st.csp.push_back(b);
+    st.exact.push_back(c);
+    st.portfolio.push_back(d);
+    st.write.push_back(e);
+  }
+  return st;
+}
+
+// `teamgrasp plan` as a process: lean, the offline executable, --algorithm
+// exact and --sync, interleaved so that drift hits all alike (after one
+// untimed run of each executable).
+struct Processes {
+  std::vector<double> lean, offline, exact, sync;
+};
+
+Processes time_processes(const std::string& cache, const std::string& plan_path, int runs) {
+  const std::vector<std::string> lean = {TEAMGRASP_BIN, "plan", cache, "-o", plan_path};
+  const std::vector<std::string> full = {TEAMGRASP_OFFLINE_BIN, "plan", cache, "-o", plan_path};
+  std::vector<std::string> exact = lean, sync = lean;
+  exact.insert(exact.end(), {"--algorithm", "exact"});
+  sync.push_back("--sync");
+  run_process(lean);
+  run_process(full);
+  Processes p;
+  for (int r = 0; r < runs; ++r) {
+    p.lean.push_back(run_process(lean));
+    p.offline.push_back(run_process(full));
+    p.exact.push_back(run_process(exact));
+    p.sync.push_back(run_process(sync));
+  }
+  return p;
+}
+
+// Cold and warm, interleaved: the cache evicted (and checked evicted) before
+// each cold run; each plan to a fresh output path.
+struct ColdWarm {
+  std::vector<double> cold_open, warm_open, cold_cli, warm_cli, resident_before_cold;
+};
+
+ColdWarm time_cold_warm(const std::string& cache, const std::string& out, int runs) {
+  ColdWarm cw;
+  for (int r = 0; r < runs; ++r) {
+    for (const bool cold : {true, false}) {
+      if (cold) {
+        bench::evict(cache);
+        cw.resident_before_cold.push_back(bench::resident(cache));
+      }
+      auto t0 = Clock::now();
+      { const auto reader = formats::CacheReader::open(cache); }
+      (cold ? cw.cold_open : cw.warm_open).push_back(since(t0));
+    }
+    for (const bool cold : {true, false}) {
+      if (cold) bench::evict(cache);
+      const std::string fresh = out + "/online-fresh-" + std::to_string(r) + (cold ? "-cold" : "-warm") + ".json";
+      (cold ? cw.cold_cli : cw.warm_cli).push_back(run_process({TEAMGRASP_BIN, "plan", cache, "-o", fresh}));
+      std::filesystem::remove(fresh);
+    }
+  }
+  return cw;
+}
+
+void report(const std::string& cache, const std::string& out, int runs, const Stages& st, const Processes& p,
+            const ColdWarm& cw) {
+  using bench::show;
+  using bench::summarize;
+  const auto so = summarize(st.open), sc = summarize(st.csp), se = summarize(st.exact), sp = summarize(st.portfolio),
+             sw = summarize(st.write), sl = summarize(p.lean), sf = summarize(p.offline), sx = summarize(p.exact),
+             ss = summarize(p.sync);
+  std::printf("online path on %s (%d runs, medians (min..max))\n", cache.c_str(), runs);
+  std::printf("  CacheReader::open (checksums, contents) %s\n", show(so, "s").c_str());
+  std::printf("  Csp::from_cache                          %s\n", show(sc, "s").c_str());
+  std::printf("  plan_exact, proven optimum %d regrasps   %s (%llu nodes, %llu searches)\n", st.optimum, show(se, "s").c_str(),
+              static_cast<unsigned long long>(st.nodes), static_cast<unsigned long long>(st.searches));
+  std::printf("  portfolio (2 threads), %d regrasps       %s\n", st.portfolio_regrasps, show(sp, "s").c_str());
+  std::printf("  make_plan_file + write_plan              %s\n", show(sw, "s").c_str());
+  std::printf("  teamgrasp plan (process, end to end)     %s\n", show(sl, "s").c_str());
+  std::printf("  teamgrasp plan --algorithm exact         %s\n", show(sx, "s").c_str());
+  std::printf("  teamgrasp plan --sync (fsync, rename)    %s\n", show(ss, "s").c_str());
+  std::printf("  teamgrasp-offline plan (all libraries)   %s\n", show(sf, "s").c_str());
+  std::printf("  ratio offline / lean (medians)           %.2f\n", sf.median / sl.median);
+  const auto sco = summarize(cw.cold_open), swo = summarize(cw.warm_open), scc = summarize(cw.cold_cli),
+             swc = summarize(cw.warm_cli), sres = summarize(cw.resident_before_cold);
+  std::printf("  cold (cache evicted, %.0f %% resident after eviction at most) against warm, fresh output paths:\n",
+              100 * sres.max);
+  std::printf("    CacheReader::open   cold %s, warm %s, ratio %.2f\n", show(sco, "s").c_str(), show(swo, "s").c_str(),
+              sco.median / swo.median);
+  std::printf("    teamgrasp plan      cold %s, warm %s, ratio %.2f\n", show(scc, "s").c_str(), show(swc, "s").c_str(),
+              scc.median / swc.median);
+  bench::write_json(out + "/online.json",
+                    {{"bench", "online"}, {"context", bench::context()}, {"cache", cache}, {"runs", runs},
+                     {"cache_bytes", std::filesystem::file_size(cache)}, {"optimum", st.optimum},
+                     {"exact_nodes", st.nodes}, {"exact_searches", st.searches},
+                     {"open_s", bench::to_json(so)}, {"from_cache_s", bench::to_json(sc)},
+                     {"exact_s", bench::to_json(se)}, {"portfolio_s", bench::to_json(sp)},
+                     {"write_s", bench::to_json(sw)}, {"teamgrasp_plan_s", bench::to_json(sl)},
+                     {"teamgrasp_offline_plan_s", bench::to_json(sf)}, {"ratio_offline_over_lean", sf.median / sl.median},
+                     {"teamgrasp_plan_exact_s", bench::to_json(sx)}, {"teamgrasp_plan_sync_s", bench::to_json(ss)},
+                     {"cold",
+                      {{"evicted_with", "posix_fadvise(POSIX_FADV_DONTNEED)"},
+                       {"resident_fraction_after_eviction", bench::to_json(sres)},
+                       {"open_s", bench::to_json(sco)},
+                       {"teamgrasp_plan_s", bench::to_json(scc)}}},
+                     {"warm_fresh_output", {{"open_s", bench::to_json(swo)}, {"teamgrasp_plan_s", bench::to_json(swc)}}}});
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -78,116 +223,10 @@ int main(int argc, char** argv) {
   try {
     std::filesystem::create_directories(out);
     const std::string plan_path = out + "/online-plan.json";
-    std::vector<double> t_open, t_csp, t_exact, t_portfolio, t_write, t_cli, t_offline, t_exact_cli, t_sync;
-    int optimum = -1, portfolio_regrasps = -1;
-    std::uint64_t nodes = 0, searches = 0;
-    for (int r = 0; r <= runs; ++r) {  // run 0 warms the page cache and the allocator
-      auto t0 = Clock::now();
-      const auto reader = formats::CacheReader::open(cache);
-      const double a = since(t0);
-      t0 = Clock::now();
-      const auto csp = planner::Csp::from_cache(reader);
-      const double b = since(t0);
-      planner::PlanOptions opt;
-      opt.seed = 1;
-      opt.threads = 1;
-      t0 = Clock::now();
-      const auto ex = planner::plan_exact(csp, opt);
-      const double c = since(t0);
-      opt.threads = 2;
-      t0 = Clock::now();
-      const auto pf = planner::plan(csp, "portfolio", opt);
-      const double d = since(t0);
-      t0 = Clock::now();
-      formats::PlanFile file;
-      std::string error;
-      if (!planner::make_plan_file(reader, csp, pf, "portfolio", 1, file, error)) throw std::runtime_error(error);
-      formats::write_plan(plan_path, file, formats::Flush::Rename);  // as teamgrasp plan without --sync
-      const double e = since(t0);
-      if (ex.status != planner::PlanStatus::Optimal) throw std::runtime_error("the exact search proved no optimum");
-      optimum = ex.plan.regrasps;
-      portfolio_regrasps = pf.plan.regrasps;
-      nodes = ex.stats.nodes;
-      searches = ex.stats.searches;
-      if (r == 0) continue;
-      t_open.push_back(a);
-      t_csp.push_back(b);
-      t_exact.push_back(c);
-      t_portfolio.push_back(d);
-      t_write.push_back(e);
-    }
-    const std::vector<std::string> lean = {TEAMGRASP_BIN, "plan", cache, "-o", plan_path};
-    const std::vector<std::string> full = {TEAMGRASP_OFFLINE_BIN, "plan", cache, "-o", plan_path};
-    std::vector<std::string> exact = lean, sync = lean;
-    exact.insert(exact.end(), {"--algorithm", "exact"});
-    sync.push_back("--sync");
-    run_process(lean);
-    run_process(full);
-    for (int r = 0; r < runs; ++r) {  // interleaved, so that drift hits all alike
-      t_cli.push_back(run_process(lean));
-      t_offline.push_back(run_process(full));
-      t_exact_cli.push_back(run_process(exact));
-      t_sync.push_back(run_process(sync));
-    }
-    // Cold and warm, interleaved: evicted (and checked evicted) before each cold run.
-    std::vector<double> cold_open, warm_open, cold_cli, warm_cli, resident_before_cold;
-    for (int r = 0; r < runs; ++r) {
-      for (const bool cold : {true, false}) {
-        if (cold) {
-          bench::evict(cache);
-          resident_before_cold.push_back(bench::resident(cache));
-        }
-        auto t0 = Clock::now();
-        { const auto reader = formats::CacheReader::open(cache); }
-        (cold ? cold_open : warm_open).push_back(since(t0));
-      }
-      for (const bool cold : {true, false}) {
-        if (cold) bench::evict(cache);
-        const std::string fresh = out + "/online-fresh-" + std::to_string(r) + (cold ? "-cold" : "-warm") + ".json";
-        (cold ? cold_cli : warm_cli).push_back(run_process({TEAMGRASP_BIN, "plan", cache, "-o", fresh}));
-        std::filesystem::remove(fresh);
-      }
-    }
-    using bench::show;
-    using bench::summarize;
-    const auto so = summarize(t_open), sc = summarize(t_csp), se = summarize(t_exact), sp = summarize(t_portfolio),
-               sw = summarize(t_write), sl = summarize(t_cli), sf = summarize(t_offline), sx = summarize(t_exact_cli),
-               ss = summarize(t_sync);
-    std::printf("online path on %s (%d runs, medians (min..max))\n", cache.c_str(), runs);
-    std::printf("  CacheReader::open (checksums, contents) %s\n", show(so, "s").c_str());
-    std::printf("  Csp::from_cache                          %s\n", show(sc, "s").c_str());
-    std::printf("  plan_exact, proven optimum %d regrasps   %s (%llu nodes, %llu searches)\n", optimum,
-                show(se, "s").c_str(), static_cast<unsigned long long>(nodes), static_cast<unsigned long long>(searches));
-    std::printf("  portfolio (2 threads), %d regrasps       %s\n", portfolio_regrasps, show(sp, "s").c_str());
-    std::printf("  make_plan_file + write_plan              %s\n", show(sw, "s").c_str());
-    std::printf("  teamgrasp plan (process, end to end)     %s\n", show(sl, "s").c_str());
-    std::printf("  teamgrasp plan --algorithm exact         %s\n", show(sx, "s").c_str());
-    std::printf("  teamgrasp plan --sync (fsync, rename)    %s\n", show(ss, "s").c_str());
-    std::printf("  teamgrasp-offline plan (all libraries)   %s\n", show(sf, "s").c_str());
-    std::printf("  ratio offline / lean (medians)           %.2f\n", sf.median / sl.median);
-    const auto sco = summarize(cold_open), swo = summarize(warm_open), scc = summarize(cold_cli), swc = summarize(warm_cli);
-    const auto sres = summarize(resident_before_cold);
-    std::printf("  cold (cache evicted, %.0f %% resident after eviction at most) against warm, fresh output paths:\n",
-                100 * sres.max);
-    std::printf("    CacheReader::open   cold %s, warm %s, ratio %.2f\n", show(sco, "s").c_str(), show(swo, "s").c_str(),
-                sco.median / swo.median);
-    std::printf("    teamgrasp plan      cold %s, warm %s, ratio %.2f\n", show(scc, "s").c_str(), show(swc, "s").c_str(),
-                scc.median / swc.median);
-    bench::write_json(out + "/online.json",
-                      {{"bench", "online"}, {"context", bench::context()}, {"cache", cache}, {"runs", runs},
-                       {"cache_bytes", std::filesystem::file_size(cache)}, {"optimum", optimum},
-                       {"exact_nodes", nodes}, {"exact_searches", searches},
-                       {"open_s", bench::to_json(so)}, {"from_cache_s", bench::to_json(sc)},
-                       {"exact_s", bench::to_json(se)}, {"portfolio_s", bench::to_json(sp)},
-                       {"write_s", bench::to_json(sw)}, {"teamgrasp_plan_s", bench::to_json(sl)},
-                       {"teamgrasp_offline_plan_s", bench::to_json(sf)}, {"ratio_offline_over_lean", sf.median / sl.median},
-                       {"teamgrasp_plan_exact_s", bench::to_json(sx)}, {"teamgrasp_plan_sync_s", bench::to_json(ss)},
-                       {"cold",
-                        {{"evicted_with", "posix_fadvise(POSIX_FADV_DONTNEED)"},
-                         {"resident_fraction_after_eviction", bench::to_json(sres)},
-                         {"open_s", bench::to_json(sco)},
-                         {"teamgrasp_plan_s", bench::to_json(scc)}}},
-                       {"warm_fresh_output", {{"open_s", bench::to_json(swo)}, {"teamgrasp_plan_s", bench::to_json(swc)}}}});
+    const Stages st = time_stages(cache, plan_path, runs);
+    const Processes p = time_processes(cache, plan_path, runs);
+    const ColdWarm cw = time_cold_warm(cache, out, runs);
+    report(cache, out, runs, st, p, cw);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_online: error: %s\n", e.what());
