@@ -157,6 +157,207 @@ double service_first_reply(const std::string& cache, const std::string& sock, bo
 
 }  // namespace
 
+// What the measurements share: the cache, its Planner, the request counts and the report.
+struct PlannerBench {
+  const std::string& cache;
+  const Planner& planner;
+  int requests;
+  nlohmann::json& report;
+  Request exact;
+
+  // ---- the library, one thread: the request and its plan file's text ----
+  void library() const {
+  for (int k = 0; k < 20; ++k) planner.plan(exact).to_json();
+  std::vector<double> lat;
+  for (int k = 0; k < requests; ++k) {
+    const auto t0 = Clock::now();
+    const std::string text = planner.plan(exact).to_json();
+    lat.push_back(since(t0));
+  }
+  const Pct lib = percentiles(lat);
+  std::printf("planner on %s (%d requests each)\n", cache.c_str(), requests);
+  std::printf("  library, exact, plan file text, 1 thread     %s\n", show(lib).c_str());
+  report["library_exact"] = to_json(lib);
+  for (int threads : {1, 2, 4}) {
+    const auto t0 = Clock::now();
+    std::vector<std::thread> ts;
+    for (int t = 0; t < threads; ++t)
+      ts.emplace_back([&] {
+        for (int k = 0; k < requests / threads; ++k) planner.plan(exact).to_json();
+      });
+    for (auto& t : ts) t.join();
+    const double rps = (requests / threads * threads) / since(t0);
+    std::printf("  library throughput, %d thread(s)              %.0f requests/s\n", threads, rps);
+    report["library_rps_" + std::to_string(threads)] = rps;
+  }
+  }
+
+  // ---- the cost of each change ----
+  void change_costs() const {
+  auto changes_cost = [&](const std::string& name, const Changes& ch) {
+    Request q = exact;
+    q.changes = ch;
+    std::vector<double> total, apply;
+    Result last;
+    for (int k = 0; k < std::min(requests, 200); ++k) {
+      const auto t0 = Clock::now();
+      last = planner.plan(q);
+      last.to_json();
+      total.push_back(since(t0));
+      apply.push_back(last.changes.seconds);
+    }
+    const Pct pt = percentiles(total), pa = percentiles(apply);
+    std::printf("  %-28s request %s; the changes %s; %llu values masked, %s\n", name.c_str(), show(pt).c_str(),
+                show(pa).c_str(), static_cast<unsigned long long>(last.changes.masked_by_obstacles + last.changes.excluded),
+                to_string(last.status));
+    report["changes"][name] = {{"request", to_json(pt)}, {"apply", to_json(pa)},
+                               {"masked", last.changes.masked_by_obstacles + last.changes.excluded}, {"status", to_string(last.status)}};
+  };
+  {
+    Changes c;
+    c.unavailable = {planner.robots().back().name};
+    changes_cost("1 robot unavailable", c);
+    const auto vars = planner.variables();
+    for (int n : {10, 100}) {
+      Changes x;
+      std::mt19937_64 rng(n);
+      for (int k = 0; k < n; ++k) {
+        const auto& v = vars[rng() % vars.size()];
+        x.excluded.push_back({v.first, static_cast<std::int64_t>(rng() % v.second)});
+      }
+      changes_cost(std::to_string(n) + " values excluded", x);
+    }
+    for (int n : {1, 10, 100}) {
+      Changes b;
+      b.obstacles = boxes_for(cache, n, 7);
+      changes_cost(std::to_string(n) + " obstacle boxes", b);
+    }
+  }
+  }
+
+  // ---- cancellation: a long anytime search stopped at a random moment ----
+  void cancellation() const {
+  {
+    std::vector<double> lag;
+    std::mt19937_64 rng(3);
+    for (int k = 0; k < 20; ++k) {
+      std::stop_source stop;
+      Request q;
+      q.algorithm = Algorithm::Anytime;
+      q.time_limit = 30;
+      q.stop = stop.get_token();
+      Clock::time_point asked;
+      std::thread stopper([&] {
+        std::this_thread::sleep_for(std::chrono::microseconds(2000 + rng() % 20000));
+        asked = Clock::now();
+        stop.request_stop();
+      });
+      const Result r = planner.plan(q);
+      const auto done = Clock::now();
+      stopper.join();
+      if (r.termination == Termination::Cancelled) lag.push_back(std::chrono::duration<double>(done - asked).count());
+    }
+    if (!lag.empty()) {
+      const Pct pc = percentiles(lag);
+      std::printf("  cancellation (stop to return, %zu of 20)     %s\n", lag.size(), show(pc).c_str());
+      report["cancellation"] = to_json(pc);
+    } else {
+      std::printf("  cancellation: every anytime search ended before its stop (the search is too short here)\n");
+    }
+  }
+  }
+
+  // ---- the service: latency, clients, obstacle boxes, memory, shutdown ----
+  void service(const std::string& sock) const {
+  std::filesystem::remove(sock);
+  std::vector<std::string> args = {TEAMGRASP_BIN, "serve", cache, "--socket", sock, "-q"};
+  std::vector<char*> av;
+  for (auto& a : args) av.push_back(a.data());
+  av.push_back(nullptr);
+  pid_t pid = -1;
+  if (::posix_spawn(&pid, av[0], nullptr, nullptr, av.data(), environ) != 0) throw std::runtime_error("cannot start the service");
+  for (int k = 0; k < 500 && !std::filesystem::exists(sock); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const std::string full = R"({"algorithm": "exact"})" "\n";
+  {
+    Socket s(sock);
+    for (int k = 0; k < 20; ++k) s.call(full);
+    std::vector<double> sl;
+    for (int k = 0; k < requests; ++k) {
+      const auto t0 = Clock::now();
+      s.call(full);
+      sl.push_back(since(t0));
+    }
+    const Pct ps = percentiles(sl);
+    std::printf("  service, exact, full reply, 1 client         %s\n", show(ps).c_str());
+    report["service_exact"] = to_json(ps);
+  }
+  for (int clients : {1, 2, 4}) {
+    std::vector<std::vector<double>> per(clients);
+    const auto t0 = Clock::now();
+    std::vector<std::thread> ts;
+    for (int c = 0; c < clients; ++c)
+      ts.emplace_back([&, c] {
+        Socket s(sock);
+        for (int k = 0; k < requests / clients; ++k) {
+          const auto a = Clock::now();
+          s.call(full);
+          per[c].push_back(since(a));
+        }
+      });
+    for (auto& t : ts) t.join();
+    const double rps = (requests / clients * clients) / since(t0);
+    std::vector<double> all;
+    for (auto& p : per) all.insert(all.end(), p.begin(), p.end());
+    const Pct pc = percentiles(all);
+    std::printf("  service, %d client(s)                         %.0f requests/s, %s\n", clients, rps, show(pc).c_str());
+    report["service_clients_" + std::to_string(clients)] = {{"rps", rps}, {"latency", to_json(pc)}};
+  }
+  {
+    Socket s(sock);
+    const std::string boxes_req = [&] {
+      nlohmann::json j{{"algorithm", "exact"}, {"reply", "summary"}, {"changes", {{"obstacles", nlohmann::json::array()}}}};
+      for (const auto& b : boxes_for(cache, 10, 7)) j["changes"]["obstacles"].push_back({{"size", b.size}, {"pose", b.pose}});
+      return j.dump() + "\n";
+    }();
+    std::vector<double> sl;
+    for (int k = 0; k < std::min(requests, 200); ++k) {
+      const auto t0 = Clock::now();
+      s.call(boxes_req);
+      sl.push_back(since(t0));
+    }
+    const Pct pb = percentiles(sl);
+    std::printf("  service, 10 obstacle boxes, summary reply    %s\n", show(pb).c_str());
+    report["service_10_boxes"] = to_json(pb);
+    const long before = rss_kb(pid);
+    for (int k = 0; k < 10000; ++k) s.call(k % 2 ? full : boxes_req);
+    const long after = rss_kb(pid);
+    std::printf("  service resident memory over 10,000 requests %ld kB -> %ld kB (%+ld kB)\n", before, after, after - before);
+    report["service_rss_kb"] = {{"before", before}, {"after", after}};
+  }
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  std::printf("  service shutdown on SIGTERM: exit %d, socket %s\n", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+              std::filesystem::exists(sock) ? "left behind" : "removed");
+  }
+
+  void service_first_replies(const std::string& sock) const {
+  {
+    // Start to first reply, cold and warm, interleaved (5 of each).
+    std::vector<double> cold, warm;
+    for (int k = 0; k < 5; ++k) {
+      cold.push_back(service_first_reply(cache, sock, true));
+      warm.push_back(service_first_reply(cache, sock, false));
+    }
+    const auto sc = bench::summarize(cold), sw = bench::summarize(warm);
+    std::printf("  service start to first reply: cold (cache evicted) %s, warm %s\n", bench::show(sc, "s").c_str(),
+                bench::show(sw, "s").c_str());
+    report["service_first_reply"] = {{"cold_s", bench::to_json(sc)}, {"warm_s", bench::to_json(sw)},
+                                     {"evicted_with", "posix_fadvise(POSIX_FADV_DONTNEED)"}};
+  }
+  }
+};
+
 int main(int argc, char** argv) {
   CLI::App app{"bench_planner: the online planner object and the planning service on one cache"};
   std::string cache, out = "bench-out";
@@ -169,187 +370,15 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out);
     nlohmann::json report{{"bench", "planner"}, {"context", bench::context()}, {"cache", cache}, {"requests", requests}};
     const Planner planner(cache);
-    Request exact;
-    exact.algorithm = Algorithm::Exact;
-    exact.threads = 1;
-    // ---- the library, one thread: the request and its plan file's text ----
-    for (int k = 0; k < 20; ++k) planner.plan(exact).to_json();
-    std::vector<double> lat;
-    for (int k = 0; k < requests; ++k) {
-      const auto t0 = Clock::now();
-      const std::string text = planner.plan(exact).to_json();
-      lat.push_back(since(t0));
-    }
-    const Pct lib = percentiles(lat);
-    std::printf("planner on %s (%d requests each)\n", cache.c_str(), requests);
-    std::printf("  library, exact, plan file text, 1 thread     %s\n", show(lib).c_str());
-    report["library_exact"] = to_json(lib);
-    for (int threads : {1, 2, 4}) {
-      const auto t0 = Clock::now();
-      std::vector<std::thread> ts;
-      for (int t = 0; t < threads; ++t)
-        ts.emplace_back([&] {
-          for (int k = 0; k < requests / threads; ++k) planner.plan(exact).to_json();
-        });
-      for (auto& t : ts) t.join();
-      const double rps = (requests / threads * threads) / since(t0);
-      std::printf("  library throughput, %d thread(s)              %.0f requests/s\n", threads, rps);
-      report["library_rps_" + std::to_string(threads)] = rps;
-    }
-    // ---- the cost of each change ----
-    auto changes_cost = [&](const std::string& name, const Changes& ch) {
-      Request q = exact;
-      q.changes = ch;
-      std::vector<double> total, apply;
-      Result last;
-      for (int k = 0; k < std::min(requests, 200); ++k) {
-        const auto t0 = Clock::now();
-        last = planner.plan(q);
-        last.to_json();
-        total.push_back(since(t0));
-        apply.push_back(last.changes.seconds);
-      }
-      const Pct pt = percentiles(total), pa = percentiles(apply);
-      std::printf("  %-28s request %s; the changes %s; %llu values masked, %s\n", name.c_str(), show(pt).c_str(),
-                  show(pa).c_str(), static_cast<unsigned long long>(last.changes.masked_by_obstacles + last.changes.excluded),
-                  to_string(last.status));
-      report["changes"][name] = {{"request", to_json(pt)}, {"apply", to_json(pa)},
-                                 {"masked", last.changes.masked_by_obstacles + last.changes.excluded}, {"status", to_string(last.status)}};
-    };
-    {
-      Changes c;
-      c.unavailable = {planner.robots().back().name};
-      changes_cost("1 robot unavailable", c);
-      const auto vars = planner.variables();
-      for (int n : {10, 100}) {
-        Changes x;
-        std::mt19937_64 rng(n);
-        for (int k = 0; k < n; ++k) {
-          const auto& v = vars[rng() % vars.size()];
-          x.excluded.push_back({v.first, static_cast<std::int64_t>(rng() % v.second)});
-        }
-        changes_cost(std::to_string(n) + " values excluded", x);
-      }
-      for (int n : {1, 10, 100}) {
-        Changes b;
-        b.obstacles = boxes_for(cache, n, 7);
-        changes_cost(std::to_string(n) + " obstacle boxes", b);
-      }
-    }
-    // ---- cancellation: a long anytime search stopped at a random moment ----
-    {
-      std::vector<double> lag;
-      std::mt19937_64 rng(3);
-      for (int k = 0; k < 20; ++k) {
-        std::stop_source stop;
-        Request q;
-        q.algorithm = Algorithm::Anytime;
-        q.time_limit = 30;
-        q.stop = stop.get_token();
-        Clock::time_point asked;
-        std::thread stopper([&] {
-          std::this_thread::sleep_for(std::chrono::microseconds(2000 + rng() % 20000));
-          asked = Clock::now();
-          stop.request_stop();
-        });
-        const Result r = planner.plan(q);
-        const auto done = Clock::now();
-        stopper.join();
-        if (r.termination == Termination::Cancelled) lag.push_back(std::chrono::duration<double>(done - asked).count());
-      }
-      if (!lag.empty()) {
-        const Pct pc = percentiles(lag);
-        std::printf("  cancellation (stop to return, %zu of 20)     %s\n", lag.size(), show(pc).c_str());
-        report["cancellation"] = to_json(pc);
-      } else {
-        std::printf("  cancellation: every anytime search ended before its stop (the search is too short here)\n");
-      }
-    }
-    // ---- the service ----
+    PlannerBench b{cache, planner, requests, report, {}};
+    b.exact.algorithm = Algorithm::Exact;
+    b.exact.threads = 1;
+    b.library();
+    b.change_costs();
+    b.cancellation();
     const std::string sock = out + "/bench.sock";
-    std::filesystem::remove(sock);
-    std::vector<std::string> args = {TEAMGRASP_BIN, "serve", cache, "--socket", sock, "-q"};
-    std::vector<char*> av;
-    for (auto& a : args) av.push_back(a.data());
-    av.push_back(nullptr);
-    pid_t pid = -1;
-    if (::posix_spawn(&pid, av[0], nullptr, nullptr, av.data(), environ) != 0) throw std::runtime_error("cannot start the service");
-    for (int k = 0; k < 500 && !std::filesystem::exists(sock); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    const std::string full = R"({"algorithm": "exact"})" "\n";
-    {
-      Socket s(sock);
-      for (int k = 0; k < 20; ++k) s.call(full);
-      std::vector<double> sl;
-      for (int k = 0; k < requests; ++k) {
-        const auto t0 = Clock::now();
-        s.call(full);
-        sl.push_back(since(t0));
-      }
-      const Pct ps = percentiles(sl);
-      std::printf("  service, exact, full reply, 1 client         %s\n", show(ps).c_str());
-      report["service_exact"] = to_json(ps);
-    }
-    for (int clients : {1, 2, 4}) {
-      std::vector<std::vector<double>> per(clients);
-      const auto t0 = Clock::now();
-      std::vector<std::thread> ts;
-      for (int c = 0; c < clients; ++c)
-        ts.emplace_back([&, c] {
-          Socket s(sock);
-          for (int k = 0; k < requests / clients; ++k) {
-            const auto a = Clock::now();
-            s.call(full);
-            per[c].push_back(since(a));
-          }
-        });
-      for (auto& t : ts) t.join();
-      const double rps = (requests / clients * clients) / since(t0);
-      std::vector<double> all;
-      for (auto& p : per) all.insert(all.end(), p.begin(), p.end());
-      const Pct pc = percentiles(all);
-      std::printf("  service, %d client(s)                         %.0f requests/s, %s\n", clients, rps, show(pc).c_str());
-      report["service_clients_" + std::to_string(clients)] = {{"rps", rps}, {"latency", to_json(pc)}};
-    }
-    {
-      Socket s(sock);
-      const std::string boxes_req = [&] {
-        nlohmann::json j{{"algorithm", "exact"}, {"reply", "summary"}, {"changes", {{"obstacles", nlohmann::json::array()}}}};
-        for (const auto& b : boxes_for(cache, 10, 7)) j["changes"]["obstacles"].push_back({{"size", b.size}, {"pose", b.pose}});
-        return j.dump() + "\n";
-      }();
-      std::vector<double> sl;
-      for (int k = 0; k < std::min(requests, 200); ++k) {
-        const auto t0 = Clock::now();
-        s.call(boxes_req);
-        sl.push_back(since(t0));
-      }
-      const Pct pb = percentiles(sl);
-      std::printf("  service, 10 obstacle boxes, summary reply    %s\n", show(pb).c_str());
-      report["service_10_boxes"] = to_json(pb);
-      const long before = rss_kb(pid);
-      for (int k = 0; k < 10000; ++k) s.call(k % 2 ? full : boxes_req);
-      const long after = rss_kb(pid);
-      std::printf("  service resident memory over 10,000 requests %ld kB -> %ld kB (%+ld kB)\n", before, after, after - before);
-      report["service_rss_kb"] = {{"before", before}, {"after", after}};
-    }
-    ::kill(pid, SIGTERM);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    std::printf("  service shutdown on SIGTERM: exit %d, socket %s\n", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
-                std::filesystem::exists(sock) ? "left behind" : "removed");
-    {
-      // Start to first reply, cold and warm, interleaved (5 of each).
-      std::vector<double> cold, warm;
-      for (int k = 0; k < 5; ++k) {
-        cold.push_back(service_first_reply(cache, sock, true));
-        warm.push_back(service_first_reply(cache, sock, false));
-      }
-      const auto sc = bench::summarize(cold), sw = bench::summarize(warm);
-      std::printf("  service start to first reply: cold (cache evicted) %s, warm %s\n", bench::show(sc, "s").c_str(),
-                  bench::show(sw, "s").c_str());
-      report["service_first_reply"] = {{"cold_s", bench::to_json(sc)}, {"warm_s", bench::to_json(sw)},
-                                       {"evicted_with", "posix_fadvise(POSIX_FADV_DONTNEED)"}};
-    }
+    b.service(sock);
+    b.service_first_replies(sock);
     bench::write_json(out + "/planner.json", report);
     return 0;
   } catch (const std::exception& e) {
