@@ -416,7 +416,10 @@ void CacheReader::hold(bool mapped) {
   if (mapped) {
     // check_file: the file's own pages, handed back as the check goes (release).
     void* m = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, f.fd, 0);
-    if (m == MAP_FAILED) throw CacheError(path_ + ": cannot map the cache file: " + std::strerror(errno));
+    if (m == MAP_FAILED) {
+      const int e = errno;
+      throw CacheError(path_ + ": cannot map the cache file: " + std::strerror(e));
+    }
     base_ = static_cast<const std::uint8_t*>(m);
     size_ = held_ = size;
     mapped_ = true;
@@ -431,8 +434,10 @@ void CacheReader::hold(bool mapped) {
   // and 1.3 ms after a read into huge pages (bench/README.md, "online").
   const std::size_t len = held_length(size);
   void* m = ::mmap(nullptr, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (m == MAP_FAILED)
-    throw CacheError(path_ + ": cannot allocate " + std::to_string(size) + " bytes to read the cache into: " + std::strerror(errno));
+  if (m == MAP_FAILED) {
+    const int e = errno;
+    throw CacheError(path_ + ": cannot allocate " + std::to_string(size) + " bytes to read the cache into: " + std::strerror(e));
+  }
 #ifdef MADV_HUGEPAGE
   ::madvise(m, len, MADV_HUGEPAGE);
 #endif

@@ -375,6 +375,8 @@ class ValueStage {
     grasp_order();
   }
 
+  Clock::time_point started() const { return started_; }
+
   void run(const std::vector<char>& which) {
     std::size_t to_do = 0, done_vars = 0;
     for (std::size_t vi = 0; vi < pb_.variables.size(); ++vi) to_do += vi < which.size() && which[vi];
@@ -397,6 +399,7 @@ class ValueStage {
     for (int t = 0; t < T_; ++t) tg_[t].gripper = make_gripper_model(pb_.types[t].model, opt_.pad_tolerance);
     pads_.resize(T_);
     for (int t = 0; t < T_; ++t) pads_[t] = formats::measure_gripper(pb_.types[t].model);
+    started_ = Clock::now();  // the stage's time: from the shared geometry on
     double reach = 0;
     for (int t = 0; t < T_; ++t) {
       tg_[t].ik = std::make_unique<WholeBodyIk>(pb_.types[t].model,
@@ -705,6 +708,7 @@ class ValueStage {
   std::vector<std::vector<int>> order_;
   std::unique_ptr<PartsScene> scene_;
   int scene_op_ = -1;
+  Clock::time_point started_;
 };
 
 }  // namespace
@@ -714,9 +718,9 @@ void run_value_stage(const formats::Problem& pb, const PrecomputeOptions& opt, P
   std::unique_ptr<tbb::global_control> limit;
   if (opt.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);
-  const auto t0 = Clock::now();
-  ValueStage(pb, opt, res).run(which);
-  res.values_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  ValueStage stage(pb, opt, res);
+  stage.run(which);
+  res.values_seconds += std::chrono::duration<double>(Clock::now() - stage.started()).count();
 }
 
 std::vector<std::string> payload_skips(const formats::Problem& pb) {

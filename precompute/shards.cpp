@@ -357,13 +357,24 @@ void check_shards_agree(std::vector<ShardFile>& shards, const std::vector<std::s
     seen[s.h.index] = static_cast<int>(i);
     if (i == 0) continue;
     // Everything but the shard's number must be the same bytes.
-    const std::uint32_t own = s0.frame.shard_index;
-    s0.frame.shard_index = s.h.index;
-    const auto want = encode(s0.frame);
-    s0.frame.shard_index = own;
-    if (want.size() != s.h.frame_bytes || std::memcmp(want.data(), s.bytes(), want.size()) != 0)
+    std::vector<std::uint8_t> want;
+    {
+      struct Restore {  // shard 0's own number back, whatever happens
+        Frame& f;
+        std::uint32_t index;
+        ~Restore() { f.shard_index = index; }
+      } restore{s0.frame, s0.frame.shard_index};
+      s0.frame.shard_index = s.h.index;
+      want = encode(s0.frame);
+    }
+    if (want.size() != s.h.frame_bytes || std::memcmp(want.data(), s.bytes(), want.size()) != 0) {
+      // Say what is wrong with this shard's frame, as when every frame was decoded.
+      const Frame other = decode_frame(s.bytes(), static_cast<std::size_t>(s.h.frame_bytes), paths[i]);
+      if (other.shard_index != s.h.index || other.shard_count != s.h.count || other.input_hash != s.h.input_hash)
+        throw CacheError(paths[i] + ": the shard's header and its frame disagree (the file is corrupt)");
       throw CacheError(paths[i] + ": its frame differs from " + paths[0] + "'s with the same input hash (a problem path spelt "
                        "otherwise, --skip-regrasp on one and not the other, or another program version)");
+    }
     s.release_frame();
   }
   for (std::uint32_t k = 0; k < K; ++k)
