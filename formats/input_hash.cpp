@@ -9,14 +9,12 @@
 
 namespace teamgrasp::formats {
 
-namespace {
-std::string read_all(const std::string& path) {
+std::string read_input_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
-}  // namespace
 
 std::set<std::string> input_files(const Problem& pb) {
   std::set<std::string> files;
@@ -36,10 +34,10 @@ std::set<std::string> input_files(const Problem& pb) {
 std::uint64_t input_hash(const formats::Problem& pb, const std::string& parameters) {
   std::string blob = "teamgrasp-inputs-v1\n";
   // Canonical JSON: parsed and dumped with sorted keys, no whitespace.
-  blob += nlohmann::json::parse(read_all(pb.path)).dump();
+  blob += nlohmann::json::parse(read_input_bytes(pb.path)).dump();
   blob += "\n";
   for (const auto& f : input_files(pb)) {
-    const std::string bytes = read_all(f);
+    const std::string bytes = read_input_bytes(f);
     blob += std::to_string(bytes.size()) + ":" + bytes + "\n";
   }
   blob += parameters;

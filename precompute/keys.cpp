@@ -6,7 +6,6 @@
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
-#include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -21,13 +20,6 @@ using namespace formats::cache;
 using namespace detail;
 
 namespace {
-
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // What the results of this program's offline stage are: bump it with every
 // change that changes a value set, a pair table or a regrasp graph for the
@@ -67,10 +59,10 @@ void detail::make_keys(const formats::Problem& pb, const DatabaseOptions& opt, F
   common.str("teamgrasp-keys-v1").pod<std::uint32_t>(kVersion).str(kAlgorithmVersion);
   // Settings a library caller may change (not on the command line): in the key too.
   common.pod(opt.pre.env_resolution).pod(opt.pre.workspace_margin);
-  auto json = nlohmann::json::parse(read_all(pb.path));
+  auto json = nlohmann::json::parse(formats::read_input_bytes(pb.path));
   if (json.is_object()) json.erase("operations");
   common.str(json.dump());
-  for (const auto& file : formats::input_files(pb)) common.str(read_all(file));
+  for (const auto& file : formats::input_files(pb)) common.str(formats::read_input_bytes(file));
   common.str(hash_parameters(pb, opt));
   double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
   for (const auto& op : pb.operations)
