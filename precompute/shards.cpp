@@ -121,17 +121,11 @@ class ShardFile {
   // Drops the pages of bytes [from, to) of the units from this process's
   // memory (they stay in the page cache; a later read faults them back).
   void release(std::uint64_t from, std::uint64_t to) const {
-    const auto page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
     const std::uint64_t base = sizeof(ShardHeader) + h.frame_bytes;
-    const std::uint64_t a = (base + from + page - 1) / page * page, b = (base + to) / page * page;
-    if (b > a) ::madvise(static_cast<char*>(map_) + a, static_cast<std::size_t>(b - a), MADV_DONTNEED);
+    drop(base + from, base + to);
   }
   // The same for the frame's bytes.
-  void release_frame() const {
-    const auto page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
-    const std::uint64_t a = (sizeof(ShardHeader) + page - 1) / page * page, b = (sizeof(ShardHeader) + h.frame_bytes) / page * page;
-    if (b > a) ::madvise(static_cast<char*>(map_) + a, static_cast<std::size_t>(b - a), MADV_DONTNEED);
-  }
+  void release_frame() const { drop(sizeof(ShardHeader), sizeof(ShardHeader) + h.frame_bytes); }
   void map(int fd, std::size_t size, const std::string& path) {
     map_size_ = size;
     map_ = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
@@ -142,6 +136,12 @@ class ShardFile {
   }
 
  private:
+  // The whole pages within file bytes [from, to).
+  void drop(std::uint64_t from, std::uint64_t to) const {
+    const auto page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+    const std::uint64_t a = (from + page - 1) / page * page, b = to / page * page;
+    if (b > a) ::madvise(static_cast<char*>(map_) + a, static_cast<std::size_t>(b - a), MADV_DONTNEED);
+  }
   void* map_ = nullptr;
   std::size_t map_size_ = 0;
 };
