@@ -27,6 +27,7 @@ struct ScalingArgs {
   std::string out;
   std::vector<int> sizes{3, 5, 10, 20, 50, 100};
   double cap = 60;
+  int repetitions = 5;  ///< seeds 1..repetitions for every algorithm, in a shuffled order
   bool trees = true, chains = true;
   std::string resolution = "coarse";  // of the precompute: coarse (60 values per variable) or default (2,000)
 };

@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "bench.hpp"
+#include "cells.hpp"
 #include "formats/cache.hpp"
 #include "hard.hpp"
 #include "oracle.hpp"
@@ -20,64 +21,6 @@ namespace teamgrasp::bench {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// One algorithm on one row, over seeds 1..runs, every run under the same cap.
-struct Cell {
-  std::vector<double> proven;      // runs that proved the optimum: the whole run
-  std::vector<double> to_optimum;  // runs that reached the optimum: the time of that plan
-  std::vector<double> to_first;    // runs with a plan: the first plan (Alg. 1: its all-regrasps plan)
-  std::vector<double> to_end;      // every run: to termination (the cap at most)
-  std::vector<int> regrasps;       // per run: final plan's regrasps, -1 without a plan
-  int capped = 0, optimal = 0, reached = 0, invalid = 0, runs = 0;
-  nlohmann::json detail = nlohmann::json::array();
-};
-
-std::string median_text(const std::vector<double>& v) {
-  const Summary s = summarize(v);
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%.3g (%.3g..%.3g)", s.median, s.min, s.max);
-  return buf;
-}
-
-// exact, naive, portfolio: the time to the proven optimum.
-std::string proven_text(const Cell& c) {
-  if (c.runs == 0) return "-";
-  if (c.proven.empty()) return ">= cap, no proof (" + std::to_string(c.capped) + "/" + std::to_string(c.runs) + ")";
-  std::string t = median_text(c.proven);
-  if (static_cast<int>(c.proven.size()) < c.runs) t += " " + std::to_string(c.proven.size()) + "/" + std::to_string(c.runs);
-  return t;
-}
-
-// Alg. 1: the time to the optimum where reached, its rate, and its final plans' regrasps.
-std::string anytime_text(const Cell& c) {
-  if (c.runs == 0) return "-";
-  std::string t = c.to_optimum.empty() ? std::string("never") : median_text(c.to_optimum);
-  t += " " + std::to_string(c.reached) + "/" + std::to_string(c.runs);
-  std::vector<int> r = c.regrasps;
-  std::sort(r.begin(), r.end());
-  if (!r.empty()) t += " [" + std::to_string(r.front()) + (r.front() != r.back() ? ".." + std::to_string(r.back()) : "") + "]";
-  return t;
-}
-
-nlohmann::json cell_json(const Cell& c, double cap) {
-  nlohmann::json cj{{"cap_s", cap},
-                    {"runs", c.runs},
-                    {"capped", c.capped},
-                    {"proven_optimal", c.optimal},
-                    {"reached_optimum", c.reached},
-                    {"invalid", c.invalid},
-                    {"regrasps", c.regrasps},
-                    {"detail", c.detail}};
-  if (!c.proven.empty()) cj["time_to_proven_optimum_s"] = to_json(summarize(c.proven));
-  if (!c.to_optimum.empty()) cj["time_to_optimum_s"] = to_json(summarize(c.to_optimum));
-  if (!c.to_first.empty()) cj["time_to_first_plan_s"] = to_json(summarize(c.to_first));
-  if (!c.to_end.empty()) cj["time_to_termination_s"] = to_json(summarize(c.to_end));
-  return cj;
-}
-
-}  // namespace
-
-namespace {
 
 // One row: a generated instance (optimum known, plans checked against its
 // predicates) or a cache (optimum: the exact search's proof, plans checked
@@ -155,7 +98,6 @@ class HardRow {
     opt.seed = static_cast<std::uint64_t>(s);
     opt.time_limit = a.cap;
     const auto r = planner::plan(csp, alg, opt);
-    ++c.runs;
     const bool has = r.time_to_first >= 0;
     const int regr = has ? r.plan.regrasps : -1;
     std::string why;
@@ -163,35 +105,8 @@ class HardRow {
     for (const auto& t : r.plan.transfers) tr.emplace_back(t.source, t.consumer);
     const bool valid = !has || (inst ? instances::check(*inst, r.plan.values, tr, r.plan.regrasps, &why)
                                      : planner::check_plan(csp, r.plan, &why));
-    c.invalid += !valid;
     const bool proven = r.status == planner::PlanStatus::Optimal;
-    double t_opt = -1;  // the first plan with the optimum's regrasps
-    for (const auto& imp : r.trace)
-      if (imp.regrasps == optimum) {
-        t_opt = imp.seconds;
-        break;
-      }
-    c.capped += !proven && r.termination == "time limit";
-    c.optimal += proven;
-    c.reached += regr == optimum;
-    if (proven) c.proven.push_back(r.total);
-    if (t_opt >= 0) c.to_optimum.push_back(t_opt);
-    if (has) c.to_first.push_back(r.time_to_first);
-    c.to_end.push_back(r.total);
-    c.regrasps.push_back(regr);
-    c.detail.push_back({{"seed", s},
-                        {"status", planner::to_string(r.status)},
-                        {"termination", r.termination},
-                        {"regrasps", regr},
-                        {"valid", valid},
-                        {"why_invalid", why},
-                        {"time_to_first_s", r.time_to_first},
-                        {"time_to_best_s", r.time_to_best},
-                        {"time_to_optimum_s", t_opt},
-                        {"total_s", r.total},
-                        {"nodes", r.stats.nodes},
-                        {"steps", r.stats.steps},
-                        {"searches", r.stats.searches}});
+    record_run(c, r, s, optimum, valid, why);
     if (valid && has && regr < optimum) all_agree = false;              // below a proven lower bound
     if (proven && regr != optimum) all_agree = false;                   // a wrong "optimal"
     if (!valid) all_agree = false;

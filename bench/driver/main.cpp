@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
   auto* sc = app.add_subcommand("scaling", "Generated sequences and trees of N operations, every algorithm");
   sc->add_option("--sizes", scaling.sizes, "numbers of operations")->capture_default_str();
   sc->add_option("--cap", scaling.cap, "seconds per planning run")->capture_default_str();
+  sc->add_option("--repetitions", scaling.repetitions, "runs of every algorithm (seeds 1..R), in a shuffled order")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sc->add_option("--resolution", scaling.resolution, "precompute resolution: coarse (60 values per variable) or default (2,000)")
       ->check(CLI::IsMember({"coarse", "default"}))->capture_default_str();
   bool chains_only = false;

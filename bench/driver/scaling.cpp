@@ -1,11 +1,14 @@
 // teamgrasp-bench scaling: generated assembly sequences and trees of N
 // operations through the same precompute, planned by every algorithm.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 
 #include "bench.hpp"
+#include "cells.hpp"
 #include "formats/cache.hpp"
 #include "formats/plan.hpp"
 #include "formats/problem.hpp"
@@ -20,6 +23,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The grasp-wrench model's figures (formats/README.md, "Grasp wrench"): the
+// squeeze per pad of the bundled examples' long-stroke youBots, and masses
+// that keep the 100-operation instances feasible under it (a bar of 0.05 kg,
+// a 30 x 40 x 40 mm balsa-like profile; at 0.1 kg the 100-bar chain, 10 kg,
+// has no grasp that holds it) and a screw of 0.01 kg, the chair's.
+constexpr double kForce = 120, kBarMass = 0.05, kScrewMass = 0.01;
+
 // The problem file of the generated parts and operations: four youBots.
 nlohmann::json problem_json(int n, bool tree, const nlohmann::json& parts, const nlohmann::json& ops) {
   return {{"name", std::string(tree ? "tree" : "chain") + "-" + std::to_string(n)},
@@ -30,10 +40,10 @@ nlohmann::json problem_json(int n, bool tree, const nlohmann::json& parts, const
             {"count", 4},
             {"base", {{"type", "planar"}, {"link", "base_footprint"}}},
             {"arm", {{"root", "arm_link_0"}, {"tip", "gripper_palm_link"}}},
-            // No grasp-wrench check on generated instances (formats/README.md,
-            // "Grasp wrench"): their optima stay those of bench/README.md.
+            // The bundled long-stroke youBots' squeeze (formats/README.md,
+            // "Grasp wrench"): every grasp must hold its load's weight.
             {"gripper",
-             {{"force", nullptr},
+             {{"force", kForce},
               {"tool_frame", {0, 0, 0.08, 0, 0, 0}},
               {"opening", {0.005, 0.065}},
               {"finger_joints", {"gripper_finger_joint_l", "gripper_finger_joint_r"}}}}}},
@@ -54,12 +64,12 @@ nlohmann::json generate(int n, bool tree) {
   int bars = 0, screws = 0;
   auto new_bar = [&]() {
     const std::string name = "bar_" + std::to_string(bars++);
-    parts.push_back({{"name", name}, {"mass", 0.3}, {"boxes", {{{"size", {0.30, 0.04, 0.04}}, {"pose", {0.15, 0, 0, 0, 0, 0}}}}}});
+    parts.push_back({{"name", name}, {"mass", kBarMass}, {"boxes", {{{"size", {0.30, 0.04, 0.04}}, {"pose", {0.15, 0, 0, 0, 0, 0}}}}}});
     return name;
   };
   auto new_screw = [&]() {
     const std::string name = "screw_" + std::to_string(screws++);
-    parts.push_back({{"name", name}, {"mass", 0.01}, {"cylinders", {{{"radius", 0.005}, {"length", 0.05}}}}});
+    parts.push_back({{"name", name}, {"mass", kScrewMass}, {"cylinders", {{{"radius", 0.005}, {"length", 0.05}}}}});
     return name;
   };
   struct Asm {
@@ -115,9 +125,12 @@ long peak_kb(const std::string& log) {
   return at == std::string::npos ? -1 : std::atol(log.c_str() + at + 10);
 }
 
-void print_scaling_header() {
-  std::printf("%-10s %5s %8s %10s | %-34s | %-34s | %-34s | %-34s\n", "shape", "N", "vars", "precomp s", "anytime: all-regrasps / best / regr",
-              "exact: proven optimum / regr", "portfolio: optimum / regr", "naive: total / regr");
+void print_scaling_header(const ScalingArgs& a) {
+  std::printf("every algorithm capped at %.3g s per run, seeds 1..%d in a shuffled order; times median (min..max)\n", a.cap,
+              a.repetitions);
+  std::printf("%-6s %4s %5s %4s %8s | %-44s | %-30s | %-30s | %-30s\n", "shape", "N", "vars", "opt", "precomp",
+              "Alg. 1: all-regrasps / to optimum, runs [regr]", "exact: to proof / regr", "portfolio: to proof / regr",
+              "naive: to proof / regr");
 }
 
 // `teamgrasp precompute` on the generated problem, timed; `timed` prefixes a command to measure its peak memory.
@@ -160,77 +173,97 @@ struct ScalingInstance {
   const formats::Problem& problem;
 };
 
-// The plan file, written and re-checked from geometry and the team.
+// A run's plan file, re-checked from geometry and the team; written to
+// `plan-<algorithm>.json` for the run of seed 1.
 struct PlanCheck {
   formats::PlanFile file;
   bool valid = false;
   nlohmann::json violations = nlohmann::json::array();
 };
 
-PlanCheck check_plan_file(const ScalingInstance& in, const planner::PlanResult& r, const std::string& alg) {
+PlanCheck check_plan_file(const ScalingInstance& in, const planner::PlanResult& r, const std::string& alg, bool write) {
   PlanCheck c;
   std::string error;
   if (!planner::make_plan_file(in.reader, in.csp, r, alg, 1, c.file, error)) {
     c.violations.push_back("internal error: " + error);
-  } else {
-    formats::write_plan(in.dir + "/plan-" + alg + ".json", c.file);
-    if (c.file.has_plan) {
-      const auto rep = validate::validate_plan(in.problem, c.file);
-      c.valid = rep.valid;
-      for (std::size_t k = 0; k < rep.violations.size() && k < 5; ++k) c.violations.push_back(rep.violations[k]);
-    }
+    return c;
+  }
+  if (write) formats::write_plan(in.dir + "/plan-" + alg + ".json", c.file);
+  c.valid = true;
+  if (c.file.has_plan) {
+    const auto rep = validate::validate_plan(in.problem, c.file);
+    c.valid = rep.valid;
+    for (std::size_t k = 0; k < rep.violations.size() && k < 5; ++k) c.violations.push_back(rep.violations[k]);
   }
   return c;
 }
 
-// The table's cell of one algorithm.
-std::string table_cell(const std::string& alg, const planner::PlanResult& r, bool capped, int regr, bool invalid,
-                       double cap) {
-  char buf[128];
-  const std::string total = capped ? ">= " + std::to_string(static_cast<int>(cap)) + " s (cap)" : "";
+const char* const kAlgorithms[] = {"anytime", "exact", "portfolio", "naive"};
+
+// The table's cell of one algorithm: Alg. 1's time to its all-regrasps plan,
+// then to the optimum; the others' time to their proof; and every plan's
+// regrasps. "INVALID" when a plan failed `validate`.
+std::string table_cell(const std::string& alg, const Cell& c) {
+  std::string t;
   if (alg == "anytime")
-    std::snprintf(buf, sizeof buf, "%.4f / %.4f / %d%s%s", r.time_to_first, r.time_to_best, regr, capped ? " (capped)" : "",
-                  invalid ? " INVALID" : "");
-  else
-    std::snprintf(buf, sizeof buf, "%s / %d%s", capped ? total.c_str() : (std::to_string(r.total) + " s").c_str(), regr,
-                  invalid ? " INVALID" : "");
-  return buf;
+    t = (c.to_first.empty() ? std::string("no plan") : median_text(c.to_first)) + " / " + anytime_text(c);
+  else {
+    t = proven_text(c);
+    if (!c.regrasps.empty()) t += " / " + regrasps_range(c.regrasps);
+  }
+  return t + (c.invalid ? " INVALID" : "");
 }
 
-// The algorithm's point on the chart (chains only).
-void add_point(Series& s, const std::string& alg, int index, const ScalingInstance& in, const planner::PlanResult& r) {
+// The algorithm's point on the chart (chains only): the median of Alg. 1's
+// all-regrasps plans, of the others' proofs, or the cap.
+void add_point(Series& s, const std::string& alg, int index, const ScalingInstance& in, const Cell& c, double cap) {
   s.name = alg == "anytime" ? "Alg. 1: all-regrasps plan" : alg == "naive" ? "naive (capped runs at the cap)" : alg + ": proven optimum";
   s.colour = kColours[index];
   s.lines = false;
-  if (!in.tree) {
-    s.x.push_back(in.n);
-    s.y.push_back(alg == "anytime" ? std::max(r.time_to_first, 1e-6) : std::max(r.total, 1e-6));
-  }
+  if (in.tree) return;
+  const auto& v = alg == "anytime" ? c.to_first : c.proven;
+  s.x.push_back(in.n);
+  s.y.push_back(v.empty() ? cap : std::max(summarize(v).median, 1e-6));
 }
 
-// One algorithm on the instance: its JSON in the row, its chart point; returns its table cell.
-std::string plan_with(const std::string& alg, int index, const ScalingArgs& a, const ScalingInstance& in,
-                      nlohmann::json& row, std::map<std::string, Series>& series) {
-  planner::PlanOptions opt;
-  opt.seed = 1;
-  opt.time_limit = a.cap;
-  const auto r = planner::plan(in.csp, alg, opt);
-  const bool capped = r.total >= 0.99 * a.cap && r.status != planner::PlanStatus::Optimal;
-  const int regr = r.time_to_first >= 0 ? r.plan.regrasps : -1;
-  const PlanCheck c = check_plan_file(in, r, alg);
-  row[alg] = {{"status", planner::to_string(r.status)},
-              {"capped", capped},
-              {"time_to_all_regrasps_s", r.time_to_first},
-              {"time_to_best_s", r.time_to_best},
-              {"total_s", r.total},
-              {"regrasps", regr},
-              {"termination", r.termination},
-              {"plan_written", c.file.has_plan},
-              {"valid", c.valid},
-              {"violations", c.violations}};
-  const std::string cell = table_cell(alg, r, capped, regr, c.file.has_plan && !c.valid, a.cap);
-  add_point(series[alg], alg, index, in, r);
-  return cell;
+// Every algorithm's runs on the instance, seeds 1..repetitions, in an order
+// shuffled per instance (fixed by its size and shape, written to the JSON),
+// each run under the same cap and its plan re-checked by `validate`. An
+// untimed exact run first gives the optimum (and touches the search's memory,
+// so that no algorithm pays for it alone). A naive run that reaches the cap
+// would reach it again: naive's later runs are skipped, and said so.
+std::map<std::string, Cell> plan_every_way(const ScalingArgs& a, const ScalingInstance& in, nlohmann::json& row) {
+  planner::PlanOptions first;
+  first.time_limit = a.cap;
+  const auto e = planner::plan(in.csp, "exact", first);
+  const int optimum = e.status == planner::PlanStatus::Optimal ? e.plan.regrasps : -1;
+  row["optimum"] = optimum;
+  std::vector<std::pair<std::string, int>> order;
+  for (const std::string alg : kAlgorithms)
+    for (int rep = 1; rep <= a.repetitions; ++rep) order.emplace_back(alg, rep);
+  std::mt19937 rng(static_cast<std::uint32_t>(2 * in.n + (in.tree ? 1 : 0)));
+  std::shuffle(order.begin(), order.end(), rng);
+  std::map<std::string, Cell> cells;
+  bool naive_capped = false;
+  int position = 0, skipped = 0;
+  for (const auto& [alg, rep] : order) {
+    if (alg == "naive" && naive_capped) {
+      ++skipped;
+      continue;
+    }
+    planner::PlanOptions opt;
+    opt.seed = static_cast<std::uint64_t>(rep);
+    opt.time_limit = a.cap;
+    const auto r = planner::plan(in.csp, alg, opt);
+    const PlanCheck c = check_plan_file(in, r, alg, rep == 1);
+    auto& d = record_run(cells[alg], r, rep, optimum, c.valid, c.violations.empty() ? "" : c.violations[0].get<std::string>());
+    d["order"] = position++;
+    d["violations"] = c.violations;
+    naive_capped = naive_capped || (alg == "naive" && r.status != planner::PlanStatus::Optimal && r.termination == "time limit");
+  }
+  row["naive_runs_skipped_after_a_capped_run"] = skipped;
+  for (const std::string alg : kAlgorithms) row[alg] = cell_json(cells[alg], a.cap);
+  return cells;
 }
 
 // One shape and size: generated, precomputed, planned by every algorithm; its row and line.
@@ -257,15 +290,17 @@ void scaling_run(const ScalingArgs& a, bool tree, int n, int values, bool have_t
   time_cli_plan(a, dir, pre.timed, row);
   row["transfers_possible"] = csp.transfer_targets().size();
   const ScalingInstance in{tree, n, dir, reader, csp, problem};
-  std::string cells[4];
+  const auto cells = plan_every_way(a, in, row);
+  std::string text[4];
   int c = 0;
-  for (const std::string alg : {"anytime", "exact", "portfolio", "naive"}) {
-    cells[c] = plan_with(alg, c, a, in, row, series);
+  for (const std::string alg : kAlgorithms) {
+    text[c] = table_cell(alg, cells.at(alg));
+    add_point(series[alg], alg, c, in, cells.at(alg), a.cap);
     ++c;
   }
-  std::printf("%-10s %5d %8d %10.2f | %-34s | %-34s | %-34s | %-34s | cache %.1f MB, precompute %.0f MB, plan %.0f MB\n",
-              tree ? "tree" : "chain", n, csp.variable_count(), pre.seconds, cells[0].c_str(), cells[1].c_str(),
-              cells[2].c_str(), cells[3].c_str(), row["cache_bytes"].get<double>() / 1e6,
+  std::printf("%-6s %4d %5d %4d %8.2f | %-44s | %-30s | %-30s | %-30s | cache %.1f MB, precompute %.0f MB, plan %.0f MB\n",
+              tree ? "tree" : "chain", n, csp.variable_count(), row["optimum"].get<int>(), pre.seconds, text[0].c_str(),
+              text[1].c_str(), text[2].c_str(), text[3].c_str(), row["cache_bytes"].get<double>() / 1e6,
               row["precompute_peak_rss_kb"].get<double>() / 1e3, row["teamgrasp_plan_peak_rss_kb"].get<double>() / 1e3);
   std::fflush(stdout);
   j["runs"].push_back(row);
@@ -274,7 +309,7 @@ void scaling_run(const ScalingArgs& a, bool tree, int n, int values, bool have_t
 
 void write_scaling_chart(const ScalingArgs& a, std::map<std::string, Series>& series) {
   std::vector<Series> list;
-  for (const char* k : {"anytime", "exact", "portfolio", "naive"})
+  for (const char* k : kAlgorithms)
     if (series.count(k)) list.push_back(series[k]);
   write_text(a.out + "/scaling.svg", svg_chart("Planning time against the number of operations (chain, " + a.resolution + " caches)",
                                                "operations N (log scale)", "seconds (log scale)", list, true, true));
@@ -284,12 +319,13 @@ void write_scaling_chart(const ScalingArgs& a, std::map<std::string, Series>& se
 
 int run_scaling(const ScalingArgs& a) {
   const int values = a.resolution == "default" ? 2000 : 60;
-  nlohmann::json j{{"bench", "scaling"}, {"context", context()}, {"cap_s", a.cap}, {"resolution", a.resolution},
+  nlohmann::json j{{"bench", "scaling"}, {"context", context()}, {"cap_s", a.cap}, {"repetitions", a.repetitions},
+                   {"resolution", a.resolution}, {"gripper_force_n", kForce}, {"bar_mass_kg", kBarMass}, {"screw_mass_kg", kScrewMass},
                    {"values_per_variable", values}};
   // Peak memory of a child process through /usr/bin/time (Debian's `time`), when it is installed.
   const bool have_time = run_command("test -x /usr/bin/time") == 0;
   std::map<std::string, Series> series;
-  print_scaling_header();
+  print_scaling_header(a);
   for (const bool tree : {false, true}) {
     if (tree && !a.trees) continue;
     if (!tree && !a.chains) continue;

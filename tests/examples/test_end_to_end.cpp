@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include <octomap/OcTree.h>
 
@@ -301,7 +302,7 @@ TEST(BenchDriver, PaperAndScalingSmoke) {
   EXPECT_TRUE(fs::exists(dir + "/paper.svg"));
   EXPECT_NE(out.find("seed paper: Alg. 1"), std::string::npos) << out;
   {
-    const std::string cmd = bench + " --out " + dir + " scaling --sizes 3 --cap 5 2>&1";
+    const std::string cmd = bench + " --out " + dir + " scaling --sizes 3 --cap 5 --repetitions 2 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
     char buf[4096];
     out.clear();
@@ -310,9 +311,26 @@ TEST(BenchDriver, PaperAndScalingSmoke) {
   }
   const auto s = teamgrasp::test::read_json(dir + "/scaling.json");
   ASSERT_EQ(s["runs"].size(), 2u);  // a chain and a tree of 3 operations
+  EXPECT_EQ(s["gripper_force_n"], 120);  // the generated instances carry the grasp-wrench model
   for (const auto& run : s["runs"]) {
-    EXPECT_EQ(run["exact"]["status"], "optimal") << run.dump();
-    EXPECT_EQ(run["exact"]["regrasps"], run["portfolio"]["regrasps"]);
+    ASSERT_TRUE(run["optimum"].is_number_integer()) << run.dump();
+    const int optimum = run["optimum"];
+    std::set<int> order;
+    for (const char* alg : {"anytime", "exact", "portfolio", "naive"}) {
+      const auto& cell = run[alg];
+      EXPECT_EQ(cell["cap_s"], 5) << alg;
+      EXPECT_EQ(cell["invalid"], 0) << alg << " " << cell.dump();  // every plan passed validate
+      for (const auto& d : cell["detail"]) order.insert(d["order"].get<int>());
+      for (const auto& r : cell["regrasps"]) EXPECT_GE(r.get<int>(), optimum) << alg;  // none below the proof
+    }
+    EXPECT_EQ(run["exact"]["runs"], 2);
+    EXPECT_EQ(run["exact"]["proven_optimal"], 2) << run.dump();
+    EXPECT_EQ(run["portfolio"]["regrasps"], (nlohmann::json{optimum, optimum}));
+    EXPECT_EQ(run["anytime"]["runs"], 2);
+    // Every run of every algorithm has its own place in the one order.
+    const int runs = run["anytime"]["runs"].get<int>() + run["exact"]["runs"].get<int>() +
+                     run["portfolio"]["runs"].get<int>() + run["naive"]["runs"].get<int>();
+    EXPECT_EQ(static_cast<int>(order.size()), runs);
   }
   fs::remove_all(dir);
 }
