@@ -51,6 +51,7 @@ struct HardArgs {
   double cap = 3;        ///< seconds per run, the same for every algorithm (Table I: like for like)
   int runs = 10;         ///< seeds 1..runs, for every algorithm (Alg. 1's rate of reaching the optimum)
   bool geometry = true;  ///< also the cluttered chair (precomputed with teamgrasp)
+  std::string only;      ///< only the rows whose name matches this regular expression (all when empty)
 };
 
 int run_paper(const PaperArgs& a);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <regex>
 
 #include <filesystem>
 
@@ -174,7 +175,7 @@ nlohmann::json cluttered_chair_row(const HardArgs& a, bool& all_agree) {
 
 int run_hard(const HardArgs& a) {
   const std::vector<instances::Instance> list = hard_list();
-  nlohmann::json j{{"bench", "hard"}, {"context", context()}, {"cap_s", a.cap}, {"runs", a.runs},
+  nlohmann::json j{{"bench", "hard"}, {"context", context()}, {"cap_s", a.cap}, {"runs", a.runs}, {"only", a.only},
                    {"seed_paper_table_1", {{"alg1_mean_s", 0.86}, {"naive_mean_s", 255.36}, {"ratio_naive_over_alg1", 255.36 / 0.86}}}};
   std::printf("every algorithm capped at %.3g s per run, seeds 1..%d\n", a.cap, a.runs);
   std::printf("%-30s %4s %3s %3s | %-8s | %-26s | %-30s | %-36s | %-26s | %9s\n", "instance", "vars", "K", "opt", "oracle s",
@@ -186,13 +187,16 @@ int run_hard(const HardArgs& a) {
     j["all_agree"] = all_agree;
     write_json(a.out + "/hard.json", j);
   };
+  const std::regex only(a.only.empty() ? std::string(".*") : a.only);
+  const auto wanted = [&](const std::string& name) { return std::regex_search(name, only); };
   for (const auto& in : list) {
+    if (!wanted(in.name)) continue;
     const auto csp = in.csp();
     add(HardRow(a, csp, &in, all_agree)
             .run(in.name, in.family, in.description, {{"team", in.team},
                  {"certificates", {{"collision", in.certificates_collision}, {"team", in.certificates_team}}}}));
   }
-  if (a.geometry) add(cluttered_chair_row(a, all_agree));
+  if (a.geometry && wanted("cluttered_chair (geometry)")) add(cluttered_chair_row(a, all_agree));
   std::printf("agreement with the known optima (oracle, proven optima, no plan below the bound, every plan valid): %s\n",
               all_agree ? "yes" : "NO");
   std::printf("wrote %s/hard.json\n", a.out.c_str());

@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   hd->add_option("--cap", hard.cap, "seconds per run, the same for every algorithm")->check(CLI::PositiveNumber)->capture_default_str();
   hd->add_option("--runs", hard.runs, "runs per algorithm (seeds 1..runs)")->check(CLI::Range(1, 1000))->capture_default_str();
   bool full = false;
+  hd->add_option("--only", hard.only, "only the rows whose name matches this regular expression (chain-7x3, cluttered_chair, ...)");
   hd->add_flag("--full", full, "the full Table I: --cap 300 --runs 10 (hours: bench/README.md, \"hard\")");
   bool no_geometry = false;
   hd->add_flag("--no-geometry", no_geometry, "skip the cluttered chair (its precompute)");
