@@ -80,7 +80,11 @@
   <link name="arm_link_2">
     <inertial><mass value="1.318"/><origin xyz="0 0 0.075"/>
       <inertia ixx="0.003" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.001"/></inertial>
-    <collision><origin xyz="0 0 0.0775" rpy="0 0 0"/><geometry><box size="0.05 0.07 0.205"/></geometry></collision>
+    <!-- From the joint axis up, and a hub about the axis: a box reaching below
+         the axis would clip arm_link_0 for arm_joint_2 within 37-53 degrees of
+         upright and cut the joint's range in three (examples/robots/youbot/README.md). -->
+    <collision><origin xyz="0 0 0.09" rpy="0 0 0"/><geometry><box size="0.05 0.07 0.18"/></geometry></collision>
+    <collision><origin xyz="0 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.02" length="0.07"/></geometry></collision>
   </link>
 
   <joint name="arm_joint_3" type="revolute">
