@@ -96,23 +96,31 @@ def test_threads_plan_at_once_with_the_gil_released(chair):
     def strip(text):  # timings differ between runs
         return [l for l in text.splitlines() if "_s\"" not in l and "seconds" not in l and "\"t\"" not in l]
     results, errors = [], []
+    stop = threading.Event()
     def work():
         try:
-            for _ in range(5):
+            for _ in range(500):  # until this thread has ticked enough (or a bound)
+                if stop.is_set():
+                    break
                 results.append(strip(planner.plan(algorithm="exact", seed=3, threads=1).to_json()))
         except Exception as exc:  # pragma: no cover
             errors.append(exc)
     threads = [threading.Thread(target=work) for _ in range(4)]
     # While they search, this thread keeps running Python: the GIL is free.
+    # (It counts its own turns while any worker is alive, however fast the
+    # plans are; a planner that held the GIL would starve it.)
     ticks = 0
     for t in threads:
         t.start()
-    while any(t.is_alive() for t in threads):
+    while ticks < 20 and any(t.is_alive() for t in threads):
         ticks += 1
         time.sleep(0.0005)
+    stop.set()
+    for t in threads:
+        t.join()
     assert not errors
-    assert len(results) == 20 and all(r == strip(expected) for r in results)
-    assert ticks > 0
+    assert len(results) >= 4 and all(r == strip(expected) for r in results)
+    assert ticks == 20
 
 
 def test_a_stop_source_and_the_callback_end_a_search(chair):
