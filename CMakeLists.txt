@@ -32,6 +32,8 @@ find_package(urdfdom REQUIRED)
 find_package(assimp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# OMPL (Debian's libompl-dev) plans the motions between operations (motion/).
+find_package(ompl REQUIRED)
 
 # MPI (Open MPI from Debian, scripts/install-deps.sh --mpi) is optional: with
 # it, teamgrasp-precompute-mpi is built (and tested); teamgrasp and
@@ -61,6 +63,7 @@ add_subdirectory(formats)
 add_subdirectory(precompute)
 add_subdirectory(planner)
 add_subdirectory(validate)
+add_subdirectory(motion)
 add_subdirectory(render)
 add_subdirectory(viewer)
 add_subdirectory(cli)

@@ -13,8 +13,9 @@ add_executable(teamgrasp-offline
   cmd_render.cpp
   cmd_view.cpp
   cmd_serve.cpp
+  cmd_motion.cpp
 )
-target_link_libraries(teamgrasp-offline PRIVATE teamgrasp_service teamgrasp_online teamgrasp_formats teamgrasp_database teamgrasp_precompute teamgrasp_planner teamgrasp_plan_output teamgrasp_validate teamgrasp_render teamgrasp_viewer
+target_link_libraries(teamgrasp-offline PRIVATE teamgrasp_motion teamgrasp_service teamgrasp_online teamgrasp_formats teamgrasp_database teamgrasp_precompute teamgrasp_planner teamgrasp_plan_output teamgrasp_validate teamgrasp_render teamgrasp_viewer
   CLI11::CLI11 nlohmann_json::nlohmann_json fcl ${OCTOMAP_LIBRARIES})
 target_include_directories(teamgrasp-offline PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 

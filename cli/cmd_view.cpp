@@ -1,4 +1,4 @@
-// `teamgrasp view PROBLEM.json PLAN.json -o plan.html`: one self-contained
+// `teamgrasp view PROBLEM.json PLAN.json [--motions M] -o plan.html`: one self-contained
 // HTML page of a plan (viewer/README.md): the plan's glTF scene
 // (render/gltf.hpp) and the viewer's metadata inlined into the page of
 // viewer/viewer_page.hpp with three.js bundled. This file parses, loads and writes.
@@ -11,18 +11,20 @@
 #include "cli/common.hpp"
 #include "formats/atomic_write.hpp"
 #include "formats/input_hash.hpp"
+#include "formats/motions.hpp"
 #include "formats/output_path.hpp"
 #include "formats/plan.hpp"
 #include "formats/problem.hpp"
 #include "render/gltf.hpp"
 #include "render/scene.hpp"
+#include "validate/motions.hpp"
 #include "viewer/viewer_page.hpp"
 
 namespace teamgrasp::cli {
 
 namespace {
 struct ViewArgs {
-  std::string problem, plan, output, title;
+  std::string problem, plan, output, title, motions;
   std::vector<std::string> package_path;
 };
 
@@ -51,6 +53,9 @@ std::function<int()> add_view(CLI::App& app) {
   cmd->add_option("-o,--output", a->output, "HTML file to write (written to a temporary file, then renamed)")
       ->required();
   cmd->add_option("--title", a->title, "the page's title (default: the problem's name)");
+  cmd->add_option("--motions", a->motions,
+                  "a motions file from teamgrasp motion: the page also plays the team through the whole assembly "
+                  "(play, pause, scrub, speed)");
   cmd->add_option("--package-path", a->package_path, "directory searched for package:// URIs (repeatable)");
   return [a]() -> int {
     formats::LoadOptions lo;
@@ -65,6 +70,7 @@ std::function<int()> add_view(CLI::App& app) {
       std::vector<std::string> inputs(files.begin(), files.end());
       inputs.push_back(a->problem);
       inputs.push_back(a->plan);
+      if (!a->motions.empty()) inputs.push_back(a->motions);
       formats::check_output_path(a->output, inputs);
     }
     if (!plan.has_plan) {
@@ -73,9 +79,18 @@ std::function<int()> add_view(CLI::App& app) {
                 << (plan.reason.empty() ? "" : ": " + plan.reason) << "): there is nothing to show\n";
       return kNoSolution;
     }
-    const render::PlanScene scene = render::build_scene(pb, plan);
+    formats::MotionsFile motions;
+    std::vector<std::vector<formats::MotionPartPose>> parts;
+    render::SceneOptions so;
+    if (!a->motions.empty()) {
+      motions = formats::read_motions(a->motions);
+      parts = validate::replay_parts(pb, plan, motions);
+      so.motion_nodes = true;
+    }
+    const render::PlanScene scene = render::build_scene(pb, plan, so);
     const std::vector<std::uint8_t> glb = render::export_glb(scene);
-    const std::string metadata = render::viewer_metadata(plan, scene);
+    const render::MotionView mv{&pb, &motions, &parts};
+    const std::string metadata = render::viewer_metadata(plan, scene, a->motions.empty() ? nullptr : &mv);
     const std::string title = a->title.empty() ? scene.title : a->title;
     const std::string html = viewer::page(title, glb, metadata);
     formats::write_file_atomically(a->output, html);

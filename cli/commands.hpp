@@ -25,5 +25,6 @@ std::function<int()> add_export(CLI::App& app);
 std::function<int()> add_render(CLI::App& app);
 std::function<int()> add_view(CLI::App& app);
 std::function<int()> add_serve(CLI::App& app);
+std::function<int()> add_motion(CLI::App& app);
 
 }  // namespace teamgrasp::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   const auto run_render = add_render(app);
   const auto run_view = add_view(app);
   const auto run_serve = add_serve(app);
+  const auto run_motion = add_motion(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("render")) return run_render();
     if (app.got_subcommand("view")) return run_view();
     if (app.got_subcommand("serve")) return run_serve();
+    if (app.got_subcommand("motion")) return run_motion();
     return kInternal;
   });
 }

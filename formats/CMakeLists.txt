@@ -21,6 +21,7 @@ add_library(teamgrasp_plan_io STATIC
   pose.cpp
   json_reader.cpp
   plan.cpp
+  motions.cpp
   output_path.cpp
   input_file.cpp
 )

@@ -475,6 +475,9 @@ JointType joint_type(const urdf::Joint& uj) {
 // A continuous joint turns through +-pi; a revolute or prismatic joint needs
 // a <limit> element with finite limits, lower <= upper.
 void read_limits(const urdf::Joint& uj, const std::string& jw, const std::string& urdf_file, Joint& j) {
+  // <limit velocity>: the motion stage's speed limit; absent, negative or not
+  // finite reads as "not given" (0), and the stage's documented default applies.
+  if (uj.limits && std::isfinite(uj.limits->velocity) && uj.limits->velocity > 0) j.velocity = uj.limits->velocity;
   if (j.type == JointType::Continuous) {
     j.lower = -M_PI;
     j.upper = M_PI;

@@ -26,6 +26,7 @@ struct Joint {
   Pose origin = Pose::Identity();
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   double lower = 0, upper = 0;  ///< limits (rad or m); +-pi for continuous joints
+  double velocity = 0;          ///< <limit velocity> (rad/s or m/s); 0 when the URDF gives none
 };
 
 /// A `<visual>` of a link: its shape (in the link frame) and colour. The

@@ -38,6 +38,7 @@ class GlbWriter {
       nodes_[id]["children"] = children;
       roots.push_back(id);
     }
+    if (!scene_.motion.children.empty()) roots.push_back(node(scene_.motion, true));
     doc["scenes"] = json::array({{{"name", scene_.title}, {"nodes", roots}}});
     doc["nodes"] = nodes_;
     if (!meshes_.empty()) doc["meshes"] = meshes_;
@@ -185,7 +186,71 @@ class GlbWriter {
 
 std::vector<std::uint8_t> export_glb(const PlanScene& scene) { return GlbWriter(scene).write(); }
 
-std::string viewer_metadata(const formats::PlanFile& plan, const PlanScene& scene) {
+namespace {
+
+json matrix_json(const Pose& p) {  // column-major, as THREE.Matrix4.fromArray reads it
+  json a = json::array();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) a.push_back(p.matrix()(r, c));
+  return a;
+}
+
+// Per robot type: the joint tree as the viewer's forward kinematics walks it
+// (formats::RobotModel: joints sorted parent first; arm joints from the
+// state, fingers from the opening, every other joint at 0 clamped into its limits).
+json type_json(const formats::RobotType& t) {
+  const auto& m = t.model;
+  json links = json::array(), joints = json::array();
+  for (const auto& l : m.links) links.push_back(l.name);
+  for (const auto& j : m.joints)
+    joints.push_back({{"name", j.name},
+                      {"type", formats::to_string(j.type)},
+                      {"parent", j.parent_link},
+                      {"child", j.child_link},
+                      {"origin", matrix_json(j.origin)},
+                      {"axis", {j.axis.x(), j.axis.y(), j.axis.z()}},
+                      {"lower", j.lower},
+                      {"upper", j.upper}});
+  return {{"name", t.name}, {"links", links},           {"joints", joints},
+          {"arm", m.arm_joints}, {"fingers", m.finger_joints}, {"opening_min", m.opening_min},
+          {"tip", m.tip_link}, {"tool_frame", matrix_json(m.tool_frame)}};
+}
+
+json motion_metadata(const MotionView& v) {
+  json types = json::array(), robots = json::array(), segments = json::array();
+  for (const auto& t : v.problem->types) types.push_back(type_json(t));
+  for (const auto& r : v.motions->robots) {
+    json home = {r.home[0], r.home[1], r.home[2]};
+    for (double q : r.home_joints) home.push_back(q);
+    const int t = v.problem->find_type(r.type);
+    home.push_back(t >= 0 ? v.problem->types[t].model.opening_max : 0.0);
+    robots.push_back({{"name", r.name}, {"type", t}, {"home", home}});
+  }
+  for (std::size_t k = 0; k < v.motions->segments.size(); ++k) {
+    const auto& s = v.motions->segments[k];
+    int robot = -1;
+    for (std::size_t r = 0; r < v.motions->robots.size(); ++r)
+      if (v.motions->robots[r].name == s.robot) robot = static_cast<int>(r);
+    json wp = json::array();
+    for (const auto& w : s.waypoints) {
+      json a = {w.t, w.base[0], w.base[1], w.base[2]};
+      for (double q : w.joints) a.push_back(q);
+      a.push_back(w.opening);
+      wp.push_back(a);
+    }
+    json parts = json::array();
+    if (k < v.parts->size())
+      for (const auto& p : (*v.parts)[k]) parts.push_back({p.part, p.in_tool ? "tool" : "world", matrix_json(p.pose)});
+    segments.push_back({{"robot", robot}, {"kind", s.kind}, {"transition", s.transition}, {"from", s.from}, {"to", s.to},
+                        {"carries", s.carries}, {"t0", s.t_start}, {"t1", s.t_end}, {"waypoints", wp}, {"parts", parts}});
+  }
+  return {{"makespan", v.motions->makespan_s}, {"status", v.motions->status}, {"types", types},
+          {"robots", robots},                 {"segments", segments}};
+}
+
+}  // namespace
+
+std::string viewer_metadata(const formats::PlanFile& plan, const PlanScene& scene, const MotionView* motion) {
   json m;
   m["title"] = scene.title;
   m["status"] = plan.status;
@@ -242,6 +307,7 @@ std::string viewer_metadata(const formats::PlanFile& plan, const PlanScene& scen
                         {"nodes", nodes}});
   }
   m["regrasps"] = regrasps;
+  if (motion) m["motion"] = motion_metadata(*motion);
   return m.dump();
 }
 

@@ -130,6 +130,7 @@ class Builder {
     for (std::size_t k = 0; k < plan_.operations.size(); ++k) out_.operations.push_back(operation_view(k));
     for (const auto& rg : plan_.regrasp_steps) regrasp_views(rg);
     environment();
+    if (opt_.motion_nodes) motion_nodes();
     return std::move(out_);
   }
 
@@ -266,6 +267,35 @@ class Builder {
       }
       if (!ln.children.empty()) parent.children.push_back(std::move(ln));
     }
+  }
+
+  // The robots' links and the parts as nodes of their own, for the viewer to pose.
+  void motion_nodes() {
+    Node& root = out_.motion;
+    root.name = "motion";
+    Eigen::AlignedBox3d box;
+    for (const auto& r : plan_.robots) {
+      const int t = pb_.find_type(r.type);
+      if (t < 0) throw InputError(plan_file(), "/robots", "robot type \"" + r.type + "\" is not in the problem");
+      const formats::RobotModel& m = pb_.types[t].model;
+      const std::vector<double> q(m.dof(), 0.0);
+      const auto T = precompute::link_poses(m, 0, 0, 0, q.data(), m.opening_max);
+      Node robot;
+      robot.name = r.name;
+      robot.role = Role::Group;
+      robot.robot = r.robot;
+      add_links(robot, m, t, T, Pose::Identity(), robot_colour(r.robot), r.robot, box, -1);
+      root.children.push_back(std::move(robot));
+    }
+    Node parts;
+    parts.name = "motion parts";
+    for (std::size_t p = 0; p < pb_.parts.size(); ++p) {
+      Node part;
+      part.name = pb_.parts[p].name;
+      part_shapes(part, static_cast<int>(p), -1, box, Pose::Identity());
+      parts.children.push_back(std::move(part));
+    }
+    root.children.push_back(std::move(parts));
   }
 
   int find_operation(const std::string& name, const std::string& where) const {

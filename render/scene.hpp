@@ -96,6 +96,12 @@ struct PlanScene {
   std::vector<View> regrasps;     ///< set-down frames, regrasp by regrasp
   std::vector<RegraspInfo> regrasp_info;
   std::vector<RobotInfo> robots;  ///< the whole team
+  /// With SceneOptions::motion_nodes: the nodes the viewer moves when it
+  /// plays motions: "motion" with one child per robot (named after it; one
+  /// child per link with geometry, named after the link, at the link's pose
+  /// with the robot at the origin) and "motion parts" (one child per part,
+  /// named after it, with its shapes). Empty otherwise.
+  Node motion;
 };
 
 /// The colour of team-wide robot index i (a fixed palette, repeated past its end).
@@ -104,6 +110,7 @@ Colour robot_colour(int i);
 struct SceneOptions {
   int cylinder_segments = 24;     ///< facets around a cylinder
   int max_voxels = 200000;        ///< OctoMap leaves kept (the lowest first past it)
+  bool motion_nodes = false;      ///< also PlanScene::motion (the viewer's motion playback)
 };
 
 /// Builds the scene of a plan. Robots use their links' visual geometry

@@ -17,7 +17,7 @@ packages=(
   libxxhash-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  liborocos-kdl-dev libkdl-parser-dev libfcl-dev libqhull-dev
+  liborocos-kdl-dev libkdl-parser-dev libfcl-dev libqhull-dev libompl-dev
   libpng-dev libfreetype-dev fonts-dejavu-core
   python3 python3-dev pybind11-dev python3-pytest python3-numpy
 )

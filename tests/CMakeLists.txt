@@ -85,6 +85,10 @@ target_link_libraries(test_team PRIVATE teamgrasp_planner)
 teamgrasp_test(test_validate validate/test_validate.cpp precompute/chair_cache.cpp)
 target_link_libraries(test_validate PRIVATE teamgrasp_validate)
 
+# The motion stage against validate's independent check of motions.
+teamgrasp_test(test_motion motion/test_motion.cpp precompute/chair_cache.cpp)
+target_link_libraries(test_motion PRIVATE teamgrasp_motion teamgrasp_validate)
+
 teamgrasp_test(test_bitset planner/test_bitset.cpp)
 target_link_libraries(test_bitset PRIVATE teamgrasp_planner)
 

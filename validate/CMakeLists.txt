@@ -5,7 +5,7 @@ find_package(fcl REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)  # Debian's libkdl-parser-dev
 find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
-add_library(teamgrasp_validate STATIC validate.cpp robot.cpp wrench.cpp)
+add_library(teamgrasp_validate STATIC validate.cpp robot.cpp wrench.cpp scene.cpp motions.cpp)
 target_include_directories(teamgrasp_validate PUBLIC ${PROJECT_SOURCE_DIR} ${OCTOMAP_INCLUDE_DIRS}
                            PRIVATE ${KDL_PARSER_INCLUDE_DIR} ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(teamgrasp_validate PUBLIC teamgrasp_formats fcl ${OCTOMAP_LIBRARIES}

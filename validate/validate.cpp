@@ -1,8 +1,5 @@
 #include "validate/validate.hpp"
 
-#include <octomap/AbstractOcTree.h>
-#include <octomap/OcTree.h>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -16,6 +13,7 @@
 #include "formats/input_hash.hpp"
 #include "validate/fcl_shapes.hpp"
 #include "validate/robot.hpp"
+#include "validate/scene.hpp"
 #include "validate/wrench.hpp"
 
 namespace teamgrasp::validate {
@@ -23,47 +21,10 @@ namespace teamgrasp::validate {
 namespace {
 
 using formats::Pose;
-using Obj = std::unique_ptr<fcl::CollisionObjectd>;
 
 Obj object(const formats::Shape& s, const Pose& world) { return fcl_object(s, world); }
 
 bool collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) { return fcl_collide(a, b); }
-
-// Whether p lies inside the closed mesh (ray parity along a fixed, oblique direction).
-bool inside_mesh(const Eigen::Vector3d& p, const formats::TriangleMesh& m) {
-  const Eigen::Vector3d d = Eigen::Vector3d(0.5773, 0.5774, 0.5775).normalized();
-  int crossings = 0;
-  for (const auto& t : m.triangles) {
-    const Eigen::Vector3d& a = m.vertices[t[0]];
-    const Eigen::Vector3d e1 = m.vertices[t[1]] - a, e2 = m.vertices[t[2]] - a;
-    const Eigen::Vector3d h = d.cross(e2);
-    const double det = e1.dot(h);
-    if (std::abs(det) < 1e-18) continue;
-    const Eigen::Vector3d s = p - a;
-    const double u = s.dot(h) / det;
-    if (u < 0 || u > 1) continue;
-    const Eigen::Vector3d q = s.cross(e1);
-    const double v = d.dot(q) / det;
-    if (v < 0 || u + v > 1) continue;
-    if (e2.dot(q) / det > 0) ++crossings;
-  }
-  return crossings % 2 == 1;
-}
-
-// The OctoMap file, read again (checked first as the problem loader checks it).
-std::unique_ptr<octomap::OcTree> read_octree(const std::string& path) {
-  formats::check_octomap_file(path);
-  if (path.size() > 3 && path.substr(path.size() - 3) == ".bt") {
-    auto tree = std::make_unique<octomap::OcTree>(0.1);
-    if (!tree->readBinary(path)) throw formats::InputError(path, "", "cannot read OctoMap binary file");
-    return tree;
-  }
-  std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(path));
-  auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
-  if (!ot) throw formats::InputError(path, "", "not an OcTree OctoMap file");
-  t.release();
-  return std::unique_ptr<octomap::OcTree>(ot);
-}
 
 std::string fmt_pose(const Pose& p) {
   const auto v = formats::xyzrpy_from_pose(p);
@@ -135,7 +96,6 @@ class Checker {
     check_operation_count();
     load_environment();
     check_parts_clear_of_obstacles();
-    load_octomap();
     check_operations();
     check_transfers();
     check_carrying();
@@ -245,51 +205,20 @@ class Checker {
     }
   }
 
-  // The floor and the problem's boxes; the obstacle boxes of the plan's
-  // changes: the environment for the robots, and none may touch an input's
-  // parts at its operation.
-  void load_environment() {
-    const formats::Shape floor = formats::Shape::box({1e3, 1e3, 1}, formats::pose_from_xyzrpy({0, 0, -0.5, 0, 0, 0}));
-    floor_obj_ = object(floor, Pose::Identity());
-    for (const auto& b : pb_.environment.boxes) env_objs_.push_back(object(b, Pose::Identity()));
-    for (const auto& b : plan_.changes.obstacles) {
-      const formats::Shape box = formats::Shape::box({b.size[0], b.size[1], b.size[2]}, formats::pose_from_xyzrpy(b.pose));
-      env_objs_.push_back(object(box, Pose::Identity()));
-      obstacle_objs_.push_back(object(box, Pose::Identity()));
-    }
-  }
+  // The floor, the problem's boxes and OctoMap, and the obstacle boxes of the
+  // plan's changes: the environment for the robots, and none of the changes'
+  // boxes may touch an input's parts at its operation.
+  void load_environment() { env_ = std::make_unique<Environment>(pb_, plan_.changes); }
 
   void check_parts_clear_of_obstacles() {
-    for (std::size_t k = 0; k < obstacle_objs_.size(); ++k)
+    for (std::size_t k = 0; k < env_->obstacles().size(); ++k)
       for (const auto& var : pb_.variables)
         for (const auto& placed : pb_.input_parts(var.operation, var.input))
           for (const auto& shape : pb_.parts[placed.part].shapes) {
             ++rep_.checks;
-            if (collide(*object(shape, pb_.operations[var.operation].pose * placed.pose), *obstacle_objs_[k]))
+            if (collide(*object(shape, pb_.operations[var.operation].pose * placed.pose), *env_->obstacles()[k]))
               violate(var.name + ": part \"" + pb_.parts[placed.part].name + "\" touches obstacle box " + std::to_string(k) + " (changes)");
           }
-  }
-
-  // The OctoMap file's occupied voxels, tested as FCL boxes (the file is
-  // read again; the precompute's occupancy tree is not used).
-  void load_octomap() {
-    if (!pb_.environment.octomap_path.empty()) octree_ = read_octree(pb_.environment.octomap_path);
-  }
-
-  bool hits_octree(fcl::CollisionObjectd& obj) const {
-    if (!octree_) return false;
-    obj.computeAABB();
-    const auto& box = obj.getAABB();
-    const octomap::point3d lo(box.min_.x(), box.min_.y(), box.min_.z()), hi(box.max_.x(), box.max_.y(), box.max_.z());
-    for (auto it = octree_->begin_leafs_bbx(lo, hi), end = octree_->end_leafs_bbx(); it != end; ++it) {
-      if (!octree_->isNodeOccupied(*it)) continue;
-      const double s = it.getSize();
-      const auto c = it.getCoordinate();
-      const Obj voxel = object(formats::Shape::box({s, s, s}, formats::pose_from_xyzrpy({c.x(), c.y(), c.z(), 0, 0, 0})),
-                               Pose::Identity());
-      if (collide(obj, *voxel)) return true;
-    }
-    return false;
   }
 
   // ---- the operations ----------------------------------------------------------
@@ -545,11 +474,11 @@ class Checker {
     const auto& names = urdf.link_names();
     for (std::size_t i = 0; i < rshape.size(); ++i) {
       ++rep_.checks;
-      if (pb_.environment.floor && !urdf.on_base()[i] && collide(*robot_objs[i], *floor_obj_))
+      if (env_->has_floor() && !urdf.on_base()[i] && collide(*robot_objs[i], env_->floor()))
         violate(at.where + ": " + names[rshape[i].first] + " touches the floor");
-      for (const auto& e : env_objs_)
+      for (const auto& e : env_->boxes())
         if (collide(*robot_objs[i], *e)) violate(at.where + ": " + names[rshape[i].first] + " hits an obstacle");
-      if (hits_octree(*robot_objs[i]))
+      if (env_->hits_octree(*robot_objs[i]))
         violate(at.where + ": " + names[rshape[i].first] + " hits an obstacle of the OctoMap");
     }
   }
@@ -758,10 +687,7 @@ class Checker {
   Report& rep_;
   std::set<std::string> unavailable_;  ///< robot names (changes)
   std::vector<TypeGeometry> geo_;      ///< per robot type
-  Obj floor_obj_;
-  std::vector<Obj> env_objs_;          ///< the problem's boxes and the changes' obstacle boxes
-  std::vector<Obj> obstacle_objs_;     ///< the changes' obstacle boxes
-  std::unique_ptr<octomap::OcTree> octree_;
+  std::unique_ptr<Environment> env_;
   std::map<std::string, std::tuple<int, std::string, long long>> held_;  ///< per variable: robot, part, grasp
   std::map<std::string, std::pair<Pose, double>> held_grasp_;            ///< per variable: grasp pose in the part, width
   std::map<std::string, int> op_index_;

@@ -370,6 +370,40 @@ TEST(ChairView, WritesAPageThatHeadlessChromiumDraws) {
   expect_drawn(browse(chromium, page, "#all", dir));
 }
 
+TEST(ChairView, PlaysTheTeamsMotions) {
+  REQUIRE_CHROMIUM(chromium);
+  const std::string dir = make_temp_dir("view-motion");
+  const std::string motions = dir + "/motions.json", page = dir + "/chair.html";
+  auto r = run_cli("motion " + source_path(kChair) + " " + chair_plan() + " -o " + motions);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_cli("view " + source_path(kChair) + " " + chair_plan() + " --motions " + motions + " -o " + page);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The motions' glTF node and the metadata the player reads.
+  const std::string html = read_file(page);
+  EXPECT_NE(html.find("\"makespan\""), std::string::npos);
+  auto tag = [](const Browsed& b) {
+    const std::size_t body = b.dom.find("<body");
+    return body == std::string::npos ? std::string() : b.dom.substr(body, b.dom.find('>', body) - body + 1);
+  };
+  auto attr = [&](const Browsed& b, const std::string& name) {
+    const std::string t = tag(b), key = name + "=\"";
+    const std::size_t at = t.find(key);
+    return at == std::string::npos ? -1.0 : std::atof(t.c_str() + at + key.size());
+  };
+  // Playing (20 times real time under Chromium's virtual clock): time goes on and the frames change.
+  const Browsed play = browse(chromium, page, "#play&speed=20", dir);
+  expect_drawn(play);
+  EXPECT_GT(attr(play, "data-motion-time"), 1.0) << tag(play);
+  EXPECT_GE(attr(play, "data-motion-frames"), 3) << tag(play);
+  EXPECT_GE(attr(play, "data-motion-changes"), 2) << tag(play);
+  // Scrubbed to two times: the team stands elsewhere, and the pictures differ.
+  const Browsed at0 = browse(chromium, page, "#motion&t=0", dir), at40 = browse(chromium, page, "#motion&t=40", dir);
+  expect_drawn(at0);
+  expect_drawn(at40);
+  EXPECT_EQ(attr(at40, "data-motion-time"), 40.0) << tag(at40);
+  EXPECT_NE(read_file(at0.screenshot), read_file(at40.screenshot));
+}
+
 TEST(ChairView, StepsThroughTheRegraspSetDowns) {
   REQUIRE_CHROMIUM(chromium);
   // Every transfer a regrasp: the chair has a feasible one (A2, set down once) at seed 1.

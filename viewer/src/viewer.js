@@ -13,10 +13,12 @@ import {
   Color,
   DirectionalLight,
   HemisphereLight,
+  Matrix4,
   PerspectiveCamera,
   Scene,
   Sphere,
   Vector3,
+  MathUtils,
   WebGLRenderer,
   REVISION,
 } from 'three';
@@ -109,6 +111,132 @@ function parseGltf(buffer) {
   });
 }
 
+// ---------------------------------------------------------------- motions
+
+/// The team's motions (metadata "motion", render/gltf.hpp) played on the
+/// scene's "motion" nodes: each robot's state at time t (its segment's
+/// waypoints interpolated as validate reads them: linearly, the yaw the short
+/// way round; before its first segment it is at home, after its last where
+/// that ended), its links posed by forward kinematics over the joint tree,
+/// and every part where the segment under way says (in the world, or in the
+/// moving robot's tool frame).
+class MotionPlayer {
+  constructor(motion, root) {
+    this.m = motion;
+    this.root = root;
+    this.t = 0;
+    this.speed = 1;
+    this.playing = false;
+    this.frames = 0;
+    this.changes = 0;
+    this.last = null;
+    const name = (o) => o.userData.name ?? o.name;
+    const parts = root.children.find((c) => name(c) === 'motion parts');
+    this.partNodes = new Map((parts ? parts.children : []).map((c) => [name(c), c]));
+    this.robotLinks = (motion.robots || []).map((r) => {
+      const g = root.children.find((c) => name(c) === r.name);
+      return new Map((g ? g.children : []).map((c) => [name(c), c]));
+    });
+    this.types = (motion.types || []).map((t) => ({
+      ...t,
+      joints: t.joints.map((j) => ({ ...j, origin: new Matrix4().fromArray(j.origin), axisV: new Vector3(...j.axis).normalize() })),
+      toolFrame: new Matrix4().fromArray(t.tool_frame),
+    }));
+    this.segments = motion.segments || [];
+    for (const n of [...this.partNodes.values(), ...this.robotLinks.flatMap((m) => [...m.values()])]) n.matrixAutoUpdate = false;
+  }
+
+  get makespan() { return Number(this.m.makespan) || 0; }
+
+  /// Robot r's state [x, y, yaw, joints..., opening] at time t.
+  stateAt(r, t) {
+    let state = this.m.robots[r].home;
+    for (const s of this.segments) {
+      if (s.robot !== r || s.t0 > t) continue;
+      const w = s.waypoints;
+      if (t >= s.t1) { state = w[w.length - 1].slice(1); continue; }
+      let k = 1;
+      while (k < w.length - 1 && w[k][0] < t) ++k;
+      const a = w[k - 1], b = w[k];
+      const f = b[0] > a[0] ? Math.min(1, Math.max(0, (t - a[0]) / (b[0] - a[0]))) : 1;
+      state = a.slice(1).map((v, i) => {
+        if (i === 2) {  // yaw: the short way round
+          const d = Math.atan2(Math.sin(b[3] - a[3]), Math.cos(b[3] - a[3]));
+          return v + f * d;
+        }
+        return v + f * (b[i + 1] - v);
+      });
+    }
+    return state;
+  }
+
+  /// Link poses (plan frame) of a robot of type `type` at `state`.
+  linkPoses(type, state) {
+    const T = new Array(type.links.length);
+    T[0] = new Matrix4().makeRotationZ(state[2]).setPosition(state[0], state[1], 0);
+    const dof = type.arm.length;
+    const value = new Array(type.joints.length).fill(null);
+    type.arm.forEach((j, k) => { value[j] = state[3 + k]; });
+    const opening = state[3 + dof];
+    for (const j of type.fingers) value[j] = type.joints[j].lower + 0.5 * (opening - type.opening_min);
+    type.joints.forEach((j, k) => {
+      const v = value[k] ?? MathUtils.clamp(0, j.lower, j.upper);
+      const M = (T[j.parent] || new Matrix4()).clone().multiply(j.origin);
+      if (j.type === 'revolute' || j.type === 'continuous') M.multiply(new Matrix4().makeRotationAxis(j.axisV, v));
+      else if (j.type === 'prismatic') M.multiply(new Matrix4().makeTranslation(j.axisV.x * v, j.axisV.y * v, j.axisV.z * v));
+      T[j.child] = M;
+    });
+    return T;
+  }
+
+  /// The segment under way at t (the last one begun).
+  segmentAt(t) {
+    let cur = null;
+    for (const s of this.segments) if (s.t0 <= t) cur = s;
+    return cur;
+  }
+
+  apply(t) {
+    this.t = Math.min(Math.max(0, t), this.makespan);
+    const tools = [];
+    let signature = 0;
+    this.m.robots.forEach((r, k) => {
+      const type = this.types[r.type];
+      if (!type) return;
+      const state = this.stateAt(k, this.t);
+      const T = this.linkPoses(type, state);
+      tools[k] = T[type.tip].clone().multiply(type.toolFrame);
+      type.links.forEach((name, l) => {
+        const node = this.robotLinks[k].get(name);
+        if (!node || !T[l]) return;
+        node.matrix.copy(T[l]);
+        node.matrixWorldNeedsUpdate = true;
+      });
+      signature += state.reduce((a, v) => a + v, 0) * (k + 1);
+    });
+    const seg = this.segmentAt(this.t);
+    const shown = new Set();
+    for (const [part, frame, pose] of seg ? seg.parts : []) {
+      const node = this.partNodes.get(part);
+      if (!node) continue;
+      const M = new Matrix4().fromArray(pose);
+      if (frame === 'tool' && tools[seg.robot]) M.premultiply(tools[seg.robot]);
+      node.matrix.copy(M);
+      node.matrixWorldNeedsUpdate = true;
+      shown.add(part);
+    }
+    for (const [name, node] of this.partNodes) node.visible = shown.has(name);
+    ++this.frames;
+    if (this.last !== null && signature !== this.last) ++this.changes;
+    this.last = signature;
+    const body = document.body;
+    body.dataset.motionTime = this.t.toFixed(3);
+    body.dataset.motionFrames = String(this.frames);
+    body.dataset.motionChanges = String(this.changes);
+    return seg;
+  }
+}
+
 // ---------------------------------------------------------------- viewer
 
 class Viewer {
@@ -150,6 +278,9 @@ class Viewer {
       if (Number.isInteger(op.node) && roots[op.node]) return roots[op.node];
       return roots.find((o) => rootName(o) === op.name) || null;
     });
+    const motionRoot = roots.find((o) => rootName(o) === 'motion') || null;
+    this.motion = meta.motion && motionRoot ? new MotionPlayer(meta.motion, motionRoot) : null;
+    if (motionRoot) motionRoot.visible = false;
     this.frameNodes = new Map();
     if (this.regraspRoot)
       for (const c of this.regraspRoot.children) this.frameNodes.set(c.userData.name ?? c.name, c);
@@ -166,16 +297,20 @@ class Viewer {
     window.addEventListener('keydown', (e) => this.key(e));
     this.resize();
     const start = this.initialSelection(location.hash);
-    this.select(start.kind, start.index, start.frame);
+    this.select(start.kind, start.index, start.frame, start);
     window.addEventListener('hashchange', () => {
       const s = this.initialSelection(location.hash);
-      this.select(s.kind, s.index, s.frame);
+      this.select(s.kind, s.index, s.frame, s);
     });
   }
 
   /// The view a link asks for: #all, #operation=NAME (or its 1-based number), #regrasp=K[&frame=F] (1-based).
   initialSelection(hash) {
     const q = new URLSearchParams(String(hash || '').replace(/^#/, ''));
+    if (this.motion && (q.has('motion') || q.has('play'))) {
+      if (q.has('speed')) this.motion.speed = Math.max(0.1, Number(q.get('speed')) || 1);
+      return { kind: 'motion', index: 0, frame: 0, t: Number(q.get('t')) || 0, play: q.has('play') };
+    }
     if (q.has('all')) return { kind: 'all', index: 0, frame: 0 };
     if (q.has('regrasp')) {
       const k = Number(q.get('regrasp')) - 1, f = Number(q.get('frame') || 1) - 1;
@@ -230,7 +365,22 @@ class Viewer {
   }
 
   /// Shows the environment always, plus: one operation, all operations, or one regrasp frame.
-  select(kind, index, frame = 0) {
+  select(kind, index, frame = 0, how = {}) {
+    if (kind === 'motion' && !this.motion) kind = 'all';
+    if (this.motion) this.motion.root.visible = kind === 'motion';
+    if (kind !== 'motion') this.pause();
+    if (kind === 'motion') {
+      this.selection = { kind, index: 0, frame: 0 };
+      if (this.environment) this.environment.visible = true;
+      this.opNodes.forEach((n) => { if (n) n.visible = false; });
+      if (this.regraspRoot) this.regraspRoot.visible = false;
+      this.showTime(how.t || 0);
+      this.frame([...this.opNodes.filter(Boolean), this.motion.root]);
+      this.updatePanel();
+      this.render();
+      if (how.play) this.play();
+      return;
+    }
     if (kind === 'operation' && !(index >= 0 && index < this.operations.length)) kind = 'all';
     if (kind === 'regrasp' && !(index >= 0 && index < this.regrasps.length)) kind = 'all';
     this.selection = { kind, index, frame };
@@ -287,8 +437,49 @@ class Viewer {
     this.controls.update();
   }
 
+  // ------------------------------------------------------------ motions
+
+  showTime(t) {
+    if (!this.motion) return;
+    const seg = this.motion.apply(t);
+    if (this.timeSlider) this.timeSlider.value = String(this.motion.t);
+    if (this.timeLabel) {
+      const what = seg ? `${seg.transition}: ${this.meta.motion.robots[seg.robot]?.name ?? ''} ${seg.kind} to ${seg.to}` : 'at home';
+      this.timeLabel.textContent = `${this.motion.t.toFixed(1)} / ${this.motion.makespan.toFixed(1)} s · ${what}`;
+    }
+    this.render();
+  }
+
+  play() {
+    if (!this.motion || this.motion.playing) return;
+    if (this.motion.t >= this.motion.makespan) this.motion.t = 0;
+    this.motion.playing = true;
+    if (this.playButton) this.playButton.textContent = 'pause';
+    let before = performance.now();
+    const step = (now) => {
+      if (!this.motion.playing) return;
+      const dt = Math.max(0, now - before) / 1000;
+      before = now;
+      this.showTime(this.motion.t + dt * this.motion.speed);
+      if (this.motion.t >= this.motion.makespan) this.pause();
+      else requestAnimationFrame(step);
+    };
+    requestAnimationFrame(step);
+  }
+
+  pause() {
+    if (!this.motion) return;
+    this.motion.playing = false;
+    if (this.playButton) this.playButton.textContent = 'play';
+  }
+
   key(e) {
     if (e.target && (e.target.tagName === 'INPUT' || e.target.tagName === 'SELECT')) return;
+    if (e.key === ' ' && this.selection.kind === 'motion') {
+      this.motion.playing ? this.pause() : this.play();
+      e.preventDefault();
+      return;
+    }
     const s = this.selection;
     if (e.key === 'ArrowRight' || e.key === 'ArrowLeft') {
       const d = e.key === 'ArrowRight' ? 1 : -1;
@@ -337,6 +528,30 @@ class Viewer {
     });
     this.opList.append(el('li', { class: 'all' }, el('button', { type: 'button', 'data-op': 'all', text: 'all operations', onclick: () => this.select('all', 0) })));
     p.append(this.opList);
+
+    if (this.motion) {
+      const mm = this.meta.motion;
+      p.append(el('h2', { text: 'Motions' }));
+      this.playButton = el('button', { type: 'button', id: 'play', text: 'play',
+        onclick: () => {
+          if (this.selection.kind !== 'motion') this.select('motion', 0, 0, { t: this.motion.t });
+          this.motion.playing ? this.pause() : this.play();
+        } });
+      this.timeSlider = el('input', {
+        type: 'range', min: '0', max: String(this.motion.makespan), step: '0.05', value: '0', id: 'time-slider', 'aria-label': 'time (s)',
+        oninput: () => {
+          if (this.selection.kind !== 'motion') this.select('motion', 0, 0, { t: Number(this.timeSlider.value) });
+          this.pause();
+          this.showTime(Number(this.timeSlider.value));
+        },
+      });
+      const speed = el('select', { id: 'speed', 'aria-label': 'speed', onchange: () => { this.motion.speed = Number(speed.value); } });
+      for (const v of [0.5, 1, 2, 5, 10, 20]) speed.append(el('option', { value: String(v), text: v + '×' }));
+      speed.value = String(this.motion.speed);
+      this.timeLabel = el('div', { class: 'muted small', id: 'time-label' });
+      p.append(el('div', { class: 'stepper' }, this.playButton, speed, this.timeSlider), this.timeLabel);
+      p.append(el('p', { class: 'muted small', text: `${mm.segments.length} moves, one robot at a time; makespan ${this.motion.makespan.toFixed(1)} s (${mm.status})` }));
+    }
 
     this.details = el('section', { id: 'details' });
     p.append(this.details);
@@ -394,7 +609,10 @@ class Viewer {
     const d = this.details;
     d.replaceChildren();
     if (s.kind === 'operation') this.operationDetails(d, this.operations[s.index]);
-    else if (s.kind === 'all') {
+    else if (s.kind === 'motion') {
+      d.append(el('h2', { text: 'The team in motion' }));
+      d.append(el('p', { class: 'muted', text: 'space plays and pauses; the slider scrubs' }));
+    } else if (s.kind === 'all') {
       d.append(el('h2', { text: 'All operations' }));
       d.append(el('p', { class: 'muted', text: 'in execution order; choose one to see its inputs' }));
     }

@@ -1,0 +1,421 @@
+// The team's timeline: the schedule of moves (built in order, from the plan
+// alone), each move planned on its own (in parallel), then the moves timed
+// one after another.
+#include "motion/timeline.hpp"
+
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "formats/error.hpp"
+#include "motion/move.hpp"
+#include "precompute/obb.hpp"
+
+namespace teamgrasp::motion {
+
+using formats::Pose;
+
+namespace {
+
+// splitmix64: each move's stream from the seed and the move's index.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+// One robot as the schedule sees it.
+struct Member {
+  std::string name;
+  int type = 0;
+  Config at, home;
+  std::string where = "home";  // what its state is, for the next move's "from"
+  std::string home_from;
+  std::shared_ptr<Load> load;  // what it holds, null when empty-handed
+};
+
+// A move of the schedule, before it is planned.
+struct Spec {
+  int robot = 0;
+  std::string kind, from, to, transition;
+  MoveRequest request;
+  std::shared_ptr<Load> load;
+};
+
+[[noreturn]] void mismatch(const formats::PlanFile& plan, const std::string& what) {
+  throw formats::InputError(plan.path, "", what + " (was the plan made for this problem?)");
+}
+
+Config plan_config(const formats::Problem& pb, const formats::PlanFile& plan, const formats::PlanInput& in, int type) {
+  const auto& m = pb.types[type].model;
+  Config c;
+  c.x = in.base[0];
+  c.y = in.base[1];
+  c.yaw = in.base[2];
+  c.opening = in.opening;
+  for (const int j : m.arm_joints) {
+    const auto it = std::find_if(in.joints.begin(), in.joints.end(), [&](const auto& p) { return p.first == m.joints[j].name; });
+    if (it == in.joints.end()) mismatch(plan, in.variable + ": no value for joint \"" + m.joints[j].name + "\"");
+    c.q.push_back(it->second);
+  }
+  return c;
+}
+
+// The arm at home: every joint at 0, clamped into its limits; the gripper open.
+Config home_config(const formats::RobotModel& m, double x, double y, double yaw) {
+  Config c;
+  c.x = x;
+  c.y = y;
+  c.yaw = yaw;
+  for (const int j : m.arm_joints) c.q.push_back(std::clamp(0.0, m.joints[j].lower, m.joints[j].upper));
+  c.opening = m.opening_max;
+  return c;
+}
+
+double largest_reach(const formats::Problem& pb) {
+  double r = 0;
+  for (const auto& t : pb.types) {
+    double chain = 0;
+    for (const int j : t.model.chain_joints) chain += t.model.joints[j].origin.translation().norm();
+    r = std::max(r, chain + t.model.tool_frame.translation().norm());
+  }
+  return r;
+}
+
+// Where the stage plans: the stations' box, grown by the reach and 1.5 m.
+void stations_box(const formats::Problem& pb, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
+  lo = Eigen::Vector2d::Constant(1e300);
+  hi = -lo;
+  for (const auto& o : pb.operations) {
+    lo = lo.cwiseMin(o.pose.translation().head<2>());
+    hi = hi.cwiseMax(o.pose.translation().head<2>());
+  }
+}
+
+// Derived homes: a row along x, 1.5 m beyond the reach below the stations'
+// box, 1 m apart, facing +y (formats/README.md, "Motions file").
+std::vector<Member> make_team(const formats::Problem& pb, const formats::PlanFile& plan, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
+  stations_box(pb, lo, hi);
+  const double reach = largest_reach(pb);
+  const int n = static_cast<int>(plan.robots.size());
+  const double y = lo.y() - reach - 1.5, cx = 0.5 * (lo.x() + hi.x());
+  std::vector<Member> team;
+  for (int k = 0; k < n; ++k) {
+    const auto& r = plan.robots[k];
+    const int type = pb.find_type(r.type);
+    if (type < 0) mismatch(plan, "robot " + r.name + " is of type \"" + r.type + "\", which the problem does not have");
+    Member m;
+    m.name = r.name;
+    m.type = type;
+    m.home = home_config(pb.types[type].model, cx + (k - 0.5 * (n - 1)), y, M_PI / 2);
+    m.home_from = "derived";
+    m.at = m.home;
+    team.push_back(std::move(m));
+    lo = lo.cwiseMin(Eigen::Vector2d(team.back().home.x, y));
+    hi = hi.cwiseMax(Eigen::Vector2d(team.back().home.x, y));
+  }
+  const double margin = reach + 1.0;
+  lo -= Eigen::Vector2d::Constant(margin);
+  hi += Eigen::Vector2d::Constant(margin);
+  return team;
+}
+
+class Scheduler {
+ public:
+  Scheduler(const formats::Problem& pb, const formats::PlanFile& plan, const MotionOptions& opt, const World& w,
+            std::vector<Member>& team)
+      : pb_(pb), plan_(plan), opt_(opt), w_(w), team_(team) {}
+
+  std::vector<Spec> run(std::vector<formats::MotionFailure>& failures) {
+    if (plan_.operations.size() != pb_.operations.size())
+      mismatch(plan_, "the plan has " + std::to_string(plan_.operations.size()) + " operations, the problem " +
+                          std::to_string(pb_.operations.size()));
+    for (std::size_t o = 0; o < pb_.operations.size(); ++o) {
+      const std::string trans = (o == 0 ? std::string("start") : pb_.operations[o - 1].name) + " -> " + pb_.operations[o].name;
+      arrivals(static_cast<int>(o), trans, failures);
+      departures(static_cast<int>(o), failures);
+    }
+    return std::move(specs_);
+  }
+
+ private:
+  int robot_of(const formats::PlanInput& in) const {
+    if (in.robot < 0 || in.robot >= static_cast<int>(team_.size())) mismatch(plan_, in.variable + ": robot index out of range");
+    return in.robot;
+  }
+
+  // Everything but robot r, as it stands now: the other robots, what they
+  // hold, and the assemblies resting where operations left them.
+  std::vector<Static> statics(int r) const {
+    std::vector<Static> out;
+    for (std::size_t k = 0; k < team_.size(); ++k) {
+      if (static_cast<int>(k) == r) continue;
+      const Member& m = team_[k];
+      out.push_back(w_.robot_static(m.type, m.at, m.name));
+      if (m.load)
+        for (const auto& p : World::place(*m.load, w_.tool(m.type, m.at))) out.push_back({p.part, m.name, true, p.boxes});
+    }
+    for (const auto& [name, rest] : resting_)
+      for (const auto& p : rest) out.push_back({p.part, "", true, p.boxes});
+    for (std::size_t k = 0; k < plan_.changes.obstacles.size(); ++k) {  // boxes put into the cell online (plan --obstacle)
+      const auto& b = plan_.changes.obstacles[k];
+      const formats::Shape box = formats::Shape::box({b.size[0], b.size[1], b.size[2]}, formats::pose_from_xyzrpy(b.pose));
+      out.push_back({"obstacle box " + std::to_string(k) + " of the plan's changes", "", false, {precompute::obb_of_shape(box)}});
+    }
+    return out;
+  }
+
+  void add(int r, const std::string& kind, const std::string& to, const std::string& trans, const Config& goal,
+           const Exemption& ex = {}) {
+    Member& m = team_[r];
+    Spec s;
+    s.robot = r;
+    s.kind = kind;
+    s.from = m.where;
+    s.to = to;
+    s.transition = trans;
+    s.load = m.load;
+    s.request.type = m.type;
+    s.request.start = m.at;
+    s.request.goal = goal;
+    s.request.statics = statics(r);
+    s.request.exemption = ex;
+    s.request.seed = mix(opt_.seed ^ mix(specs_.size()));
+    s.request.max_iterations = opt_.max_iterations;
+    s.request.step = opt_.step;
+    specs_.push_back(std::move(s));
+    m.at = goal;
+    m.where = to;
+  }
+
+  // The parts of the operation's inputs other than `input`: what its load may touch on arrival.
+  std::vector<std::string> other_inputs_parts(int o, int input) const {
+    std::vector<std::string> out;
+    for (std::size_t k = 0; k < pb_.operations[o].inputs.size(); ++k)
+      if (static_cast<int>(k) != input)
+        for (const auto& pp : pb_.input_parts(o, static_cast<int>(k))) out.push_back(pb_.parts[pp.part].name);
+    return out;
+  }
+
+  // Each robot of operation o comes to its configuration: first those that
+  // carry an assembly on, then the others, in input order.
+  void arrivals(int o, const std::string& trans, std::vector<formats::MotionFailure>& failures) {
+    const auto& po = plan_.operations[o];
+    if (po.inputs.size() != pb_.operations[o].inputs.size()) mismatch(plan_, "operation " + po.name + ": the inputs differ");
+    std::vector<int> order;
+    for (int pass = 0; pass < 2; ++pass)
+      for (std::size_t i = 0; i < po.inputs.size(); ++i) {
+        const Member& m = team_[robot_of(po.inputs[i])];
+        const bool carried = m.load && m.load->name == pb_.operations[o].inputs[i];
+        if (carried == (pass == 0)) order.push_back(static_cast<int>(i));
+      }
+    for (const int i : order) arrive(o, i, trans, failures);
+  }
+
+  void arrive(int o, int i, const std::string& trans, std::vector<formats::MotionFailure>& failures) {
+    const auto& in = plan_.operations[o].inputs[i];
+    const int r = robot_of(in);
+    Member& m = team_[r];
+    const Config goal = plan_config(pb_, plan_, in, m.type);
+    const std::string input = pb_.operations[o].inputs[i];
+    const std::string where = pb_.operations[o].name + "/" + input;
+    if (m.load && m.load->name == input) {  // carried on from its producer
+      m.load = std::make_shared<Load>(*m.load);
+      m.load->may_touch = other_inputs_parts(o, i);
+      add(r, "carry", where, trans, goal);
+      return;
+    }
+    if (pb_.operations[o].input_part[i] < 0) {
+      // An assembly without a transfer: its regrasp (set-down, pick-up) is not planned yet.
+      failures.push_back({m.name, "pick_up", "placement of " + input, where, trans,
+                          "the regrasp of " + input + " (its set-down and pick-up) is not planned by this version", 0});
+      m.at = goal;
+      m.where = where;
+      m.load = load_at(m, pb_.input_parts(o, i), pb_.operations[o].pose, input);
+      resting_.erase(input);
+      return;
+    }
+    // A fresh part, handed over at home: the arm takes the grasp's pose there, then the base brings it.
+    if (m.load) mismatch(plan_, where + ": robot " + m.name + " still holds " + m.load->name);
+    Config ready = m.home;
+    ready.q = goal.q;
+    ready.opening = goal.opening;
+    add(r, "prepare", "home, ready for " + input, trans, ready);
+    auto load = std::make_shared<Load>();
+    load->name = input;
+    const auto& part = pb_.parts[pb_.operations[o].input_part[i]];
+    const Pose part_in_tool = in.grasp_pose.inverse();
+    load->parts.push_back({part.name, {}});
+    for (const auto& s : part.shapes) load->parts.back().boxes.push_back(precompute::obb_of_shape(s).transformed(part_in_tool));
+    load->may_touch = other_inputs_parts(o, i);
+    m.load = load;
+    add(r, "approach", where, trans, goal);
+  }
+
+  // The load of parts placed in an assembly frame at `world`, held by m's tool where it stands.
+  std::shared_ptr<Load> load_at(const Member& m, const std::vector<formats::PlacedPart>& parts, const Pose& world,
+                                const std::string& name) const {
+    auto load = std::make_shared<Load>();
+    load->name = name;
+    load->parts = World::place(Load{name, w_.part_boxes(parts, world), {}}, w_.tool(m.type, m.at).inverse());
+    return load;
+  }
+
+  // After operation o: robots that let go open and go home; a robot that
+  // keeps its grasp holds the output, and waits at home when its consumer is
+  // not the next operation; an output nobody holds rests at the station.
+  void departures(int o, std::vector<formats::MotionFailure>& failures) {
+    const auto& op = pb_.operations[o];
+    const std::string trans = op.name + " -> " + (o + 1 < static_cast<int>(pb_.operations.size()) ? pb_.operations[o + 1].name : "end");
+    const auto& po = plan_.operations[o];
+    int carrier = -1;
+    std::string consumer;
+    for (const auto& c : plan_.carrying)
+      if (c.from_operation == op.name) carrier = c.robot, consumer = c.to_operation;
+    const auto out_parts = pb_.output_parts(o);
+    if (carrier >= 0) {
+      if (carrier >= static_cast<int>(team_.size())) mismatch(plan_, "carrying: robot index out of range");
+      team_[carrier].load = load_at(team_[carrier], out_parts, op.pose, op.output);
+    } else {
+      resting_[op.output] = w_.part_boxes(out_parts, op.pose);
+    }
+    for (const auto& in : po.inputs) {
+      const int r = robot_of(in);
+      if (r == carrier) continue;
+      Member& m = team_[r];
+      m.load.reset();
+      Config open = m.at;
+      open.opening = pb_.types[m.type].model.opening_max;
+      add(r, "open", m.where + ", open", trans, open, Exemption{"", in.part});
+      add(r, "retreat", "home", trans, m.home, Exemption{in.part, ""});
+    }
+    const bool next = o + 1 < static_cast<int>(pb_.operations.size()) && consumer == pb_.operations[o + 1].name;
+    if (carrier >= 0 && !next) {
+      Member& m = team_[carrier];
+      Config wait = m.at;
+      wait.x = m.home.x;
+      wait.y = m.home.y;
+      wait.yaw = m.home.yaw;
+      add(carrier, "wait", "home, holding " + op.output + " until " + consumer, trans, wait);
+    }
+    (void)failures;
+  }
+
+  const formats::Problem& pb_;
+  const formats::PlanFile& plan_;
+  const MotionOptions& opt_;
+  const World& w_;
+  std::vector<Member>& team_;
+  std::vector<Spec> specs_;
+  std::map<std::string, std::vector<PartBoxes>> resting_;  // assemblies nobody holds, by name
+};
+
+// Seconds from a to b at the velocity limits: the slowest of the base's
+// travel and turn, each arm joint and the fingers.
+double duration(const formats::RobotModel& m, const MotionOptions& opt, const Config& a, const Config& b) {
+  double t = std::max(std::hypot(b.x - a.x, b.y - a.y) / opt.base_speed,
+                      std::abs(std::remainder(b.yaw - a.yaw, 2 * M_PI)) / opt.base_turn_speed);
+  for (std::size_t k = 0; k < a.q.size(); ++k) {
+    const double v = m.joints[m.arm_joints[k]].velocity;
+    t = std::max(t, std::abs(b.q[k] - a.q[k]) / (v > 0 ? v : opt.joint_speed));
+  }
+  // Each finger moves half the change of the opening.
+  double vf = opt.joint_speed;
+  for (const int j : m.finger_joints)
+    if (m.joints[j].velocity > 0) vf = std::min(vf, m.joints[j].velocity);
+  return std::max(t, 0.5 * std::abs(b.opening - a.opening) / vf);
+}
+
+formats::MotionWaypoint waypoint(double t, const Config& c, const std::string& carries) {
+  formats::MotionWaypoint w;
+  w.t = t;
+  w.base[0] = c.x;
+  w.base[1] = c.y;
+  w.base[2] = c.yaw;
+  w.joints = c.q;
+  w.opening = c.opening;
+  w.carries = carries;
+  return w;
+}
+
+}  // namespace
+
+formats::MotionsFile plan_motions(const formats::Problem& pb, const formats::PlanFile& plan, const MotionOptions& opt) {
+  if (!plan.has_plan) throw formats::InputError(plan.path, "/status", "the plan has no operations (status " + plan.status + ")");
+  const auto t0 = std::chrono::steady_clock::now();
+  Eigen::Vector2d lo, hi;
+  std::vector<Member> team = make_team(pb, plan, lo, hi);
+  const std::vector<Member> homes = team;
+  const World world(pb, opt.env_resolution, lo, hi);
+  formats::MotionsFile out;
+  out.problem = pb.path;
+  out.plan = plan.path;
+  out.seed = opt.seed;
+  out.step_m = opt.step;
+  std::vector<Spec> specs = Scheduler(pb, plan, opt, world, team).run(out.failures);
+  // The end: everyone home (they are, by the schedule); the last assembly rests at its station.
+  for (auto& s : specs) s.request.load = s.load.get();
+  if (opt.progress) opt.progress("motion: " + std::to_string(specs.size()) + " moves to plan");
+  std::vector<MoveResult> results(specs.size());
+  {
+    const int threads = opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, specs.size(), [&](std::size_t k) { results[k] = plan_move(world, specs[k].request); });
+    });
+  }
+  for (const auto& m : homes) {
+    formats::MotionRobot r;
+    r.name = m.name;
+    r.type = pb.types[m.type].name;
+    for (const int j : pb.types[m.type].model.arm_joints) r.joint_names.push_back(pb.types[m.type].model.joints[j].name);
+    r.home[0] = m.home.x;
+    r.home[1] = m.home.y;
+    r.home[2] = m.home.yaw;
+    r.home_joints = m.home.q;
+    r.home_from = m.home_from;
+    out.robots.push_back(std::move(r));
+  }
+  double t = 0;
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const Spec& s = specs[k];
+    const MoveResult& res = results[k];
+    const std::string carries = s.load ? s.load->name : "";
+    if (!res.ok) {
+      out.failures.push_back({team[s.robot].name, s.kind, s.from, s.to, s.transition, res.reason, res.iterations});
+      continue;
+    }
+    formats::MotionSegment seg;
+    seg.index = static_cast<int>(out.segments.size());
+    seg.robot = team[s.robot].name;
+    seg.kind = s.kind;
+    seg.from = s.from;
+    seg.to = s.to;
+    seg.transition = s.transition;
+    seg.carries = carries;
+    seg.t_start = t;
+    seg.planning_s = res.seconds;
+    seg.iterations = res.iterations;
+    seg.path_length = res.length;
+    const auto& model = pb.types[s.request.type].model;
+    for (std::size_t p = 0; p < res.path.size(); ++p) {
+      if (p > 0) t += duration(model, opt, res.path[p - 1], res.path[p]);
+      seg.waypoints.push_back(waypoint(t, res.path[p], carries));
+    }
+    seg.t_end = t;
+    out.segments.push_back(std::move(seg));
+  }
+  out.makespan_s = t;
+  out.status = out.failures.empty() ? "complete" : "incomplete";
+  out.planning_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace teamgrasp::motion
