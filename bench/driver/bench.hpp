@@ -54,6 +54,14 @@ struct HardArgs {
   std::string only;      ///< only the rows whose name matches this regular expression (all when empty)
 };
 
+struct MotionBenchArgs {
+  std::string out;
+  int repetitions = 5;               ///< seeds 1..repetitions
+  int threads = 1;                   ///< moves planned side by side
+  std::string resolution = "coarse";  ///< of the caches the plans come from
+};
+
+int run_motion(const MotionBenchArgs& a);
 int run_paper(const PaperArgs& a);
 int run_hard(const HardArgs& a);
 int run_ik(const BlockArgs& a);

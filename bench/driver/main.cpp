@@ -61,6 +61,14 @@ int main(int argc, char** argv) {
   rd->add_option("--size", render.size, "picture size WxH")->capture_default_str();
   rd->add_option("--threads", render.threads, "thread counts (the first is the speed-up's base)")
       ->check(CLI::Range(1, 1024))->capture_default_str();
+  MotionBenchArgs motion;
+  auto* mo = app.add_subcommand("motion", "The motion stage on the chair, the tree and the cluttered chair: planning time, "
+                                          "path length, makespan, validate's re-check");
+  mo->add_option("--repetitions", motion.repetitions, "seeds 1..R")->check(CLI::Range(1, 1000))->capture_default_str();
+  mo->add_option("--threads", motion.threads, "threads planning moves side by side")->check(CLI::Range(1, 64))->capture_default_str();
+  mo->add_option("--resolution", motion.resolution, "precompute resolution of the plans' caches")
+      ->check(CLI::IsMember({"coarse", "default"}))
+      ->capture_default_str();
   HardArgs hard;
   auto* hd = app.add_subcommand("hard", "Hard synthetic CSPs with known optima > 0 (bench/instances): exact, naive, "
                                         "Alg. 1, portfolio and the brute-force oracle, the shape of the seed's Table I");
@@ -74,7 +82,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out);
-    paper.out = blocks.out = scaling.out = regrasp.out = render.out = hard.out = out;
+    paper.out = blocks.out = scaling.out = regrasp.out = render.out = hard.out = motion.out = out;
     scaling.trees = !chains_only;
     scaling.chains = !trees_only;
     if (app.got_subcommand("paper")) return run_paper(paper);
@@ -89,6 +97,7 @@ int main(int argc, char** argv) {
     hard.geometry = !no_geometry;
     if (full) hard.cap = 300, hard.runs = 10;
     if (app.got_subcommand("hard")) return run_hard(hard);
+    if (app.got_subcommand("motion")) return run_motion(motion);
   } catch (const std::exception& e) {
     std::cerr << "teamgrasp-bench: error: " << e.what() << "\n";
     return 3;
