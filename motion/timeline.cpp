@@ -217,6 +217,7 @@ class Scheduler {
         if (carried == (pass == 0)) order.push_back(static_cast<int>(i));
       }
     for (const int i : order) arrive(o, i, trans, failures);
+    arrival_order_ = order;
   }
 
   void arrive(int o, int i, const std::string& trans, std::vector<formats::MotionFailure>& failures) {
@@ -268,7 +269,7 @@ class Scheduler {
     return load;
   }
 
-  // After operation o: robots that let go open and go home; a robot that
+  // After operation o: robots that let go open and go home, the last to come first; a robot that
   // keeps its grasp holds the output, and waits at home when its consumer is
   // not the next operation; an output nobody holds rests at the station.
   void departures(int o, std::vector<formats::MotionFailure>& failures) {
@@ -286,7 +287,9 @@ class Scheduler {
     } else {
       resting_[op.output] = w_.part_boxes(out_parts, op.pose);
     }
-    for (const auto& in : po.inputs) {
+    // Last in, first out: the robot that came last stands outermost.
+    for (auto k = arrival_order_.rbegin(); k != arrival_order_.rend(); ++k) {
+      const auto& in = po.inputs[*k];
       const int r = robot_of(in);
       if (r == carrier) continue;
       Member& m = team_[r];
@@ -315,6 +318,7 @@ class Scheduler {
   std::vector<Member>& team_;
   std::vector<Spec> specs_;
   std::map<std::string, std::vector<PartBoxes>> resting_;  // assemblies nobody holds, by name
+  std::vector<int> arrival_order_;                           // the inputs of the operation under way, as they came
 };
 
 // Seconds from a to b at the velocity limits: the slowest of the base's

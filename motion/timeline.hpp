@@ -6,7 +6,8 @@
 /// on (to the next operation, or home to wait there when their consumer is
 /// later), and each robot of the next operation comes from home with its part
 /// or brings what it carries. One robot moves at a time while the others hold
-/// still, so no two robots can meet; the moves are planned in parallel
+/// still, so no two robots can meet (robots leave an operation in the reverse
+/// of the order they came in); the moves are planned in parallel
 /// (each has its start, goal and surroundings fixed by the schedule alone, and
 /// its own random stream), then timed one after another from the joints'
 /// velocity limits.
