@@ -28,7 +28,7 @@ json segment_json(const MotionSegment& s) {
           {"carries", s.carries.empty() ? json(nullptr) : json(s.carries)},
           {"t_start", s.t_start}, {"t_end", s.t_end},
           {"planning_s", s.planning_s}, {"iterations", s.iterations},
-          {"path_length", s.path_length}, {"waypoints", std::move(w)}};
+          {"base_path_m", s.base_path_m}, {"joint_path_rad", s.joint_path_rad}, {"waypoints", std::move(w)}};
 }
 
 }  // namespace
@@ -107,7 +107,7 @@ MotionWaypoint read_waypoint(const JsonReader& r, std::size_t dof) {
 // from t_start to t_end.
 MotionSegment read_segment(const JsonReader& r, const std::vector<MotionRobot>& robots) {
   r.expect_object({"index", "robot", "kind", "from", "to", "transition", "carries", "t_start", "t_end", "planning_s",
-                   "iterations", "path_length", "waypoints"});
+                   "iterations", "base_path_m", "joint_path_rad", "waypoints"});
   MotionSegment s;
   s.index = static_cast<int>(r.at("index").as_int());
   s.robot = str(r, "robot");
@@ -126,7 +126,8 @@ MotionSegment read_segment(const JsonReader& r, const std::vector<MotionRobot>& 
   if (s.t_end < s.t_start) r.at("t_end").fail("ends before it starts (t_start " + r.at("t_start").quoted() + ")");
   s.planning_s = r.at("planning_s").as_nonnegative();
   s.iterations = static_cast<int>(r.at("iterations").as_int());
-  s.path_length = r.at("path_length").as_nonnegative();
+  s.base_path_m = r.at("base_path_m").as_nonnegative();
+  s.joint_path_rad = r.at("joint_path_rad").as_nonnegative();
   const JsonReader w = r.at("waypoints");
   const std::size_t n = w.array_size();
   if (n < 2) w.fail("a segment has at least two waypoints, its start and its end");

@@ -32,7 +32,8 @@ struct MotionSegment {
   double t_start = 0, t_end = 0; ///< s
   double planning_s = 0;         ///< wall time of its planning (not deterministic; every other field is)
   int iterations = 0;            ///< planner iterations used (0 for a straight move)
-  double path_length = 0;        ///< the sum over waypoints of the largest point displacement bound (m)
+  double base_path_m = 0;        ///< distance the base travels (m, in x and y)
+  double joint_path_rad = 0;     ///< sum over the arm joints of their travel (rad, or m for prismatic joints)
   std::vector<MotionWaypoint> waypoints;  ///< at least two: the start and the end
 };
 

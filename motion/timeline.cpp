@@ -407,7 +407,12 @@ formats::MotionsFile plan_motions(const formats::Problem& pb, const formats::Pla
     seg.t_start = t;
     seg.planning_s = res.seconds;
     seg.iterations = res.iterations;
-    seg.path_length = res.length;
+    for (std::size_t p = 1; p < res.path.size(); ++p) {
+      const Config& a = res.path[p - 1];
+      const Config& b = res.path[p];
+      seg.base_path_m += std::hypot(b.x - a.x, b.y - a.y);
+      for (std::size_t k = 0; k < a.q.size(); ++k) seg.joint_path_rad += std::abs(b.q[k] - a.q[k]);
+    }
     const auto& model = pb.types[s.request.type].model;
     for (std::size_t p = 0; p < res.path.size(); ++p) {
       if (p > 0) t += duration(model, opt, res.path[p - 1], res.path[p]);

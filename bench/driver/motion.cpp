@@ -43,13 +43,13 @@ std::string make_plan(const MotionBenchArgs& a, const Case& c, std::string& log)
   return dir + "/plan.json";
 }
 
-// Per transition of one run: planning seconds (sum over its moves) and path length.
+// Per transition of one run: planning seconds (sum over its moves) and the bases' travel.
 void per_transition(const formats::MotionsFile& m, std::map<std::string, std::vector<double>>& seconds,
                     std::map<std::string, std::vector<double>>& length) {
   std::map<std::string, double> s, l;
   for (const auto& seg : m.segments) {
     s[seg.transition] += seg.planning_s;
-    l[seg.transition] += seg.path_length;
+    l[seg.transition] += seg.base_path_m;
   }
   for (const auto& [k, v] : s) seconds[k].push_back(v);
   for (const auto& [k, v] : l) length[k].push_back(v);
@@ -79,7 +79,7 @@ nlohmann::json run_case(const MotionBenchArgs& a, const Case& c) {
     double sum = 0, len = 0;
     for (const auto& s : m.segments) {
       sum += s.planning_s;
-      len += s.path_length;
+      len += s.base_path_m;
       per_move.push_back(s.planning_s);
     }
     moves.push_back(sum);
@@ -101,18 +101,18 @@ nlohmann::json run_case(const MotionBenchArgs& a, const Case& c) {
   row["planning_s_sum_of_moves"] = to_json(summarize(moves));
   row["planning_s_per_move"] = to_json(summarize(per_move));
   row["makespan_s"] = to_json(summarize(makespan));
-  row["path_length"] = to_json(summarize(length));
+  row["base_path_m"] = to_json(summarize(length));
   nlohmann::json tr = nlohmann::json::object();
-  for (const auto& [k, v] : tr_s) tr[k] = {{"planning_s", to_json(summarize(v))}, {"path_length", to_json(summarize(tr_l[k]))}};
+  for (const auto& [k, v] : tr_s) tr[k] = {{"planning_s", to_json(summarize(v))}, {"base_path_m", to_json(summarize(tr_l[k]))}};
   row["transitions"] = tr;
   row["validate"] = {{"valid", rep.valid}, {"poses", rep.poses}, {"checks", rep.checks}, {"min_clearance_m", rep.min_clearance},
                      {"seconds", vs}, {"violations", rep.violations}};
-  std::printf("%-16s %-10s %4zu moves | plan (wall) %-26s | moves %-26s | per move %-26s | makespan %-22s | validate %s, %zu poses, clearance %.4f m, %.2f s\n",
+  std::printf("%-16s %-10s %4zu moves | plan (wall) %-26s | moves %-26s | per move %-26s | makespan %-22s | bases travel %s | validate %s, %zu poses, clearance %.4f m, %.2f s\n",
               c.name, first.status.c_str(), first.segments.size(), show(summarize(wall)).c_str(),
               show(summarize(moves)).c_str(), show(summarize(per_move)).c_str(), show(summarize(makespan)).c_str(),
-              rep.valid ? "valid" : "INVALID", rep.poses, rep.min_clearance, vs);
+              show(summarize(length), "m").c_str(), rep.valid ? "valid" : "INVALID", rep.poses, rep.min_clearance, vs);
   for (const auto& [k, v] : tr_s)
-    std::printf("    %-40s planning %-28s path %s\n", k.c_str(), show(summarize(v)).c_str(), show(summarize(tr_l[k]), "m").c_str());
+    std::printf("    %-40s planning %-28s bases travel %s\n", k.c_str(), show(summarize(v)).c_str(), show(summarize(tr_l[k]), "m").c_str());
   std::fflush(stdout);
   return row;
 }
