@@ -68,6 +68,8 @@ std::function<int()> add_motion(CLI::App& app) {
   cmd->add_option("--threads", a->options.threads, "threads planning moves side by side (0: all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
+  cmd->add_option("--cache", a->options.cache,
+                  "the cache the plan was made from (its regrasp graphs give the set-downs and pick-ups; default: the plan's own)");
   cmd->add_option("--package-path", a->package_path,
                   "directory searched for package:// URIs (repeatable; TEAMGRASP_PACKAGE_PATH too)");
   return [a]() -> int {

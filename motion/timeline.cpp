@@ -9,10 +9,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <optional>
 #include <cmath>
 #include <map>
 #include <memory>
 
+#include "formats/cache.hpp"
+#include "formats/cache_view.hpp"
 #include "formats/error.hpp"
 #include "motion/move.hpp"
 #include "precompute/obb.hpp"
@@ -130,8 +134,8 @@ std::vector<Member> make_team(const formats::Problem& pb, const formats::PlanFil
 class Scheduler {
  public:
   Scheduler(const formats::Problem& pb, const formats::PlanFile& plan, const MotionOptions& opt, const World& w,
-            std::vector<Member>& team)
-      : pb_(pb), plan_(plan), opt_(opt), w_(w), team_(team) {}
+            std::vector<Member>& team, const formats::CacheView* view)
+      : pb_(pb), plan_(plan), opt_(opt), w_(w), team_(team), view_(view) {}
 
   std::vector<Spec> run(std::vector<formats::MotionFailure>& failures) {
     if (plan_.operations.size() != pb_.operations.size())
@@ -233,10 +237,16 @@ class Scheduler {
       add(r, "carry", where, trans, goal);
       return;
     }
+    if (pb_.operations[o].input_part[i] < 0 && pending_.count(input) && pick_up(r, input, trans, failures)) {
+      m.load->may_touch = other_inputs_parts(o, i);
+      add(r, "carry", where, trans, goal);
+      return;
+    }
     if (pb_.operations[o].input_part[i] < 0) {
-      // An assembly without a transfer: its regrasp (set-down, pick-up) is not planned yet.
-      failures.push_back({m.name, "pick_up", "placement of " + input, where, trans,
-                          "the regrasp of " + input + " (its set-down and pick-up) is not planned by this version", 0});
+      // An assembly without a transfer whose regrasp could not be scheduled (said in failures): put where it is needed.
+      if (!pending_.count(input))
+        failures.push_back({m.name, "pick_up", "placement of " + input, where, trans,
+                            "the regrasp of " + input + " has no set-down to pick it up from (" + regrasp_why_[input] + ")", 0});
       m.at = goal;
       m.where = where;
       m.load = load_at(m, pb_.input_parts(o, i), pb_.operations[o].pose, input);
@@ -269,6 +279,149 @@ class Scheduler {
     return load;
   }
 
+  // ---- regrasps: the set-down after the producer, the pick-up before the consumer ----
+
+  // The plan's feasible regrasp of `assembly` made by `op` whose set-downs the
+  // cache's regrasp graph can place (witnesses for every step); null otherwise,
+  // with the reason kept for the pick-up's failure.
+  const formats::PlanRegrasp* regrasp_from(const std::string& op, const std::string& assembly) {
+    for (const auto& rg : plan_.regrasp_steps) {
+      if (rg.from_operation != op || rg.assembly != assembly) continue;
+      std::string why;
+      if (!rg.feasible) why = "the plan finds no regrasp sequence: " + rg.reason;
+      else if (!view_) why = "no cache to read the regrasp graph's witnesses from (plan's cache: " + plan_.cache + "; --cache)";
+      else if (rg.steps.empty()) why = "the regrasp has no set-down";
+      else if (rg.robot_before < 0 || rg.robot_before >= static_cast<int>(team_.size()) || rg.robot_after < 0 ||
+               rg.robot_after >= static_cast<int>(team_.size()))
+        why = "the regrasp names no robot";
+      if (why.empty()) return &rg;
+      regrasp_why_[assembly] = why;
+    }
+    return nullptr;
+  }
+
+  // The cache's witness of grasp g with the assembly of `producer` resting in
+  // placement p: the robot's state (opening: the grasp's width), or false.
+  bool witness(int producer, std::int64_t g, std::uint32_t p, int type, Config& out) const {
+    const auto* graph = view_->graph(static_cast<std::uint32_t>(producer));
+    if (!graph || g < 0 || static_cast<std::uint64_t>(g) >= view_->grasp_count() ||
+        static_cast<int>(view_->grasp_type(static_cast<std::uint64_t>(g))) != type)
+      return false;
+    const auto* rec = graph->record;
+    const auto* end = graph->node_grasp + rec->nodes;
+    const auto* it = std::lower_bound(graph->node_grasp, end, static_cast<std::uint32_t>(g));
+    if (it == end || *it != static_cast<std::uint32_t>(g)) return false;
+    const std::uint32_t n = static_cast<std::uint32_t>(it - graph->node_grasp);
+    const std::uint32_t stride = 3 + view_->joint_stride();
+    for (std::uint32_t k = graph->node_first[n]; k < graph->node_first[n + 1]; ++k) {
+      if (graph->inc_placement[k] != p) continue;
+      const double* w = graph->witness + static_cast<std::size_t>(k) * stride;
+      out.x = w[0];
+      out.y = w[1];
+      out.yaw = w[2];
+      out.q.assign(w + 3, w + 3 + pb_.types[type].model.dof());
+      out.opening = view_->grasp_width(static_cast<std::uint64_t>(g));
+      return true;
+    }
+    return false;
+  }
+
+  std::string part_name(std::int64_t g) const {
+    const std::uint32_t p = view_->grasp_part(static_cast<std::uint64_t>(g));
+    return p < pb_.parts.size() ? pb_.parts[p].name : std::string();
+  }
+
+  Pose placement_pose(int producer, std::uint32_t p) const {
+    const double* v = view_->graph(static_cast<std::uint32_t>(producer))->placements + 13 * p;
+    Pose out = Pose::Identity();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) out.linear()(i, j) = v[3 * i + j];
+    out.translation() = Eigen::Vector3d(v[9], v[10], v[11]);
+    return out;
+  }
+
+  // After the producer: robot_before carries the output to the first
+  // placement, sets it down, lets go and goes home; the output rests there.
+  void set_down(int o, const formats::PlanRegrasp& rg, const std::string& trans, std::vector<formats::MotionFailure>& failures) {
+    const auto& op = pb_.operations[o];
+    const int r = rg.robot_before;
+    Member& m = team_[r];
+    const auto& st = rg.steps.front();
+    Config goal;
+    if (!witness(o, st.release_grasp, st.placement, m.type, goal)) {
+      regrasp_why_[op.output] = "the cache's regrasp graph has no witness of grasp " + std::to_string(st.release_grasp) +
+                                " in placement " + std::to_string(st.placement) + " for " + m.name;
+      failures.push_back({m.name, "set_down", m.where, "placement " + std::to_string(st.placement) + " of " + op.output, trans,
+                          regrasp_why_[op.output], 0});
+      release_and_go(r, op.name, trans, "");
+      resting_[op.output] = w_.part_boxes(pb_.output_parts(o), op.pose);
+      return;
+    }
+    goal.opening = m.at.opening;
+    add(r, "set_down", "placement " + std::to_string(st.placement) + " of " + op.output, trans, goal);
+    m.load.reset();
+    resting_[op.output] = w_.part_boxes(pb_.output_parts(o), placement_pose(o, st.placement));
+    pending_[op.output] = Pending{&rg, o};
+    release_and_go(r, op.name, trans, part_name(st.release_grasp));
+  }
+
+  void release_and_go(int r, const std::string& op, const std::string& trans, const std::string& part) {
+    Member& m = team_[r];
+    m.load.reset();
+    Config open = m.at;
+    open.opening = pb_.types[m.type].model.opening_max;
+    add(r, "open", m.where + ", open", trans, open, Exemption{"", part});
+    add(r, "retreat", "home", trans, m.home, Exemption{part, ""});
+    (void)op;
+  }
+
+  // Before the consumer: robot r comes to the set-down assembly open-handed,
+  // closes on it (the pads only may touch it), and, for a sequence of
+  // set-downs, sets it down and picks it up again at each placement; then it
+  // holds the assembly (the caller carries it on). False when a witness is missing.
+  bool pick_up(int r, const std::string& assembly, const std::string& trans, std::vector<formats::MotionFailure>& failures) {
+    const Pending pd = pending_.at(assembly);
+    const auto& rg = *pd.rg;
+    Member& m = team_[r];
+    const double open = pb_.types[m.type].model.opening_max;
+    for (std::size_t k = 0; k < rg.steps.size(); ++k) {
+      const auto& st = rg.steps[k];
+      const std::string where = "placement " + std::to_string(st.placement) + " of " + assembly;
+      Config grip, close_on;
+      const std::string part = part_name(st.pick_grasp);
+      if (r != rg.robot_after || !witness(pd.producer, st.pick_grasp, st.placement, m.type, grip)) {
+        failures.push_back({m.name, "pick_up", where, where, trans,
+                            "the cache's regrasp graph has no witness of grasp " + std::to_string(st.pick_grasp) +
+                                " in placement " + std::to_string(st.placement) + " for " + m.name, 0});
+        pending_.erase(assembly);
+        return false;
+      }
+      if (k > 0) {  // set it down again, at this step's placement, and let go
+        Config down;
+        if (!witness(pd.producer, st.release_grasp, st.placement, m.type, down)) {
+          failures.push_back({m.name, "set_down", m.where, where, trans, "no witness for the set-down of step " + std::to_string(k), 0});
+          pending_.erase(assembly);
+          return false;
+        }
+        down.opening = m.at.opening;
+        add(r, "set_down", where, trans, down);
+        m.load.reset();
+        resting_[assembly] = w_.part_boxes(pb_.output_parts(pd.producer), placement_pose(pd.producer, st.placement));
+        Config opened = m.at;
+        opened.opening = open;
+        add(r, "open", where + ", open", trans, opened, Exemption{"", part_name(st.release_grasp)});
+      }
+      close_on = grip;
+      grip.opening = open;
+      add(r, "pick_up", where + ", open", trans, grip, Exemption{part, ""});
+      add(r, "close", where, trans, close_on, Exemption{part, ""});
+      m.load = load_at(m, pb_.output_parts(pd.producer), placement_pose(pd.producer, st.placement), assembly);
+      resting_.erase(assembly);
+    }
+    pending_.erase(assembly);
+    return true;
+  }
+
   // After operation o: robots that let go open and go home, the last to come first; a robot that
   // keeps its grasp holds the output, and waits at home when its consumer is
   // not the next operation; an output nobody holds rests at the station.
@@ -281,9 +434,13 @@ class Scheduler {
     for (const auto& c : plan_.carrying)
       if (c.from_operation == op.name) carrier = c.robot, consumer = c.to_operation;
     const auto out_parts = pb_.output_parts(o);
+    const formats::PlanRegrasp* rg = carrier < 0 ? regrasp_from(op.name, op.output) : nullptr;
+    const int setter = rg ? rg->robot_before : -1;
     if (carrier >= 0) {
       if (carrier >= static_cast<int>(team_.size())) mismatch(plan_, "carrying: robot index out of range");
       team_[carrier].load = load_at(team_[carrier], out_parts, op.pose, op.output);
+    } else if (setter >= 0) {  // it holds the output while the others let go, then sets it down
+      team_[setter].load = load_at(team_[setter], out_parts, op.pose, op.output);
     } else {
       resting_[op.output] = w_.part_boxes(out_parts, op.pose);
     }
@@ -291,7 +448,7 @@ class Scheduler {
     for (auto k = arrival_order_.rbegin(); k != arrival_order_.rend(); ++k) {
       const auto& in = po.inputs[*k];
       const int r = robot_of(in);
-      if (r == carrier) continue;
+      if (r == carrier || r == setter) continue;
       Member& m = team_[r];
       m.load.reset();
       Config open = m.at;
@@ -299,6 +456,7 @@ class Scheduler {
       add(r, "open", m.where + ", open", trans, open, Exemption{"", in.part});
       add(r, "retreat", "home", trans, m.home, Exemption{in.part, ""});
     }
+    if (rg) set_down(o, *rg, trans, failures);
     const bool next = o + 1 < static_cast<int>(pb_.operations.size()) && consumer == pb_.operations[o + 1].name;
     if (carrier >= 0 && !next) {
       Member& m = team_[carrier];
@@ -319,6 +477,13 @@ class Scheduler {
   std::vector<Spec> specs_;
   std::map<std::string, std::vector<PartBoxes>> resting_;  // assemblies nobody holds, by name
   std::vector<int> arrival_order_;                           // the inputs of the operation under way, as they came
+  const formats::CacheView* view_;                           // the regrasp graphs' witnesses (null without a cache)
+  struct Pending {
+    const formats::PlanRegrasp* rg = nullptr;
+    int producer = -1;
+  };
+  std::map<std::string, Pending> pending_;                   // assemblies set down, waiting for their pick-up
+  std::map<std::string, std::string> regrasp_why_;           // why an assembly's regrasp is not planned
 };
 
 // Seconds from a to b at the velocity limits: the slowest of the base's
@@ -363,7 +528,20 @@ formats::MotionsFile plan_motions(const formats::Problem& pb, const formats::Pla
   out.plan = plan.path;
   out.seed = opt.seed;
   out.step_m = opt.step;
-  std::vector<Spec> specs = Scheduler(pb, plan, opt, world, team).run(out.failures);
+  // The regrasp graphs' witnesses come from the plan's cache (--cache to name another copy).
+  std::optional<formats::CacheReader> reader;
+  std::optional<formats::CacheView> view;
+  if (!plan.regrasp_steps.empty()) {
+    const std::string cache = opt.cache.empty() ? plan.cache : opt.cache;
+    if (!cache.empty() && std::filesystem::exists(cache)) {
+      reader.emplace(formats::CacheReader::open(cache));
+      if (formats::hex64(reader->header().input_hash) != plan.input_hash)
+        throw formats::InputError(cache, "", "the cache's input hash " + formats::hex64(reader->header().input_hash) +
+                                                 " is not the plan's " + plan.input_hash + " (the plan was made from another cache)");
+      view.emplace(*reader);
+    }
+  }
+  std::vector<Spec> specs = Scheduler(pb, plan, opt, world, team, view ? &*view : nullptr).run(out.failures);
   // The end: everyone home (they are, by the schedule); the last assembly rests at its station.
   for (auto& s : specs) s.request.load = s.load.get();
   if (opt.progress) opt.progress("motion: " + std::to_string(specs.size()) + " moves to plan");

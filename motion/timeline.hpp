@@ -10,7 +10,11 @@
 /// of the order they came in); the moves are planned in parallel
 /// (each has its start, goal and surroundings fixed by the schedule alone, and
 /// its own random stream), then timed one after another from the joints'
-/// velocity limits.
+/// velocity limits. A regrasp: robot_before sets the assembly down on the
+/// regrasp graph's first placement right after its producer and goes home;
+/// robot_after comes for it just before the consumer, open-handed, closes on
+/// it (setting it down and picking it up again at each further placement of
+/// the sequence) and carries it on; the states are the cache's witnesses.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -30,6 +34,9 @@ struct MotionOptions {
   double base_speed = 0.5;         ///< m/s (a URDF has no base velocity limit)
   double base_turn_speed = 1.0;    ///< rad/s
   double joint_speed = 1.0;        ///< rad/s or m/s, for a joint whose URDF gives no velocity
+  /// The cache whose regrasp graphs give the set-down and pick-up states of
+  /// the plan's regrasps; empty: the plan's `cache`.
+  std::string cache;
   /// Progress lines (may be empty).
   std::function<void(const std::string&)> progress;
 };

@@ -15,6 +15,12 @@ namespace {
 
 // The pad allowance of formats/README.md, "Finger pads" (the precompute's default).
 constexpr double kPadTolerance = 1e-3;
+// How far below z = 0 a load's box may reach (rounding of a placement on the floor).
+constexpr double kFloorTolerance = 1e-6;
+
+double lowest_z(const Obb& b) {
+  return b.c.z() - (std::abs(b.R(2, 0)) * b.h.x() + std::abs(b.R(2, 1)) * b.h.y() + std::abs(b.R(2, 2)) * b.h.z());
+}
 
 // Whether link `l` is the tip or hangs below it (the gripper and its fingers):
 // rigid with the tool frame while the opening holds still.
@@ -157,7 +163,9 @@ bool World::free(int type, const Config& c, const Load* load, const std::vector<
   const auto parts = place(*load, tool(type, c));
   for (const auto& p : parts)
     for (const auto& b : p.boxes) {
-      if (env_->collides(b, false)) return say("the load's part " + p.part + " touches the environment");
+      // The load may rest on the floor (set-downs, pick-ups), never sink into it.
+      if (env_->collides(b, true)) return say("the load's part " + p.part + " touches the environment");
+      if (pb_.environment.floor && lowest_z(b) < -kFloorTolerance) return say("the load's part " + p.part + " goes below the floor");
       for (const auto& s : statics) {
         if (s.is_part && std::find(load->may_touch.begin(), load->may_touch.end(), s.name) != load->may_touch.end()) continue;
         for (const auto& o : s.boxes)

@@ -150,7 +150,11 @@ class MotionChecker {
   MotionChecker(const formats::Problem& pb, const formats::PlanFile& plan, const formats::MotionsFile& m,
                 const MotionCheckOptions& o, MotionReport& rep,
                 std::vector<std::vector<formats::MotionPartPose>>* replay = nullptr)
-      : pb_(pb), plan_(plan), m_(m), o_(o), rep_(rep), env_(pb, plan.changes), replay_(replay) {}
+      : pb_(pb), plan_(plan), m_(m), o_(o), rep_(rep), env_(pb, plan.changes), replay_(replay) {
+    // A carried load may rest on the floor (a set-down), never sink into it by more than this.
+    sunk_floor_ = fcl_object(formats::Shape::box({1e3, 1e3, 1}, formats::pose_from_xyzrpy({0, 0, -0.5 - kFloorTolerance, 0, 0, 0})),
+                             Pose::Identity());
+  }
 
   void run() {
     if (m_.status != "complete")
@@ -291,7 +295,23 @@ class MotionChecker {
       parts_[p].holder = -1;
       rb.released.insert(static_cast<int>(p));
     }
-    if (c >= 0) check_at_operation(c, pb_.input_parts(c, k), where(seg) + ": " + rb.carries + " let go");
+    if (c >= 0 && !rests_on_floor(rb.released)) check_at_operation(c, pb_.input_parts(c, k), where(seg) + ": " + rb.carries + " let go");
+  }
+
+  // Whether the parts, let go, rest on the floor (a set-down): their lowest
+  // point within kFloorTolerance below z = 0 and 2 mm above it.
+  bool rests_on_floor(const std::set<int>& parts) {
+    if (!env_.has_floor() || parts.empty()) return false;
+    double lo = 1e300;
+    for (const int p : parts)
+      for (const auto& s : pb_.parts[p].shapes) {
+        Obj o = fcl_object(s, parts_[p].world);
+        o->computeAABB();
+        lo = std::min(lo, o->getAABB().min_.z());
+        ++rep_.checks;
+        if (fcl_collide(*o, *sunk_floor_)) return false;  // below the floor
+      }
+    return lo <= 2e-3;
   }
 
   void check_at_operation(int o, const std::vector<formats::PlacedPart>& pp, const std::string& what) {
@@ -307,7 +327,7 @@ class MotionChecker {
     }
   }
 
-  void take(int r, const formats::MotionSegment& seg) {
+  void take(int r, const formats::MotionSegment& seg, bool from_hand) {
     Robot& rb = robots_[r];
     const std::string& name = seg.carries;
     const int pi = pb_.find_part(name);
@@ -330,7 +350,12 @@ class MotionChecker {
       return;
     }
     const auto pp = pi >= 0 ? std::vector<formats::PlacedPart>{{pi, Pose::Identity()}} : pb_.output_parts(o);
-    if (o >= 0) check_at_operation(o, pb_.output_parts(o), where(seg) + ": " + rb.name + " takes " + name);
+    // Kept from its operation: where the operation made it. Picked up where it rests: as it rests.
+    if (o >= 0 && from_hand) check_at_operation(o, pb_.output_parts(o), where(seg) + ": " + rb.name + " takes " + name);
+    if (!from_hand)
+      for (const auto& p : pp)
+        if (!parts_[p.part].seen || parts_[p.part].holder >= 0)
+          violate(where(seg) + ": " + rb.name + " picks up " + name + ", whose part " + pb_.parts[p.part].name + " is not resting");
     for (const auto& p : pp) {
       if (!parts_[p.part].seen) continue;  // said by check_at_operation
       const Pose w = part_world(p.part, tl);
@@ -354,10 +379,20 @@ class MotionChecker {
     for (const auto& w : seg.waypoints)
       if (w.carries != seg.carries) violate(where(seg) + ": a waypoint carries \"" + w.carries + "\", the segment \"" + seg.carries + "\"");
     if (seg.carries != rb.carries) {
-      if (!rb.carries.empty()) release(r, seg);
-      if (!seg.carries.empty()) take(r, seg);
+      const bool from_hand = !rb.carries.empty();
+      if (from_hand) release(r, seg);
+      if (!seg.carries.empty()) take(r, seg, from_hand);
       rb.carries = seg.carries;
     }
+    // Coming for a resting assembly and closing on it: its parts, under the pad rule.
+    pads_ = rb.released;
+    if (seg.kind == "pick_up" || seg.kind == "close")
+      for (std::size_t k = static_cast<std::size_t>(&seg - m_.segments.data()) + 1; k < m_.segments.size(); ++k)
+        if (m_.segments[k].robot == seg.robot && !m_.segments[k].carries.empty()) {
+          Pose unused;
+          for (const auto& pp : parts_of(m_.segments[k].carries, unused)) pads_.insert(pp.part);
+          break;
+        }
     if (!rb.carries.empty()) rb.released.clear();
     if (replay_) {  // where the parts are, then the robot at its segment's end
       record(r);
@@ -507,8 +542,8 @@ class MotionChecker {
       for (std::size_t k = 0; k < others_.size(); ++k)
         if (hits(*p.shapes[i], *others_[k])) return fail(link + " touches robot " + other_owner_[k]);
       for (auto& [part, obj] : parts_objs_) {
-        const bool finger = t.urdf->is_finger()[i] && rb.released.count(part);
-        if (finger && opening_only) continue;  // opening away from what it let go of
+        const bool finger = t.urdf->is_finger()[i] && pads_.count(part);
+        if (finger && opening_only && rb.released.count(part)) continue;  // opening away from what it let go of
         if (finger) {
           if (!t.forbidden[i]) continue;
           fcl::CollisionObjectd fo(t.forbidden[i], fcl::Transform3d(p.links[shapes[i].first].matrix()));
@@ -536,7 +571,9 @@ class MotionChecker {
         Obj o = fcl_object(s, w);
         o->computeAABB();
         const std::string name = "carried part " + pb_.parts[part].name;
-        if (touches_environment(*o, false)) return fail(name + " touches the environment");
+        if (touches_environment(*o, true)) return fail(name + " touches the environment");
+        ++rep_.checks;
+        if (env_.has_floor() && fcl_collide(*o, *sunk_floor_)) return fail(name + " goes below the floor");
         for (std::size_t k = 0; k < others_.size(); ++k)
           if (hits(*o, *others_[k])) return fail(name + " touches robot " + other_owner_[k]);
         for (auto& [q, obj] : parts_objs_)
@@ -582,6 +619,9 @@ class MotionChecker {
   std::vector<std::string> other_owner_;
   std::vector<std::pair<int, Obj>> parts_objs_;
   std::vector<std::vector<formats::MotionPartPose>>* replay_;
+  Obj sunk_floor_;
+  std::set<int> pads_;  // parts the moving robot's fingers may touch with their pads in this segment
+  static constexpr double kFloorTolerance = 1e-3;
 };
 
 }  // namespace

@@ -247,3 +247,73 @@ TEST(Motion, FileRoundTripsAndOldVersionsAreRefused) {
   teamgrasp::test::write_text(p, j.dump());
   EXPECT_THROW(formats::read_motions(p), formats::InputError);
 }
+
+namespace {
+
+// A coarse cache and exact plan of an example, made with the commands.
+std::string example_plan(const std::string& dir, const std::string& problem, const std::string& name) {
+  const std::string cache = dir + "/" + name + ".tgc", plan = dir + "/" + name + "-plan.json";
+  auto r = run_cli("precompute " + problem + " -o " + cache + " --resolution coarse --seed 1");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  r = run_cli("plan " + cache + " -o " + plan + " --algorithm exact");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return plan;
+}
+
+}  // namespace
+
+TEST(Motion, RegraspsAreSetDownAndPickedUpAgain) {
+  // The tree with three robots: one regrasp, set down on a placement of its
+  // regrasp graph after its producer and picked up again before its consumer.
+  const std::string dir = teamgrasp::test::make_temp_dir("motion-tree");
+  const std::string problem = source_path("examples/tree/problem.json");
+  const auto plan = formats::read_plan(example_plan(dir, problem, "tree"));
+  ASSERT_EQ(plan.regrasps, 1);
+  ASSERT_EQ(plan.regrasp_steps.size(), 1u);
+  ASSERT_TRUE(plan.regrasp_steps[0].feasible);
+  const auto pb = formats::load_problem(problem);
+  const auto m = motion::plan_motions(pb, plan, {});
+  ASSERT_EQ(m.status, "complete") << (m.failures.empty() ? "" : m.failures[0].reason);
+  std::map<std::string, int> kinds;
+  for (const auto& s : m.segments) ++kinds[s.kind];
+  EXPECT_EQ(kinds["set_down"], static_cast<int>(plan.regrasp_steps[0].steps.size()));
+  EXPECT_EQ(kinds["pick_up"], kinds["set_down"]);
+  EXPECT_EQ(kinds["close"], kinds["set_down"]);
+  const auto rep = validate::validate_motions(pb, plan, m);
+  EXPECT_TRUE(rep.valid) << all(rep.violations);
+  // Without the cache the set-down's states are unknown: a clear failure, not a guess.
+  motion::MotionOptions opt;
+  opt.cache = dir + "/no-such-cache.tgc";
+  const auto n = motion::plan_motions(pb, plan, opt);
+  EXPECT_EQ(n.status, "incomplete");
+  ASSERT_FALSE(n.failures.empty());
+  EXPECT_NE(n.failures[0].reason.find("no cache"), std::string::npos) << n.failures[0].reason;
+  // An assembly let go in mid-air is refused: the set-down ends with the
+  // shoulder raised (the gripper opens and leaves from there).
+  formats::MotionsFile lifted = m;
+  std::size_t k = 0;
+  while (k < lifted.segments.size() && lifted.segments[k].kind != "set_down") ++k;
+  ASSERT_LT(k + 2, lifted.segments.size());
+  ASSERT_EQ(lifted.segments[k + 1].kind, "open");
+  ASSERT_EQ(lifted.segments[k + 2].kind, "retreat");
+  lifted.segments[k].waypoints.back().joints[1] -= 0.3;
+  for (auto& w : lifted.segments[k + 1].waypoints) w.joints[1] -= 0.3;
+  lifted.segments[k + 2].waypoints.front().joints[1] -= 0.3;
+  const auto bad = validate::validate_motions(pb, plan, lifted);
+  EXPECT_FALSE(bad.valid);
+  EXPECT_TRUE(mentions(bad.violations, plan.regrasp_steps[0].assembly + " let go")) << all(bad.violations);
+}
+
+TEST(Motion, AnInfeasibleRegraspIsSaidPlainly) {
+  // The cluttered chair (coarse): the plan finds no regrasp sequence for A1.
+  const std::string dir = teamgrasp::test::make_temp_dir("motion-clutter");
+  const std::string problem = source_path("examples/cluttered_chair/problem.json");
+  const auto plan = formats::read_plan(example_plan(dir, problem, "clutter"));
+  ASSERT_EQ(plan.regrasp_steps.size(), 1u);
+  ASSERT_FALSE(plan.regrasp_steps[0].feasible);
+  const auto m = motion::plan_motions(formats::load_problem(problem), plan, {});
+  EXPECT_EQ(m.status, "incomplete");
+  ASSERT_EQ(m.failures.size(), 1u);
+  EXPECT_EQ(m.failures[0].kind, "pick_up");
+  EXPECT_NE(m.failures[0].reason.find("no regrasp sequence"), std::string::npos) << m.failures[0].reason;
+}
