@@ -13,17 +13,20 @@
 #include "formats/input_file.hpp"
 #include "formats/input_hash.hpp"
 #include "formats/output_path.hpp"
+#include "formats/motions.hpp"
 #include "formats/plan.hpp"
 #include "formats/problem.hpp"
 #include "render/raytrace.hpp"
+#include "render/scene.hpp"
+#include "validate/motions.hpp"
 
 namespace teamgrasp::cli {
 
 namespace {
 struct RenderArgs {
-  std::string problem, plan, dir, size = "1280x960", tile, camera;
+  std::string problem, plan, dir, size = "1280x960", tile, camera, motions, transition;
   std::vector<std::string> operations, package_path;
-  int threads = 0;
+  int threads = 0, frames = 8;
   bool no_labels = false, no_overview = false;
 };
 
@@ -45,6 +48,9 @@ std::function<int()> add_render(CLI::App& app) {
   cmd->add_option("--tile", a->tile, "overview tile size WxH (default: half of --size)");
   cmd->add_option("--threads", a->threads, "threads (0: every core)")->check(CLI::Range(0, 1024));
   cmd->add_flag("--no-labels", a->no_labels, "no labels, title or legend");
+  cmd->add_option("--motions", a->motions, "a motions file from teamgrasp motion: pictures of the team moving instead");
+  cmd->add_option("--transition", a->transition, "with --motions: only this transition's moves (\"op1 -> op2\"; all when absent)");
+  cmd->add_option("--frames", a->frames, "with --motions: pictures evenly over the moves")->check(CLI::Range(1, 1000))->capture_default_str();
   cmd->add_flag("--no-overview", a->no_overview, "skip the overview picture");
   cmd->add_option("--package-path", a->package_path, "folder searched for package:// URIs (repeatable)");
   return [a]() -> int {
@@ -82,7 +88,20 @@ std::function<int()> add_render(CLI::App& app) {
     inputs.push_back(a->problem);
     inputs.push_back(a->plan);
 
-    const auto scene = render::build_scene(pb, plan);
+    formats::MotionsFile motions;
+    std::vector<std::vector<formats::MotionPartPose>> parts;
+    render::MotionFrames frames;
+    render::SceneOptions so;
+    if (!a->motions.empty()) {  // frames of the motions take the operations' place
+      inputs.push_back(a->motions);
+      motions = formats::read_motions(a->motions);
+      parts = validate::replay_parts(pb, plan, motions);
+      frames = {&motions, &parts, a->transition, a->frames};
+      so.motion_frames = &frames;
+      what.overview = false;
+      what.operations.clear();
+    }
+    const auto scene = render::build_scene(pb, plan, so);
     if (what.options.labels && render::label_font().empty())
       std::cerr << "teamgrasp: warning: no TrueType font for labels (install fonts-dejavu-core or set TEAMGRASP_FONT); "
                    "pictures have no text\n";

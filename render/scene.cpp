@@ -127,8 +127,12 @@ class Builder {
   PlanScene build() {
     out_.title = pb_.name.empty() ? filesystem_title() : pb_.name;
     for (const auto& r : plan_.robots) out_.robots.push_back({r.robot, r.name, r.type, robot_colour(r.robot)});
-    for (std::size_t k = 0; k < plan_.operations.size(); ++k) out_.operations.push_back(operation_view(k));
-    for (const auto& rg : plan_.regrasp_steps) regrasp_views(rg);
+    if (opt_.motion_frames && opt_.motion_frames->motions && opt_.motion_frames->parts) {
+      out_.operations = motion_views(*opt_.motion_frames);
+    } else {
+      for (std::size_t k = 0; k < plan_.operations.size(); ++k) out_.operations.push_back(operation_view(k));
+      for (const auto& rg : plan_.regrasp_steps) regrasp_views(rg);
+    }
     environment();
     if (opt_.motion_nodes) motion_nodes();
     return std::move(out_);
@@ -402,6 +406,110 @@ class Builder {
     g.robot = in.robot;
     add_links(g, m, t, T, Pose::Identity(), robot_colour(in.robot), in.robot, box, -1, keep);
     parent.children.push_back(std::move(g));
+  }
+
+  // ---- motion frames ----------------------------------------------------------
+
+  // Robot k's state at time t: its segment's waypoints interpolated (the yaw
+  // the short way round); at home before its first move, where its last ended after.
+  static formats::MotionWaypoint state_at(const formats::MotionsFile& m, std::size_t k, double t) {
+    formats::MotionWaypoint st;
+    const auto& r = m.robots[k];
+    for (int i = 0; i < 3; ++i) st.base[i] = r.home[i];
+    st.joints = r.home_joints;
+    for (const auto& s : m.segments) {
+      if (s.robot != r.name || s.t_start > t) continue;
+      const auto& w = s.waypoints;
+      if (t >= s.t_end) {
+        st = w.back();
+        continue;
+      }
+      std::size_t i = 1;
+      while (i + 1 < w.size() && w[i].t < t) ++i;
+      const auto &a = w[i - 1], &b = w[i];
+      const double f = b.t > a.t ? std::clamp((t - a.t) / (b.t - a.t), 0.0, 1.0) : 1.0;
+      st = a;
+      st.base[0] += f * (b.base[0] - a.base[0]);
+      st.base[1] += f * (b.base[1] - a.base[1]);
+      st.base[2] += f * std::remainder(b.base[2] - a.base[2], 2 * M_PI);
+      for (std::size_t j = 0; j < st.joints.size(); ++j) st.joints[j] += f * (b.joints[j] - a.joints[j]);
+      st.opening += f * (b.opening - a.opening);
+    }
+    return st;
+  }
+
+  std::vector<View> motion_views(const MotionFrames& what) {
+    const auto& m = *what.motions;
+    double t0 = 0, t1 = m.makespan_s;
+    if (!what.transition.empty()) {
+      t0 = 1e300, t1 = -1e300;
+      for (const auto& s : m.segments)
+        if (s.transition == what.transition) t0 = std::min(t0, s.t_start), t1 = std::max(t1, s.t_end);
+      if (t1 < t0) throw InputError(m.path, "/segments", "no move of transition \"" + what.transition + "\"");
+    }
+    std::vector<View> out;
+    const int n = std::max(1, what.frames);
+    for (int f = 0; f < n; ++f) out.push_back(motion_view(m, *what.parts, n == 1 ? t0 : t0 + (t1 - t0) * f / (n - 1)));
+    return out;
+  }
+
+ private:
+  View motion_view(const formats::MotionsFile& m, const std::vector<std::vector<formats::MotionPartPose>>& parts, double t) {
+    View v;
+    char name[48];
+    std::snprintf(name, sizeof name, "t=%.1fs", t);
+    v.name = name;
+    v.root.name = name;
+    Eigen::AlignedBox3d all;
+    std::vector<Pose> tools(m.robots.size(), Pose::Identity());
+    for (std::size_t k = 0; k < m.robots.size(); ++k) {
+      const auto st = state_at(m, k, t);
+      formats::PlanInput in;
+      in.robot = static_cast<int>(k);
+      for (const auto& pr : plan_.robots)
+        if (pr.name == m.robots[k].name) in.robot = pr.robot;
+      in.robot_name = m.robots[k].name;
+      in.robot_type = m.robots[k].type;
+      for (int i = 0; i < 3; ++i) in.base[i] = st.base[i];
+      for (std::size_t j = 0; j < st.joints.size() && j < m.robots[k].joint_names.size(); ++j)
+        in.joints.emplace_back(m.robots[k].joint_names[j], st.joints[j]);
+      in.opening = st.opening;
+      Eigen::AlignedBox3d rbox, base_box;
+      v.root.children.push_back(robot_node(in, "/robots/" + std::to_string(k), rbox, base_box));
+      all.extend(rbox);
+      const int type = pb_.find_type(in.robot_type);
+      const auto& model = pb_.types[type].model;
+      std::vector<double> q(st.joints.begin(), st.joints.end());
+      q.resize(model.dof(), 0.0);
+      const auto T = precompute::link_poses(model, st.base[0], st.base[1], st.base[2], q.data(), st.opening);
+      tools[k] = T[model.tip_link] * model.tool_frame;
+    }
+    // The move under way at t (the last begun) places the parts.
+    std::size_t seg = m.segments.size();
+    for (std::size_t s = 0; s < m.segments.size(); ++s)
+      if (m.segments[s].t_start <= t) seg = s;
+    v.title = m.segments.empty() || seg == m.segments.size()
+                  ? std::string(name)
+                  : std::string(name) + ": " + m.segments[seg].robot + " " + m.segments[seg].kind + " to " + m.segments[seg].to;
+    if (seg < m.segments.size() && seg < parts.size()) {
+      std::size_t mover = 0;
+      for (std::size_t k = 0; k < m.robots.size(); ++k)
+        if (m.robots[k].name == m.segments[seg].robot) mover = k;
+      for (const auto& pp : parts[seg]) {
+        const int p = pb_.find_part(pp.part);
+        if (p < 0) continue;
+        const Pose world = pp.in_tool ? tools[mover] * pp.pose : pp.pose;
+        Node part;
+        part.name = pp.part;
+        part.pose = world;
+        Eigen::AlignedBox3d box;
+        part_shapes(part, p, -1, box, world);
+        all.extend(box);
+        v.root.children.push_back(std::move(part));
+      }
+    }
+    v.focus = all;
+    return v;
   }
 
   void regrasp_views(const formats::PlanRegrasp& rg) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/motions.hpp"
 #include "formats/plan.hpp"
 #include "formats/pose.hpp"
 #include "formats/problem.hpp"
@@ -107,10 +108,27 @@ struct PlanScene {
 /// The colour of team-wide robot index i (a fixed palette, repeated past its end).
 Colour robot_colour(int i);
 
+/// Frames of a motions file for pictures: `frames` views evenly over the
+/// moves of `transition` (every move when empty), each with every robot at its
+/// state at that time (its segment's waypoints interpolated; at home before its
+/// first move) and every part where `parts` (validate::replay_parts) puts it.
+/// Named "t=12.3s", titled with the move under way (build_scene with
+/// SceneOptions::motion_frames). build_scene throws formats::InputError for a
+/// transition the file does not have.
+struct MotionFrames {
+  const formats::MotionsFile* motions = nullptr;
+  const std::vector<std::vector<formats::MotionPartPose>>* parts = nullptr;
+  std::string transition;
+  int frames = 8;
+};
+
 struct SceneOptions {
   int cylinder_segments = 24;     ///< facets around a cylinder
   int max_voxels = 200000;        ///< OctoMap leaves kept (the lowest first past it)
   bool motion_nodes = false;      ///< also PlanScene::motion (the viewer's motion playback)
+  /// Pictures of motions: the views are these frames instead of the
+  /// operations (no regrasp frames).
+  const MotionFrames* motion_frames = nullptr;
 };
 
 /// Builds the scene of a plan. Robots use their links' visual geometry
@@ -119,6 +137,7 @@ struct SceneOptions {
 /// or an OctoMap that cannot be read.
 PlanScene build_scene(const formats::Problem& problem, const formats::PlanFile& plan,
                       const SceneOptions& options = {});
+
 
 /// World transform of every meshed node under `root` (parent transforms and
 /// scale applied), depth first, with the node.

@@ -224,6 +224,17 @@ TEST(Motion, CliWritesAndValidates) {
   // An output path that is a device is refused before any work.
   r = run_cli("motion " + kChair + " " + f.plan_path + " -o /dev/null");
   EXPECT_EQ(r.exit_code, 2) << r.output;
+  // Pictures of one transition's moves.
+  const std::string frames = f.dir + "/frames";
+  r = run_cli("render " + kChair + " " + f.plan_path + " --motions " + out +
+              " --transition 'back_to_left_side -> seat_to_A1' --frames 3 --size 320x240 -o " + frames);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(frames)) pngs += e.path().extension() == ".png";
+  EXPECT_EQ(pngs, 3) << r.output;
+  r = run_cli("render " + kChair + " " + f.plan_path + " --motions " + out + " --transition 'op9 -> op10' -o " + frames);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("no move of transition"), std::string::npos) << r.output;
 }
 
 TEST(Motion, FileRoundTripsAndOldVersionsAreRefused) {
