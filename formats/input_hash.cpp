@@ -33,8 +33,18 @@ std::set<std::string> input_files(const Problem& pb) {
 
 std::uint64_t input_hash(const formats::Problem& pb, const std::string& parameters) {
   std::string blob = "teamgrasp-inputs-v1\n";
-  // Canonical JSON: parsed and dumped with sorted keys, no whitespace.
-  blob += nlohmann::json::parse(read_input_bytes(pb.path)).dump();
+  // Canonical JSON: parsed and dumped with sorted keys, no whitespace;
+  // without the robots' homes, which only the motion stage reads (a new home
+  // leaves every cached value, and so the plan, as it was).
+  nlohmann::json doc = nlohmann::json::parse(read_input_bytes(pb.path));
+  if (doc.contains("robots")) {
+    auto& robots = doc["robots"];
+    if (robots.is_object()) robots.erase("home");
+    if (robots.is_array())
+      for (auto& t : robots)
+        if (t.is_object()) t.erase("home");
+  }
+  blob += doc.dump();
   blob += "\n";
   for (const auto& f : input_files(pb)) {
     const std::string bytes = read_input_bytes(f);

@@ -500,9 +500,23 @@ void collect_package_path(const JsonReader& robots, const std::string& dir, cons
   spec.package_path.push_back(fs::path(spec.urdf_path).parent_path().parent_path().string());
 }
 
+// /robots/home: one planar base pose [x, y, yaw] (m, rad) per robot of the
+// type, where the motion stage starts and ends it (formats/README.md, "Motions file").
+void read_homes(const JsonReader& h, RobotType& rt) {
+  const std::size_t n = h.array_size();
+  if (n != static_cast<std::size_t>(rt.count))
+    h.fail("lists " + std::to_string(n) + " home poses for " + std::to_string(rt.count) + " robots (one [x, y, yaw] per robot)");
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto v = h.at(k).as_numbers<3>();
+    for (std::size_t i = 0; i < 3; ++i)
+      if (!(std::abs(v[i]) <= 1e4)) h.at(k).at(i).fail("a home pose value is within [-1e4, 1e4], got " + h.at(k).at(i).quoted());
+    rt.home.push_back(v);
+  }
+}
+
 RobotType read_robot_type(const JsonReader& robots, const std::string& dir, const std::string& path,
                           const LoadOptions& options) {
-  robots.expect_object({"name", "model", "count", "base", "arm", "gripper", "payload", "package_path"});
+  robots.expect_object({"name", "model", "count", "base", "arm", "gripper", "payload", "package_path", "home"});
   RobotType rt;
   rt.pointer = robots.pointer().empty() ? "/" : robots.pointer();
   RobotSpec spec;
@@ -510,6 +524,7 @@ RobotType read_robot_type(const JsonReader& robots, const std::string& dir, cons
   read_model_path(robots.at("model"), dir, spec);
   rt.count = read_count(robots.at("count"));
   if (auto p = robots.find("payload")) rt.payload = read_payload(*p);
+  if (auto h = robots.find("home")) read_homes(*h, rt);
   read_base(robots.at("base"), spec);
   read_arm(robots.at("arm"), spec);
   read_gripper(robots.at("gripper"), rt, spec);

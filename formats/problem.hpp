@@ -4,6 +4,7 @@
 /// format documented in formats/README.md and fully validated.
 ///
 /// A Problem is immutable after loading and safe to share between threads.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -92,6 +93,9 @@ struct RobotType {
   std::optional<double> grip_force;
   bool force_declared = false;    ///< the key is present (null counts: "no wrench check", said plainly)
   int first_index = 0;            ///< team-wide index of its first robot
+  /// /robots/home: each robot's home base pose [x, y, yaw] for the motion
+  /// stage (one per robot); empty: derived (formats/README.md, "Motions file").
+  std::vector<std::array<double, 3>> home;
   std::string pointer;            ///< JSON pointer of its definition ("/robots" or "/robots/1")
 };
 

@@ -118,12 +118,19 @@ std::vector<Member> make_team(const formats::Problem& pb, const formats::PlanFil
     Member m;
     m.name = r.name;
     m.type = type;
-    m.home = home_config(pb.types[type].model, cx + (k - 0.5 * (n - 1)), y, M_PI / 2);
-    m.home_from = "derived";
+    const auto& rt = pb.types[type];
+    const int j = r.index >= 0 ? r.index : k - rt.first_index;
+    if (!rt.home.empty() && j >= 0 && j < static_cast<int>(rt.home.size())) {
+      m.home = home_config(rt.model, rt.home[j][0], rt.home[j][1], rt.home[j][2]);
+      m.home_from = rt.pointer == "/" ? "/robots/home" : rt.pointer + "/home";
+    } else {
+      m.home = home_config(rt.model, cx + (k - 0.5 * (n - 1)), y, M_PI / 2);
+      m.home_from = "derived";
+    }
     m.at = m.home;
     team.push_back(std::move(m));
-    lo = lo.cwiseMin(Eigen::Vector2d(team.back().home.x, y));
-    hi = hi.cwiseMax(Eigen::Vector2d(team.back().home.x, y));
+    lo = lo.cwiseMin(Eigen::Vector2d(team.back().home.x, team.back().home.y));
+    hi = hi.cwiseMax(Eigen::Vector2d(team.back().home.x, team.back().home.y));
   }
   const double margin = reach + 1.0;
   lo -= Eigen::Vector2d::Constant(margin);

@@ -11,6 +11,7 @@
 #include <map>
 
 #include "formats/error.hpp"
+#include "formats/input_hash.hpp"
 #include "formats/motions.hpp"
 #include "formats/plan.hpp"
 #include "formats/problem.hpp"
@@ -327,4 +328,30 @@ TEST(Motion, AnInfeasibleRegraspIsSaidPlainly) {
   ASSERT_EQ(m.failures.size(), 1u);
   EXPECT_EQ(m.failures[0].kind, "pick_up");
   EXPECT_NE(m.failures[0].reason.find("no regrasp sequence"), std::string::npos) << m.failures[0].reason;
+}
+
+TEST(Motion, HomesFromTheProblemFile) {
+  auto& f = fixture();
+  auto j = teamgrasp::test::read_json(kChair);
+  j["robots"]["model"] = source_path("examples/robots/youbot/youbot.urdf");
+  const std::string plain = f.dir + "/chair-abs.json", homed = f.dir + "/chair-home.json", bad = f.dir + "/chair-bad-home.json";
+  teamgrasp::test::write_text(plain, j.dump());
+  j["robots"]["home"] = {{-1, -2.5, 1.57}, {0, -2.5, 1.57}, {1, -2.5, 1.57}, {2, -2.5, 1.57}};
+  teamgrasp::test::write_text(homed, j.dump());
+  const auto pa = formats::load_problem(plain), ph = formats::load_problem(homed);
+  // Homes change no cached value: the input hash leaves them out, so the plan still fits.
+  EXPECT_EQ(formats::input_hash(pa, "x"), formats::input_hash(ph, "x"));
+  const auto m = motion::plan_motions(ph, f.plan, {});
+  ASSERT_EQ(m.status, "complete");
+  EXPECT_EQ(m.robots[2].home[0], 1);
+  EXPECT_EQ(m.robots[2].home_from, "/robots/home");
+  EXPECT_TRUE(validate::validate_motions(ph, f.plan, m).valid);
+  j["robots"]["home"] = {{0, 0, 0}};
+  teamgrasp::test::write_text(bad, j.dump());
+  try {
+    formats::load_problem(bad);
+    FAIL() << "one home for four robots was accepted";
+  } catch (const formats::InputError& e) {
+    EXPECT_EQ(e.pointer(), "/robots/home");
+  }
 }
