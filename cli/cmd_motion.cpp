@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "cli/commands.hpp"
+#include "formats/input_hash.hpp"
 #include "formats/motions.hpp"
 #include "formats/output_path.hpp"
 #include "formats/plan.hpp"
@@ -73,11 +74,16 @@ std::function<int()> add_motion(CLI::App& app) {
   cmd->add_option("--package-path", a->package_path,
                   "directory searched for package:// URIs (repeatable; TEAMGRASP_PACKAGE_PATH too)");
   return [a]() -> int {
-    formats::check_output_path(a->out, {a->problem, a->plan});
     formats::LoadOptions lo;
     lo.package_path = a->package_path;
     const formats::Problem pb = formats::load_problem(a->problem, lo);
     const formats::PlanFile plan = formats::read_plan(a->plan);
+    {  // the output must be none of the inputs: checked before any work
+      const auto files = formats::input_files(pb);
+      std::vector<std::string> inputs(files.begin(), files.end());
+      inputs.insert(inputs.end(), {a->problem, a->plan, a->options.cache.empty() ? plan.cache : a->options.cache});
+      formats::check_output_path(a->out, inputs);
+    }
     a->options.progress = [](const std::string& line) { std::cerr << line << "\n"; };
     const formats::MotionsFile m = motion::plan_motions(pb, plan, a->options);
     formats::write_motions(a->out, m);

@@ -63,14 +63,25 @@ std::string str(const JsonReader& r, const char* key) { return r.at(key).as_stri
 
 std::string optional_name(const JsonReader& r) { return r.raw().is_null() ? std::string() : r.as_string(); }
 
+// Bounds on what a motions file may hold (formats/README.md, "Motions file"):
+// a base within 10 km, joints within 1000 rad (or m), an opening within 10 m,
+// times within 10^7 s; so that no reader's work grows without bound.
+constexpr double kMaxBase = 1e4, kMaxJoint = 1e3, kMaxOpening = 10, kMaxTime = 1e7;
+
+double bounded(const JsonReader& r, double limit) {
+  const double v = r.as_number();
+  if (!(std::abs(v) <= limit)) r.fail("value " + r.quoted() + " outside [-" + std::to_string(limit) + ", " + std::to_string(limit) + "]");
+  return v;
+}
+
 void read_base(const JsonReader& r, double* out) {
-  const auto b = r.as_numbers<3>();
-  for (int k = 0; k < 3; ++k) out[k] = b[k];
+  r.array_size(3);
+  for (int k = 0; k < 3; ++k) out[k] = bounded(r.at(static_cast<std::size_t>(k)), kMaxBase);
 }
 
 std::vector<double> read_numbers(const JsonReader& r) {
   std::vector<double> v(r.array_size());
-  for (std::size_t k = 0; k < v.size(); ++k) v[k] = r.at(k).as_number();
+  for (std::size_t k = 0; k < v.size(); ++k) v[k] = bounded(r.at(k), kMaxJoint);
   return v;
 }
 
@@ -94,11 +105,13 @@ MotionWaypoint read_waypoint(const JsonReader& r, std::size_t dof) {
   r.expect_object({"t", "base", "joints", "opening", "carries"});
   MotionWaypoint w;
   w.t = r.at("t").as_nonnegative();
+  if (w.t > kMaxTime) r.at("t").fail("time " + r.at("t").quoted() + " beyond 10^7 s");
   read_base(r.at("base"), w.base);
   w.joints = read_numbers(r.at("joints"));
   if (w.joints.size() != dof)
     r.at("joints").fail("has " + std::to_string(w.joints.size()) + " values; the robot has " + std::to_string(dof) + " joints");
   w.opening = r.at("opening").as_nonnegative();
+  if (w.opening > kMaxOpening) r.at("opening").fail("opening " + r.at("opening").quoted() + " beyond 10 m");
   w.carries = optional_name(r.at("carries"));
   return w;
 }
@@ -165,9 +178,17 @@ MotionsFile read_motions(const std::string& path) {
   m.step_m = root.at("step_m").as_positive();
   m.planning_s = root.at("planning_s").as_nonnegative();
   const JsonReader rs = root.at("robots");
-  for (std::size_t k = 0; k < rs.array_size(); ++k) m.robots.push_back(read_robot(rs.at(k)));
+  for (std::size_t k = 0; k < rs.array_size(); ++k) {
+    m.robots.push_back(read_robot(rs.at(k)));
+    for (std::size_t j = 0; j + 1 < m.robots.size(); ++j)
+      if (m.robots[j].name == m.robots.back().name) rs.at(k).at("name").fail("robot " + rs.at(k).at("name").quoted() + " is listed twice");
+  }
   const JsonReader ss = root.at("segments");
-  for (std::size_t k = 0; k < ss.array_size(); ++k) m.segments.push_back(read_segment(ss.at(k), m.robots));
+  for (std::size_t k = 0; k < ss.array_size(); ++k) {
+    m.segments.push_back(read_segment(ss.at(k), m.robots));
+    if (k > 0 && m.segments[k].t_start < m.segments[k - 1].t_start)
+      ss.at(k).at("t_start").fail("segments are in time order; this one starts before the one above it");
+  }
   const JsonReader fs = root.at("failures");
   for (std::size_t k = 0; k < fs.array_size(); ++k) {
     const JsonReader f = fs.at(k);

@@ -157,9 +157,18 @@ class Scheduler {
   }
 
  private:
+  // The plan names robots by their team-wide index (PlanRobot::robot); the
+  // schedule's team is the plan's robot list, which leaves out robots made
+  // unavailable: an index of the team, or -1.
+  int member(int robot) const {
+    for (std::size_t k = 0; k < team_.size(); ++k)
+      if (plan_.robots[k].robot == robot) return static_cast<int>(k);
+    return -1;
+  }
   int robot_of(const formats::PlanInput& in) const {
-    if (in.robot < 0 || in.robot >= static_cast<int>(team_.size())) mismatch(plan_, in.variable + ": robot index out of range");
-    return in.robot;
+    const int k = member(in.robot);
+    if (k < 0) mismatch(plan_, in.variable + ": robot " + std::to_string(in.robot) + " is not in the plan's team");
+    return k;
   }
 
   // Everything but robot r, as it stands now: the other robots, what they
@@ -298,9 +307,8 @@ class Scheduler {
       if (!rg.feasible) why = "the plan finds no regrasp sequence: " + rg.reason;
       else if (!view_) why = "no cache to read the regrasp graph's witnesses from (plan's cache: " + plan_.cache + "; --cache)";
       else if (rg.steps.empty()) why = "the regrasp has no set-down";
-      else if (rg.robot_before < 0 || rg.robot_before >= static_cast<int>(team_.size()) || rg.robot_after < 0 ||
-               rg.robot_after >= static_cast<int>(team_.size()))
-        why = "the regrasp names no robot";
+      else if (member(rg.robot_before) < 0 || member(rg.robot_after) < 0)
+        why = "the regrasp names a robot that is not in the plan's team";
       if (why.empty()) return &rg;
       regrasp_why_[assembly] = why;
     }
@@ -351,7 +359,7 @@ class Scheduler {
   // placement, sets it down, lets go and goes home; the output rests there.
   void set_down(int o, const formats::PlanRegrasp& rg, const std::string& trans, std::vector<formats::MotionFailure>& failures) {
     const auto& op = pb_.operations[o];
-    const int r = rg.robot_before;
+    const int r = member(rg.robot_before);
     Member& m = team_[r];
     const auto& st = rg.steps.front();
     Config goal;
@@ -396,7 +404,7 @@ class Scheduler {
       const std::string where = "placement " + std::to_string(st.placement) + " of " + assembly;
       Config grip, close_on;
       const std::string part = part_name(st.pick_grasp);
-      if (r != rg.robot_after || !witness(pd.producer, st.pick_grasp, st.placement, m.type, grip)) {
+      if (r != member(rg.robot_after) || !witness(pd.producer, st.pick_grasp, st.placement, m.type, grip)) {
         failures.push_back({m.name, "pick_up", where, where, trans,
                             "the cache's regrasp graph has no witness of grasp " + std::to_string(st.pick_grasp) +
                                 " in placement " + std::to_string(st.placement) + " for " + m.name, 0});
@@ -439,12 +447,15 @@ class Scheduler {
     int carrier = -1;
     std::string consumer;
     for (const auto& c : plan_.carrying)
-      if (c.from_operation == op.name) carrier = c.robot, consumer = c.to_operation;
+      if (c.from_operation == op.name) {
+        carrier = member(c.robot);
+        if (carrier < 0) mismatch(plan_, "carrying: robot " + std::to_string(c.robot) + " is not in the plan's team");
+        consumer = c.to_operation;
+      }
     const auto out_parts = pb_.output_parts(o);
     const formats::PlanRegrasp* rg = carrier < 0 ? regrasp_from(op.name, op.output) : nullptr;
-    const int setter = rg ? rg->robot_before : -1;
+    const int setter = rg ? member(rg->robot_before) : -1;
     if (carrier >= 0) {
-      if (carrier >= static_cast<int>(team_.size())) mismatch(plan_, "carrying: robot index out of range");
       team_[carrier].load = load_at(team_[carrier], out_parts, op.pose, op.output);
     } else if (setter >= 0) {  // it holds the output while the others let go, then sets it down
       team_[setter].load = load_at(team_[setter], out_parts, op.pose, op.output);
@@ -503,9 +514,10 @@ double duration(const formats::RobotModel& m, const MotionOptions& opt, const Co
     t = std::max(t, std::abs(b.q[k] - a.q[k]) / (v > 0 ? v : opt.joint_speed));
   }
   // Each finger moves half the change of the opening.
-  double vf = opt.joint_speed;
+  double vf = -1;  // the slowest finger's limit; the default without one
   for (const int j : m.finger_joints)
-    if (m.joints[j].velocity > 0) vf = std::min(vf, m.joints[j].velocity);
+    if (m.joints[j].velocity > 0) vf = vf < 0 ? m.joints[j].velocity : std::min(vf, m.joints[j].velocity);
+  if (vf < 0) vf = opt.joint_speed;
   return std::max(t, 0.5 * std::abs(b.opening - a.opening) / vf);
 }
 
@@ -540,6 +552,8 @@ formats::MotionsFile plan_motions(const formats::Problem& pb, const formats::Pla
   std::optional<formats::CacheView> view;
   if (!plan.regrasp_steps.empty()) {
     const std::string cache = opt.cache.empty() ? plan.cache : opt.cache;
+    if (!opt.cache.empty() && !std::filesystem::exists(cache))
+      throw formats::InputError(cache, "", "no such cache (--cache): the plan's regrasps need its regrasp graphs");
     if (!cache.empty() && std::filesystem::exists(cache)) {
       reader.emplace(formats::CacheReader::open(cache));
       if (formats::hex64(reader->header().input_hash) != plan.input_hash)

@@ -39,8 +39,11 @@ double box_reach(const Obb& b) { return b.c.norm() + b.h.norm(); }
 // How far from the base axis or any arm joint a point of the robot can be:
 // the chain's lengths plus the farthest box from its link's origin.
 double arm_lever(const formats::RobotModel& m, const precompute::ArmKinematics& arm, const precompute::RobotShapes& s) {
-  double chain = arm.tail().translation().norm() + arm.tool().translation().norm();
-  for (const auto& seg : arm.segments()) chain += seg.t.norm();
+  // Every joint's offset (fingers and side branches too), and at least 1 m per
+  // metre of a prismatic joint's travel.
+  double chain = arm.tool().translation().norm();
+  for (const auto& j : m.joints) chain += j.origin.translation().norm();
+  chain = std::max(chain, 1.0);
   double boxes = 0, base = 0;
   for (std::size_t i = 0; i < s.boxes.size(); ++i) {
     const double r = box_reach(s.boxes[i]);
@@ -62,7 +65,12 @@ std::string link_name(const formats::RobotModel& m, const precompute::RobotShape
 
 World::World(const formats::Problem& pb, double env_resolution, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi)
     : pb_(pb), lo_(lo), hi_(hi), resolution_(env_resolution) {
-  env_ = std::make_unique<precompute::EnvironmentMap>(pb, env_resolution, lo, hi);
+  // The floor is laid a reach beyond where the bases may go, so that no link can leave it.
+  double reach = 0;
+  for (const auto& t : pb.types)
+    for (const auto& j : t.model.joints) reach += j.origin.translation().norm();
+  const Eigen::Vector2d grow = Eigen::Vector2d::Constant(reach + 0.5);
+  env_ = std::make_unique<precompute::EnvironmentMap>(pb, env_resolution, lo - grow, hi + grow);
   for (const auto& t : pb.types) {
     shapes_.push_back(std::make_unique<precompute::RobotShapes>(precompute::make_robot_shapes(t.model)));
     arms_.push_back(std::make_unique<precompute::ArmKinematics>(t.model));

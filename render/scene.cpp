@@ -417,6 +417,7 @@ class Builder {
     const auto& r = m.robots[k];
     for (int i = 0; i < 3; ++i) st.base[i] = r.home[i];
     st.joints = r.home_joints;
+    st.opening = -1;  // the gripper open at home: the caller puts opening_max
     for (const auto& s : m.segments) {
       if (s.robot != r.name || s.t_start > t) continue;
       const auto& w = s.waypoints;
@@ -463,7 +464,10 @@ class Builder {
     Eigen::AlignedBox3d all;
     std::vector<Pose> tools(m.robots.size(), Pose::Identity());
     for (std::size_t k = 0; k < m.robots.size(); ++k) {
-      const auto st = state_at(m, k, t);
+      auto st = state_at(m, k, t);
+      const int tk = pb_.find_type(m.robots[k].type);
+      if (tk < 0) throw InputError(m.path, "/robots/" + std::to_string(k) + "/type", "robot type \"" + m.robots[k].type + "\" is not in the problem");
+      if (st.opening < 0) st.opening = pb_.types[tk].model.opening_max;
       formats::PlanInput in;
       in.robot = static_cast<int>(k);
       for (const auto& pr : plan_.robots)

@@ -399,13 +399,17 @@ class MotionChecker {
       rb.at = state_of(seg.waypoints.back());
       return;
     }
-    bool opening_only = true;
+    // Only the gripper opening (its fingers moving apart): the exemption for what it let go of.
+    bool opening_only = seg.waypoints.back().opening >= first.opening;
     for (const auto& w : seg.waypoints) {
       State s = state_of(w);
       s.opening = first.opening;
       opening_only = opening_only && same(s, first, 1e-12);
     }
-    check_limits(seg, rb);
+    if (!check_limits(seg, rb)) {  // no dense check of states outside the limits
+      rb.at = state_of(seg.waypoints.back());
+      return;
+    }
     prepare_statics(r);
     bool ok = check_state(r, first, opening_only, seg);
     for (std::size_t k = 1; k < seg.waypoints.size() && ok; ++k) {
@@ -441,10 +445,12 @@ class MotionChecker {
     double turn = std::abs(std::remainder(b.base[2] - a.base[2], 2 * M_PI)) * R;
     for (std::size_t k = 0; k < a.q.size(); ++k) turn += 2 * R * std::abs(b.q[k] - a.q[k]);
     const double d = std::hypot(b.base[0] - a.base[0], b.base[1] - a.base[1]) + turn + std::abs(b.opening - a.opening);
-    return std::max(1, static_cast<int>(std::ceil(d / o_.step)));
+    return static_cast<int>(std::clamp(std::ceil(d / o_.step), 1.0, static_cast<double>(kMaxSteps)));
   }
 
-  void check_limits(const formats::MotionSegment& seg, const Robot& rb) {
+  // Whether every waypoint is within the limits (each violation named).
+  bool check_limits(const formats::MotionSegment& seg, const Robot& rb) {
+    const std::size_t before = rep_.violations.size();
     const auto& m = pb_.types[rb.type].model;
     for (std::size_t k = 0; k < seg.waypoints.size(); ++k) {
       const auto& w = seg.waypoints[k];
@@ -464,6 +470,7 @@ class MotionChecker {
                   " s, faster than its " + num(v) + " limit");
       }
     }
+    return rep_.violations.size() == before;
   }
 
   // What holds still during robot r's segment: the other robots (with what
@@ -622,6 +629,7 @@ class MotionChecker {
   Obj sunk_floor_;
   std::set<int> pads_;  // parts the moving robot's fingers may touch with their pads in this segment
   static constexpr double kFloorTolerance = 1e-3;
+  static constexpr int kMaxSteps = 1000000;  // states per waypoint pair (a file that moves farther is cut short)
 };
 
 }  // namespace

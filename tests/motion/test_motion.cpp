@@ -293,10 +293,14 @@ TEST(Motion, RegraspsAreSetDownAndPickedUpAgain) {
   EXPECT_EQ(kinds["close"], kinds["set_down"]);
   const auto rep = validate::validate_motions(pb, plan, m);
   EXPECT_TRUE(rep.valid) << all(rep.violations);
-  // Without the cache the set-down's states are unknown: a clear failure, not a guess.
+  // A --cache that is not there is a bad input; a plan whose cache is gone
+  // leaves the set-down's states unknown: a clear failure, not a guess.
   motion::MotionOptions opt;
   opt.cache = dir + "/no-such-cache.tgc";
-  const auto n = motion::plan_motions(pb, plan, opt);
+  EXPECT_THROW(motion::plan_motions(pb, plan, opt), formats::InputError);
+  auto moved = plan;
+  moved.cache = dir + "/moved-away.tgc";
+  const auto n = motion::plan_motions(pb, moved, {});
   EXPECT_EQ(n.status, "incomplete");
   ASSERT_FALSE(n.failures.empty());
   EXPECT_NE(n.failures[0].reason.find("no cache"), std::string::npos) << n.failures[0].reason;
@@ -354,4 +358,26 @@ TEST(Motion, HomesFromTheProblemFile) {
   } catch (const formats::InputError& e) {
     EXPECT_EQ(e.pointer(), "/robots/home");
   }
+}
+
+TEST(Motion, ATeamOneRobotShort) {
+  // The tree with four robots, one made unavailable online: the plan's team
+  // has three, named by their team-wide indices; the motions move those three.
+  const std::string dir = teamgrasp::test::make_temp_dir("motion-short");
+  auto j = teamgrasp::test::read_json(source_path("examples/tree/problem.json"));
+  j["robots"]["model"] = source_path("examples/robots/youbot/youbot.urdf");
+  j["robots"]["count"] = 4;
+  const std::string problem = dir + "/tree4.json", cache = dir + "/tree4.tgc", plan_path = dir + "/plan.json";
+  teamgrasp::test::write_text(problem, j.dump());
+  auto r = run_cli("precompute " + problem + " -o " + cache + " --resolution coarse --seed 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_cli("plan " + cache + " -o " + plan_path + " --algorithm exact --unavailable youbot_1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto plan = formats::read_plan(plan_path);
+  const auto pb = formats::load_problem(problem);
+  const auto m = motion::plan_motions(pb, plan, {});
+  ASSERT_EQ(m.status, "complete") << (m.failures.empty() ? "" : m.failures[0].reason);
+  for (const auto& s : m.segments) EXPECT_NE(s.robot, "youbot_1");
+  const auto rep = validate::validate_motions(pb, plan, m);
+  EXPECT_TRUE(rep.valid) << all(rep.violations);
 }
