@@ -34,6 +34,16 @@ const char* to_string(JointType t) {
   return "?";
 }
 
+bool RobotModel::below_tip(int l) const {
+  while (l >= 0 && l < static_cast<int>(links.size())) {
+    if (l == tip_link) return true;
+    const int j = links[l].parent_joint;
+    if (j < 0) return false;
+    l = joints[j].parent_link;
+  }
+  return false;
+}
+
 int RobotModel::find_link(const std::string& n) const {
   for (std::size_t i = 0; i < links.size(); ++i)
     if (links[i].name == n) return static_cast<int>(i);

@@ -108,6 +108,9 @@ struct RobotModel {
   /// gripper opening: arm joints from q, finger joints from the opening,
   /// every other joint at 0 clamped into its limits.
   std::vector<double> joint_values(const double* q, double opening) const;
+  /// Whether link `l` is the tip link or hangs below it (the gripper and its
+  /// fingers): rigid with the tool frame while the opening holds still.
+  bool below_tip(int l) const;
   /// Whether every arm joint of q lies within its limits (+- tol).
   bool within_limits(const double* q, double tol = 0) const;
 };

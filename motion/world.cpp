@@ -22,18 +22,6 @@ double lowest_z(const Obb& b) {
   return b.c.z() - (std::abs(b.R(2, 0)) * b.h.x() + std::abs(b.R(2, 1)) * b.h.y() + std::abs(b.R(2, 2)) * b.h.z());
 }
 
-// Whether link `l` is the tip or hangs below it (the gripper and its fingers):
-// rigid with the tool frame while the opening holds still.
-bool below_tip(const formats::RobotModel& m, int l) {
-  while (l >= 0) {
-    if (l == m.tip_link) return true;
-    const int j = m.links[l].parent_joint;
-    if (j < 0) return false;
-    l = m.joints[j].parent_link;
-  }
-  return false;
-}
-
 double box_reach(const Obb& b) { return b.c.norm() + b.h.norm(); }
 
 // How far from the base axis or any arm joint a point of the robot can be:
@@ -76,7 +64,7 @@ World::World(const formats::Problem& pb, double env_resolution, const Eigen::Vec
     arms_.push_back(std::make_unique<precompute::ArmKinematics>(t.model));
     const auto& s = *shapes_.back();
     std::vector<char> rigid(s.boxes.size());
-    for (std::size_t i = 0; i < s.boxes.size(); ++i) rigid[i] = below_tip(t.model, s.link_of[i]);
+    for (std::size_t i = 0; i < s.boxes.size(); ++i) rigid[i] = t.model.below_tip(s.link_of[i]);
     rigid_with_tool_.push_back(std::move(rigid));
     arm_lever_.push_back(arm_lever(t.model, *arms_.back(), s));
   }

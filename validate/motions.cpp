@@ -45,16 +45,6 @@ double shape_extent(const formats::Shape& s) {
   return s.pose.translation().norm() + r;
 }
 
-bool below_tip(const formats::RobotModel& m, int l) {
-  while (l >= 0) {
-    if (l == m.tip_link) return true;
-    const int j = m.links[l].parent_joint;
-    if (j < 0) return false;
-    l = m.joints[j].parent_link;
-  }
-  return false;
-}
-
 TypeModel make_type(const formats::RobotModel& m, double pad_tolerance) {
   TypeModel t;
   t.model = &m;
@@ -70,7 +60,7 @@ TypeModel make_type(const formats::RobotModel& m, double pad_tolerance) {
       if (!mesh.triangles.empty()) g = fcl_mesh(mesh);
     }
     t.forbidden.push_back(std::move(g));
-    t.rigid_with_tool.push_back(below_tip(m, m.find_link(u.link_names()[l])));
+    t.rigid_with_tool.push_back(m.below_tip(m.find_link(u.link_names()[l])));
     extent = std::max(extent, shape_extent(s));
   }
   t.reach = chain + extent;
