@@ -104,12 +104,13 @@ void stations_box(const formats::Problem& pb, Eigen::Vector2d& lo, Eigen::Vector
 }
 
 // Derived homes: a row along x, 1.5 m beyond the reach below the stations'
-// box, 1 m apart, facing +y (formats/README.md, "Motions file").
+// box, 1 m or the reach apart, facing +y (formats/README.md, "Motions file").
 std::vector<Member> make_team(const formats::Problem& pb, const formats::PlanFile& plan, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
   stations_box(pb, lo, hi);
   const double reach = largest_reach(pb);
   const int n = static_cast<int>(plan.robots.size());
   const double y = lo.y() - reach - 1.5, cx = 0.5 * (lo.x() + hi.x());
+  const double spacing = std::max(1.0, reach);  // long arms holding their parts stand farther apart
   std::vector<Member> team;
   for (int k = 0; k < n; ++k) {
     const auto& r = plan.robots[k];
@@ -124,7 +125,7 @@ std::vector<Member> make_team(const formats::Problem& pb, const formats::PlanFil
       m.home = home_config(rt.model, rt.home[j][0], rt.home[j][1], rt.home[j][2]);
       m.home_from = rt.pointer == "/" ? "/robots/home" : rt.pointer + "/home";
     } else {
-      m.home = home_config(rt.model, cx + (k - 0.5 * (n - 1)), y, M_PI / 2);
+      m.home = home_config(rt.model, cx + spacing * (k - 0.5 * (n - 1)), y, M_PI / 2);
       m.home_from = "derived";
     }
     m.at = m.home;
@@ -136,6 +137,26 @@ std::vector<Member> make_team(const formats::Problem& pb, const formats::PlanFil
   lo -= Eigen::Vector2d::Constant(margin);
   hi += Eigen::Vector2d::Constant(margin);
   return team;
+}
+
+// The arm at home: every joint at 0 clamped into its limits, unless that
+// state touches the environment or itself (a torso at its lowest, say); then
+// the arm of the robot's first configuration in the plan, which the
+// precompute found free at its operation.
+void stow_arms(const formats::Problem& pb, const formats::PlanFile& plan, const World& world, std::vector<Member>& team) {
+  for (std::size_t k = 0; k < team.size(); ++k) {
+    Member& m = team[k];
+    if (world.free(m.type, m.home, nullptr, {}, {}, nullptr)) continue;
+    for (const auto& op : plan.operations) {
+      const auto it = std::find_if(op.inputs.begin(), op.inputs.end(),
+                                   [&](const formats::PlanInput& in) { return in.robot == plan.robots[k].robot; });
+      if (it == op.inputs.end()) continue;
+      Config c = m.home;
+      c.q = plan_config(pb, plan, *it, m.type).q;
+      if (world.free(m.type, c, nullptr, {}, {}, nullptr)) m.home = m.at = c;
+      break;
+    }
+  }
 }
 
 class Scheduler {
@@ -540,8 +561,9 @@ formats::MotionsFile plan_motions(const formats::Problem& pb, const formats::Pla
   const auto t0 = std::chrono::steady_clock::now();
   Eigen::Vector2d lo, hi;
   std::vector<Member> team = make_team(pb, plan, lo, hi);
-  const std::vector<Member> homes = team;
   const World world(pb, opt.env_resolution, lo, hi);
+  stow_arms(pb, plan, world, team);
+  const std::vector<Member> homes = team;
   formats::MotionsFile out;
   out.problem = pb.path;
   out.plan = plan.path;
