@@ -61,6 +61,15 @@ struct MotionBenchArgs {
   std::string resolution = "coarse";  ///< of the caches the plans come from
 };
 
+struct OnlineArgs {
+  std::string out;
+  int runs = 10;           ///< bench_online's timed runs per measurement
+  int requests = 1000;     ///< bench_planner's requests per latency measurement
+  bool drop_caches = true;  ///< the drop_caches arm, where this process may write /proc/sys/vm/drop_caches
+  std::string chair_resolution = "default";  ///< of the chair's cache (coarse for a smoke test)
+};
+
+int run_online(const OnlineArgs& a);
 int run_motion(const MotionBenchArgs& a);
 int run_paper(const PaperArgs& a);
 int run_hard(const HardArgs& a);

@@ -77,12 +77,23 @@ int main(int argc, char** argv) {
   bool full = false;
   hd->add_option("--only", hard.only, "only the rows whose name matches this regular expression (chain-7x3, cluttered_chair, ...)");
   hd->add_flag("--full", full, "the full Table I: --cap 300 --runs 10 (hours: bench/README.md, \"hard\")");
+  OnlineArgs online;
+  auto* on = app.add_subcommand("online", "Online figures cold and warm on the default chair and the cluttered chair (coarse, "
+                                          "optimum 1): bench_online and bench_planner on each, drop_caches as root");
+  on->add_option("--runs", online.runs, "timed runs per measurement (bench_online)")->check(CLI::Range(1, 10000))->capture_default_str();
+  on->add_option("--requests", online.requests, "requests per latency measurement (bench_planner)")
+      ->check(CLI::Range(1, 1000000))->capture_default_str();
+  on->add_option("--chair-resolution", online.chair_resolution, "precompute resolution of the chair's cache")
+      ->check(CLI::IsMember({"coarse", "default"}))->capture_default_str();
+  bool no_drop = false;
+  on->add_flag("--no-drop-caches", no_drop, "skip the arm after /proc/sys/vm/drop_caches (it empties the whole page cache)");
   bool no_geometry = false;
   hd->add_flag("--no-geometry", no_geometry, "skip the cluttered chair (its precompute)");
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out);
-    paper.out = blocks.out = scaling.out = regrasp.out = render.out = hard.out = motion.out = out;
+    paper.out = blocks.out = scaling.out = regrasp.out = render.out = hard.out = motion.out = online.out = out;
+    online.drop_caches = !no_drop;
     scaling.trees = !chains_only;
     scaling.chains = !trees_only;
     if (app.got_subcommand("paper")) return run_paper(paper);
@@ -98,6 +109,7 @@ int main(int argc, char** argv) {
     if (full) hard.cap = 300, hard.runs = 10;
     if (app.got_subcommand("hard")) return run_hard(hard);
     if (app.got_subcommand("motion")) return run_motion(motion);
+    if (app.got_subcommand("online")) return run_online(online);
   } catch (const std::exception& e) {
     std::cerr << "teamgrasp-bench: error: " << e.what() << "\n";
     return 3;

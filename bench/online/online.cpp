@@ -8,8 +8,11 @@
 // --algorithm exact and with --sync, all interleaved run by run. Then cold
 // against warm: the cache file evicted from the page cache before each cold
 // run (bench/online/page_cache.hpp), CacheReader::open in process and
-// `teamgrasp plan` as a process, each plan to a fresh output path. Medians
-// (min..max) of --runs after one untimed warm-up; DIR/online.json.
+// `teamgrasp plan` as a process, each plan to a fresh output path; with
+// --drop-caches (root) a third arm runs `teamgrasp plan` after `sync` and
+// `echo 1 > /proc/sys/vm/drop_caches`, which empties the whole page cache,
+// the executable's and the libraries' pages too. Medians (min..max) of
+// --runs after one untimed warm-up; DIR/online.json.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -141,10 +144,20 @@ Processes time_processes(const std::string& cache, const std::string& plan_path,
 // Cold and warm, interleaved: the cache evicted (and checked evicted) before
 // each cold run; each plan to a fresh output path.
 struct ColdWarm {
-  std::vector<double> cold_open, warm_open, cold_cli, warm_cli, resident_before_cold;
+  std::vector<double> cold_open, warm_open, cold_cli, warm_cli, dropped_cli, resident_before_cold;
 };
 
-ColdWarm time_cold_warm(const std::string& cache, const std::string& out, int runs) {
+// The kernel's whole page cache emptied (root only): dirty pages written
+// first, then clean ones dropped.
+void drop_caches() {
+  ::sync();
+  std::FILE* f = std::fopen("/proc/sys/vm/drop_caches", "w");
+  if (f == nullptr) throw std::runtime_error(std::string("cannot write /proc/sys/vm/drop_caches: ") + std::strerror(errno));
+  const bool ok = std::fputs("1\n", f) >= 0;
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error("writing /proc/sys/vm/drop_caches failed");
+}
+
+ColdWarm time_cold_warm(const std::string& cache, const std::string& out, int runs, bool drop) {
   ColdWarm cw;
   for (int r = 0; r < runs; ++r) {
     for (const bool cold : {true, false}) {
@@ -160,6 +173,12 @@ ColdWarm time_cold_warm(const std::string& cache, const std::string& out, int ru
       if (cold) bench::evict(cache);
       const std::string fresh = out + "/online-fresh-" + std::to_string(r) + (cold ? "-cold" : "-warm") + ".json";
       (cold ? cw.cold_cli : cw.warm_cli).push_back(run_process({TEAMGRASP_BIN, "plan", cache, "-o", fresh}));
+      std::filesystem::remove(fresh);
+    }
+    if (drop) {
+      drop_caches();
+      const std::string fresh = out + "/online-fresh-" + std::to_string(r) + "-dropped.json";
+      cw.dropped_cli.push_back(run_process({TEAMGRASP_BIN, "plan", cache, "-o", fresh}));
       std::filesystem::remove(fresh);
     }
   }
@@ -193,6 +212,12 @@ void report(const std::string& cache, const std::string& out, int runs, const St
               sco.median / swo.median);
   std::printf("    teamgrasp plan      cold %s, warm %s, ratio %.2f\n", show(scc, "s").c_str(), show(swc, "s").c_str(),
               scc.median / swc.median);
+  nlohmann::json dropped = "not run (needs --drop-caches, as root)";
+  if (!cw.dropped_cli.empty()) {
+    const auto sd = summarize(cw.dropped_cli);
+    std::printf("    teamgrasp plan after drop_caches (the whole page cache, executable included) %s\n", show(sd, "s").c_str());
+    dropped = {{"teamgrasp_plan_s", bench::to_json(sd)}};
+  }
   bench::write_json(out + "/online.json",
                     {{"bench", "online"}, {"context", bench::context()}, {"cache", cache}, {"runs", runs},
                      {"cache_bytes", std::filesystem::file_size(cache)}, {"optimum", st.optimum},
@@ -207,6 +232,7 @@ void report(const std::string& cache, const std::string& out, int runs, const St
                        {"resident_fraction_after_eviction", bench::to_json(sres)},
                        {"open_s", bench::to_json(sco)},
                        {"teamgrasp_plan_s", bench::to_json(scc)}}},
+                     {"drop_caches", dropped},
                      {"warm_fresh_output", {{"open_s", bench::to_json(swo)}, {"teamgrasp_plan_s", bench::to_json(swc)}}}});
 }
 
@@ -216,16 +242,19 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_online: the stages of teamgrasp plan on one cache, and the command end to end"};
   std::string cache, out = "bench-out";
   int runs = 10;
+  bool drop = false;
   app.add_option("--cache", cache, "cache file (teamgrasp precompute)")->required();
   app.add_option("--runs", runs, "timed runs per measurement")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--out", out, "folder for online.json")->capture_default_str();
+  app.add_flag("--drop-caches", drop,
+               "also time teamgrasp plan after emptying the kernel's whole page cache (root: /proc/sys/vm/drop_caches)");
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out);
     const std::string plan_path = out + "/online-plan.json";
     const Stages st = time_stages(cache, plan_path, runs);
     const Processes p = time_processes(cache, plan_path, runs);
-    const ColdWarm cw = time_cold_warm(cache, out, runs);
+    const ColdWarm cw = time_cold_warm(cache, out, runs, drop);
     report(cache, out, runs, st, p, cw);
     return 0;
   } catch (const std::exception& e) {

@@ -4,7 +4,7 @@
 // threads on one Planner) and through `teamgrasp serve` (1, 2 and 4 clients,
 // full plan replies), the cost of each online change (a robot unavailable,
 // 10 and 100 values excluded, 1, 10 and 100 obstacle boxes), the latency of a
-// cancellation, and the service's resident memory over 10,000 requests.
+// cancellation, and the service's resident memory over 10 × --requests requests (10,000 by default).
 // DIR/planner.json.
 #include <CLI/CLI.hpp>
 
@@ -329,10 +329,11 @@ struct PlannerBench {
     std::printf("  service, 10 obstacle boxes, summary reply    %s\n", show(pb).c_str());
     report["service_10_boxes"] = to_json(pb);
     const long before = rss_kb(pid);
-    for (int k = 0; k < 10000; ++k) s.call(k % 2 ? full : boxes_req);
+    const int many = 10 * requests;
+    for (int k = 0; k < many; ++k) s.call(k % 2 ? full : boxes_req);
     const long after = rss_kb(pid);
-    std::printf("  service resident memory over 10,000 requests %ld kB -> %ld kB (%+ld kB)\n", before, after, after - before);
-    report["service_rss_kb"] = {{"before", before}, {"after", after}};
+    std::printf("  service resident memory over %d requests %ld kB -> %ld kB (%+ld kB)\n", many, before, after, after - before);
+    report["service_rss_kb"] = {{"before", before}, {"after", after}, {"requests", many}};
   }
   ::kill(pid, SIGTERM);
   int status = 0;
@@ -362,7 +363,10 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_planner: the online planner object and the planning service on one cache"};
   std::string cache, out = "bench-out";
   int requests = 1000;
+  bool first_reply_only = false;
   app.add_option("--cache", cache, "cache file (teamgrasp precompute)")->required();
+  app.add_flag("--first-reply-only", first_reply_only,
+               "only the service's start to its first reply, cold and warm (not the Planner, the changes or the clients)");
   app.add_option("--requests", requests, "requests per latency measurement")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--out", out, "folder for planner.json")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -373,11 +377,13 @@ int main(int argc, char** argv) {
     PlannerBench b{cache, planner, requests, report, {}};
     b.exact.algorithm = Algorithm::Exact;
     b.exact.threads = 1;
-    b.library();
-    b.change_costs();
-    b.cancellation();
     const std::string sock = out + "/bench.sock";
-    b.service(sock);
+    if (!first_reply_only) {
+      b.library();
+      b.change_costs();
+      b.cancellation();
+      b.service(sock);
+    }
     b.service_first_replies(sock);
     bench::write_json(out + "/planner.json", report);
     return 0;

@@ -335,4 +335,40 @@ TEST(BenchDriver, PaperAndScalingSmoke) {
   fs::remove_all(dir);
 }
 
+// teamgrasp-bench online: both caches made, both online programs run on each,
+// cold and warm figures in online.json (coarse chair here; the bench's own
+// default is the default-resolution chair).
+TEST(BenchDriver, OnlineSmoke) {
+  const std::string dir = teamgrasp::test::make_temp_dir("bench-online");
+  const std::string bench = std::string(TEAMGRASP_BIN).substr(0, std::string(TEAMGRASP_BIN).rfind('/')) + "/teamgrasp-bench";
+  if (!fs::exists(bench)) GTEST_SKIP() << "teamgrasp-bench is not built (TEAMGRASP_BUILD_BENCH=OFF)";
+  std::string out;
+  {
+    const std::string cmd =
+        bench + " --out " + dir + " online --runs 2 --requests 20 --no-drop-caches --chair-resolution coarse 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[4096];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    ASSERT_EQ(pclose(p), 0) << out;
+  }
+  const auto j = teamgrasp::test::read_json(dir + "/online.json");
+  ASSERT_EQ(j["cases"].size(), 2u) << j.dump();
+  EXPECT_EQ(j["cases"][0]["case"], "chair-coarse");
+  EXPECT_EQ(j["cases"][0]["optimum"], 0);
+  EXPECT_EQ(j["cases"][1]["case"], "cluttered_chair-coarse");
+  EXPECT_EQ(j["cases"][1]["optimum"], 1);  // the hard table's geometric row: above 0
+  for (const auto& c : j["cases"]) {
+    const auto& online = c["online"];
+    EXPECT_EQ(online["cold"]["teamgrasp_plan_s"]["n"], 2) << c.dump();
+    EXPECT_GT(online["cold"]["open_s"]["median"].get<double>(), 0);
+    EXPECT_GT(online["warm_fresh_output"]["teamgrasp_plan_s"]["median"].get<double>(), 0);
+    EXPECT_TRUE(online["drop_caches"].is_string());  // --no-drop-caches
+    EXPECT_EQ(c["planner"]["service_first_reply"]["cold_s"]["n"], 5);
+  }
+  EXPECT_TRUE(j["cases"][0]["planner"].contains("service_exact"));      // the full bench_planner on the chair
+  EXPECT_FALSE(j["cases"][1]["planner"].contains("service_exact"));     // only the first replies on the other
+  EXPECT_NE(out.find("service to 1st reply"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
 }  // namespace
