@@ -20,6 +20,7 @@ struct BlockArgs {
   std::uint64_t seed = 1;
   double cap = 60;  ///< csp: seconds per MiniZinc, Gecode and plan_exact run
   bool protocol_only = false;  ///< ik: only TRAC-IK's protocol (the table of record), not the LMA extras
+  int ik_poses = 10000;        ///< ik: targets per model (TRAC-IK's protocol: 10,000)
   std::string only;            ///< csp: only the cases whose name matches this regular expression
   bool wasm = true;            ///< csp: also MiniZinc's WebAssembly build (Chuffed, COIN-BC, HiGHS, Gecode)
 };

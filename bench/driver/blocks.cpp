@@ -283,7 +283,6 @@ nlohmann::json run_ik_protocol(const std::vector<std::pair<std::string, formats:
 
 namespace {
 
-constexpr int kIkPoses = 10000;
 constexpr double kTracBudget = 5e-3;  // TRAC-IK's default time budget per pose
 
 struct IkModel {
@@ -363,7 +362,7 @@ struct LmaSides {
 // Ours on every pose, each solve timed alone (us[i]); its solutions checked by KDL FK, untimed.
 void time_ours(const precompute::WholeBodyIk& ik, oracles::KdlRestartIk& kdl, const std::vector<Pose>& poses,
                std::vector<double>& us, LmaSides& s) {
-  const int N = kIkPoses;
+  const int N = static_cast<int>(poses.size());
   std::size_t ok = 0, ok5 = 0;
   std::vector<precompute::ArmConfig> sols;
   s.ours_solutions = s.ours_invalid = 0;
@@ -389,7 +388,7 @@ void time_ours(const precompute::WholeBodyIk& ik, oracles::KdlRestartIk& kdl, co
 // KDL's LMA with restarts on every pose, each timed alone (us_k[i]).
 void time_kdl(oracles::KdlRestartIk& kdl, const std::vector<Pose>& poses, std::uint64_t seed, IkSide& side,
               int max_seeds, double budget_s, std::vector<double>& us_k) {
-  const int N = kIkPoses;
+  const int N = static_cast<int>(poses.size());
   std::size_t good = 0, seeds = 0;
   for (int i = 0; i < N; ++i) {
     const auto t0 = Clock::now();
@@ -404,7 +403,7 @@ void time_kdl(oracles::KdlRestartIk& kdl, const std::vector<Pose>& poses, std::u
 // One repetition: ours, then KDL within ours' median time, within 5 ms, up to 8 seeds and 1 seed.
 void lma_repetition(const precompute::WholeBodyIk& ik, oracles::KdlRestartIk& kdl, const std::vector<Pose>& poses,
                     std::uint64_t seed, LmaSides& s) {
-  const int N = kIkPoses;
+  const int N = static_cast<int>(poses.size());
   std::vector<double> us(N), us_k(N);
   time_ours(ik, kdl, poses, us, s);
   const double budget = 1e-6 * median_of(us);
@@ -454,7 +453,7 @@ nlohmann::json lma_model(const IkModel& m, const BlockArgs& a) {
   const precompute::WholeBodyIk ik(robot);
   oracles::KdlRestartIk kdl(robot);
   oracles::KdlFk kfk(oracles::kdl_chain_with_tool(robot));
-  const std::vector<Pose> poses = reachable_poses(robot, kfk, a.seed, kIkPoses);
+  const std::vector<Pose> poses = reachable_poses(robot, kfk, a.seed, a.ik_poses);
   const std::string ours_cfg = ours_configuration(ik);
   LmaSides s(ours_cfg);
   for (int rep = 0; rep < a.repetitions; ++rep) lma_repetition(ik, kdl, poses, a.seed, s);
@@ -486,7 +485,7 @@ std::vector<std::pair<std::string, formats::RobotModel>> protocol_models() {
 }  // namespace
 
 int run_ik(const BlockArgs& a) {
-  const int N = kIkPoses;
+  const int N = a.ik_poses;
   const std::vector<IkModel> models = lma_models();
   print_ik_header(N, a.repetitions);
   nlohmann::json out = ik_json(a, N);

@@ -2,6 +2,10 @@
 // Every subcommand prints a table and writes JSON (with the machine, build
 // type, program version and seeds) under --out.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 
@@ -22,6 +26,8 @@ int main(int argc, char** argv) {
   auto* ik = app.add_subcommand("ik", "TRAC-IK's protocol (ours against KDL NR_JL, 5 ms per pose) on the youBot, realstyle, "
                                       "7- and 8-joint chains, then the extras against KDL's LMA on 10,000 reachable poses");
   ik->add_flag("--protocol-only", blocks.protocol_only, "only TRAC-IK's protocol, not the LMA extras");
+  ik->add_option("--poses", blocks.ik_poses, "targets per model (TRAC-IK's protocol: 10,000)")
+      ->check(CLI::Range(1, 1000000))->capture_default_str();
   auto* col = app.add_subcommand("collision", "Our pair test and unary filters against FCL on the chair's configurations");
   auto* csp = app.add_subcommand("csp", "Our exact optimum against MiniZinc + Gecode on the chair's coarse and default "
                                         "CSPs and the hard instances, with and without loading, process start and flattening");
@@ -97,7 +103,18 @@ int main(int argc, char** argv) {
     scaling.trees = !chains_only;
     scaling.chains = !trees_only;
     if (app.got_subcommand("paper")) return run_paper(paper);
-    if (app.got_subcommand("ik")) return run_ik(blocks);
+    if (app.got_subcommand("ik")) {
+      // In bench_ik, which loads no OMPL (bench/driver/ik_main.cpp says why).
+      std::vector<std::string> args = {BENCH_IK_BIN, "--out", out, "--repetitions", std::to_string(blocks.repetitions),
+                                       "--seed", std::to_string(blocks.seed), "--poses", std::to_string(blocks.ik_poses)};
+      if (blocks.protocol_only) args.push_back("--protocol-only");
+      std::vector<char*> av;
+      for (auto& s : args) av.push_back(s.data());
+      av.push_back(nullptr);
+      std::cout.flush();
+      ::execv(av[0], av.data());
+      throw std::runtime_error(std::string("cannot run ") + BENCH_IK_BIN + ": " + std::strerror(errno));
+    }
     if (app.got_subcommand("collision")) return run_collision(blocks);
     blocks.wasm = !no_wasm;
     if (app.got_subcommand("csp")) return run_csp(blocks);

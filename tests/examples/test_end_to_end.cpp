@@ -371,4 +371,32 @@ TEST(BenchDriver, OnlineSmoke) {
   fs::remove_all(dir);
 }
 
+// teamgrasp-bench ik runs in bench_ik, a process without OMPL: with OMPL
+// loaded first, KDL's LMA called OMPL's copy of an Eigen SVD routine built for
+// another layout and aborted (bench/driver/ik_main.cpp). Both the LMA extras
+// and the protocol of record run here, on a few poses.
+TEST(BenchDriver, IkSmoke) {
+  const std::string dir = teamgrasp::test::make_temp_dir("bench-ik");
+  const std::string bench = std::string(TEAMGRASP_BIN).substr(0, std::string(TEAMGRASP_BIN).rfind('/')) + "/teamgrasp-bench";
+  if (!fs::exists(bench)) GTEST_SKIP() << "teamgrasp-bench is not built (TEAMGRASP_BUILD_BENCH=OFF)";
+  std::string out;
+  {
+    const std::string cmd = bench + " --out " + dir + " ik --repetitions 1 --poses 20 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[4096];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    ASSERT_EQ(pclose(p), 0) << out;
+  }
+  const auto j = teamgrasp::test::read_json(dir + "/ik.json");
+  EXPECT_EQ(j["poses"], 20);
+  for (const char* m : {"youbot", "realstyle"}) {
+    ASSERT_TRUE(j["models"].contains(m)) << j.dump();
+    EXPECT_GT(j["models"][m]["kdl_lma_5ms"]["success_rate"]["median"].get<double>(), 0.5) << m;  // KDL's LMA ran
+    EXPECT_EQ(j["models"][m]["ours_solutions_invalid_by_kdl_fk"], 0) << m;
+  }
+  for (const char* m : {"youbot", "realstyle", "panda", "torso_panda"})
+    EXPECT_TRUE(j["protocol_of_record"].contains(m)) << m;
+  fs::remove_all(dir);
+}
+
 }  // namespace
