@@ -271,4 +271,11 @@ std::int64_t JsonReader::as_int() const {
   return v_->get<std::int64_t>();
 }
 
+std::uint64_t JsonReader::as_uint64() const {
+  if (!v_->is_number_integer() && !v_->is_number_unsigned())
+    fail("expected an integer, got " + std::string(type_name(*v_)) + " " + quoted());
+  if (!v_->is_number_unsigned() && v_->get<std::int64_t>() < 0) fail("expected an integer >= 0, got " + quoted());
+  return v_->get<std::uint64_t>();
+}
+
 }  // namespace teamgrasp::formats::detail

@@ -170,7 +170,7 @@ MotionsFile read_motions(const std::string& path) {
   m.path = path;
   m.problem = str(root, "problem");
   m.plan = str(root, "plan");
-  m.seed = static_cast<std::uint64_t>(root.at("seed").as_int());
+  m.seed = root.at("seed").as_uint64();
   m.status = str(root, "status");
   if (m.status != "complete" && m.status != "incomplete")
     root.at("status").fail("status must be complete or incomplete, got " + root.at("status").quoted());

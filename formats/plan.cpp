@@ -190,7 +190,7 @@ void read_header(const JsonReader& root, PlanFile& p) {
   if (p.status != "optimal" && p.status != "best_found" && p.status != "infeasible" && p.status != "no_plan")
     root.at("status").fail("status must be optimal, best_found, infeasible or no_plan, got " + root.at("status").quoted());
   if (auto r = root.find("reason")) p.reason = r->as_string();
-  p.seed = static_cast<std::uint64_t>(root.at("seed").as_int());
+  p.seed = root.at("seed").as_uint64();
   if (auto c = root.find("changes")) p.changes = read_changes(*c);
   p.has_plan = root.has("operations");
   const bool solved = p.status == "optimal" || p.status == "best_found";

@@ -70,6 +70,8 @@ class JsonReader {
   /// A number >= 0.
   double as_nonnegative() const;
   std::int64_t as_int() const;
+  /// An integer 0..2^64-1 (a seed: every value the writer may have written).
+  std::uint64_t as_uint64() const;
   template <std::size_t N>
   std::array<double, N> as_numbers() const {
     array_size(N);

@@ -244,6 +244,13 @@ TEST(Motion, FileRoundTripsAndOldVersionsAreRefused) {
   formats::write_motions(p, chair_motions());
   const auto back = formats::read_motions(p);
   EXPECT_EQ(formats::motions_to_json(back), formats::motions_to_json(chair_motions()));
+  {  // Every seed the writer may write is read back, 2^63 and above too.
+    auto big = chair_motions();
+    big.seed = 18446744073709551615ull;
+    formats::write_motions(p, big);
+    EXPECT_EQ(formats::read_motions(p).seed, big.seed);
+  }
+  formats::write_motions(p, chair_motions());
   auto j = teamgrasp::test::read_json(p);
   j["version"] = 0;
   teamgrasp::test::write_text(p, j.dump());

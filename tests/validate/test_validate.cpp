@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "formats/error.hpp"
 #include "formats/plan.hpp"
 #include "formats/problem.hpp"
 #include "precompute/chair_cache.hpp"
@@ -275,6 +276,24 @@ TEST(Validate, OldPlanVersionIsRefusedWithAHint) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("/version"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("plan again"), std::string::npos) << r.output;
+}
+
+// The plan's seed is read back whatever the writer wrote: a --seed of 2^63 or
+// more too (it was refused as out of range), and a negative one is refused.
+TEST(PlanFile, SeedsAtAndAbove2To63ReadBack) {
+  const std::string dir = teamgrasp::test::make_temp_dir("seedplan");
+  auto j = plan_json(teamgrasp::test::coarse_chair_cache(), dir + "/plan.json", "exact");
+  j["seed"] = 18446744073709551615ull;
+  teamgrasp::test::write_text(dir + "/big.json", j.dump());
+  EXPECT_EQ(teamgrasp::formats::read_plan(dir + "/big.json").seed, 18446744073709551615ull);
+  j["seed"] = -1;
+  teamgrasp::test::write_text(dir + "/negative.json", j.dump());
+  try {
+    teamgrasp::formats::read_plan(dir + "/negative.json");
+    ADD_FAILURE() << "a negative seed was read";
+  } catch (const teamgrasp::formats::InputError& e) {
+    EXPECT_EQ(e.pointer(), "/seed");
+  }
 }
 
 TEST(Export, MiniZincCarriesTheTeam) {
