@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bench/run_all.sh [DIR]: every table of bench/README.md's "Latest measured
-# tables", one benchmark at a time (about 75 minutes on the project's 2-core
+# tables", one benchmark at a time (about 45 minutes on the project's 2-core
 # machine; run it on an otherwise idle machine). Each benchmark writes its
 # JSON under DIR/<name>/ and its output to DIR/<name>.log; DIR/times.log has
 # each one's start, end, wall time and peak memory. Needs the build

@@ -335,13 +335,18 @@ std::vector<Pose> reachable_poses(const formats::RobotModel& robot, oracles::Kdl
 
 std::string ours_configuration(const precompute::WholeBodyIk& ik) {
   const auto& o = ik.options();
-  char ours_cfg[400];
-  std::snprintf(ours_cfg, sizeof ours_cfg,
-                "WholeBodyIk::solve_arm: %s, every solution polished by Ceres (joint limits as bounds, %d "
-                "iterations, DENSE_QR), tolerances %g m / %g rad, no time budget",
-                ik.analytic() ? "every analytic branch (up to 4)"
-                              : (std::to_string(o.sampled_seeds) + " seeds uniform within the limits").c_str(),
-                o.max_iterations, o.position_tolerance, o.rotation_tolerance);
+  char ours_cfg[480];
+  if (ik.analytic())
+    std::snprintf(ours_cfg, sizeof ours_cfg,
+                  "WholeBodyIk::solve_arm: every analytic branch (up to 4), every solution polished by Ceres (joint "
+                  "limits as bounds, %d iterations, DENSE_QR), tolerances %g m / %g rad, no time budget",
+                  o.max_iterations, o.position_tolerance, o.rotation_tolerance);
+  else
+    std::snprintf(ours_cfg, sizeof ours_cfg,
+                  "WholeBodyIk::solve_arm: precompute::NumericIk (the SQP and damped least squares racing, analytic "
+                  "Jacobian, 60 iterations a start), a first solve from up to %d random starts within the limits, "
+                  "then %d single starts for other solutions; tolerances %g m / %g rad, no time budget",
+                  o.first_starts, o.sampled_seeds - 1, o.position_tolerance, o.rotation_tolerance);
   return ours_cfg;
 }
 
