@@ -4,15 +4,17 @@
 # machine; run it on an otherwise idle machine). Each benchmark writes its
 # JSON under DIR/<name>/ and its output to DIR/<name>.log; DIR/times.log has
 # each one's start, end, wall time and peak memory. Needs the build
-# (bash scripts/build.sh) and, for csp, scripts/install-deps.sh --bench.
+# (bash scripts/build.sh) and scripts/install-deps.sh --bench (MiniZinc for
+# csp, /usr/bin/time for the times log).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-bench-out/all}
 mkdir -p "$out"
 bench=build/bin/teamgrasp-bench
-for exe in "$bench" build/bin/bench_kernels build/bin/bench_online build/bin/bench_planner; do
+for exe in "$bench" build/bin/bench_ik build/bin/bench_kernels build/bin/bench_online build/bin/bench_planner; do
   [ -x "$exe" ] || { echo "run_all.sh: $exe is not built: run bash scripts/build.sh first" >&2; exit 2; }
 done
+[ -x /usr/bin/time ] || { echo "run_all.sh: /usr/bin/time is missing: run bash scripts/install-deps.sh --bench" >&2; exit 2; }
 echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown), $(date -u +%FT%TZ)" >> "$out/times.log"
 failed=0
 step() {
@@ -36,6 +38,8 @@ step render "$bench" --out "$out/render" render
 step regrasp "$bench" --out "$out/regrasp" regrasp --repetitions 5
 step collision "$bench" --out "$out/collision" collision --repetitions 3
 step motion "$bench" --out "$out/motion" motion --repetitions 5
-step kernels build/bin/bench_kernels --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+mkdir -p "$out/kernels"
+step kernels build/bin/bench_kernels --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  --benchmark_out="$out/kernels/kernels.json" --benchmark_out_format=json
 echo "=== all done $(date +%H:%M:%S)" | tee -a "$out/times.log"
 exit $failed

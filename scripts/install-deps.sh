@@ -23,7 +23,7 @@ packages=(
 )
 for arg in "$@"; do
   case "$arg" in
-    --bench) packages+=(minizinc librsvg2-bin) ;;
+    --bench) packages+=(minizinc librsvg2-bin time) ;;
     --mpi) packages+=(libopenmpi-dev openmpi-bin) ;;
     *) echo "install-deps: unknown option $arg (use --bench, --mpi)" >&2; exit 2 ;;
   esac

@@ -23,8 +23,9 @@ int main(int argc, char** argv) {
   p->add_option("--runs", paper.runs, "runs (seeds 1..runs)")->capture_default_str();
   p->add_option("--time-limit", paper.time_limit, "seconds per run")->capture_default_str();
   BlockArgs blocks;
-  auto* ik = app.add_subcommand("ik", "TRAC-IK's protocol (ours against KDL NR_JL, 5 ms per pose) on the youBot, realstyle, "
-                                      "7- and 8-joint chains, then the extras against KDL's LMA on 10,000 reachable poses");
+  auto* ik = app.add_subcommand("ik", "The extras against KDL's LMA on the youBot and realstyle, then TRAC-IK's protocol "
+                                      "(ours against KDL NR_JL, 5 ms per pose) on the youBot, realstyle, 7- and 8-joint "
+                                      "chains; --poses reachable poses per model (bench_ik, a process without OMPL)");
   ik->add_flag("--protocol-only", blocks.protocol_only, "only TRAC-IK's protocol, not the LMA extras");
   ik->add_option("--poses", blocks.ik_poses, "targets per model (TRAC-IK's protocol: 10,000)")
       ->check(CLI::Range(1, 1000000))->capture_default_str();
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
   csp->add_flag("--no-wasm", no_wasm, "skip MiniZinc's WebAssembly build (npm package minizinc: Chuffed, COIN-BC, HiGHS, Gecode)");
   auto* pre = app.add_subcommand("precompute", "Grasps/s, IK/s, pair tests/s and totals at 1 and 2 threads");
   for (auto* c : {ik, col, csp, pre}) {
-    c->add_option("--repetitions", blocks.repetitions)->capture_default_str();
+    c->add_option("--repetitions", blocks.repetitions)->check(CLI::Range(1, 1000))->capture_default_str();
     c->add_option("--seed", blocks.seed, "random seed of the poses, pairs and configurations")->capture_default_str();
   }
   ScalingArgs scaling;

@@ -1,11 +1,13 @@
-// teamgrasp-bench online: the online figures, cold and warm, on the default
-// chair (optimum 0) and on the cluttered chair's coarse cache (optimum 1).
-// Makes both caches with `teamgrasp precompute`, then runs the two online
+// teamgrasp-bench online: the online figures, cold and warm, on the chair's
+// cache (default resolution unless --chair-resolution; optimum 0) and on the
+// cluttered chair's coarse cache (optimum 1). Makes both caches afresh with
+// `teamgrasp precompute` (a cache left from an earlier build is never
+// measured), then runs the two online
 // programs on each (bench/online): bench_online (the stages of `teamgrasp
 // plan`, the command as a process, cold against warm; with --drop-caches as
 // root a third arm after emptying the kernel's page cache) and bench_planner
-// (the Planner and the service on the default chair; the service's start to
-// its first reply, cold and warm, on both). Prints the cold/warm table and
+// (the Planner and the service on the chair; the service's start to its
+// first reply, cold and warm, on both). Prints the cold/warm table and
 // writes DIR/online.json with both programs' reports per cache.
 #include <unistd.h>
 
@@ -47,7 +49,9 @@ std::string ms(const nlohmann::json& s) {
 int run_online(const OnlineArgs& a) {
   const bool root_drop = a.drop_caches && ::access("/proc/sys/vm/drop_caches", W_OK) == 0;
   nlohmann::json j{{"bench", "online"},   {"context", context()}, {"runs", a.runs}, {"requests", a.requests},
-                   {"drop_caches", root_drop ? nlohmann::json("run") : nlohmann::json("not run: needs root and --drop-caches")}};
+                   {"drop_caches", root_drop ? nlohmann::json("run")
+                                             : nlohmann::json(a.drop_caches ? "not run: /proc/sys/vm/drop_caches is not writable (root)"
+                                                                            : "not run: --no-drop-caches")}};
   std::printf("online, cold (cache evicted with posix_fadvise) against warm, %d runs each%s; medians (min..max)\n", a.runs,
               root_drop ? ", and after drop_caches" : "");
   const std::vector<OnlineCase> cases = {
@@ -58,8 +62,8 @@ int run_online(const OnlineArgs& a) {
     std::filesystem::create_directories(dir);
     const std::string cache = dir + "/cache.tgc";
     std::string log;
-    if (!std::filesystem::exists(cache) &&
-        run_command(teamgrasp_exe() + " precompute " + quoted(std::string(TEAMGRASP_SOURCE_DIR) + "/" + c.problem) + " -o " +
+    std::filesystem::remove(cache);
+    if (run_command(teamgrasp_exe() + " precompute " + quoted(std::string(TEAMGRASP_SOURCE_DIR) + "/" + c.problem) + " -o " +
                         quoted(cache) + " --resolution " + c.resolution + " --seed 1",
                     &log) != 0)
       throw std::runtime_error("precompute of " + c.name + " failed:\n" + log);
@@ -76,20 +80,20 @@ int run_online(const OnlineArgs& a) {
     const auto online = read_json_file(dir + "/online.json");
     const auto planner = read_json_file(dir + "/planner.json");
     nlohmann::json row{{"case", c.name},          {"problem", c.problem}, {"resolution", c.resolution},
-                       {"optimum", online["optimum"]}, {"cache_bytes", online["cache_bytes"]},
+                       {"optimum", online.at("optimum")}, {"cache_bytes", online.at("cache_bytes")},
                        {"online", online},        {"planner", planner}};
     j["cases"].push_back(row);
-    const auto& cold = online["cold"];
-    const auto& warm = online["warm_fresh_output"];
-    const auto& first = planner["service_first_reply"];
-    std::printf("\n%s (optimum %d, %.1f MB)\n", c.name.c_str(), online["optimum"].get<int>(),
-                online["cache_bytes"].get<double>() / 1e6);
-    std::printf("  CacheReader::open   cold %s | warm %s\n", ms(cold["open_s"]).c_str(), ms(warm["open_s"]).c_str());
-    std::printf("  teamgrasp plan      cold %s | warm %s", ms(cold["teamgrasp_plan_s"]).c_str(),
-                ms(warm["teamgrasp_plan_s"]).c_str());
-    if (online["drop_caches"].is_object())
-      std::printf(" | after drop_caches %s", ms(online["drop_caches"]["teamgrasp_plan_s"]).c_str());
-    std::printf("\n  service to 1st reply cold %s | warm %s\n\n", ms(first["cold_s"]).c_str(), ms(first["warm_s"]).c_str());
+    const auto& cold = online.at("cold");
+    const auto& warm = online.at("warm_fresh_output");
+    const auto& first = planner.at("service_first_reply");
+    std::printf("\n%s (optimum %d, %.1f MB)\n", c.name.c_str(), online.at("optimum").get<int>(),
+                online.at("cache_bytes").get<double>() / 1e6);
+    std::printf("  CacheReader::open   cold %s | warm %s\n", ms(cold.at("open_s")).c_str(), ms(warm.at("open_s")).c_str());
+    std::printf("  teamgrasp plan      cold %s | warm %s", ms(cold.at("teamgrasp_plan_s")).c_str(),
+                ms(warm.at("teamgrasp_plan_s")).c_str());
+    if (online.at("drop_caches").is_object())
+      std::printf(" | after drop_caches %s", ms(online.at("drop_caches").at("teamgrasp_plan_s")).c_str());
+    std::printf("\n  service to 1st reply cold %s | warm %s\n\n", ms(first.at("cold_s")).c_str(), ms(first.at("warm_s")).c_str());
     std::fflush(stdout);
     write_json(a.out + "/online.json", j);
   }

@@ -10,8 +10,8 @@
 // run (bench/online/page_cache.hpp), CacheReader::open in process and
 // `teamgrasp plan` as a process, each plan to a fresh output path; with
 // --drop-caches (root) a third arm runs `teamgrasp plan` after `sync` and
-// `echo 1 > /proc/sys/vm/drop_caches`, which empties the whole page cache,
-// the executable's and the libraries' pages too. Medians (min..max) of
+// `echo 1 > /proc/sys/vm/drop_caches`, which empties the page cache of every
+// file no process maps, the executable's and its own libraries' pages too. Medians (min..max) of
 // --runs after one untimed warm-up; DIR/online.json.
 #include <CLI/CLI.hpp>
 
@@ -215,7 +215,7 @@ void report(const std::string& cache, const std::string& out, int runs, const St
   nlohmann::json dropped = "not run (needs --drop-caches, as root)";
   if (!cw.dropped_cli.empty()) {
     const auto sd = summarize(cw.dropped_cli);
-    std::printf("    teamgrasp plan after drop_caches (the whole page cache, executable included) %s\n", show(sd, "s").c_str());
+    std::printf("    teamgrasp plan after drop_caches (the page cache emptied, the executable's pages too) %s\n", show(sd, "s").c_str());
     dropped = {{"teamgrasp_plan_s", bench::to_json(sd)}};
   }
   bench::write_json(out + "/online.json",

@@ -16,8 +16,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -377,7 +379,18 @@ int main(int argc, char** argv) {
     PlannerBench b{cache, planner, requests, report, {}};
     b.exact.algorithm = Algorithm::Exact;
     b.exact.threads = 1;
-    const std::string sock = out + "/bench.sock";
+    // The socket in a short folder of its own: a Unix socket's path has at
+    // most 107 bytes, and --out may be deep.
+    char sock_dir[] = "/tmp/tgbench-XXXXXX";
+    if (::mkdtemp(sock_dir) == nullptr) throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
+    const std::string sock = std::string(sock_dir) + "/bench.sock";
+    struct RemoveDir {
+      std::string dir;
+      ~RemoveDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+      }
+    } remove_dir{sock_dir};
     if (!first_reply_only) {
       b.library();
       b.change_costs();
