@@ -86,8 +86,9 @@ TEST(Ik, ReachablePosesFromFkAgainstKdlLma) {
 }
 
 // The real-style youBot (tilted axes: not of the analytic class, so ours runs
-// 8 sampled seeds with Ceres), loaded as test_kinematics loads it. Ours found
-// 82.9 % of 10,000 poses in the benchmark (bench/README.md), KDL with 8 seeds 96.9 %.
+// the numeric IK from sampled starts), loaded as test_kinematics loads it. Ours
+// found 99.97 % of 10,000 poses in the benchmark's LMA extras (bench/README.md,
+// "ik"), KDL's LMA with 8 seeds 96.88 %.
 TEST(Ik, RealstyleSampledSeedsAgainstKdlFk) {
   formats::RobotSpec s;
   s.problem_file = "test";
