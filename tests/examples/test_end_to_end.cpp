@@ -335,22 +335,29 @@ TEST(BenchDriver, PaperAndScalingSmoke) {
   fs::remove_all(dir);
 }
 
+// teamgrasp-bench beside the teamgrasp executable ("" when it is not built).
+std::string bench_exe() {
+  const std::string b = std::string(TEAMGRASP_BIN).substr(0, std::string(TEAMGRASP_BIN).rfind('/')) + "/teamgrasp-bench";
+  return fs::exists(b) ? b : "";
+}
+
+// Runs `teamgrasp-bench ARGS`, its output (stdout and stderr) into `out`; the exit status.
+int run_bench(const std::string& args, std::string& out) {
+  FILE* p = popen((bench_exe() + " " + args + " 2>&1").c_str(), "r");
+  char buf[4096];
+  while (fgets(buf, sizeof buf, p)) out += buf;
+  return pclose(p);
+}
+
 // teamgrasp-bench online: both caches made, both online programs run on each,
 // cold and warm figures in online.json (coarse chair here; the bench's own
 // default is the default-resolution chair).
 TEST(BenchDriver, OnlineSmoke) {
   const std::string dir = teamgrasp::test::make_temp_dir("bench-online");
-  const std::string bench = std::string(TEAMGRASP_BIN).substr(0, std::string(TEAMGRASP_BIN).rfind('/')) + "/teamgrasp-bench";
-  if (!fs::exists(bench)) GTEST_SKIP() << "teamgrasp-bench is not built (TEAMGRASP_BUILD_BENCH=OFF)";
+  if (bench_exe().empty()) GTEST_SKIP() << "teamgrasp-bench is not built (TEAMGRASP_BUILD_BENCH=OFF)";
   std::string out;
-  {
-    const std::string cmd =
-        bench + " --out " + dir + " online --runs 2 --requests 20 --no-drop-caches --chair-resolution coarse 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    char buf[4096];
-    while (fgets(buf, sizeof buf, p)) out += buf;
-    ASSERT_EQ(pclose(p), 0) << out;
-  }
+  ASSERT_EQ(run_bench("--out " + dir + " online --runs 2 --requests 20 --no-drop-caches --chair-resolution coarse", out), 0)
+      << out;
   const auto j = teamgrasp::test::read_json(dir + "/online.json");
   ASSERT_EQ(j["cases"].size(), 2u) << j.dump();
   EXPECT_EQ(j["cases"][0]["case"], "chair-coarse");
@@ -377,16 +384,9 @@ TEST(BenchDriver, OnlineSmoke) {
 // and the protocol of record run here, on a few poses.
 TEST(BenchDriver, IkSmoke) {
   const std::string dir = teamgrasp::test::make_temp_dir("bench-ik");
-  const std::string bench = std::string(TEAMGRASP_BIN).substr(0, std::string(TEAMGRASP_BIN).rfind('/')) + "/teamgrasp-bench";
-  if (!fs::exists(bench)) GTEST_SKIP() << "teamgrasp-bench is not built (TEAMGRASP_BUILD_BENCH=OFF)";
+  if (bench_exe().empty()) GTEST_SKIP() << "teamgrasp-bench is not built (TEAMGRASP_BUILD_BENCH=OFF)";
   std::string out;
-  {
-    const std::string cmd = bench + " --out " + dir + " ik --repetitions 1 --poses 20 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    char buf[4096];
-    while (fgets(buf, sizeof buf, p)) out += buf;
-    ASSERT_EQ(pclose(p), 0) << out;
-  }
+  ASSERT_EQ(run_bench("--out " + dir + " ik --repetitions 1 --poses 20", out), 0) << out;
   const auto j = teamgrasp::test::read_json(dir + "/ik.json");
   EXPECT_EQ(j["poses"], 20);
   for (const char* m : {"youbot", "realstyle"}) {
